@@ -1,0 +1,148 @@
+"""Parsing and validation of Denavit-Hartenberg rows.
+
+A row is ``(a, alpha, d, theta)`` or ``(a, alpha, d, theta, joint_type)`` with ``joint_type``
+``"r"`` (revolute, variable in ``theta``) or ``"p"`` (prismatic, variable in ``d``). The
+joint-variable entry is ``v + c``: a joint variable ``v`` (a ``Symbol`` or an undefined function
+of time such as ``q_1(t)``) with coefficient 1, plus a constant offset ``c`` free of symbols.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sympy import Basic, Expr, Symbol, sympify
+from sympy.core.function import AppliedUndef
+from sympy.core.sympify import SympifyError
+
+JOINT_TYPES = ("r", "p")
+DH_ENTRY_NAMES = ("a", "alpha", "d", "theta")
+
+
+@dataclass(frozen=True)
+class DHRow:
+    """One parsed DH row: geometry entries, joint type and joint variable."""
+
+    a: Expr
+    alpha: Expr
+    d: Expr
+    theta: Expr
+    joint_type: str
+    variable: Expr
+
+    @property
+    def entries(self) -> tuple[Expr, Expr, Expr, Expr]:
+        """``(a, alpha, d, theta)``."""
+        return (self.a, self.alpha, self.d, self.theta)
+
+    @property
+    def variable_entry_name(self) -> str:
+        """``"theta"`` for a revolute row, ``"d"`` for a prismatic one."""
+        return "theta" if self.joint_type == "r" else "d"
+
+    @property
+    def offset(self) -> Expr:
+        """Constant part of the joint-variable entry (``pi/2`` in ``q2 + pi/2``)."""
+        return getattr(self, self.variable_entry_name) - self.variable
+
+
+def normalise_joint_type(value) -> str:
+    """``str(value).strip().lower()``, which must be ``"r"`` or ``"p"``."""
+    joint_type = str(value).strip().lower()
+    if joint_type not in JOINT_TYPES:
+        raise ValueError(f"Invalid joint type {str(value)!r}: expected 'r' (revolute) or 'p' (prismatic)")
+    return joint_type
+
+
+def to_expression(value, what: str) -> Expr:
+    """``value`` as a scalar SymPy expression; ``what`` names it in the error message."""
+    if isinstance(value, str):
+        raise TypeError(f"{what} must be a number or a SymPy expression, got the string {value!r}")
+    try:
+        expression = sympify(value, strict=True)
+    except (SympifyError, TypeError) as error:
+        raise TypeError(
+            f"{what} must be a number or a SymPy expression, got {type(value).__name__}"
+        ) from error
+    if not isinstance(expression, Expr):
+        raise TypeError(f"{what} must be a scalar expression, got {type(value).__name__}")
+    return expression
+
+
+def variable_candidates(expression: Basic) -> set[Expr]:
+    """Symbols and undefined functions of time in ``expression`` that could be joint variables.
+
+    The arguments of an undefined function (the ``t`` of ``q_1(t)``) are not candidates.
+    """
+    functions = {f for f in expression.atoms(AppliedUndef) if all(isinstance(a, Symbol) for a in f.args)}
+    inside_functions = set().union(*(f.free_symbols for f in functions)) if functions else set()
+    return functions | (expression.free_symbols - inside_functions)
+
+
+def _joint_variable(entry: Expr, row_number: int, entry_name: str, joint_type: str) -> Expr:
+    """The joint variable ``v`` of ``entry = v + c``; raises ``ValueError`` otherwise."""
+    kind = "revolute" if joint_type == "r" else "prismatic"
+    where = f"row {row_number}: the {entry_name} entry of a {kind} joint"
+    candidates = variable_candidates(entry)
+    if not candidates:
+        raise ValueError(f"{where} must hold a joint variable (a Symbol or a function of t), got {entry}")
+    unit = [v for v in candidates if entry.diff(v) == 1]
+    if len(unit) != 1:
+        if len(candidates) == 1:
+            (v,) = candidates
+            slope = entry.diff(v)
+            if slope.has(v):
+                raise ValueError(f"{where} uses its joint variable {v} non-linearly in {entry}; expected {v} + constant")
+            raise ValueError(f"{where} has its joint variable {v} with coefficient {slope}; expected coefficient 1")
+        names = ", ".join(sorted(str(v) for v in candidates))
+        raise ValueError(
+            f"{where} is ambiguous: {entry} holds {names}; expected one joint variable plus a "
+            "constant offset free of symbols"
+        )
+    (variable,) = unit
+    offset = entry - variable
+    if offset.free_symbols or offset.atoms(AppliedUndef):
+        raise ValueError(
+            f"{where} has the joint variable {variable} with the offset {offset}; the offset must be "
+            "a constant free of symbols (put symbolic geometry in the other entries)"
+        )
+    return variable
+
+
+def parse_row(row, row_number: int) -> DHRow:
+    """Validate one DH row (``row_number`` is 1-based) and return its :class:`DHRow`."""
+    if not isinstance(row, (list, tuple)):
+        raise ValueError(f"row {row_number} must be a list or tuple, got {type(row).__name__}")
+    if len(row) not in (4, 5):
+        raise ValueError(
+            f"row {row_number} must have exactly 4 or 5 entries (a, alpha, d, theta[, joint_type]), "
+            f"got {len(row)}"
+        )
+    joint_type = normalise_joint_type(row[4]) if len(row) == 5 else "r"
+    a, alpha, d, theta = (
+        to_expression(value, f"row {row_number}: {name}") for value, name in zip(row[:4], DH_ENTRY_NAMES)
+    )
+    entry_name = "theta" if joint_type == "r" else "d"
+    variable = _joint_variable(theta if joint_type == "r" else d, row_number, entry_name, joint_type)
+    return DHRow(a, alpha, d, theta, joint_type, variable)
+
+
+def parse_rows(rows) -> list[DHRow]:
+    """Validate all rows: each has one joint variable, used nowhere else in the table."""
+    if len(rows) == 0:
+        raise ValueError("Robot needs at least one DH parameter row (a, alpha, d, theta[, joint_type])")
+    parsed = [parse_row(row, k) for k, row in enumerate(rows, start=1)]
+    owner = {}
+    for k, row in enumerate(parsed, start=1):
+        if row.variable in owner:
+            raise ValueError(f"joint variable {row.variable} is used by rows {owner[row.variable]} and {k}")
+        owner[row.variable] = k
+    for k, row in enumerate(parsed, start=1):
+        for name, entry in zip(DH_ENTRY_NAMES, row.entries):
+            if name == row.variable_entry_name:
+                continue
+            for variable in variable_candidates(entry) & owner.keys():
+                raise ValueError(
+                    f"row {k}: the {name} entry uses {variable}, the joint variable of row "
+                    f"{owner[variable]}; geometry entries must not depend on joint variables"
+                )
+    return parsed

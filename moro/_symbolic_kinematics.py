@@ -1,0 +1,176 @@
+"""Symbolic forward kinematics that comes out simplified without ``sympy.simplify``.
+
+A chain is a sequence of elementary motions: rotations ``Rz``/``Rx``, translations ``Tz``/``Tx``
+and general rigid transforms (base, tool). Consecutive rotations about the same axis are merged
+before any matrix is multiplied (``Rz(q2) Rz(q3) = Rz(q2 + q3)``), so parallel joint axes give
+``cos(q2 + q3)`` directly. A frame's position is the sum, over the translations before it, of
+(rotation so far) x (translation), expanded into a sum of products.
+
+Conventions: standard DH row ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``; modified (Craig) DH row
+``Rx(alpha) Tx(a) Rz(theta) Tz(d)``. Everything is expressed in the frame the chain starts in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sympy import ImmutableMatrix, Matrix, cos, eye, expand_mul, sin, zeros
+
+from moro._dh_rows import DHRow
+
+STANDARD = "standard"
+MODIFIED = "modified"
+CONVENTIONS = (STANDARD, MODIFIED)
+
+_AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+
+
+def elementary_rotation(axis: str, angle) -> Matrix:
+    """3x3 active rotation by ``angle`` about the coordinate axis ``axis``."""
+    c, s = cos(angle), sin(angle)
+    if axis == "x":
+        return Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
+    return Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def _expanded(matrix: Matrix) -> Matrix:
+    """Distribute products over sums entrywise (no trigonometric expansion)."""
+    return matrix.applyfunc(expand_mul)
+
+
+def row_motions(row: DHRow, convention: str) -> list[tuple]:
+    """Elementary motions ``(kind, value)`` of one DH row; the joint's motion is prefixed ``"joint"``."""
+    rotation_z = ("Rz", row.theta)
+    translation_z = ("Tz", row.d)
+    joint = rotation_z if row.joint_type == "r" else translation_z
+    if convention == STANDARD:
+        motions = [rotation_z, translation_z, ("Tx", row.a), ("Rx", row.alpha)]
+    else:
+        motions = [("Rx", row.alpha), ("Tx", row.a), rotation_z, translation_z]
+    return [("joint",) + m if m is joint else m for m in motions]
+
+
+def inverse_motions(rows, convention: str) -> list[tuple]:
+    """Motions of the inverse of the rows' product: reversed order, negated values."""
+    motions = [m[-2:] for row in rows for m in row_motions(row, convention)]
+    return [(kind, -value) for kind, value in reversed(motions)]
+
+
+class _RotationAccumulator:
+    """Running product of rotations with same-axis runs merged into one angle."""
+
+    def __init__(self, start: Matrix):
+        self._committed = Matrix(start)
+        self._axis: str | None = None
+        self._angle = 0
+        self._current: Matrix | None = self._committed
+
+    def rotate(self, axis: str, angle) -> None:
+        if angle == 0:
+            return
+        if axis != self._axis:
+            self.commit()
+            self._axis = axis
+        self._angle = self._angle + angle
+        self._current = None
+
+    def apply(self, rotation: Matrix) -> None:
+        self.commit()
+        self._committed = _expanded(self._committed * rotation)
+        self._current = self._committed
+
+    def commit(self) -> None:
+        if self._axis is not None:
+            self._committed = self.matrix
+            self._axis, self._angle = None, 0
+
+    @property
+    def matrix(self) -> Matrix:
+        """The rotation so far, expanded (cached until the next rotation)."""
+        if self._current is None:
+            self._current = _expanded(self._committed * elementary_rotation(self._axis, self._angle))
+        return self._current
+
+
+@dataclass(frozen=True)
+class ChainKinematics:
+    """Poses along a chain: frame poses, joint axes and joint-axis points, tool pose.
+
+    ``frames[i]`` is ``(R, p)`` of frame {i} (frame 0 is the start of the chain);
+    ``joint_axes[j]``/``joint_points[j]`` give the unit axis of joint j+1 and a point on it.
+    """
+
+    frames: tuple[tuple[Matrix, Matrix], ...]
+    joint_axes: tuple[Matrix, ...]
+    joint_points: tuple[Matrix, ...]
+    tool: tuple[Matrix, Matrix]
+
+
+def _walk(motions, base: Matrix):
+    """Follow ``motions`` from the pose ``base`` and return the poses visited.
+
+    ``motions`` holds ``(kind, value)`` pairs, ``("joint", kind, value)`` for joint motions and
+    ``("frame",)`` markers; returns (frame poses at the markers, joint axes, joint points, the
+    final rotation accumulator and position).
+    """
+    rotation = _RotationAccumulator(base[:3, :3])
+    position = Matrix(base[:3, 3])
+    frames, joint_axes, joint_points = [], [], []
+    for motion in motions:
+        if motion[0] == "frame":
+            frames.append((rotation.matrix, position))
+            continue
+        if motion[0] == "joint":
+            joint_axes.append(rotation.matrix[:, 2])
+            joint_points.append(position)
+            motion = motion[1:]
+        kind, value = motion
+        if kind[0] == "R":
+            rotation.rotate(kind[1], value)
+        elif value != 0:
+            column = rotation.matrix[:, _AXIS_INDEX[kind[1]]]
+            position = (position + column * value).applyfunc(expand_mul)
+    return frames, joint_axes, joint_points, rotation, position
+
+
+def chain_kinematics(rows, convention: str, base: Matrix | None = None, tool: Matrix | None = None) -> ChainKinematics:
+    """Forward kinematics of ``rows`` after the 4x4 ``base``, ending with the 4x4 ``tool``."""
+    motions = [("frame",)]
+    for row in rows:
+        motions += row_motions(row, convention) + [("frame",)]
+    base = eye(4) if base is None else Matrix(base)
+    frames, joint_axes, joint_points, rotation, position = _walk(motions, base)
+    if tool is not None:
+        tool = Matrix(tool)
+        position = (position + rotation.matrix * tool[:3, 3]).applyfunc(expand_mul)
+        rotation.apply(tool[:3, :3])
+    return ChainKinematics(tuple(frames), tuple(joint_axes), tuple(joint_points), (rotation.matrix, position))
+
+
+def inverse_chain_pose(rows, convention: str) -> tuple[Matrix, Matrix]:
+    """``(R, p)`` of the inverse of the rows' product, built from the reversed motions."""
+    *_, rotation, position = _walk(inverse_motions(rows, convention), eye(4))
+    return rotation.matrix, position
+
+
+def homogeneous(rotation: Matrix, position: Matrix) -> ImmutableMatrix:
+    """Immutable 4x4 ``[R p; 0 0 0 1]``."""
+    H = eye(4)
+    H[:3, :3] = rotation
+    H[:3, 3] = position
+    return ImmutableMatrix(H)
+
+
+def point_jacobian(position: Matrix, joint_axes, joint_types, variables, columns: int) -> Matrix:
+    """6xn geometric Jacobian of a point at ``position`` moved by the first ``columns`` joints.
+
+    Rows ``[vx, vy, vz, wx, wy, wz]`` in the chain's base axes. The linear rows are the partial
+    derivatives of the (simplified) position, which equal ``z x (p - o)`` for revolute and ``z``
+    for prismatic joints but keep merged angles such as ``sin(q1 + q2)``.
+    """
+    J = zeros(6, len(variables))
+    for j in range(columns):
+        J[:3, j] = position.diff(variables[j]).applyfunc(expand_mul)
+        if joint_types[j] == "r":
+            J[3:, j] = joint_axes[j]
+    return J
