@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sympy import ImmutableMatrix, Matrix, cos, eye, expand_mul, sin, zeros
+from sympy import Add, ImmutableMatrix, Matrix, Mul, cos, eye, expand_mul, sin, zeros
 
 from moro._dh_rows import DHRow
 
@@ -161,6 +161,31 @@ def homogeneous(rotation: Matrix, position: Matrix) -> ImmutableMatrix:
     return ImmutableMatrix(H)
 
 
+def _factor_derivative(factor, variable):
+    """d factor / d variable, short-cut for ``cos(u)``/``sin(u)`` with du/dvariable = 1."""
+    if isinstance(factor, (cos, sin)) and factor.args[0].diff(variable) == 1:
+        return -sin(factor.args[0]) if isinstance(factor, cos) else cos(factor.args[0])
+    return factor.diff(variable)
+
+
+def sum_of_products_derivative(expression, variable):
+    """Derivative of an expanded sum of products, term by term and factor by factor.
+
+    Equal to ``expression.diff(variable)`` but several times faster on the large expanded sums
+    of forward kinematics, and it keeps merged angles (``d cos(q1 + q2)/dq1 = -sin(q1 + q2)``).
+    """
+    derivatives = {}
+    terms = []
+    for term in Add.make_args(expression):
+        factors = Mul.make_args(term)
+        for k, factor in enumerate(factors):
+            if factor.has(variable):
+                if factor not in derivatives:
+                    derivatives[factor] = _factor_derivative(factor, variable)
+                terms.append(Mul(*factors[:k], derivatives[factor], *factors[k + 1 :]))
+    return Add(*terms)
+
+
 def point_jacobian(position: Matrix, joint_axes, joint_types, variables, columns: int) -> Matrix:
     """6xn geometric Jacobian of a point at ``position`` moved by the first ``columns`` joints.
 
@@ -170,7 +195,7 @@ def point_jacobian(position: Matrix, joint_axes, joint_types, variables, columns
     """
     J = zeros(6, len(variables))
     for j in range(columns):
-        J[:3, j] = position.diff(variables[j]).applyfunc(expand_mul)
+        J[:3, j] = position.applyfunc(lambda x: sum_of_products_derivative(x, variables[j]))
         if joint_types[j] == "r":
             J[3:, j] = joint_axes[j]
     return J
