@@ -214,6 +214,24 @@ class Robot:
     def _point_jacobian(self, position: Matrix, columns: int) -> Matrix:
         return kinematics.point_jacobian(position, self._chain.joint_axes, self.joint_types, self.qs, columns)
 
+    # ------------------------------------------------------------------ numeric model
+    def numeric(self, parameters=None):
+        """The Pinocchio-backed :class:`~moro.numeric.NumericRobot` under ``parameters``.
+
+        ``parameters`` maps the non-joint symbols (lengths, masses, ``g``) to numbers. The
+        result is cached per parameter set until a dynamic parameter or a limit is set.
+        """
+        from moro._numeric_values import checked_parameters
+
+        values = checked_parameters(parameters)
+        key = ("numeric", frozenset(values.items()))
+        if key not in self._derived:
+            from moro._robot_chain import robot_chain
+            from moro.numeric import NumericRobot
+
+            self._derived[key] = NumericRobot(*robot_chain(self, values))
+        return self._derived[key]
+
     # ------------------------------------------------------------------ limits
     @property
     def joint_limits(self) -> list[tuple]:

@@ -1,0 +1,150 @@
+"""The engine-neutral chain: a serial robot as numbers only.
+
+A :class:`Chain` lists its joints from the base outwards. Each :class:`Joint` is placed in the
+frame of its parent joint (the world frame for the first one) by a 4x4 ``placement``; it then
+rotates about, or slides along, its unit ``axis`` expressed in that placed frame. The link a
+joint carries has an optional :class:`Inertial` in the joint frame. Named frames (the DH frames
+{0..n} and the tool) hang on a joint (index 1..n) or on the world (index 0) with a fixed
+placement. Units: metres, radians, kilograms; arrays are NumPy ``float64``.
+
+DH rows become a chain with :func:`dh_chain`: standard DH row ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``
+puts the joint first (``pre = I``, ``post = Rz(theta0) Tz(d0) Tx(a) Rx(alpha)``); modified DH
+``Rx(alpha) Tx(a) Rz(theta) Tz(d)`` has ``pre = Rx(alpha) Tx(a)``, ``post = Rz(theta0) Tz(d0)``,
+where ``theta0``/``d0`` are the constant parts (the joint offset for the joint's own entry).
+Joint i is placed at ``post_{i-1} pre_i`` (``post_0`` is the base); frame {i} is ``post_i`` on
+joint i; the tool is ``post_n tool`` on joint n.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+REVOLUTE = "revolute"
+PRISMATIC = "prismatic"
+DEFAULT_VELOCITY_LIMIT = 10.0  # rad/s or m/s, used when a robot states none
+DEFAULT_EFFORT_LIMIT = 1000.0  # N m or N, used when a robot states none
+
+
+@dataclass(frozen=True)
+class Inertial:
+    """Mass (kg), centre of mass (m) and inertia about the centre of mass (kg m^2), joint axes."""
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+    def transformed(self, placement: np.ndarray) -> Inertial:
+        """The same body seen from a frame in which the current frame sits at ``placement``."""
+        R, p = placement[:3, :3], placement[:3, 3]
+        return Inertial(self.mass, R @ self.com + p, R @ self.inertia @ R.T)
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One actuated joint: its motion, placement in the parent joint frame, limits and link."""
+
+    name: str
+    kind: str
+    placement: np.ndarray
+    axis: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    lower: float = -np.inf
+    upper: float = np.inf
+    velocity: float = DEFAULT_VELOCITY_LIMIT
+    effort: float = DEFAULT_EFFORT_LIMIT
+    inertial: Inertial | None = None
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A named frame fixed to joint ``parent`` (1-based; 0 is the world) at ``placement``."""
+
+    name: str
+    parent: int
+    placement: np.ndarray
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A serial robot in numbers: joints base-to-tip, named frames, gravity (m/s^2, world)."""
+
+    joints: tuple[Joint, ...]
+    frames: tuple[Frame, ...]
+    tool_frame: str
+    gravity: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
+    has_inertials: bool = False
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    def frame(self, name: str) -> Frame:
+        for frame in self.frames:
+            if frame.name == name:
+                return frame
+        raise KeyError(name)
+
+
+def rot_x(angle: float) -> np.ndarray:
+    """4x4 rotation about x by ``angle`` (rad)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+
+def rot_z(angle: float) -> np.ndarray:
+    """4x4 rotation about z by ``angle`` (rad)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def translation(x: float = 0.0, y: float = 0.0, z: float = 0.0) -> np.ndarray:
+    """4x4 pure translation (m)."""
+    H = np.eye(4)
+    H[:3, 3] = (x, y, z)
+    return H
+
+
+@dataclass(frozen=True)
+class NumericDHRow:
+    """A DH row in numbers: ``a``, ``alpha``, the constant parts ``d0``/``theta0``, joint type."""
+
+    a: float
+    alpha: float
+    d0: float
+    theta0: float
+    joint_type: str  # "r" or "p"
+
+
+def _row_pre_post(row: NumericDHRow, convention: str) -> tuple[np.ndarray, np.ndarray]:
+    """Constant transforms before and after the joint motion of one row."""
+    joint_side = rot_z(row.theta0) @ translation(z=row.d0)
+    if convention == "standard":
+        return np.eye(4), joint_side @ translation(x=row.a) @ rot_x(row.alpha)
+    return rot_x(row.alpha) @ translation(x=row.a), joint_side
+
+
+def dh_chain(
+    rows: list[NumericDHRow],
+    convention: str,
+    *,
+    base: np.ndarray,
+    tool: np.ndarray,
+    names: list[str],
+    limits: list[tuple[float, float]],
+    inertials: list[Inertial] | None,
+    gravity: np.ndarray,
+) -> Chain:
+    """The chain of numeric DH rows; inertials are given in the DH link frames {i}."""
+    joints, frames = [], [Frame("frame0", 0, base)]
+    previous_post = base
+    for i, row in enumerate(rows):
+        pre, post = _row_pre_post(row, convention)
+        inertial = inertials[i].transformed(post) if inertials is not None else None
+        kind = REVOLUTE if row.joint_type == "r" else PRISMATIC
+        lower, upper = limits[i]
+        joints.append(Joint(names[i], kind, previous_post @ pre, lower=lower, upper=upper, inertial=inertial))
+        frames.append(Frame(f"frame{i + 1}", i + 1, post))
+        previous_post = post
+    frames.append(Frame("tool", len(rows), previous_post @ tool))
+    return Chain(tuple(joints), tuple(frames), "tool", np.asarray(gravity, dtype=float), inertials is not None)

@@ -1,0 +1,208 @@
+"""The numeric robot: Pinocchio-backed kinematics and dynamics of a chain, in microseconds.
+
+Every method accepts one configuration ``(dof,)`` or a batch ``(N, dof)`` and returns ``(...)``
+or ``(N, ...)``. Poses are 4x4 homogeneous matrices in the world frame; Jacobians are 6 x dof
+with rows ``[vx, vy, vz, wx, wy, wz]`` in world axes (Pinocchio's ``LOCAL_WORLD_ALIGNED``) for
+the origin of the frame; joint positions in rad or m, torques in N m or N. ``model`` and
+``data`` are the Pinocchio objects, for going further with Pinocchio itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from moro._batch_kinematics import BatchKinematics
+from moro.chain import Chain
+
+__all__ = ["NumericRobot"]
+
+
+def _as_state(value, name: str, dof: int) -> np.ndarray:
+    """``value`` as a float64 ``(dof,)`` or ``(N, dof)`` array of finite reals."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        array = value
+    else:
+        if isinstance(value, str):
+            raise TypeError(f"{name} must be an array of numbers, got the string {value!r}")
+        try:
+            array = np.asarray(value)
+        except Exception as error:
+            raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__}") from error
+        if np.iscomplexobj(array):
+            raise ValueError(f"{name} must be real, got complex values {array.tolist()}")
+        if array.dtype.kind not in "biuf":
+            try:
+                array = array.astype(float)
+            except (TypeError, ValueError) as error:
+                raise TypeError(f"{name} must be an array of real numbers, got {array.dtype} values") from error
+        array = array.astype(float)
+    if array.shape[-1:] != (dof,) or array.ndim > 2:
+        raise ValueError(f"{name} has shape {array.shape}, expected ({dof},) or (N, {dof}) for this {dof}-joint robot")
+    if not np.isfinite(array.sum()) and not np.isfinite(array).all():
+        raise ValueError(f"{name} must be finite, got {array.tolist()}")
+    return array
+
+
+class NumericRobot:
+    """Fast numeric model of a serial chain (see the module docstring for conventions).
+
+    Build it with ``robot.numeric(parameters)`` or ``NumericRobot(chain)``. Frames are chosen by
+    DH frame index ``0..dof``, by ``"tool"`` (the default) or by the name of a chain frame.
+    """
+
+    def __init__(self, chain: Chain, dynamics_errors: dict | None = None):
+        from moro.adapters.pinocchio import build_model
+
+        self.chain = chain
+        self._dynamics_errors = dict(dynamics_errors or {})
+        self.model, self._frame_ids = build_model(chain)
+        self.data = self.model.createData()
+        self._tool_id = self._frame_ids[chain.tool_frame]
+        self._batch = BatchKinematics(chain)
+        self.dof = chain.dof
+        self.frame_names = [frame.name for frame in chain.frames]
+        self.joint_limits = np.array([[joint.lower, joint.upper] for joint in chain.joints])
+        self.joint_limits.setflags(write=False)
+        self._pool = None
+
+    def __getstate__(self):
+        return {"chain": self.chain, "dynamics_errors": self._dynamics_errors}
+
+    def __setstate__(self, state):
+        self.__init__(state["chain"], state["dynamics_errors"])
+
+    def __repr__(self) -> str:
+        return f"NumericRobot(dof={self.dof}, frames={self.frame_names})"
+
+    # ------------------------------------------------------------------ frames
+    def _frame_name(self, frame) -> str:
+        if frame is None:
+            return self.chain.tool_frame
+        if isinstance(frame, str):
+            if frame not in self._frame_ids:
+                raise ValueError(f"frame {frame!r} is not a frame of this robot; expected one of {self.frame_names}")
+            return frame
+        if isinstance(frame, (int, np.integer)) and not isinstance(frame, bool):
+            if not 0 <= frame <= self.dof:
+                raise ValueError(f"frame index {frame} out of range: expected 0 to {self.dof}, or 'tool'")
+            return f"frame{int(frame)}"
+        raise TypeError(f"frame must be an index 0..{self.dof}, a frame name or None, got {type(frame).__name__}")
+
+    def fk(self, q, frame=None) -> np.ndarray:
+        """Pose of ``frame`` (default the tool): ``(4, 4)``, or ``(N, 4, 4)`` for a batch."""
+        q = _as_state(q, "q", self.dof)
+        name = self._frame_name(frame)
+        if q.ndim == 2:
+            return self._batch.poses(q, [name])[:, 0]
+        import pinocchio as pin
+
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, self._frame_ids[name]).homogeneous
+
+    def frames(self, q) -> np.ndarray:
+        """Poses of every chain frame in ``frame_names`` order ({0}..{n}, then the tool).
+
+        Shape ``(F, 4, 4)``, or ``(N, F, 4, 4)`` for a batch.
+        """
+        q = _as_state(q, "q", self.dof)
+        poses = self._batch.poses(np.atleast_2d(q), self.frame_names)
+        return poses if q.ndim == 2 else poses[0]
+
+    def jacobian(self, q, frame=None) -> np.ndarray:
+        """Geometric Jacobian of the origin of ``frame``: ``(6, dof)`` or ``(N, 6, dof)``."""
+        q = _as_state(q, "q", self.dof)
+        name = self._frame_name(frame)
+        if q.ndim == 2:
+            return self._batch.jacobian(q, name)
+        import pinocchio as pin
+
+        return pin.computeFrameJacobian(
+            self.model, self.data, q, self._frame_ids[name], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+
+    # ------------------------------------------------------------------ dynamics
+    def _require_dynamics(self, *needs: str) -> None:
+        for need in needs:
+            reason = self._dynamics_errors.get(need)
+            if reason is not None:
+                raise ValueError(reason)
+
+    def _states(self, *named) -> list[np.ndarray]:
+        states = [_as_state(value, name, self.dof) for name, value in named]
+        shapes = {s.shape for s in states}
+        if len(shapes) > 1:
+            names = ", ".join(name for name, _ in named)
+            raise ValueError(f"{names} must have the same shape, got {[s.shape for s in states]}")
+        return states
+
+    def _per_configuration(self, function, *states) -> np.ndarray:
+        if states[0].ndim == 1:
+            return np.array(function(self.model, self.data, *states))
+        return np.array([function(self.model, self.data, *row) for row in zip(*states)])
+
+    def rnea(self, q, qd, qdd) -> np.ndarray:
+        """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``."""
+        self._require_dynamics("inertials", "gravity")
+        import pinocchio as pin
+
+        q, qd, qdd = self._states(("q", q), ("qd", qd), ("qdd", qdd))
+        if q.ndim == 2 and q.shape[0] >= 64:
+            return self._rnea_in_parallel(q, qd, qdd)
+        return self._per_configuration(pin.rnea, q, qd, qdd)
+
+    def _rnea_in_parallel(self, q, qd, qdd) -> np.ndarray:
+        import os
+
+        import pinocchio as pin
+
+        threads = max(1, min(os.cpu_count() or 1, 8))
+        if self._pool is None or self._pool.size() != threads:
+            self._pool = pin.ModelPool(self.model, threads)
+        tau = np.empty((self.dof, q.shape[0]), order="F")
+        pin.rneaInParallel(threads, self._pool, np.asfortranarray(q.T), np.asfortranarray(qd.T), np.asfortranarray(qdd.T), tau)
+        return tau.T.copy()
+
+    def aba(self, q, qd, tau) -> np.ndarray:
+        """Forward dynamics ``qdd = M(q)^-1 (tau - C qd - g)``: ``(dof,)`` or ``(N, dof)``."""
+        self._require_dynamics("inertials", "gravity")
+        import pinocchio as pin
+
+        q, qd, tau = self._states(("q", q), ("qd", qd), ("tau", tau))
+        return self._per_configuration(pin.aba, q, qd, tau)
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """Joint-space inertia matrix ``M(q)``, symmetric: ``(dof, dof)`` or ``(N, dof, dof)``."""
+        self._require_dynamics("inertials")
+        import pinocchio as pin
+
+        (q,) = self._states(("q", q))
+
+        def crba(model, data, q_row):
+            M = pin.crba(model, data, q_row)
+            return np.triu(M) + np.triu(M, 1).T
+
+        return self._per_configuration(crba, q)
+
+    def coriolis_matrix(self, q, qd) -> np.ndarray:
+        """Coriolis matrix ``C(q, qd)`` with ``C qd`` the velocity-product torques (Pinocchio's)."""
+        self._require_dynamics("inertials")
+        import pinocchio as pin
+
+        q, qd = self._states(("q", q), ("qd", qd))
+        return self._per_configuration(pin.computeCoriolisMatrix, q, qd)
+
+    def gravity(self, q) -> np.ndarray:
+        """Generalized gravity torques ``g(q)``: ``(dof,)`` or ``(N, dof)``."""
+        self._require_dynamics("inertials", "gravity")
+        import pinocchio as pin
+
+        (q,) = self._states(("q", q))
+        return self._per_configuration(pin.computeGeneralizedGravity, q)
+
+    def nle(self, q, qd) -> np.ndarray:
+        """Nonlinear effects ``C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``."""
+        self._require_dynamics("inertials", "gravity")
+        import pinocchio as pin
+
+        q, qd = self._states(("q", q), ("qd", qd))
+        return self._per_configuration(pin.nonLinearEffects, q, qd)
