@@ -1,0 +1,125 @@
+"""A catalogue of serial robots with published Denavit-Hartenberg tables.
+
+Each function returns a fresh :class:`~moro.Robot` with symbolic joints (``moro.abc.q1..q6`` and
+``q_7(t)``) and numeric geometry in metres and radians, with its joint limits. Sources are cited
+per robot; see ``shared/spec/reference-robots.md`` for the values the tests check.
+"""
+
+from __future__ import annotations
+
+from sympy import diag, pi, rad
+from sympy.physics.vector import dynamicsymbols
+
+from moro.abc import q1, q2, q3, q4, q5, q6
+from moro.core import Robot
+from moro.transformations import htmtra
+
+__all__ = ["planar_2r", "puma560", "stanford", "ur5", "ur5e", "ur10", "panda"]
+
+q7 = dynamicsymbols("q_7")
+
+
+def planar_2r(l1=1, l2=1) -> Robot:
+    """Planar RR arm in the xy-plane with link lengths ``l1``, ``l2`` (numbers or symbols)."""
+    return Robot((l1, 0, 0, q1, "r"), (l2, 0, 0, q2, "r"))
+
+
+def puma560() -> Robot:
+    """Puma 560, standard DH (Corke and Armstrong-Helouvry), rigid-body dynamics, no pedestal.
+
+    Gravity is ``(0, 0, -9.81)`` in the base frame; add the 0.67183 m pedestal as
+    ``base=htmtra(z=0.67183)`` if wanted.
+    """
+    robot = Robot(
+        (0, pi / 2, 0, q1),
+        (0.4318, 0, 0, q2),
+        (0.0203, -pi / 2, 0.15005, q3),
+        (0, pi / 2, 0.4318, q4),
+        (0, -pi / 2, 0, q5),
+        (0, 0, 0, q6),
+    )
+    robot.joint_limits = [(rad(-a), rad(a)) for a in (160, 110, 135, 266, 100, 266)]
+    robot.masses = [0, 17.4, 4.8, 0.82, 0.34, 0.09]
+    robot.cm_positions = [
+        (0, 0, 0),
+        (-0.3638, 0.006, 0.2275),
+        (-0.0203, -0.0141, 0.070),
+        (0, 0.019, 0),
+        (0, 0, 0),
+        (0, 0, 0.032),
+    ]
+    robot.inertia_tensors = [
+        diag(0, 0.35, 0),
+        diag(0.13, 0.524, 0.539),
+        diag(0.066, 0.086, 0.0125),
+        diag(1.8e-3, 1.3e-3, 1.8e-3),
+        diag(0.3e-3, 0.4e-3, 0.3e-3),
+        diag(0.15e-3, 0.15e-3, 0.04e-3),
+    ]
+    robot.gravity = (0, 0, -9.81)
+    return robot
+
+
+def stanford() -> Robot:
+    """Stanford arm, standard DH; joint 3 is prismatic with ``d3`` in [0.3048, 1.27] m."""
+    robot = Robot(
+        (0, -pi / 2, 0.412, q1),
+        (0, pi / 2, 0.154, q2),
+        (0.0203, 0, q3, -pi / 2, "p"),
+        (0, -pi / 2, 0, q4),
+        (0, pi / 2, 0, q5),
+        (0, 0, 0, q6),
+    )
+    robot.joint_limits = [(-pi, pi), (-pi, pi), (0.3048, 1.27), (-pi, pi), (-pi, pi), (-pi, pi)]
+    return robot
+
+
+def _universal_robot(a, d) -> Robot:
+    """A Universal Robots arm from its published standard-DH ``a`` and ``d`` (limits +-2 pi)."""
+    alphas = (pi / 2, 0, 0, pi / 2, -pi / 2, 0)
+    joints = (q1, q2, q3, q4, q5, q6)
+    names = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
+    robot = Robot(*zip(a, alphas, d, joints), joint_names=names)
+    robot.joint_limits = [(-2 * pi, 2 * pi)] * 6
+    return robot
+
+
+def ur5() -> Robot:
+    """Universal Robots UR5 (CB3), manufacturer's standard DH; the tip is the ``tool0`` flange."""
+    return _universal_robot((0, -0.425, -0.39225, 0, 0, 0), (0.089159, 0, 0, 0.10915, 0.09465, 0.0823))
+
+
+def ur5e() -> Robot:
+    """Universal Robots UR5e, manufacturer's standard DH."""
+    return _universal_robot((0, -0.425, -0.3922, 0, 0, 0), (0.1625, 0, 0, 0.1333, 0.0997, 0.0996))
+
+
+def ur10() -> Robot:
+    """Universal Robots UR10 (CB3), manufacturer's standard DH."""
+    return _universal_robot((0, -0.612, -0.5723, 0, 0, 0), (0.1273, 0, 0, 0.163941, 0.1157, 0.0922))
+
+
+def panda() -> Robot:
+    """Franka Emika Panda, manufacturer's modified (Craig) DH, the flange (0.107 m) as tool."""
+    robot = Robot(
+        (0, 0, 0.333, q1),
+        (0, -pi / 2, 0, q2),
+        (0, pi / 2, 0.316, q3),
+        (0.0825, pi / 2, 0, q4),
+        (-0.0825, -pi / 2, 0.384, q5),
+        (0, pi / 2, 0, q6),
+        (0.088, pi / 2, 0, q7),
+        convention="modified",
+        tool=htmtra(z=0.107),
+        joint_names=[f"panda_joint{i}" for i in range(1, 8)],
+    )
+    robot.joint_limits = [
+        (-2.8973, 2.8973),
+        (-1.7628, 1.7628),
+        (-2.8973, 2.8973),
+        (-3.0718, -0.0698),
+        (-2.8973, 2.8973),
+        (-0.0175, 3.7525),
+        (-2.8973, 2.8973),
+    ]
+    return robot
