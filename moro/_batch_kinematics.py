@@ -29,12 +29,8 @@ def rotation_taking_z_to(axis: np.ndarray) -> np.ndarray:
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of two ``(N, 3)`` arrays."""
-    out = np.empty_like(b)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
+    """Cross products of two ``(3, N)`` arrays of column vectors."""
+    return np.stack((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]))
 
 
 class BatchKinematics:
@@ -57,35 +53,46 @@ class BatchKinematics:
             A = alignments[frame.parent - 1] if frame.parent > 0 else np.eye(3)
             self.frames[frame.name] = (frame.parent, A.T @ frame.placement[:3, :3], A.T @ frame.placement[:3, 3])
 
+    @staticmethod
+    def _place(columns: np.ndarray, p: np.ndarray, R_place: np.ndarray, p_place: np.ndarray):
+        """World pose of a frame placed at ``(R_place, p_place)`` in the frame ``(columns, p)``.
+
+        Batches are component-major: ``columns[k, i]`` is the ``(N,)`` array of entry ``(i, k)``
+        of the rotations and ``p[i]`` that of the positions, so a placement is two matrix
+        products over the whole batch and a joint motion only touches contiguous rows.
+        """
+        flat = columns.reshape(3, -1)
+        placed = (R_place.T @ flat).reshape(columns.shape)
+        return placed, p + (p_place @ flat).reshape(p.shape)
+
     def joint_poses(self, q: np.ndarray):
-        """World ``(R, p)`` of every joint frame before and after its motion, for ``(N, dof)`` q."""
+        """World poses of every joint frame before and after its motion, for ``(N, dof)`` q.
+
+        Returns two lists of ``(columns, p)`` pairs, shapes ``(3, 3, N)`` and ``(3, N)``.
+        """
         n = q.shape[0]
-        R = np.broadcast_to(np.eye(3), (n, 3, 3))
-        p = np.zeros((n, 3))
+        q_rows = np.ascontiguousarray(q.T)
+        cosines, sines = np.cos(q_rows), np.sin(q_rows)
+        columns = np.repeat(np.eye(3)[:, :, None], n, axis=2)
+        p = np.zeros((3, n))
         axes, bodies = [], []
         for i, (R_place, p_place) in enumerate(self.placements):
-            R_joint = (R.reshape(-1, 3) @ R_place).reshape(n, 3, 3)
-            p_joint = p + R @ p_place
-            axes.append((R_joint, p_joint))
+            columns, p = self._place(columns, p, R_place, p_place)
+            axes.append((columns, p))
             if self.revolute[i]:
-                c, s = np.cos(q[:, i])[:, None], np.sin(q[:, i])[:, None]
-                R = np.empty_like(R_joint)
-                R[:, :, 0] = R_joint[:, :, 0] * c + R_joint[:, :, 1] * s
-                R[:, :, 1] = R_joint[:, :, 1] * c - R_joint[:, :, 0] * s
-                R[:, :, 2] = R_joint[:, :, 2]
-                p = p_joint
+                c, s = cosines[i], sines[i]
+                x, y, z = columns
+                columns = np.stack((x * c + y * s, y * c - x * s, z))
             else:
-                R = R_joint
-                p = p_joint + R_joint[:, :, 2] * q[:, i : i + 1]
-            bodies.append((R, p))
+                p = p + columns[2] * q_rows[i]
+            bodies.append((columns, p))
         return axes, bodies
 
     def _frame_pose(self, name: str, bodies, n: int):
         parent, R_frame, p_frame = self.frames[name]
         if parent == 0:
-            return np.broadcast_to(R_frame, (n, 3, 3)), np.broadcast_to(p_frame, (n, 3))
-        R, p = bodies[parent - 1]
-        return (R.reshape(-1, 3) @ R_frame).reshape(n, 3, 3), p + R @ p_frame
+            return np.repeat(R_frame.T[:, :, None], n, axis=2), np.repeat(p_frame[:, None], n, axis=1)
+        return self._place(*bodies[parent - 1], R_frame, p_frame)
 
     def poses(self, q: np.ndarray, names) -> np.ndarray:
         """``(N, len(names), 4, 4)`` world poses of the named frames."""
@@ -94,9 +101,9 @@ class BatchKinematics:
         out = np.zeros((n, len(names), 4, 4))
         out[:, :, 3, 3] = 1.0
         for k, name in enumerate(names):
-            R, p = self._frame_pose(name, bodies, n)
-            out[:, k, :3, :3] = R
-            out[:, k, :3, 3] = p
+            columns, p = self._frame_pose(name, bodies, n)
+            out[:, k, :3, :3] = columns.transpose(2, 1, 0)
+            out[:, k, :3, 3] = p.T
         return out
 
     def jacobian(self, q: np.ndarray, name: str) -> np.ndarray:
@@ -105,13 +112,13 @@ class BatchKinematics:
         axes, bodies = self.joint_poses(q)
         parent = self.frames[name][0]
         _, point = self._frame_pose(name, bodies, n)
-        J = np.zeros((n, 6, dof))
+        J = np.zeros((6, dof, n))
         for i in range(parent):
-            R_joint, p_joint = axes[i]
-            z = R_joint[:, :, 2]
+            columns, p_joint = axes[i]
+            z = columns[2]
             if self.revolute[i]:
-                J[:, :3, i] = _cross(z, point - p_joint)
-                J[:, 3:, i] = z
+                J[:3, i] = _cross(z, point - p_joint)
+                J[3:, i] = z
             else:
-                J[:, :3, i] = z
-        return J
+                J[:3, i] = z
+        return J.transpose(2, 0, 1).copy()

@@ -9,12 +9,32 @@ the origin of the frame; joint positions in rad or m, torques in N m or N. ``mod
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from moro._batch_kinematics import BatchKinematics
 from moro.chain import Chain
 
 __all__ = ["NumericRobot"]
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _plain_vectors(shape: tuple, *arrays) -> bool:
+    """True when every array is already a float64 ndarray of ``shape`` (the fast path)."""
+    for array in arrays:
+        if type(array) is not np.ndarray or array.shape != shape or array.dtype is not _FLOAT64:
+            return False
+    return True
+
+
+def _finite_vector(array: np.ndarray) -> bool:
+    """True when a 1-D float array holds no NaN or inf (a float sum, cheaper than NumPy here).
+
+    A sum that overflows reports False; callers then run the exact check.
+    """
+    return math.isfinite(sum(array.tolist()))
 
 
 def _as_state(value, name: str, dof: int) -> np.ndarray:
@@ -55,6 +75,7 @@ class NumericRobot:
 
         self.chain = chain
         self._dynamics_errors = dict(dynamics_errors or {})
+        self._dynamics_ready = not any(self._dynamics_errors.values())
         self.model, self._frame_ids = build_model(chain)
         self.data = self.model.createData()
         self._tool_id = self._frame_ids[chain.tool_frame]
@@ -64,6 +85,11 @@ class NumericRobot:
         self.joint_limits = np.array([[joint.lower, joint.upper] for joint in chain.joints])
         self.joint_limits.setflags(write=False)
         self._pool = None
+        self._shape = (self.dof,)
+        import pinocchio
+
+        self._pin = pinocchio
+        self._world_aligned = pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
     def __getstate__(self):
         return {"chain": self.chain, "dynamics_errors": self._dynamics_errors}
@@ -90,14 +116,15 @@ class NumericRobot:
 
     def fk(self, q, frame=None) -> np.ndarray:
         """Pose of ``frame`` (default the tool): ``(4, 4)``, or ``(N, 4, 4)`` for a batch."""
+        if frame is None and _plain_vectors(self._shape, q) and _finite_vector(q):
+            self._pin.forwardKinematics(self.model, self.data, q)
+            return self._pin.updateFramePlacement(self.model, self.data, self._tool_id).homogeneous
         q = _as_state(q, "q", self.dof)
         name = self._frame_name(frame)
         if q.ndim == 2:
             return self._batch.poses(q, [name])[:, 0]
-        import pinocchio as pin
-
-        pin.forwardKinematics(self.model, self.data, q)
-        return pin.updateFramePlacement(self.model, self.data, self._frame_ids[name]).homogeneous
+        self._pin.forwardKinematics(self.model, self.data, q)
+        return self._pin.updateFramePlacement(self.model, self.data, self._frame_ids[name]).homogeneous
 
     def frames(self, q) -> np.ndarray:
         """Poses of every chain frame in ``frame_names`` order ({0}..{n}, then the tool).
@@ -110,15 +137,13 @@ class NumericRobot:
 
     def jacobian(self, q, frame=None) -> np.ndarray:
         """Geometric Jacobian of the origin of ``frame``: ``(6, dof)`` or ``(N, 6, dof)``."""
+        if frame is None and _plain_vectors(self._shape, q) and _finite_vector(q):
+            return self._pin.computeFrameJacobian(self.model, self.data, q, self._tool_id, self._world_aligned)
         q = _as_state(q, "q", self.dof)
         name = self._frame_name(frame)
         if q.ndim == 2:
             return self._batch.jacobian(q, name)
-        import pinocchio as pin
-
-        return pin.computeFrameJacobian(
-            self.model, self.data, q, self._frame_ids[name], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        )
+        return self._pin.computeFrameJacobian(self.model, self.data, q, self._frame_ids[name], self._world_aligned)
 
     # ------------------------------------------------------------------ dynamics
     def _require_dynamics(self, *needs: str) -> None:
@@ -142,6 +167,12 @@ class NumericRobot:
 
     def rnea(self, q, qd, qdd) -> np.ndarray:
         """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``."""
+        if self._dynamics_ready and _plain_vectors(self._shape, q, qd, qdd):
+            # A NaN or inf anywhere in the inputs reaches every torque it touches (0 * nan is
+            # nan), so a finite result means finite inputs; otherwise the full check reports it.
+            tau = self._pin.rnea(self.model, self.data, q, qd, qdd).copy()
+            if _finite_vector(tau):
+                return tau
         self._require_dynamics("inertials", "gravity")
         import pinocchio as pin
 
@@ -164,6 +195,10 @@ class NumericRobot:
 
     def aba(self, q, qd, tau) -> np.ndarray:
         """Forward dynamics ``qdd = M(q)^-1 (tau - C qd - g)``: ``(dof,)`` or ``(N, dof)``."""
+        if self._dynamics_ready and _plain_vectors(self._shape, q, qd, tau):
+            qdd = self._pin.aba(self.model, self.data, q, qd, tau).copy()
+            if _finite_vector(qdd):
+                return qdd
         self._require_dynamics("inertials", "gravity")
         import pinocchio as pin
 
