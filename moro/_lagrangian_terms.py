@@ -1,0 +1,208 @@
+"""Joint-space inertia and Coriolis matrices of a serial chain, in canonical trigonometric form.
+
+Each link's contribution ``M_i = m_i Jvᵀ Jv + Jwᵀ I_i Jw`` is built from the CoM Jacobian of link
+``i`` expressed in the link's own frame {i}: there the axis and a point of joint ``k`` depend only
+on ``q_{k+1} .. q_i``, so the expressions stay small, and every product is reduced at once by
+:mod:`moro._trig_polynomial` (no ``simplify``). ``C`` comes from the Christoffel symbols of ``M``,
+differentiated term by term. Joint variables are plain ``Dummy`` symbols here; the caller maps them
+back to ``q_i(t)`` and ``q̇_i``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sympy import Dummy, Expr, Matrix, cos, expand_mul, sin
+
+from moro import _symbolic_kinematics as kinematics
+from moro._dh_rows import DHRow
+from moro._trig_polynomial import (
+    HALF,
+    TrigAlgebra,
+    TrigPoly,
+    cross,
+    dot,
+    matrix_vector,
+    transpose_vector,
+)
+
+
+@dataclass(frozen=True)
+class LinkGeometry:
+    """Row ``i`` of a DH table seen from its own frame {i}.
+
+    ``rotation``/``position``: pose of {i} in {i-1} (3x3, 3x1); ``offset``: ``rotationᵀ·position``,
+    the vector from the origin of {i-1} to that of {i} in axes of {i}; ``axis``/``axis_point``: unit
+    axis of joint ``i`` and a point on it, in frame {i} (constant for a revolute joint).
+    """
+
+    rotation: Matrix
+    position: Matrix
+    offset: Matrix
+    axis: Matrix
+    axis_point: Matrix
+
+
+def link_geometry(
+    row: DHRow, convention: str, variable: Expr, cos_theta=None, sin_theta=None
+) -> LinkGeometry:
+    """:class:`LinkGeometry` of ``row`` (standard or modified DH) with ``variable`` as joint variable.
+
+    ``cos_theta``/``sin_theta`` replace ``cos(theta)``/``sin(theta)`` when given (e.g. by symbols).
+    """
+    substitution = {row.variable: variable}
+    theta, d = row.theta.xreplace(substitution), row.d.xreplace(substitution)
+    c = cos(theta) if cos_theta is None else cos_theta
+    s = sin(theta) if sin_theta is None else sin_theta
+    a, ca, sa = row.a, cos(row.alpha), sin(row.alpha)
+    Rz = Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    Rx = kinematics.elementary_rotation("x", row.alpha)
+    if convention == kinematics.STANDARD:
+        rotation = Rz * Rx
+        position = Matrix([a * c, a * s, d])
+        offset = Matrix([a, d * sa, d * ca])
+        axis = Matrix([0, sa, ca])
+        axis_point = -offset
+    else:
+        rotation = Rx * Rz
+        position = Matrix([a, -d * sa, d * ca])
+        offset = Matrix([a * c, -a * s, d])
+        axis, axis_point = Matrix([0, 0, 1]), Matrix([0, 0, 0])
+    return LinkGeometry(
+        *(m.applyfunc(expand_mul) for m in (rotation, position, offset, axis, axis_point))
+    )
+
+
+@dataclass(frozen=True)
+class JointSymbols:
+    """Plain ``Dummy`` stand-ins for ``q_i``, ``q̇_i``, ``q̈_i`` and the algebra over their angles.
+
+    Differentiating with respect to a ``Dummy`` is much faster than with respect to ``q_i(t)``.
+    """
+
+    q: tuple
+    qd: tuple
+    qdd: tuple
+    algebra: TrigAlgebra
+
+
+def joint_symbols(rows) -> JointSymbols:
+    """Dummies for a chain; the angles are the revolute dummies, then the symbols that occur only
+    in the twists ``alpha`` (and in ``theta`` of prismatic rows), which are angles too."""
+    n = len(rows)
+    q = tuple(Dummy(f"q_{i}") for i in range(1, n + 1))
+    trig_symbols, other_symbols = set(), set()
+    for row in rows:
+        trig_symbols |= row.alpha.free_symbols
+        other_symbols |= row.a.free_symbols
+        if row.joint_type == "r":
+            other_symbols |= row.d.free_symbols
+        else:
+            trig_symbols |= row.theta.free_symbols
+    angles = [v for v, row in zip(q, rows) if row.joint_type == "r"]
+    angles += sorted(trig_symbols - other_symbols, key=str)
+    return JointSymbols(
+        q,
+        tuple(Dummy(f"qd_{i}") for i in range(1, n + 1)),
+        tuple(Dummy(f"qdd_{i}") for i in range(1, n + 1)),
+        TrigAlgebra(angles),
+    )
+
+
+class InertiaTerms:
+    """``M(q)`` per link and in total, as :class:`TrigPoly` matrices in the dummies of ``symbols``.
+
+    ``link_terms[i]`` is the contribution of link ``i + 1``; ``inertia`` is their sum.
+    """
+
+    def __init__(
+        self, rows, convention: str, symbols: JointSymbols, masses, cm_positions, inertias
+    ):
+        n = len(rows)
+        self.joint_types = [row.joint_type for row in rows]
+        self.q, self.qd = symbols.q, symbols.qd
+        self.algebra = symbols.algebra
+        to_poly = self.algebra.convert
+        self.link_terms = []
+        frame_axes: list[tuple[list, list]] = []  # joint axes and points, in the current link frame
+        for i, row in enumerate(rows):
+            geometry = link_geometry(row, convention, self.q[i])
+            R = [[to_poly(x) for x in geometry.rotation.row(r)] for r in range(3)]
+            p = [to_poly(x) for x in geometry.position]
+            frame_axes = [
+                (transpose_vector(R, u), transpose_vector(R, [s_k - p_k for s_k, p_k in zip(s, p)]))
+                for u, s in frame_axes
+            ]
+            frame_axes.append(
+                ([to_poly(x) for x in geometry.axis], [to_poly(x) for x in geometry.axis_point])
+            )
+            mass, cm = to_poly(masses[i]), [to_poly(x) for x in cm_positions[i]]
+            inertia = [[to_poly(x) for x in inertias[i].row(r)] for r in range(3)]
+            self.link_terms.append(self._link_inertia(frame_axes, mass, cm, inertia, n))
+        zero = self.algebra.constant(0)
+        self.inertia = [
+            [sum((M[j][k] for M in self.link_terms), zero) for k in range(n)] for j in range(n)
+        ]
+
+    def _link_inertia(self, frame_axes, mass: TrigPoly, cm: list, inertia: list, n: int) -> list:
+        """``m Jvᵀ Jv + Jwᵀ I Jw`` for the CoM Jacobian with the columns ``frame_axes`` (frame {i})."""
+        zero = self.algebra.constant(0)
+        linear, angular = [], []
+        for (u, s), kind in zip(frame_axes, self.joint_types):
+            if kind == "r":
+                linear.append(cross(u, [c - x for c, x in zip(cm, s)]))
+                angular.append(u)
+            else:
+                linear.append(u)
+                angular.append(None)
+        inertia_times = [None if w is None else matrix_vector(inertia, w) for w in angular]
+        M = [[zero] * n for _ in range(n)]
+        for j in range(len(frame_axes)):
+            for k in range(j, len(frame_axes)):
+                entry = mass * dot(linear[j], linear[k])
+                if angular[j] is not None and angular[k] is not None:
+                    entry = entry + dot(angular[j], inertia_times[k])
+                M[j][k] = M[k][j] = entry
+        return M
+
+    def derivative(self, poly: TrigPoly, k: int) -> TrigPoly:
+        """``∂ poly / ∂ q_k`` (0-based ``k``)."""
+        if self.joint_types[k] == "r":
+            return poly.diff_angle(self.algebra.angles.index(self.q[k]))
+        atom_ids = self.algebra._atom_ids
+        return (
+            poly.diff_atom(atom_ids[self.q[k]])
+            if self.q[k] in atom_ids
+            else self.algebra.constant(0)
+        )
+
+    def coriolis(self) -> list[list[TrigPoly]]:
+        """``C_ij = Σ_k c_ijk q̇_k`` with ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``."""
+        n = len(self.q)
+        dM = [
+            [[self.derivative(self.inertia[i][j], k) for j in range(n)] for i in range(n)]
+            for k in range(n)
+        ]
+        rates = [self.algebra.atom(qd) for qd in self.qd]
+        C = []
+        for i in range(n):
+            row = []
+            for j in range(n):
+                entry = self.algebra.constant(0)
+                for k in range(n):
+                    c_ijk = (dM[k][i][j] + dM[j][i][k] - dM[i][j][k]) * HALF
+                    entry = entry + c_ijk * rates[k]
+                row.append(entry)
+            C.append(row)
+        return C
+
+    def kinetic_energy(self, M) -> TrigPoly:
+        """``½ q̇ᵀ M q̇`` for a matrix of polynomials ``M``."""
+        rates = [self.algebra.atom(qd) for qd in self.qd]
+        n = len(rates)
+        energy = self.algebra.constant(0)
+        for j in range(n):
+            energy = energy + M[j][j] * rates[j] * rates[j] * HALF
+            for k in range(j + 1, n):
+                energy = energy + M[j][k] * rates[j] * rates[k]
+        return energy
