@@ -16,13 +16,14 @@ from moro import _symbolic_kinematics as kinematics
 from moro._dh_rows import DHRow, parse_rows
 from moro._dynamic_parameters import DynamicParameters
 from moro._robot_display import dh_table_html, dh_table_latex
+from moro._symbolic_dynamics import SymbolicDynamics
 from moro._validation import check_index, homogeneous_transform, joint_limit_pairs, three_vector
 from moro.abc import t
 
 __all__ = ["Robot"]
 
 
-class Robot:
+class Robot(SymbolicDynamics):
     """A serial robot manipulator with a symbolic (SymPy) kinematic model.
 
     Parameters
