@@ -186,6 +186,8 @@ def _rotation_state(R: Matrix, tol: float) -> bool | None:
     """Tri-state SO(3) membership of a 3x3 Matrix: ``R^T R = I`` and ``det R = 1``."""
     if _has_nonreal(R):
         return False
+    if all(e.is_number for e in R):  # the tolerance test needs floats only: evaluate once
+        R = R.evalf()
     gram = R.T * R - eye(3)
     upper = (gram[i, j] for i in range(3) for j in range(i, 3))
     determinant = R.det(method="berkowitz") - 1
@@ -224,7 +226,8 @@ def _finish(expr, floating: bool) -> Expr:
     expr = sympify(expr)
     if floating:
         return expr.evalf()
-    return simplify(expr) if expr.is_number and not expr.is_Rational else expr
+    canonical = expr.is_Rational or (expr / pi).is_Rational  # e.g. 1/2 and pi/3 stay as they are
+    return simplify(expr) if expr.is_number and not canonical else expr
 
 
 def _angle_out(angle, deg: bool) -> Expr:
