@@ -233,6 +233,19 @@ class Robot(SymbolicDynamics):
             self._derived[key] = NumericRobot(*robot_chain(self, values))
         return self._derived[key]
 
+    def to_urdf(self, path=None, *, parameters=None, name=None) -> str:
+        """URDF text of this robot, also written to ``path`` if given (see :mod:`moro.urdf`)."""
+        from moro.urdf import robot_to_urdf
+
+        return robot_to_urdf(self, path, parameters=parameters, name=name)
+
+    @classmethod
+    def from_urdf(cls, source, *, base_link=None, tip_link=None, convention="standard") -> Robot:
+        """The DH robot of a URDF serial chain: path, URDF text or arm name (see :mod:`moro.urdf`)."""
+        from moro.urdf import robot_from_urdf
+
+        return robot_from_urdf(source, base_link=base_link, tip_link=tip_link, convention=convention)
+
     # ------------------------------------------------------------------ limits
     @property
     def joint_limits(self) -> list[tuple]:
