@@ -76,14 +76,12 @@ def _angle(theta, deg: bool, name: str = "theta") -> Expr:
     return radians.evalf() if theta.has(Float) else radians
 
 
-def _matrix(value, name: str) -> Matrix:
+def _matrix(value, name: str, expected: str = "convertible to a SymPy Matrix") -> Matrix:
     """``value`` as a fresh SymPy Matrix; ``TypeError`` when it cannot become one."""
     try:
         return Matrix(value)
     except (TypeError, ValueError, SympifyError) as error:
-        raise TypeError(
-            f"{name} must be convertible to a SymPy Matrix, got {type(value).__name__}"
-        ) from error
+        raise TypeError(f"{name} must be {expected}, got {type(value).__name__}") from error
 
 
 def _square(value, n: int, name: str) -> Matrix:
@@ -96,13 +94,10 @@ def _square(value, n: int, name: str) -> Matrix:
 
 def _vector(value, name: str, n: int = 3) -> Matrix:
     """``value`` (list, tuple, column, row or 1-D array of ``n`` entries) as an ``n x 1`` column."""
-    kind = f"{n}D vector (list, tuple, {n}x1 column, 1x{n} row or 1-D array)"
-    try:
-        v = Matrix(value)
-    except (TypeError, ValueError, SympifyError) as error:
-        raise TypeError(f"{name} must be a {kind}, got {type(value).__name__}") from error
+    kind = f"a {n}D vector (list, tuple, {n}x1 column, 1x{n} row or 1-D array)"
+    v = _matrix(value, name, kind)
     if v.shape not in ((n, 1), (1, n)):
-        raise ValueError(f"{name} must be a {kind}, got shape {v.shape}")
+        raise ValueError(f"{name} must be {kind}, got shape {v.shape}")
     return v.reshape(n, 1)
 
 
@@ -238,24 +233,26 @@ def _angle_out(angle, deg: bool) -> Expr:
 # --- elementary rotations and transforms -------------------------------------------------------
 
 
+def _cos_sin(theta, deg: bool) -> tuple[Expr, Expr]:
+    t = _angle(theta, deg)
+    return cos(t), sin(t)
+
+
 def rotx(theta: Scalar, deg: bool = False) -> Matrix:
     """Rotation by ``theta`` about x: rows ``[1,0,0], [0,c,-s], [0,s,c]``."""
-    t = _angle(theta, deg)
-    c, s = cos(t), sin(t)
+    c, s = _cos_sin(theta, deg)
     return Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
 
 
 def roty(theta: Scalar, deg: bool = False) -> Matrix:
     """Rotation by ``theta`` about y: rows ``[c,0,s], [0,1,0], [-s,0,c]``."""
-    t = _angle(theta, deg)
-    c, s = cos(t), sin(t)
+    c, s = _cos_sin(theta, deg)
     return Matrix([[c, 0, s], [0, 1, 0], [-s, 0, c]])
 
 
 def rotz(theta: Scalar, deg: bool = False) -> Matrix:
     """Rotation by ``theta`` about z: rows ``[c,-s,0], [s,c,0], [0,0,1]``."""
-    t = _angle(theta, deg)
-    c, s = cos(t), sin(t)
+    c, s = _cos_sin(theta, deg)
     return Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
@@ -592,8 +589,7 @@ def rot2quat(R: MatrixLike, tol: float = 1e-9) -> Matrix:
         return antisymmetric[b - 1] if a == 0 else R[a - 1, b - 1] + R[b - 1, a - 1]
 
     r = sqrt(squares4[big]) / 2
-    q = Matrix([r if b == big else four_product(min(big, b), max(big, b)) / (4 * r)
-                for b in range(4)])  # fmt: skip
+    q = Matrix([r if b == big else four_product(*sorted((big, b))) / (4 * r) for b in range(4)])
     return _canonical(q).applyfunc(lambda e: _finish(e, R.has(Float)))
 
 
@@ -649,6 +645,5 @@ def vex(S: MatrixLike, *, tol: float = 1e-9) -> Matrix:
             f"S must be skew-symmetric (S + S^T = 0 within tol={tol}), got {S_.tolist()}"
         )
     if state is None:
-        raise ValueError(f"S: skew symmetry could not be established (S + S^T = 0 not provable), "
-                         f"got {S_.tolist()}")  # fmt: skip
+        raise ValueError(f"S: skew symmetry could not be established, got {S_.tolist()}")
     return Matrix([S_[2, 1], S_[0, 2], S_[1, 0]])

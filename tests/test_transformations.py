@@ -131,6 +131,16 @@ def test_float_degrees_are_evaluated():
     assert rotz(30.0, deg=True)[0, 0].is_Float
 
 
+def test_numpy_scalars_are_accepted():
+    assert rotx(np.float64(0.5)) == rotx(0.5)
+    assert rotz(np.int64(90), deg=True) == rotz(pi / 2)
+    assert dh(np.int32(1), 0, np.float64(2.0), 0)[:3, 3] == Matrix([1, 0, 2.0])
+    assert htmtra(np.float64(1.5))[0, 3] == 1.5
+    assert is_rotation_matrix(eye(3), tol=np.float64(1e-6)) is True
+    with pytest.raises(TypeError, match="scalar"):
+        htmtra(np.array([1, 2, 3]))
+
+
 def test_elementary_rotations_match_contract_rows():
     c, s = cos(q1), sin(q1)
     assert rotx(q1) == Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
