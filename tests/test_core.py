@@ -202,17 +202,53 @@ BAD_INPUTS = [
     ("row is a Matrix", (Matrix([l1, 0, 0, q1]),), {}, ValueError, ["row 1", "list or tuple"]),
     ("row of 3", ((l1, 0, 0),), {}, ValueError, ["row 1", "exactly 4 or 5"]),
     ("row of 6", ((l1, 0, 0, q1, "r", 1),), {}, ValueError, ["row 1", "exactly 4 or 5"]),
-    ("joint type x", ((l1, 0, 0, q1, "x"),), {}, ValueError, ["Invalid joint type", "'r'", "'p'", "'x'"]),
-    ("joint type word", ((l1, 0, 0, q1, "revolute"),), {}, ValueError, ["Invalid joint type", "'revolute'"]),
+    (
+        "joint type x",
+        ((l1, 0, 0, q1, "x"),),
+        {},
+        ValueError,
+        ["Invalid joint type", "'r'", "'p'", "'x'"],
+    ),
+    (
+        "joint type word",
+        ((l1, 0, 0, q1, "revolute"),),
+        {},
+        ValueError,
+        ["Invalid joint type", "'revolute'"],
+    ),
     ("theta without variable", ((l1, 0, 0, 0),), {}, ValueError, ["row 1", "joint variable"]),
-    ("prismatic d without variable", ((l1, 0, 0, q2, "p"),), {}, ValueError, ["row 1", "joint variable"]),
-    ("second row constant", ((l1, 0, 0, q1), (l2, 0, 0, pi / 2)), {}, ValueError, ["row 2", "joint variable"]),
+    (
+        "prismatic d without variable",
+        ((l1, 0, 0, q2, "p"),),
+        {},
+        ValueError,
+        ["row 1", "joint variable"],
+    ),
+    (
+        "second row constant",
+        ((l1, 0, 0, q1), (l2, 0, 0, pi / 2)),
+        {},
+        ValueError,
+        ["row 2", "joint variable"],
+    ),
     ("2*q1", ((l1, 0, 0, 2 * q1),), {}, ValueError, ["row 1", "coefficient 2"]),
     ("sin(q1)", ((l1, 0, 0, sin(q1)),), {}, ValueError, ["row 1", "non-linearly"]),
     ("q1**2", ((l1, 0, 0, q1**2),), {}, ValueError, ["row 1", "non-linearly"]),
     ("q1 + q2 in one entry", ((l1, 0, 0, q1 + q2),), {}, ValueError, ["row 1", "ambiguous"]),
-    ("same variable twice", ((l1, 0, 0, q1), (l2, 0, 0, q1)), {}, ValueError, ["q_1(t)", "rows 1 and 2"]),
-    ("variable in geometry", ((l1, 0, 0, q1), (q1, 0, 0, q2)), {}, ValueError, ["row 2", "a entry", "q_1(t)"]),
+    (
+        "same variable twice",
+        ((l1, 0, 0, q1), (l2, 0, 0, q1)),
+        {},
+        ValueError,
+        ["q_1(t)", "rows 1 and 2"],
+    ),
+    (
+        "variable in geometry",
+        ((l1, 0, 0, q1), (q1, 0, 0, q2)),
+        {},
+        ValueError,
+        ["row 2", "a entry", "q_1(t)"],
+    ),
     ("own variable in alpha", ((l1, q1, 0, q1),), {}, ValueError, ["row 1", "alpha entry"]),
     ("symbolic offset q1 + l1", ((l1, 0, 0, q1 + l1),), {}, ValueError, ["row 1", "l_1"]),
     ("x*q1", ((l1, 0, 0, x_symbol * q1),), {}, ValueError, ["row 1", "q_1(t)"]),
@@ -220,18 +256,78 @@ BAD_INPUTS = [
     ("None entry", ((None, 0, 0, q1),), {}, TypeError, ["row 1", "NoneType"]),
     ("list entry", (([1], 0, 0, q1),), {}, TypeError, ["row 1", "list"]),
     ("base 3x3", ((l1, 0, 0, q1),), {"base": eye(3)}, ValueError, ["base", "4x4", "(3, 3)"]),
-    ("base not rigid", ((l1, 0, 0, q1),), {"base": diag(2, 1, 1, 1)}, ValueError, ["base", "SO(3)"]),
-    ("base reflection", ((l1, 0, 0, q1),), {"base": diag(1, 1, -1, 1)}, ValueError, ["base", "det +1"]),
-    ("base last row", ((l1, 0, 0, q1),), {"base": NOT_A_TRANSFORM}, ValueError, ["base", "[0, 0, 0, 1]"]),
+    (
+        "base not rigid",
+        ((l1, 0, 0, q1),),
+        {"base": diag(2, 1, 1, 1)},
+        ValueError,
+        ["base", "SO(3)"],
+    ),
+    (
+        "base reflection",
+        ((l1, 0, 0, q1),),
+        {"base": diag(1, 1, -1, 1)},
+        ValueError,
+        ["base", "det +1"],
+    ),
+    (
+        "base last row",
+        ((l1, 0, 0, q1),),
+        {"base": NOT_A_TRANSFORM},
+        ValueError,
+        ["base", "[0, 0, 0, 1]"],
+    ),
     ("base a string", ((l1, 0, 0, q1),), {"base": "I"}, TypeError, ["base", "4x4", "str"]),
-    ("tool depends on q1", ((l1, 0, 0, q1),), {"tool": htmtra(x=q1)}, ValueError, ["tool", "joint variables", "q_1(t)"]),
+    (
+        "tool depends on q1",
+        ((l1, 0, 0, q1),),
+        {"tool": htmtra(x=q1)},
+        ValueError,
+        ["tool", "joint variables", "q_1(t)"],
+    ),
     ("tool 4x3", ((l1, 0, 0, q1),), {"tool": zeros(4, 3)}, ValueError, ["tool", "4x4"]),
-    ("convention craig", ((l1, 0, 0, q1),), {"convention": "craig"}, ValueError, ["convention", "'standard'", "'modified'", "'craig'"]),
-    ("convention not a string", ((l1, 0, 0, q1),), {"convention": 3}, ValueError, ["convention", "3"]),
-    ("joint_names too many", ((l1, 0, 0, q1),), {"joint_names": ["a", "b"]}, ValueError, ["joint_names", "1", "('a', 'b')"]),
-    ("joint_names duplicate", ((l1, 0, 0, q1), (l2, 0, 0, q2)), {"joint_names": ["a", "a"]}, ValueError, ["joint_names", "distinct"]),
-    ("joint_names empty", ((l1, 0, 0, q1),), {"joint_names": [""]}, ValueError, ["joint_names", "non-empty"]),
-    ("joint_names not strings", ((l1, 0, 0, q1),), {"joint_names": [1]}, ValueError, ["joint_names", "strings"]),
+    (
+        "convention craig",
+        ((l1, 0, 0, q1),),
+        {"convention": "craig"},
+        ValueError,
+        ["convention", "'standard'", "'modified'", "'craig'"],
+    ),
+    (
+        "convention not a string",
+        ((l1, 0, 0, q1),),
+        {"convention": 3},
+        ValueError,
+        ["convention", "3"],
+    ),
+    (
+        "joint_names too many",
+        ((l1, 0, 0, q1),),
+        {"joint_names": ["a", "b"]},
+        ValueError,
+        ["joint_names", "1", "('a', 'b')"],
+    ),
+    (
+        "joint_names duplicate",
+        ((l1, 0, 0, q1), (l2, 0, 0, q2)),
+        {"joint_names": ["a", "a"]},
+        ValueError,
+        ["joint_names", "distinct"],
+    ),
+    (
+        "joint_names empty",
+        ((l1, 0, 0, q1),),
+        {"joint_names": [""]},
+        ValueError,
+        ["joint_names", "non-empty"],
+    ),
+    (
+        "joint_names not strings",
+        ((l1, 0, 0, q1),),
+        {"joint_names": [1]},
+        ValueError,
+        ["joint_names", "strings"],
+    ),
 ]
 
 
@@ -267,7 +363,9 @@ def test_matrix_entry_is_rejected():
     reason="moro/_dh_rows.py to_expression accepts NaN and infinite DH entries; a bad value "
     "should raise ValueError naming the row and entry",
 )
-@pytest.mark.parametrize("value", [nan, oo, float("nan"), float("inf")], ids=["nan", "oo", "float nan", "float inf"])
+@pytest.mark.parametrize(
+    "value", [nan, oo, float("nan"), float("inf")], ids=["nan", "oo", "float nan", "float inf"]
+)
 def test_non_finite_entry_is_rejected(value):
     with pytest.raises(ValueError, match="row 1"):
         Robot((value, 0, 0, q1))
@@ -312,7 +410,11 @@ class TestStructure:
         assert list(table[2, :]) == [2, 0, -pi / 2, q2, pi / 2]
 
     def test_Ts_are_dh_matrices(self):
-        rows = [(a1, alpha1, d1, q1), (0.3, -pi / 2, q2, pi / 4, "p"), (l2, pi / 3, d2, q3 - pi / 6)]
+        rows = [
+            (a1, alpha1, d1, q1),
+            (0.3, -pi / 2, q2, pi / 4, "p"),
+            (l2, pi / 3, d2, q3 - pi / 6),
+        ]
         robot = Robot(*rows)
         Ts = robot.Ts
         assert len(Ts) == 3
@@ -320,7 +422,10 @@ class TestStructure:
             assert isinstance(T_row, MutableDenseMatrix)
             assert (T_row - dh(*row[:4])).expand() == zeros(4, 4)
 
-    @pytest.mark.parametrize("name", ["Ts", "joint_types", "qs", "dof", "dh_parameters", "dh_table", "T", "J", "joint_names"])
+    @pytest.mark.parametrize(
+        "name",
+        ["Ts", "joint_types", "qs", "dof", "dh_parameters", "dh_table", "T", "J", "joint_names"],
+    )
     def test_read_only_properties(self, name):
         robot = planar_2r()
         with pytest.raises(AttributeError):
@@ -473,6 +578,17 @@ class TestPlanar2R:
         assert puma560().T.atoms(Float)
 
 
+def test_T_ij_of_a_spatial_arm_is_the_relative_pose():
+    robot = spatial_arm(False)
+    T_31 = numeric_function(robot, robot.T_ij(3, 1))
+    T_13 = numeric_function(robot, robot.T_ij(1, 3))
+    T_10 = numeric_function(robot, robot.T_i0(1))
+    T_30 = numeric_function(robot, robot.T_i0(3))
+    for q in np.random.default_rng(RNG_SEED).uniform(-np.pi, np.pi, (3, 4)):
+        np.testing.assert_allclose(T_31(q), np.linalg.solve(T_10(q), T_30(q)), atol=1e-12)
+        np.testing.assert_allclose(T_13(q) @ T_31(q), np.eye(4), atol=1e-12)
+
+
 def test_J_point_matches_finite_differences_of_the_point():
     robot = spatial_arm(True)
     point = Matrix([0.1, -0.2, 0.3])
@@ -563,7 +679,10 @@ def test_puma_T_has_merged_parallel_axis_angles():
             arguments = _trig_arguments(term)
             assert not ({q2, q3} <= arguments), f"un-collapsed q2, q3 product {term} in {entry}"
     expected_x = (
-        0.4318 * C1 * cos(q2) + 0.0203 * C1 * cos(q2 + q3) - 0.4318 * C1 * sin(q2 + q3) + 0.15005 * sin(q1)
+        0.4318 * C1 * cos(q2)
+        + 0.0203 * C1 * cos(q2 + q3)
+        - 0.4318 * C1 * sin(q2 + q3)
+        + 0.15005 * sin(q1)
     )
     assert (T[0, 3] - expected_x).expand() == 0
     assert T[0, 3].count_ops() <= expected_x.count_ops()
@@ -582,9 +701,7 @@ def test_static_symbol_joints_give_no_warning():
     robot = Robot((l1, 0, 0, x), (l2, 0, 0, y))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        robot.T
-        robot.J
-        robot.J_point([0, 0, 0], 1)
+        _ = robot.T, robot.J, robot.J_point([0, 0, 0], 1)
 
 
 # ---------------------------------------------------------------------------- 4.4 indices
@@ -620,8 +737,20 @@ def test_J_point_index_must_be_an_integer():
         planar_2r().J_point([0, 0, 0], 1.0)
 
 
-LINK_METHODS = ["m", "r_cm", "J_cm_i", "Jv_cm_i", "Jw_cm_i", "v_cm", "w", "w_rel0", "I_cm", "I_cm0",
-                "link_kinetic_energy", "link_potential_energy"]
+LINK_METHODS = [
+    "m",
+    "r_cm",
+    "J_cm_i",
+    "Jv_cm_i",
+    "Jw_cm_i",
+    "v_cm",
+    "w",
+    "w_rel0",
+    "I_cm",
+    "I_cm0",
+    "link_kinetic_energy",
+    "link_potential_energy",
+]
 
 
 @pytest.mark.parametrize("method", LINK_METHODS)
@@ -707,7 +836,7 @@ class TestJointLimits:
 def test_qis_range():
     robot = planar_2r()
     with pytest.raises(ValueError) as info:
-        robot.qis_range
+        _ = robot.qis_range
     assert "qis_range" in str(info.value) and "not been set" in str(info.value)
     value = object()
     robot.qis_range = value
@@ -743,7 +872,9 @@ def test_import_moro_leaves_heavy_modules_unloaded():
         "heavy = ['matplotlib.pyplot', 'pinocchio', 'IPython', 'yourdfpy', 'meshcat']\n"
         "print(json.dumps({'loaded': [m for m in heavy if m in sys.modules], 'seconds': elapsed}))\n"
     )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
     report = json.loads(result.stdout)
     print(f"import moro took {report['seconds']:.3f} s")
     assert report["loaded"] == []
@@ -751,12 +882,39 @@ def test_import_moro_leaves_heavy_modules_unloaded():
 
 
 # ---------------------------------------------------------------------------- 3. moro.abc
-GREEK = (
-    "alpha beta gamma delta epsilon zeta eta theta iota kappa mu nu xi omicron rho sigma tau "
-    "upsilon phi chi psi omega"
-).split()
-FAMILIES = [("theta", "theta_{}"), ("alpha", "alpha_{}"), ("l", "l_{}"), ("lc", "l_c{}"), ("d", "d_{}"),
-            ("m", "m_{}"), ("a", "a_{}")]
+GREEK = [
+    "alpha",
+    "beta",
+    "gamma",
+    "delta",
+    "epsilon",
+    "zeta",
+    "eta",
+    "theta",
+    "iota",
+    "kappa",
+    "mu",
+    "nu",
+    "xi",
+    "omicron",
+    "rho",
+    "sigma",
+    "tau",
+    "upsilon",
+    "phi",
+    "chi",
+    "psi",
+    "omega",
+]
+FAMILIES = [
+    ("theta", "theta_{}"),
+    ("alpha", "alpha_{}"),
+    ("l", "l_{}"),
+    ("lc", "l_c{}"),
+    ("d", "d_{}"),
+    ("m", "m_{}"),
+    ("a", "a_{}"),
+]
 
 
 class TestAbc:
@@ -789,7 +947,9 @@ class TestAbc:
     def test_available_symvars(self):
         abc = moro.abc
         expected = [abc.g, abc.t]
-        expected += [getattr(abc, f"{prefix}{i}") for prefix in ("q", "qd", "qdd") for i in range(1, 7)]
+        expected += [
+            getattr(abc, f"{prefix}{i}") for prefix in ("q", "qd", "qdd") for i in range(1, 7)
+        ]
         expected += [getattr(abc, f"{name}{i}") for name, _ in FAMILIES for i in range(1, 7)]
         expected += [getattr(abc, name) for name in GREEK]
         assert len(abc.available_symvars) == 84
