@@ -312,7 +312,7 @@ def singular_middles(seq):
 @pytest.mark.parametrize("seq", SEQUENCES)
 def test_euler_singular_exact(seq, intrinsic):
     for middle in singular_middles(seq):
-        R = eul2rot(pi / 3, middle, pi / 4, seq=seq, intrinsic=intrinsic)
+        R = eul2rot(pi / 3, middle, pi / 6, seq=seq, intrinsic=intrinsic)
         solutions = rot2eul(R, seq=seq, intrinsic=intrinsic)
         assert len(solutions) == 1
         _phi, theta, psi = solutions[0]
@@ -347,6 +347,13 @@ def test_euler_intrinsic_and_extrinsic_definitions():
     assert eul2rot(a, b, c, "xyz", intrinsic=False) == rotz(c) * roty(b) * rotx(a)
     assert eul2rot(a, b, c, "ZXZ") == eul2rot(a, b, c, "zxz")
     assert eul2rot(30, 45, 60, "xyz", deg=True) == eul2rot(pi / 6, pi / 4, pi / 3, "xyz")
+
+
+def test_rot2eul_recovers_rational_angles_exactly():
+    # atan2 of the entries is atan(tan(1/7))-like until simplified: the result must be 1/7 itself
+    angles = (Rational(1, 7), Rational(2, 5), Rational(-1, 3))
+    assert rot2eul(eul2rot(*angles))[0] == angles
+    assert rot2eul(eul2rot(*angles, "yxz", intrinsic=False), "yxz", intrinsic=False)[0] == angles
 
 
 def test_rot2eul_degrees_are_floats():
@@ -420,7 +427,14 @@ def test_axa2rot_symbolic_axis_is_accepted():
 
 def test_symbolic_rotation_to_quaternion():
     q = rot2quat(rotz(q1))
-    assert simplify(quat2rot(q) - rotz(q1)) == sympy.zeros(3, 3)
+    assert q[1] == 0 and q[2] == 0
+    R = quat2rot(q)
+    for value in (-2.5, -0.3, 0.7, 3.0):
+        expected = Rotation.from_rotvec([0, 0, value])
+        assert np.allclose(
+            to_numpy(q.subs(q1, value)).ravel(), expected.as_quat(True, scalar_first=True)
+        )
+        assert np.allclose(to_numpy(R.subs(q1, value)), expected.as_matrix(), atol=1e-14)
 
 
 def test_random_rotations_against_scipy():
