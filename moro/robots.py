@@ -14,7 +14,7 @@ from moro.abc import q1, q2, q3, q4, q5, q6
 from moro.core import Robot
 from moro.transformations import htmtra
 
-__all__ = ["planar_2r", "puma560", "stanford", "ur5", "ur5e", "ur10", "panda"]
+__all__ = ["planar_2r", "puma560", "stanford", "ur5", "ur5e", "ur10", "panda", "available", "load"]
 
 q7 = dynamicsymbols("q_7")
 
@@ -123,3 +123,27 @@ def panda() -> Robot:
         (-2.8973, 2.8973),
     ]
     return robot
+
+
+def available() -> dict[str, list[str]]:
+    """Robot names by kind: ``"catalogue"`` (the DH functions of this module) and
+    ``"example-robot-data"`` (the serial arms :func:`load` imports from that package's URDFs)."""
+    from moro._example_robot_data import ROBOTS
+
+    return {"catalogue": list(CATALOGUE), "example-robot-data": list(ROBOTS)}
+
+
+def load(name: str) -> Robot:
+    """The example-robot-data arm ``name`` as a DH robot (standard DH), from its URDF.
+
+    The file is found through the installed package's metadata; the chain runs from the arm's
+    base to its tip as listed in :mod:`moro._example_robot_data`. See :func:`moro.urdf.robot_from_urdf`.
+    """
+    from moro._example_robot_data import example_robot
+    from moro.urdf import robot_from_urdf
+
+    example_robot(name)
+    return robot_from_urdf(name)
+
+
+CATALOGUE = {f.__name__: f for f in (planar_2r, puma560, stanford, ur5, ur5e, ur10, panda)}

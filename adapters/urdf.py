@@ -1,0 +1,410 @@
+"""URDF in and out: safe XML parsing into plain numbers, and a chain written with yourdfpy.
+
+Reading never resolves entities, never loads a DTD or anything from the network, and refuses a
+document that declares entities or names an external DTD (that is how external-entity reads
+and entity-expansion bombs work); malformed XML becomes a ``ValueError`` naming the line.
+Origins follow the URDF rule ``H = T(xyz) Rz(yaw) Ry(pitch) Rx(roll)``; an ``<inertial>`` is
+returned in its link frame (centre of mass, inertia about it with the link axes). Units: metres,
+radians, kilograms.
+
+Writing: :func:`chain_to_urdf` turns a :class:`~moro.chain.Chain` into URDF text built from
+yourdfpy objects: ``base_link`` (the world), one link per joint (the joint frame of the chain),
+a fixed joint to ``tool0`` (the chain's tool frame), inertials, and simple visual and
+collision geometry (a cylinder along each link, a sphere at each joint).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from lxml import etree
+
+from moro._batch_kinematics import rotation_taking_z_to
+from moro.chain import DEFAULT_EFFORT_LIMIT, DEFAULT_VELOCITY_LIMIT, PRISMATIC, Chain, Inertial
+
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+
+
+@dataclass(frozen=True)
+class UrdfLink:
+    """A ``<link>``: its name, inertial in the link frame (or ``None``) and source line."""
+
+    name: str
+    inertial: Inertial | None
+    line: int
+
+
+@dataclass(frozen=True)
+class UrdfJoint:
+    """A ``<joint>``: origin (4x4, child frame in the parent frame at q = 0), unit axis, limits."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray
+    axis: np.ndarray
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
+    mimic: str | None
+    line: int
+
+
+@dataclass(frozen=True)
+class UrdfTree:
+    """The links and joints of a URDF document, in document order."""
+
+    name: str
+    links: dict[str, UrdfLink]
+    joints: tuple[UrdfJoint, ...]
+
+
+# ---------------------------------------------------------------------- reading
+def _safe_root(document: bytes, source: str):
+    parser = etree.XMLParser(
+        resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
+        huge_tree=False, remove_comments=True, remove_pis=True,
+    )  # fmt: skip
+    try:
+        root = etree.fromstring(document, parser)
+    except etree.XMLSyntaxError as error:
+        raise ValueError(
+            f"{source} is not well-formed XML: line {error.lineno}: {error.msg}"
+        ) from None
+    info = root.getroottree().docinfo
+    dtd = info.internalDTD
+    entities = sorted(entity.name for entity in dtd.iterentities()) if dtd is not None else []
+    if entities:
+        raise ValueError(
+            f"{source} declares the XML entities {entities} in its DOCTYPE; entity declarations are "
+            "refused (they can read local files or expand into an entity-expansion bomb)"
+        )
+    if info.system_url or info.public_id:
+        raise ValueError(
+            f"{source} names the external DTD {info.system_url or info.public_id!r}; it is refused"
+        )
+    if root.tag != "robot":
+        raise ValueError(
+            f"{source} must have a <robot> root element, got <{root.tag}> (line {root.sourceline})"
+        )
+    return root
+
+
+def _floats(element, attribute: str, count: int, default: str | None, source: str) -> np.ndarray:
+    """``count`` finite floats from a space-separated ``attribute`` of ``element``."""
+    text = element.get(attribute, default)
+    where = f"{source} line {element.sourceline}"
+    if text is None:
+        raise ValueError(f"{where}: <{element.tag}> needs the attribute {attribute!r}")
+    try:
+        values = np.array([float(x) for x in text.split()], dtype=float)
+    except ValueError:
+        raise ValueError(
+            f"{where}: <{element.tag} {attribute}={text!r}> must hold {count} numbers"
+        ) from None
+    if values.shape != (count,) or not np.isfinite(values).all():
+        raise ValueError(
+            f"{where}: <{element.tag} {attribute}={text!r}> must hold {count} finite numbers"
+        )
+    return values
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """URDF rotation ``Rz(yaw) Ry(pitch) Rx(roll)``."""
+    cr, sr, cp, sp, cy, sy = (f(x) for x in (roll, pitch, yaw) for f in (math.cos, math.sin))
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])  # fmt: skip
+
+
+def matrix_rpy(R: np.ndarray) -> tuple[float, float, float]:
+    """``(roll, pitch, yaw)`` of a rotation, accurate also at pitch = +-pi/2 (gimbal lock).
+
+    The yaw is taken first; the rest, ``Rz(-yaw) R = Ry(pitch) Rx(roll)``, gives pitch and roll
+    from entries that never degenerate.
+    """
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    M = (
+        np.array([[math.cos(yaw), math.sin(yaw), 0], [-math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
+        @ R
+    )
+    return math.atan2(-M[1, 2], M[1, 1]), math.atan2(-M[2, 0], M[0, 0]), yaw
+
+
+def _origin(element, source: str) -> np.ndarray:
+    H = np.eye(4)
+    origin = element.find("origin")
+    if origin is not None:
+        H[:3, 3] = _floats(origin, "xyz", 3, "0 0 0", source)
+        H[:3, :3] = rpy_matrix(*_floats(origin, "rpy", 3, "0 0 0", source))
+    return H
+
+
+def _inertial(link, source: str) -> Inertial | None:
+    element = link.find("inertial")
+    if element is None:
+        return None
+    mass_element = element.find("mass")
+    mass = (
+        float(_floats(mass_element, "value", 1, None, source)[0])
+        if mass_element is not None
+        else 0.0
+    )
+    if mass < 0:
+        raise ValueError(
+            f"{source} line {mass_element.sourceline}: link {link.get('name')!r} has the negative mass {mass}"
+        )
+    tensor = element.find("inertia")
+    names = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    ixx, ixy, ixz, iyy, iyz, izz = (
+        float(_floats(tensor, name, 1, "0", source)[0]) if tensor is not None else 0.0
+        for name in names
+    )
+    inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    return Inertial(mass, np.zeros(3), inertia).transformed(_origin(element, source))
+
+
+def _named(element, what: str, source: str) -> str:
+    name = element.get("name")
+    if not name:
+        raise ValueError(f"{source} line {element.sourceline}: a <{what}> has no name")
+    return name
+
+
+def _joint_link(joint, role: str, name: str, source: str) -> str:
+    element = joint.find(role)
+    if element is None or not element.get("link"):
+        raise ValueError(
+            f'{source} line {joint.sourceline}: joint {name!r} needs <{role} link="..."/>'
+        )
+    return element.get("link")
+
+
+def _joint(element, source: str) -> UrdfJoint:
+    name = _named(element, "joint", source)
+    kind = element.get("type")
+    where = f"{source} line {element.sourceline}: joint {name!r}"
+    if kind not in JOINT_TYPES:
+        raise ValueError(f"{where} has the type {kind!r}; expected one of {', '.join(JOINT_TYPES)}")
+    axis_element = element.find("axis")
+    axis = (
+        _floats(axis_element, "xyz", 3, "1 0 0", source)
+        if axis_element is not None
+        else np.array([1.0, 0, 0])
+    )
+    if kind in ("revolute", "continuous", "prismatic"):
+        norm = np.linalg.norm(axis)
+        if norm < 1e-12:
+            raise ValueError(
+                f"{where} has the zero axis {axis.tolist()}; expected a nonzero direction"
+            )
+        axis = axis / norm
+    limit = element.find("limit")
+    lower, upper = -math.inf, math.inf
+    velocity, effort = DEFAULT_VELOCITY_LIMIT, DEFAULT_EFFORT_LIMIT
+    if limit is not None:
+        velocity = float(_floats(limit, "velocity", 1, str(DEFAULT_VELOCITY_LIMIT), source)[0])
+        effort = float(_floats(limit, "effort", 1, str(DEFAULT_EFFORT_LIMIT), source)[0])
+    if kind in ("revolute", "prismatic"):
+        if limit is None:
+            raise ValueError(
+                f"{where} is {kind} but has no <limit lower=... upper=...>; URDF requires one"
+            )
+        lower, upper = (float(_floats(limit, key, 1, "0", source)[0]) for key in ("lower", "upper"))
+        if lower > upper:
+            raise ValueError(
+                f"{where} has the limits lower={lower} > upper={upper}; expected lower <= upper"
+            )
+    mimic = element.find("mimic")
+    return UrdfJoint(
+        name, kind, _joint_link(element, "parent", name, source), _joint_link(element, "child", name, source),
+        _origin(element, source), axis, lower, upper, velocity, effort,
+        mimic.get("joint") if mimic is not None else None, element.sourceline,
+    )  # fmt: skip
+
+
+def parse_urdf(document: bytes | str, source: str = "URDF") -> UrdfTree:
+    """The links and joints of a URDF document, parsed safely (see the module docstring).
+
+    ``source`` names the document in error messages (a file name or ``"URDF text"``).
+    """
+    if isinstance(document, str):
+        document = document.encode("utf-8")
+    root = _safe_root(document, source)
+    links: dict[str, UrdfLink] = {}
+    for element in root.iterchildren("link"):
+        name = _named(element, "link", source)
+        if name in links:
+            raise ValueError(
+                f"{source} line {element.sourceline}: link {name!r} is defined twice (first at line {links[name].line})"
+            )
+        links[name] = UrdfLink(name, _inertial(element, source), element.sourceline)
+    joints, seen = [], {}
+    for element in root.iterchildren("joint"):
+        joint = _joint(element, source)
+        if joint.name in seen:
+            raise ValueError(
+                f"{source} line {joint.line}: joint {joint.name!r} is defined twice (first at line {seen[joint.name]})"
+            )
+        seen[joint.name] = joint.line
+        joints.append(joint)
+    return UrdfTree(root.get("name", ""), links, tuple(joints))
+
+
+# ---------------------------------------------------------------------- writing
+GREY = (0.6, 0.6, 0.62, 1.0)
+ORANGE = (0.95, 0.5, 0.1, 1.0)
+
+
+def _unique(name: str, taken: set[str]) -> str:
+    while name in taken:
+        name += "_link"
+    taken.add(name)
+    return name
+
+
+def _segment_shapes(end: np.ndarray, radius: float, is_joint_link: bool):
+    """(origin, geometry, colour) of a cylinder from the link origin to ``end``, and a joint sphere."""
+    import yourdfpy
+
+    shapes = []
+    if is_joint_link:
+        shapes.append(
+            (
+                np.eye(4),
+                yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=round(1.6 * radius, 4))),
+                ORANGE,
+            )
+        )
+    length = float(np.linalg.norm(end))
+    if length > 1e-9:
+        H = np.eye(4)
+        H[:3, :3] = rotation_taking_z_to(end / length)
+        H[:3, 3] = end / 2
+        shapes.append(
+            (H, yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=radius, length=length)), GREY)
+        )
+    return shapes
+
+
+def _link(name: str, inertial: Inertial | None, shapes, origins: list) -> object:
+    import yourdfpy
+
+    urdf_inertial = None
+    if inertial is not None:
+        urdf_inertial = yourdfpy.Inertial(
+            origin=np.eye(4), mass=float(inertial.mass), inertia=np.array(inertial.inertia, float)
+        )
+        H = np.eye(4)
+        H[:3, 3] = inertial.com
+        origins.append(H)
+    visuals, collisions = [], []
+    for k, (H, geometry, rgba) in enumerate(shapes):
+        material = yourdfpy.Material(
+            name=f"moro_{'orange' if rgba == ORANGE else 'grey'}",
+            color=yourdfpy.Color(rgba=np.array(rgba)),
+        )
+        visuals.append(
+            yourdfpy.Visual(
+                name=f"{name}_visual{k}", origin=H, geometry=geometry, material=material
+            )
+        )
+    for k, (H, geometry, _) in enumerate(shapes):
+        collisions.append(
+            yourdfpy.Collision(name=f"{name}_collision{k}", origin=H, geometry=geometry)
+        )
+    origins.extend([H for H, _, _ in shapes] * 2)
+    return yourdfpy.Link(name=name, inertial=urdf_inertial, visuals=visuals, collisions=collisions)
+
+
+def _joint_type(joint) -> str:
+    bounded = math.isfinite(joint.lower) and math.isfinite(joint.upper)
+    if joint.kind == PRISMATIC:
+        if not bounded:
+            raise ValueError(
+                f"joint {joint.name!r} is prismatic with infinite limits; URDF needs finite ones"
+            )
+        return "prismatic"
+    if bounded:
+        return "revolute"
+    if math.isinf(joint.lower) and math.isinf(joint.upper):
+        return "continuous"
+    raise ValueError(
+        f"joint {joint.name!r} has the half-open limits ({joint.lower}, {joint.upper}); URDF cannot write them"
+    )
+
+
+def _numbers(values) -> str:
+    """Shortest round-trip text of floats; rounding noise below 1e-14 is written as 0."""
+    return " ".join(repr(float(x) if abs(x) >= 1e-14 else 0.0) for x in values)
+
+
+def _set_origin(element, H: np.ndarray) -> None:
+    element.set("xyz", _numbers(H[:3, 3]))
+    element.set("rpy", _numbers(matrix_rpy(H[:3, :3])))
+
+
+def chain_to_urdf(chain: Chain, name: str) -> bytes:
+    """URDF text (UTF-8, with XML declaration) of ``chain`` named ``name``; see the module docstring.
+
+    Link ``k`` (1-based) is the frame of joint ``k`` in the chain, so its inertial is the
+    chain's. Velocity and effort limits are the chain's; a revolute joint with infinite limits
+    becomes ``continuous``.
+    """
+    import yourdfpy
+
+    frames = [np.asarray(j.placement, float) for j in chain.joints[1:]] + [
+        np.asarray(chain.frame(chain.tool_frame).placement, float)
+    ]
+    first = np.asarray(chain.joints[0].placement, float)
+    reach = float(np.linalg.norm(first[:3, 3]) + sum(np.linalg.norm(H[:3, 3]) for H in frames))
+    radius = round(min(max(0.03 * reach, 0.005), 0.05), 4)
+    taken = {joint.name for joint in chain.joints} | {"tool0_joint"}
+    link_names = [
+        _unique(n, taken)
+        for n in ["base_link", *(f"link{k}" for k in range(1, chain.dof + 1)), "tool0"]
+    ]
+    origins: list[np.ndarray] = []  # every <origin> in document order, written after yourdfpy
+    links = [_link(link_names[0], None, _segment_shapes(first[:3, 3], radius, False), origins)]
+    for k, joint in enumerate(chain.joints):
+        inertial = joint.inertial if chain.has_inertials else None
+        links.append(
+            _link(
+                link_names[k + 1],
+                inertial,
+                _segment_shapes(frames[k][:3, 3], radius, True),
+                origins,
+            )
+        )
+    links.append(_link(link_names[-1], None, [], origins))
+    joints = []
+    for k, joint in enumerate(chain.joints):
+        kind = _joint_type(joint)
+        limit = yourdfpy.Limit(effort=float(joint.effort), velocity=float(joint.velocity))
+        if kind != "continuous":
+            limit.lower, limit.upper = float(joint.lower), float(joint.upper)
+        joints.append(yourdfpy.Joint(
+            name=joint.name, type=kind, parent=link_names[k], child=link_names[k + 1],
+            origin=np.asarray(joint.placement, float), axis=np.asarray(joint.axis, float), limit=limit,
+        ))  # fmt: skip
+    joints.append(yourdfpy.Joint(
+        name="tool0_joint", type="fixed", parent=link_names[-2], child=link_names[-1], origin=frames[-1],
+        axis=np.array([0.0, 0.0, 1.0]),
+    ))  # fmt: skip
+    robot = yourdfpy.Robot(name=name, links=links, joints=joints)
+    tree = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml()
+    origins += [np.asarray(j.origin, float) for j in joints]
+    elements = tree.getroot().findall("link//origin") + tree.getroot().findall("joint/origin")
+    if len(elements) != len(origins):
+        raise RuntimeError(
+            f"yourdfpy wrote {len(elements)} <origin> elements, expected {len(origins)}"
+        )
+    for element, H in zip(elements, origins):
+        _set_origin(element, H)
+    return etree.tostring(tree, pretty_print=True, xml_declaration=True, encoding="utf-8")
