@@ -51,6 +51,7 @@ _PROPER_SEQUENCES = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 _TAIT_BRYAN_SEQUENCES = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 _AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 _SMALL_ANGLE = 1e-4  # below this, rotvec2rot uses the Taylor series for float input
+_SIMPLIFY_MAX_OPS = 40  # simplify() of larger exact numbers can take seconds: return them as is
 
 
 # --- input checks (one helper per check, used everywhere) -------------------------------------
@@ -221,8 +222,9 @@ def _finish(expr, floating: bool) -> Expr:
     expr = sympify(expr)
     if floating:
         return expr.evalf()
-    canonical = expr.is_Rational or (expr / pi).is_Rational  # e.g. 1/2 and pi/3 stay as they are
-    return simplify(expr) if expr.is_number and not canonical else expr
+    if not expr.is_number or expr.is_Rational or (expr / pi).is_Rational:  # symbols, 1/2, pi/3
+        return expr
+    return simplify(expr) if expr.count_ops() <= _SIMPLIFY_MAX_OPS else expr
 
 
 def _angle_out(angle, deg: bool) -> Expr:
