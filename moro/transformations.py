@@ -218,7 +218,7 @@ def _argmax(values) -> int:
 
 
 def _finish(expr, floating: bool) -> Expr:
-    """An output entry: evaluated for float input, simplified if an exact number, else as is."""
+    """An output entry: evaluated for float input, simplified if a small exact number, else as is."""
     expr = sympify(expr)
     if floating:
         return expr.evalf()
