@@ -16,6 +16,7 @@ collision geometry (a cylinder along each link, a sphere at each joint).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,7 +65,17 @@ class UrdfTree:
 
 
 # ---------------------------------------------------------------------- reading
+def _refuse_entities(names, source: str) -> None:
+    raise ValueError(
+        f"{source} declares the XML entities {sorted(set(names))} in its DOCTYPE; entity declarations "
+        "are refused (they can read local files or expand into an entity-expansion bomb)"
+    )
+
+
 def _safe_root(document: bytes, source: str):
+    declared = re.findall(rb"<!ENTITY\s+(?:%\s+)?([^\s>]+)", document)
+    if declared:  # refused before parsing: libxml2 would expand or fetch some of them
+        _refuse_entities([name.decode("utf-8", "replace") for name in declared], source)
     parser = etree.XMLParser(
         resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
         huge_tree=False, remove_comments=True, remove_pis=True,
@@ -78,11 +89,8 @@ def _safe_root(document: bytes, source: str):
     info = root.getroottree().docinfo
     dtd = info.internalDTD
     entities = sorted(entity.name for entity in dtd.iterentities()) if dtd is not None else []
-    if entities:
-        raise ValueError(
-            f"{source} declares the XML entities {entities} in its DOCTYPE; entity declarations are "
-            "refused (they can read local files or expand into an entity-expansion bomb)"
-        )
+    if entities:  # declarations the byte scan cannot see (a UTF-16 document, say)
+        _refuse_entities(entities, source)
     if info.system_url or info.public_id:
         raise ValueError(
             f"{source} names the external DTD {info.system_url or info.public_id!r}; it is refused"
