@@ -86,11 +86,16 @@ class JointSymbols:
     algebra: TrigAlgebra
 
 
-def joint_symbols(rows) -> JointSymbols:
-    """Dummies for a chain; the angles are the revolute dummies, then the symbols that occur only
-    in the twists ``alpha`` (and in ``theta`` of prismatic rows), which are angles too."""
+def joint_symbols(rows, variables, rates, accelerations) -> JointSymbols:
+    """Dummies for a chain whose joint variables, rates and accelerations are the given ones.
+
+    The algebra's angles are the revolute dummies, then the symbols that occur only in the twists
+    ``alpha`` (and in ``theta`` of prismatic rows); it writes its results in the given variables.
+    """
     n = len(rows)
     q = tuple(Dummy(f"q_{i}") for i in range(1, n + 1))
+    qd = tuple(Dummy(f"qd_{i}") for i in range(1, n + 1))
+    qdd = tuple(Dummy(f"qdd_{i}") for i in range(1, n + 1))
     trig_symbols, other_symbols = set(), set()
     for row in rows:
         trig_symbols |= row.alpha.free_symbols
@@ -101,12 +106,8 @@ def joint_symbols(rows) -> JointSymbols:
             trig_symbols |= row.theta.free_symbols
     angles = [v for v, row in zip(q, rows) if row.joint_type == "r"]
     angles += sorted(trig_symbols - other_symbols, key=str)
-    return JointSymbols(
-        q,
-        tuple(Dummy(f"qd_{i}") for i in range(1, n + 1)),
-        tuple(Dummy(f"qdd_{i}") for i in range(1, n + 1)),
-        TrigAlgebra(angles),
-    )
+    output = dict(zip(q + qd + qdd, (*variables, *rates, *accelerations)))
+    return JointSymbols(q, qd, qdd, TrigAlgebra(angles, output))
 
 
 class InertiaTerms:

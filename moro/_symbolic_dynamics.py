@@ -63,7 +63,11 @@ class SymbolicDynamics:
 
     @property
     def _symbols(self) -> JointSymbols:
-        return self._cached("symbols", lambda: joint_symbols(self.dh_rows))
+        rates = self._rates()
+        return self._cached(
+            "symbols",
+            lambda: joint_symbols(self.dh_rows, self.qs, rates, [rate.diff(t) for rate in rates]),
+        )
 
     def _rates(self) -> list:
         return [self.q_dot(i) for i in range(1, self.dof + 1)]
@@ -86,7 +90,7 @@ class SymbolicDynamics:
         return mapping
 
     def _poly_to_sympy(self, poly) -> Expr:
-        return self._symbols.algebra.to_sympy(poly).xreplace(self._from_dummies())
+        return self._symbols.algebra.to_sympy(poly)
 
     def _reduced(self, expression: Expr) -> Expr:
         """``expression`` (a polynomial in cos/sin of the joint angles) in canonical reduced form."""
@@ -257,16 +261,16 @@ class SymbolicDynamics:
         )
 
     def gravity_vector(self) -> Matrix:
-        """nx1 gravity torques ``G = ∂P/∂q = −Σ_i m_i Jv_cm_iᵀ g``."""
+        """nx1 gravity torques ``G = ∂P/∂q`` (``P`` the potential energy)."""
         return Matrix(self._gravity_vector())
 
     def _gravity_vector(self) -> ImmutableMatrix:
         def build():
-            g = self.gravity
-            G = Matrix.zeros(self.dof, 1)
-            for i in range(1, self.dof + 1):
-                G -= self.m(i) * (self.Jv_cm_i(i).T * g)
-            return ImmutableMatrix(G.applyfunc(expand_mul))
+            potential = self._potential_energy().xreplace(self._to_dummies())
+            back = self._from_dummies()
+            return ImmutableMatrix(
+                [sum_of_products_derivative(potential, q).xreplace(back) for q in self._symbols.q]
+            )
 
         return self._cached("G", build)
 

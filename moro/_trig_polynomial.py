@@ -88,11 +88,14 @@ class TrigAlgebra:
     """The angles and atoms that polynomials refer to, with product caches.
 
     ``angles`` are SymPy symbols that only occur inside ``cos``/``sin`` (revolute joint variables,
-    symbolic twist angles); any other symbol becomes an atom when first met.
+    symbolic twist angles); any other symbol becomes an atom when first met. ``output`` maps
+    symbols to what :meth:`to_sympy` writes in their place (e.g. plain stand-ins back to
+    ``q_i(t)``), which is cheaper than an ``xreplace`` of the result.
     """
 
-    def __init__(self, angles):
+    def __init__(self, angles, output: dict | None = None):
         self.angles = tuple(angles)
+        self._output = dict(output or {})
         self._zero = (0,) * len(self.angles)
         self._harmonics = [(COS, self._zero)]  # harmonic 0 is the constant 1
         self._harmonic_ids = {(COS, self._zero): 0}
@@ -238,17 +241,19 @@ class TrigAlgebra:
     def _harmonic_expr(self, h: int) -> Expr:
         if h not in self._harmonic_exprs:
             kind, freq = self._harmonics[h]
-            argument = Add(*(f * a for f, a in zip(freq, self.angles)))
+            argument = Add(*(f * self._output.get(a, a) for f, a in zip(freq, self.angles)))
             self._harmonic_exprs[h] = (cos if kind == COS else sin)(argument)
         return self._harmonic_exprs[h]
 
     def _monomial_expr(self, m: int) -> Expr:
         if m not in self._monomial_exprs:
-            self._monomial_exprs[m] = Mul(*(Pow(self._atoms[a], p) for a, p in self._monomials[m]))
+            self._monomial_exprs[m] = Mul(
+                *(Pow(self._atoms[a].xreplace(self._output), p) for a, p in self._monomials[m])
+            )
         return self._monomial_exprs[m]
 
     def to_sympy(self, poly: TrigPoly) -> Expr:
-        """The polynomial as an expanded SymPy sum (one term per monomial and harmonic)."""
+        """The polynomial as an expanded SymPy sum (one term per monomial and harmonic), ``output`` applied."""
         return Add(
             *(
                 Mul(sympy_number(c), self._monomial_expr(m), self._harmonic_expr(h))
