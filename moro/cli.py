@@ -1,0 +1,215 @@
+"""The ``moro`` command line (also ``python -m moro``).
+
+``moro info ROBOT`` prints the DH table, limits, base, tool and masses; ``moro urdf ROBOT -o
+FILE`` writes the URDF (to standard output without ``-o``); ``moro fk ROBOT --q Q1 Q2 ...``
+prints the pose of the tool (or ``--frame``) in the world frame; ``moro list`` lists the robots.
+ROBOT is a name of the DH catalogue (``moro.robots``), the name of an example-robot-data arm
+(write ``erd:NAME`` when the catalogue has the same name, e.g. ``erd:ur5``) or a URDF file;
+``--base-link``, ``--tip-link`` and ``--convention`` choose the chain of a URDF. Angles are in
+radians (``--deg`` for degrees), lengths in metres. An error prints one line and exits with
+status 1 (2 for a bad command line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["main"]
+
+ERD_PREFIX = "erd:"
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _load(spec: str, args) -> tuple[object, str]:
+    """The robot named by ``spec`` and a short name for it."""
+    from moro import robots
+    from moro._example_robot_data import ROBOTS
+    from moro.urdf import robot_from_urdf
+
+    options = {
+        "base_link": args.base_link,
+        "tip_link": args.tip_link,
+        "convention": args.convention or "standard",
+    }
+    if spec in robots.CATALOGUE:
+        if args.base_link or args.tip_link or args.convention:
+            raise ValueError(
+                f"--base-link, --tip-link and --convention apply to URDF robots, not to the catalogue robot {spec!r}"
+            )
+        return robots.CATALOGUE[spec](), spec
+    name = spec.removeprefix(ERD_PREFIX)
+    if Path(spec).is_file():
+        return robot_from_urdf(Path(spec), **options), Path(spec).stem
+    if name in ROBOTS:
+        return robot_from_urdf(name, **options), name
+    raise ValueError(
+        f"unknown robot {spec!r}: expected a catalogue name ({', '.join(robots.CATALOGUE)}), an example-robot-data "
+        f"arm (erd:NAME; see 'moro list') or a URDF file"
+    )
+
+
+def _number(x) -> str:
+    """A SymPy value as text: exact multiples of pi stay exact, other numbers get 6 digits."""
+    from sympy import pi, sympify
+
+    x = sympify(x)
+    if not x.is_number:
+        return str(x)
+    if x != 0 and (x / pi).is_rational:
+        return str(x)
+    return f"{float(x):.6g}"
+
+
+def _variable_entry(row, k: int) -> str:
+    offset = row.offset
+    if offset == 0:
+        return f"q{k}"
+    text = _number(-offset if offset.is_number and offset < 0 else offset)
+    return f"q{k} {'-' if offset.is_number and offset < 0 else '+'} {text}"
+
+
+def _transform_text(H) -> str:
+    from sympy import eye
+
+    if H == eye(4):
+        return "identity"
+    rows = ["[" + ", ".join(_number(x) for x in H.row(i)) + "]" for i in range(3)]
+    return "[" + ", ".join(rows) + ", [0, 0, 0, 1]]"
+
+
+def _info(robot, name: str) -> str:
+    continuous = getattr(robot, "continuous_joints", ())
+    header = ("j", "name", "type", "a", "alpha", "d", "theta", "limits")
+    table = [header]
+    for k, (row, joint, limits) in enumerate(
+        zip(robot.dh_rows, robot.joint_names, robot.joint_limits), start=1
+    ):
+        entries = [_number(x) for x in (row.a, row.alpha, row.d, row.theta)]
+        entries[3 if row.joint_type == "r" else 2] = _variable_entry(row, k)
+        bounds = (
+            "continuous" if k in continuous else f"[{_number(limits[0])}, {_number(limits[1])}]"
+        )
+        table.append((str(k), joint, row.joint_type.upper(), *entries, bounds))
+    widths = [max(len(line[i]) for line in table) for i in range(len(header))]
+    lines = [f"{name}: {robot}, {robot.dof} joints, {robot.convention} DH"]
+    lines += [
+        "  " + "  ".join(cell.ljust(width) for cell, width in zip(line, widths)).rstrip()
+        for line in table
+    ]
+    lines.append(f"base: {_transform_text(robot.base)}")
+    lines.append(f"tool: {_transform_text(robot.tool)}")
+    try:
+        masses = ", ".join(_number(m) for m in robot.masses)
+    except ValueError:
+        masses = "not set"
+    lines.append(f"masses (kg): {masses}")
+    return "\n".join(lines)
+
+
+def _joint_values(tokens: list[str], robot, degrees: bool) -> np.ndarray:
+    try:
+        values = np.array([float(x) for token in tokens for x in token.replace(",", " ").split()])
+    except ValueError:
+        raise ValueError(f"--q must be numbers, got {' '.join(tokens)!r}") from None
+    if values.shape != (robot.dof,):
+        raise ValueError(
+            f"--q has {values.size} values, expected {robot.dof} for this {robot.dof}-joint robot"
+        )
+    if degrees:
+        revolute = np.array([kind == "r" for kind in robot.joint_types])
+        values = np.where(revolute, np.radians(values), values)
+    return values
+
+
+def _fk(robot, name: str, args) -> str:
+    q = _joint_values(args.q, robot, args.deg)
+    frame = args.frame
+    if frame is not None and frame.isdigit():
+        frame = int(frame)
+    pose = robot.numeric().fk(q, frame)
+    pose = np.where(np.abs(pose) < 5e-13, 0.0, pose)  # print rounding noise as 0, not -0
+    label = "tool" if frame is None else f"frame {frame}"
+    lines = [
+        f"pose of the {label} of {name} in the world frame at q = {np.array2string(q, precision=6)}:"
+    ]
+    lines += ["  " + " ".join(f"{x:10.6f}" for x in row) for row in pose]
+    lines.append("position (m): " + " ".join(f"{x:.6f}" for x in pose[:3, 3]))
+    return "\n".join(lines)
+
+
+def _list() -> str:
+    from moro import robots
+    from moro._example_robot_data import ROBOTS
+
+    lines = ["catalogue (DH tables):"] + [f"  {name}" for name in robots.CATALOGUE]
+    lines.append("example-robot-data arms (URDF; erd:NAME when the name is also in the catalogue):")
+    lines += [f"  {name:28s} {entry.description}" for name, entry in ROBOTS.items()]
+    return "\n".join(lines)
+
+
+def _parser() -> _Parser:
+    parser = _Parser(
+        prog="moro", description="Kinematics of serial robots: DH tables, URDF, forward kinematics."
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    robot_options = _Parser(add_help=False)
+    robot_options.add_argument(
+        "robot", metavar="ROBOT", help="catalogue name, example-robot-data arm or URDF file"
+    )
+    robot_options.add_argument(
+        "--base-link", help="URDF link of the base (default: the root, or the arm's own)"
+    )
+    robot_options.add_argument(
+        "--tip-link", help="URDF link of the tip (needed where the tree branches)"
+    )
+    robot_options.add_argument(
+        "--convention", choices=("standard", "modified"), help="DH convention of a URDF import"
+    )
+    commands.add_parser(
+        "info", parents=[robot_options], help="DH table, limits, base, tool, masses"
+    )
+    urdf = commands.add_parser("urdf", parents=[robot_options], help="write the robot as URDF")
+    urdf.add_argument("-o", "--output", help="file to write (default: standard output)")
+    urdf.add_argument("--name", help="URDF robot name (default: the robot's name)")
+    fk = commands.add_parser("fk", parents=[robot_options], help="pose at the joint values --q")
+    fk.add_argument(
+        "--q", nargs="+", required=True, metavar="Q", help="joint values, rad or m (commas allowed)"
+    )
+    fk.add_argument("--deg", action="store_true", help="revolute joint values in degrees")
+    fk.add_argument("--frame", help="DH frame index 0..n or a frame name (default: the tool)")
+    commands.add_parser("list", help="list the robots by name")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line on ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "list":
+            print(_list())
+            return 0
+        robot, name = _load(args.robot, args)
+        if args.command == "info":
+            print(_info(robot, name))
+        elif args.command == "fk":
+            print(_fk(robot, name, args))
+        elif args.output is None:
+            print(robot.to_urdf(name=args.name or name), end="")
+        else:
+            robot.to_urdf(args.output, name=args.name or name)
+            print(f"wrote {args.output}: {robot.dof} joints, robot {args.name or name!r}")
+    except (ValueError, TypeError, ImportError, OSError) as error:
+        message = " ".join(str(error).split())
+        print(f"moro: error: {message}", file=sys.stderr)
+        return 1
+    return 0

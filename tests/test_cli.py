@@ -1,0 +1,207 @@
+"""The ``moro`` command line: every command on a catalogue name, an example-robot-data arm and a
+URDF file, and on bad arguments (one error line, non-zero exit status, nothing written).
+
+Expected numbers come from ``shared/spec/reference-robots.md`` (UR5, Panda) and from
+Pinocchio's own parse of the written URDF.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from moro.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(capsys, *argv) -> tuple[int, str, str]:
+    try:
+        status = main(list(argv))
+    except SystemExit as stop:  # argparse usage errors and --help
+        status = stop.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+@pytest.fixture
+def ur5_file(tmp_path, capsys) -> Path:
+    path = tmp_path / "ur5.urdf"
+    assert main(["urdf", "ur5", "-o", str(path)]) == 0
+    capsys.readouterr()
+    return path
+
+
+def test_info_on_a_catalogue_robot_prints_the_dh_table_limits_and_masses(capsys):
+    status, out, err = _run(capsys, "info", "puma560")
+    assert status == 0 and err == ""
+    lines = out.splitlines()
+    assert lines[0] == "puma560: Robot RRRRRR, 6 joints, standard DH"
+    assert lines[1].split() == ["j", "name", "type", "a", "alpha", "d", "theta", "limits"]
+    assert lines[4].split() == [
+        "3",
+        "joint3",
+        "R",
+        "0.0203",
+        "-pi/2",
+        "0.15005",
+        "q3",
+        "[-3*pi/4,",
+        "3*pi/4]",
+    ]
+    assert "base: identity" in lines and "tool: identity" in lines
+    assert lines[-1] == "masses (kg): 0, 17.4, 4.8, 0.82, 0.34, 0.09"
+
+
+def test_info_on_an_example_robot_data_arm_and_on_a_urdf_file(capsys, ur5_file):
+    status, out, _ = _run(capsys, "info", "erd:ur5")
+    assert status == 0
+    assert out.splitlines()[2].split()[:7] == [
+        "1",
+        "shoulder_pan_joint",
+        "R",
+        "0",
+        "pi/2",
+        "0.089159",
+        "q1",
+    ]
+    status, out, _ = _run(capsys, "info", "kinova")
+    assert status == 0 and out.count("continuous") == 3 and "masses (kg): 0.7477" in out
+    status, out, _ = _run(capsys, "info", str(ur5_file))
+    assert status == 0 and out.startswith("ur5: Robot RRRRRR, 6 joints, standard DH")
+    status, out, _ = _run(capsys, "info", "panda", "--convention", "modified")
+    assert status == 1  # the catalogue Panda takes no URDF options
+    status, out, _ = _run(capsys, "info", "erd:panda", "--convention", "modified")
+    assert (
+        status == 0 and "tool: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.107], [0, 0, 0, 1]]" in out
+    )
+
+
+def test_urdf_writes_a_file_pinocchio_reads(capsys, tmp_path):
+    target = tmp_path / "stanford.urdf"
+    status, out, err = _run(capsys, "urdf", "stanford", "-o", str(target), "--name", "arm")
+    assert status == 0 and err == "" and out == f"wrote {target}: 6 joints, robot 'arm'\n"
+    model = pin.buildModelFromUrdf(str(target))
+    assert model.name == "arm" and model.nq == 6
+    assert [p.name for p in tmp_path.iterdir()] == ["stanford.urdf"]
+
+
+def test_urdf_to_standard_output_and_from_a_urdf_file(capsys, ur5_file):
+    status, out, _ = _run(capsys, "urdf", "erd:so101")
+    assert status == 0 and out.startswith("<?xml") and '<robot name="so101">' in out
+    assert pin.buildModelFromXML(out).nq == 5
+    status, out, _ = _run(capsys, "urdf", str(ur5_file))
+    assert status == 0 and '<robot name="ur5">' in out
+
+
+def _printed_pose(out: str) -> np.ndarray:
+    return np.array([[float(x) for x in line.split()] for line in out.splitlines()[1:5]])
+
+
+def test_fk_prints_the_published_ur5_pose(capsys, ur5_file):
+    q = ["0", "-1.5707963267948966", "0", "-1.5707963267948966", "0", "0"]
+    for robot in ("ur5", "erd:ur5", str(ur5_file)):
+        status, out, _ = _run(capsys, "fk", robot, "--q", *q)
+        assert status == 0
+        pose = _printed_pose(out)
+        np.testing.assert_allclose(pose[:3, :3], [[-1, 0, 0], [0, 0, -1], [0, -1, 0]], atol=1e-6)
+        np.testing.assert_allclose(pose[:3, 3], [0, -0.19145, 1.00106], atol=5e-6)
+        assert out.splitlines()[-1] == "position (m): 0.000000 -0.191450 1.001059"
+
+
+def test_fk_in_degrees_with_commas_and_of_a_dh_frame(capsys):
+    status, out, _ = _run(capsys, "fk", "panda", "--q", "0,-45,0,-135,0,90,45", "--deg")
+    assert status == 0
+    np.testing.assert_allclose(_printed_pose(out)[:3, 3], [0.30689, 0, 0.59028], atol=5e-5)
+    status, out, _ = _run(capsys, "fk", "planar_2r", "--q", "0.5", "0.25", "--frame", "1")
+    assert status == 0 and "pose of the frame 1" in out
+    np.testing.assert_allclose(_printed_pose(out)[:2, 3], [np.cos(0.5), np.sin(0.5)], atol=1e-6)
+
+
+def test_list_names_both_kinds(capsys):
+    status, out, _ = _run(capsys, "list")
+    assert status == 0 and "  puma560" in out and "kinova" in out and "erd:NAME" in out
+
+
+@pytest.mark.parametrize(
+    "argv, status, message",
+    [
+        (["info", "no_such_robot"], 1, "moro: error: unknown robot 'no_such_robot'"),
+        (["fk", "ur5", "--q", "1", "2"], 1, "moro: error: --q has 2 values, expected 6"),
+        (["fk", "ur5", "--q", "a", "b"], 1, "moro: error: --q must be numbers"),
+        (
+            ["fk", "ur5", "--q", "0", "0", "0", "0", "0", "0", "--frame", "elbow"],
+            1,
+            "moro: error: frame 'elbow'",
+        ),
+        (["fk", "ur5"], 2, "moro fk: error: the following arguments are required: --q"),
+        (["info"], 2, "moro info: error: the following arguments are required: ROBOT"),
+        (["launch", "ur5"], 2, "moro: error: argument COMMAND: invalid choice: 'launch'"),
+        (
+            ["info", "ur5", "--base-link", "base"],
+            1,
+            "apply to URDF robots, not to the catalogue robot 'ur5'",
+        ),
+        (["info", "erd:ur5", "--tip-link", "nowhere"], 1, "tip_link 'nowhere' is not a link"),
+        (["info", "erd:ur5", "--convention", "craig"], 2, "invalid choice: 'craig'"),
+    ],
+)
+def test_bad_arguments_print_one_line_and_exit_non_zero(capsys, argv, status, message):
+    code, out, err = _run(capsys, *argv)
+    assert code == status and out == ""
+    assert err.count("\n") == 1 and message in err
+
+
+def test_a_branching_urdf_file_without_tip_lists_the_tips(capsys, tmp_path):
+    from moro._example_robot_data import urdf_path
+
+    code, _, err = _run(capsys, "info", str(urdf_path("ur5")))
+    assert code == 1 and err.count("\n") == 1 and "'base', 'ee_link', 'tool0'" in err
+    code, out, _ = _run(
+        capsys, "info", str(urdf_path("ur5")), "--base-link", "base", "--tip-link", "tool0"
+    )
+    assert code == 0 and "shoulder_pan_joint" in out
+
+
+def test_a_urdf_written_into_a_missing_directory_is_an_error_and_writes_nothing(capsys, tmp_path):
+    code, _, err = _run(capsys, "urdf", "ur5", "-o", str(tmp_path / "missing" / "ur5.urdf"))
+    assert code == 1 and "does not exist" in err and list(tmp_path.iterdir()) == []
+
+
+def test_python_dash_m_moro_runs_the_command_line():
+    done = subprocess.run(
+        [sys.executable, "-m", "moro", "fk", "planar_2r", "--q", "0", "0"],
+        check=False,
+        capture_output=True,
+        text=True,
+    )
+    assert (
+        done.returncode == 0
+        and done.stdout.splitlines()[-1] == "position (m): 2.000000 0.000000 0.000000"
+    )
+    done = subprocess.run(
+        [sys.executable, "-m", "moro", "fk", "planar_2r", "--q", "0"],
+        check=False,
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 1 and done.stderr.count("\n") == 1
+
+
+def test_the_console_script_is_declared_and_runs_where_installed():
+    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    assert scripts == {"moro": "moro.cli:main"}
+    executable = shutil.which("moro")
+    if executable is None:
+        pytest.skip("the moro script appears after pip install -e .")
+    done = subprocess.run(
+        [executable, "info", "planar_2r"], check=False, capture_output=True, text=True
+    )
+    assert done.returncode == 0 and done.stdout.startswith("planar_2r: Robot RR")
