@@ -170,12 +170,7 @@ class InertiaTerms:
         """``∂ poly / ∂ q_k`` (0-based ``k``)."""
         if self.joint_types[k] == "r":
             return poly.diff_angle(self.algebra.angles.index(self.q[k]))
-        atom_ids = self.algebra._atom_ids
-        return (
-            poly.diff_atom(atom_ids[self.q[k]])
-            if self.q[k] in atom_ids
-            else self.algebra.constant(0)
-        )
+        return poly.diff_atom(self.algebra.atom_id(self.q[k]))
 
     def coriolis(self) -> list[list[TrigPoly]]:
         """``C_ij = Σ_k c_ijk q̇_k`` with ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``."""

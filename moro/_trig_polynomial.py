@@ -319,10 +319,6 @@ class TrigPoly:
 
     __rmul__ = __mul__
 
-    @property
-    def is_zero(self) -> bool:
-        return not self.terms
-
     def diff_angle(self, k: int) -> TrigPoly:
         """Partial derivative with respect to angle ``k`` of the algebra."""
         harmonics, harmonic = self.algebra._harmonics, self.algebra._harmonic

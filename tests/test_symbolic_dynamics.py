@@ -750,3 +750,36 @@ def test_symbolic_6r_inverse_dynamics_takes_seconds():
     subexpressions, _ = robot.inverse_dynamics_expression()
     assert 100 < len(subexpressions) < 1000
     assert all(e.count_ops() < 60 for _, e in subexpressions)
+
+
+# ----------------------------------------------------------------------------- canonical trig polynomials
+def test_trig_polynomials_cancel_identities_and_keep_number_kinds():
+    from sympy import Dummy, sqrt
+
+    from moro._trig_polynomial import Inexact, TrigAlgebra
+
+    x, y, a = Dummy("x"), Dummy("y"), symbols("a", real=True)
+    algebra = TrigAlgebra([x, y])
+    convert = algebra.convert
+    assert not (convert(cos(x) ** 2 + sin(x) ** 2) - 1).terms
+    identity = cos(x) * cos(x + y) + sin(x) * sin(x + y) - cos(y)
+    assert not convert(identity).terms
+    assert algebra.to_sympy(convert(2 * cos(x) ** 2)) == 1 + cos(2 * x)
+    assert algebra.to_sympy(convert(a * cos(x + pi / 4))) == expand(
+        sqrt(2) * a * (cos(x) - sin(x)) / 2
+    )
+    float_result = algebra.to_sympy(convert(0.3 * a * sin(x) ** 2))
+    assert float_result.atoms(Float) and not non_integer_rationals(float_result)
+    assert isinstance(convert(Float(0.5)).terms[(0, 0)], Inexact)
+    # products and derivatives agree with SymPy at random points
+    p = 1.5 * a * cos(x) * sin(y) - sin(x - 2 * y) ** 2 + a**2 * cos(x + y)
+    q_ = cos(2 * x) + a * sin(y) - Rational(1, 3)
+    rng = np.random.default_rng(8)
+    product = algebra.to_sympy(convert(p) * convert(q_))
+    derivative = algebra.to_sympy(convert(p).diff_angle(0))
+    for values in rng.uniform(-2, 2, (4, 3)):
+        point = dict(zip((x, y, a), values))
+        assert float(product.subs(point)) == pytest.approx(float((p * q_).subs(point)), rel=1e-12)
+        assert float(derivative.subs(point)) == pytest.approx(
+            float(p.diff(x).subs(point)), rel=1e-12
+        )
