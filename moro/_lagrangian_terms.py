@@ -84,6 +84,7 @@ class JointSymbols:
     qd: tuple
     qdd: tuple
     algebra: TrigAlgebra
+    to_variables: dict  # dummy -> the robot's joint variable, rate or acceleration
 
 
 def joint_symbols(rows, variables, rates, accelerations) -> JointSymbols:
@@ -107,7 +108,7 @@ def joint_symbols(rows, variables, rates, accelerations) -> JointSymbols:
     angles = [v for v, row in zip(q, rows) if row.joint_type == "r"]
     angles += sorted(trig_symbols - other_symbols, key=str)
     output = dict(zip(q + qd + qdd, (*variables, *rates, *accelerations)))
-    return JointSymbols(q, qd, qdd, TrigAlgebra(angles, output))
+    return JointSymbols(q, qd, qdd, TrigAlgebra(angles, output), output)
 
 
 class InertiaTerms:

@@ -63,11 +63,11 @@ class SymbolicDynamics:
 
     @property
     def _symbols(self) -> JointSymbols:
-        rates = self._rates()
-        return self._cached(
-            "symbols",
-            lambda: joint_symbols(self.dh_rows, self.qs, rates, [rate.diff(t) for rate in rates]),
-        )
+        def build():
+            rates = self._rates()
+            return joint_symbols(self.dh_rows, self.qs, rates, [rate.diff(t) for rate in rates])
+
+        return self._cached("symbols", build)
 
     def _rates(self) -> list:
         return [self.q_dot(i) for i in range(1, self.dof + 1)]
@@ -84,10 +84,7 @@ class SymbolicDynamics:
 
     def _from_dummies(self) -> dict:
         """Inverse of :meth:`_to_dummies`; rates of static (``Symbol``) joints become 0."""
-        symbols, mapping = self._symbols, {}
-        for k, (q, rate) in enumerate(zip(self.qs, self._rates())):
-            mapping.update({symbols.q[k]: q, symbols.qd[k]: rate, symbols.qdd[k]: rate.diff(t)})
-        return mapping
+        return dict(self._symbols.to_variables)
 
     def _poly_to_sympy(self, poly) -> Expr:
         return self._symbols.algebra.to_sympy(poly)
@@ -365,20 +362,23 @@ class SymbolicDynamics:
     def inverse_dynamics_function(self, parameters=None) -> Callable:
         """NumPy function ``tau(q, qd, qdd)`` (arrays ``(n,)`` or ``(N, n)``) from the symbolic RNEA.
 
-        ``parameters`` maps the remaining symbols (lengths, masses, ``g``, ...) to numbers; a symbol
-        left without a value raises ``ValueError`` naming it.
+        ``parameters`` maps the remaining symbols (lengths, masses, ``g``, ...) to numbers; symbols
+        left without a value raise ``ValueError`` ("no numerical value") naming them. Cached per
+        parameter set until a dynamic parameter changes.
         """
-        program, symbols = self._inverse_dynamics_program(), self._symbols
-        values = {} if parameters is None else dict(parameters)
-        lines = tuple(
-            (symbol, expression.xreplace(values)) for symbol, expression in program.subexpressions
-        )
-        tau = program.tau.xreplace(values)
-        known = {*symbols.q, *symbols.qd, *symbols.qdd, *(symbol for symbol, _ in lines)}
-        missing = set().union(tau.free_symbols, *(e.free_symbols for _, e in lines)) - known
-        if missing:
-            names = ", ".join(sorted(str(s) for s in missing))
-            raise ValueError(f"parameters: no numerical value for {names}; add them to parameters")
-        return numpy_function(
-            InverseDynamicsExpression(lines, tau), symbols.q, symbols.qd, symbols.qdd
-        )
+        from moro._numeric_values import checked_parameters, missing_values_error
+
+        values = checked_parameters(parameters)
+
+        def build():
+            program, symbols = self._inverse_dynamics_program(), self._symbols
+            lines = tuple((s, e.xreplace(values)) for s, e in program.subexpressions)
+            tau = program.tau.xreplace(values)
+            known = {*symbols.q, *symbols.qd, *symbols.qdd, *(s for s, _ in lines)}
+            missing = set().union(tau.free_symbols, *(e.free_symbols for _, e in lines)) - known
+            if missing:
+                raise missing_values_error(missing)
+            expression = InverseDynamicsExpression(lines, tau)
+            return numpy_function(expression, symbols.q, symbols.qd, symbols.qdd)
+
+        return self._cached(("tau_function", frozenset(values.items())), build)
