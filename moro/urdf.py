@@ -20,7 +20,9 @@ URDF's joint positions mean (same zero, same sign). Joint names and position lim
 continuous joints get the limits ``(-pi, pi)`` (every angle once) and are listed, 1-based, in
 ``robot.continuous_joints``; the numeric model leaves them unbounded. The inertials of the links
 rigidly attached to each moving link are merged and moved into DH frame {k}; links behind
-movable joints off the chain (fingers) are left out; gravity is ``(0, 0, -9.81)`` in the world.
+movable joints off the chain (fingers) are left out; gravity is ``(0, 0, -9.81)`` in the world,
+i.e. the ``base_link`` frame (URDF worlds are z-up). Floating and planar joints, and mimic joints,
+are errors only on the chain itself.
 """
 
 from __future__ import annotations

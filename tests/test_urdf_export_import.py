@@ -197,6 +197,9 @@ def random_robots(draw):
 @given(random_robots(), st.sampled_from(["standard", "modified"]))
 def test_dh_to_urdf_to_dh_keeps_fk_jacobian_rnea_limits_and_names(robot, convention):
     text = robot.to_urdf()
+    assert yourdfpy.URDF.load(
+        io.BytesIO(text.encode()), build_scene_graph=False, load_meshes=False
+    ).validate()
     back = Robot.from_urdf(text, convention=convention)
     assert back.convention == convention and back.joint_types == robot.joint_types
     assert back.joint_names == robot.joint_names
@@ -321,6 +324,52 @@ def test_fixed_links_fold_into_the_moving_link_and_flipped_axes_keep_the_sign_of
     np.testing.assert_allclose(
         np.array(robot.r_cm(1).subs(robot.q(1), 0.0), float).ravel(), [0.5, 0, 0.1], atol=1e-12
     )
+
+
+def _chain_urdf(*joints: tuple[str, str, str, str]) -> str:
+    """A serial URDF from ``(type, origin xyz, origin rpy, axis)`` per joint."""
+    links = "".join(f'<link name="l{k}"/>' for k in range(len(joints) + 1))
+    body = "".join(
+        f'<joint name="j{k}" type="{kind}"><parent link="l{k - 1}"/><child link="l{k}"/>'
+        f'<origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="{axis}"/>'
+        '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>'
+        for k, (kind, xyz, rpy, axis) in enumerate(joints, start=1)
+    )
+    return f'<robot name="c">{links}{body}</robot>'
+
+
+DEGENERATE = {
+    # a revolute and a prismatic joint on one axis: coincident axes, a = d = 0 between them
+    "coincident": _chain_urdf(("revolute", "0 0 0.3", "0 0 0", "0 0 1"), ("prismatic", "0 0 0.2", "0 0 0.4", "0 0 1"),
+                              ("revolute", "0.1 0 0", "0 0 0", "0 1 0")),
+    # antiparallel axes (alpha = pi) and a parallel pair offset in x (the normal through {0}: d = 0)
+    "antiparallel": _chain_urdf(("revolute", "0 0 0", "0 0 0", "0 0 1"), ("revolute", "0.5 0 0.1", "0 0 0", "0 0 -1"),
+                                ("revolute", "0.4 0.2 0", "0 0 0", "0 0 -1")),
+    # joint 1 along x (frame {0} takes the world y as x), skew axes, a flipped tip
+    "along_x": _chain_urdf(("revolute", "0 0 0.1", "0 0 0", "1 0 0"), ("revolute", "0.2 0.3 0", "0.3 0 0", "0 1 0"),
+                           ("continuous", "0 0.1 0.4", "0 3.141592653589793 0", "0 0 1")),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+@pytest.mark.parametrize("name", list(DEGENERATE))
+def test_parallel_intersecting_and_coincident_axes_give_pinocchio_fk(name, convention):
+    text = DEGENERATE[name]
+    robot = Robot.from_urdf(text, convention=convention)
+    model = pin.buildModelFromXML(text)
+    data = model.createData()
+    for q in np.random.default_rng(6).uniform(-2, 2, (5, robot.dof)):
+        q_model = np.concatenate(
+            [[np.cos(x), np.sin(x)] if j.nq == 2 else [x] for x, j in zip(q, model.joints[1:])]
+        )
+        assert _close(robot.numeric().fk(q), _pinocchio_pose(model, data, q_model, f"l{robot.dof}"))
+    table = _numeric_table(robot)
+    if name == "coincident" and convention == "standard":
+        np.testing.assert_allclose(table[0, :3], [0, 0, 0], atol=1e-12)  # a1 = alpha1 = d1 = 0
+    if name == "antiparallel" and convention == "standard":
+        # Parallel pairs: the normal through the previous origin (d = 0); frame {3} at the tip.
+        np.testing.assert_allclose(table[:, 2], [0, 0, -0.1], atol=1e-12)
+        assert abs(table[0, 1]) == pytest.approx(np.pi) and table[1, 1] == 0
 
 
 # ---------------------------------------------------------------------- import errors
