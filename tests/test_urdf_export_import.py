@@ -95,6 +95,36 @@ def test_export_has_cylinders_along_links_and_spheres_at_joints():
     assert urdf.link_map["tool0"].visuals == [] and "base_link" in urdf.link_map
 
 
+def test_origins_are_written_exactly_also_at_gimbal_lock():
+    """yourdfpy's own rpy loses up to 0.06 near pitch +-pi/2; moro writes the origins itself."""
+    from moro.adapters.urdf import matrix_rpy, rpy_matrix
+
+    rng = np.random.default_rng(0)
+    for k in range(300):
+        pitch = (
+            rng.choice([-1, 1]) * np.pi / 2 + rng.normal() * 10.0 ** rng.uniform(-16, -2)
+            if k % 2
+            else rng.normal()
+        )
+        R = pin.rpy.rpyToMatrix(rng.normal(), pitch, rng.normal())
+        np.testing.assert_allclose(rpy_matrix(*matrix_rpy(R)), R, atol=1e-15)
+        np.testing.assert_allclose(
+            rpy_matrix(*matrix_rpy(R)), pin.rpy.rpyToMatrix(*matrix_rpy(R)), atol=1e-15
+        )
+    robot = Robot(
+        (0, pi / 2, 0, dynamicsymbols("q_1")),
+        tool=Matrix(
+            pin.SE3(pin.rpy.rpyToMatrix(0.3, np.pi / 2 - 1e-9, -0.2), np.ones(3)).homogeneous
+        ),
+    )
+    model = pin.buildModelFromXML(robot.to_urdf())
+    assert _close(
+        _pinocchio_pose(model, model.createData(), np.array([0.4]), "tool0"),
+        robot.numeric().fk([0.4]),
+        2e-15,
+    )
+
+
 def test_export_writes_only_the_file_asked_for_and_returns_its_text(tmp_path):
     target = tmp_path / "arm.urdf"
     text = robots.stanford().to_urdf(target, name="stanford")
