@@ -1,0 +1,321 @@
+"""One numeric view of a robot for the numerical solvers, whichever kind of robot is given.
+
+A :class:`moro.Robot` is evaluated through its Pinocchio model ``robot.numeric(parameters)``.
+Any other robot-like object (exposing ``J``, ``qs``, ``dof`` and, for inverse kinematics, ``T``,
+``joint_limits``, ``joint_type(i)``, ``z(i)``, ``r_o(i)``) is evaluated from its symbolic
+attributes, lambdified once per object and cached while the object lives (the attributes are
+assumed not to change). Both views give the same numbers: poses of the tool in the world frame
+(4x4), Jacobians 6 x dof with rows ``[vx, vy, vz, wx, wy, wz]`` in world axes, q in rad or m.
+
+The solvers use *tasks* made by a model: ``evaluate(q) -> (residual, error, converged)`` and
+``jacobian()`` (at the last evaluated q, in the same frame and weighting as the residual).
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+
+import numpy as np
+
+from moro._dh_rows import variable_candidates
+from moro._numeric_values import NumericSubstitution
+
+DIFFERENTIAL_INTERFACE = ("J", "qs", "dof")
+IK_INTERFACE = ("dof", "qs", "joint_limits", "T", "J", "joint_type", "r_o", "z")
+
+_CACHES: dict[int, tuple[weakref.ref, dict]] = {}
+
+
+def _cache_of(obj) -> dict:
+    """A dict living as long as ``obj`` (a fresh, uncached one if ``obj`` has no weak references)."""
+    key = id(obj)
+    entry = _CACHES.get(key)
+    if entry is not None and entry[0]() is obj:
+        return entry[1]
+    cache: dict = {}
+    try:
+        reference = weakref.ref(obj, lambda _, key=key: _CACHES.pop(key, None))
+    except TypeError:
+        return cache
+    _CACHES[key] = (reference, cache)
+    return cache
+
+
+def check_interface(robot, names: tuple[str, ...], interface: str) -> None:
+    """``TypeError`` naming the attributes of ``names`` that ``robot`` lacks."""
+    missing = [name for name in names if not hasattr(robot, name)]
+    if missing:
+        raise TypeError(
+            f"robot does not provide the {interface} interface ({', '.join(names)}); "
+            f"missing: {', '.join(missing)}"
+        )
+
+
+def numeric_model(
+    robot, parameters, names: tuple[str, ...] = IK_INTERFACE, interface: str = "inverse-kinematics"
+):
+    """The numeric model of a ``Robot`` or of a robot-like object (checked against ``names``)."""
+    from moro.core import Robot
+
+    if isinstance(robot, Robot):
+        numeric = robot.numeric(parameters)
+        cache = _cache_of(numeric)
+        if "model" not in cache:
+            cache["model"] = PinocchioModel(numeric)
+        return cache["model"]
+    check_interface(robot, names, interface)
+    return SymbolicModel(robot, parameters)
+
+
+class _PositionTask:
+    """Position residual ``e = target - p(q)`` (world), ``error = ||e||``, converged iff ``< tol``."""
+
+    def __init__(self, model, target: np.ndarray, tol: float):
+        self.model, self.target, self.tol = model, target, tol
+
+    def evaluate(self, q):
+        self.q = q
+        r = self.target - self.model.position(q)
+        error = math.sqrt(r.dot(r))
+        return r, error, error < self.tol
+
+    def jacobian(self):
+        return self.model.jacobian(self.q)[:3]
+
+
+class _PoseTask:
+    """Weighted pose residual ``[wp e_p; wo e_o]`` in world axes, ``e_o = log(R_t R^T)``.
+
+    Converged iff ``||e_p|| <= position_tol`` and ``||e_o|| <= orientation_tol``; ``error`` is
+    the norm of the weighted residual.
+    """
+
+    def __init__(self, model, target: np.ndarray, weights, tolerances):
+        import pinocchio as pin
+
+        self.model, self.log3 = model, pin.log3
+        self.p_target, self.R_target = target[:3, 3].copy(), target[:3, :3].copy()
+        self.wp, self.wo = weights
+        self.weights = (
+            None if (self.wp, self.wo) == (1.0, 1.0) else np.repeat([self.wp, self.wo], 3)
+        )
+        self.position_tol, self.orientation_tol = tolerances
+
+    def _residual_at(self, q):
+        """Unweighted residual at ``q`` and the squared norms of its two halves."""
+        T = self.model.pose(q)
+        r = np.empty(6)
+        ep = r[:3] = self.p_target - T[:3, 3]
+        eo = r[3:] = self.log3(self.R_target @ T[:3, :3].T)
+        return r, ep.dot(ep), eo.dot(eo)
+
+    def _jacobian_at_last(self):
+        return self.model.jacobian(self.q)
+
+    def evaluate(self, q):
+        self.q = q
+        r, ep2, eo2 = self._residual_at(q)
+        converged = math.sqrt(ep2) <= self.position_tol and math.sqrt(eo2) <= self.orientation_tol
+        if self.weights is None:
+            return r, math.sqrt(ep2 + eo2), converged
+        return r * self.weights, math.sqrt(self.wp**2 * ep2 + self.wo**2 * eo2), converged
+
+    def jacobian(self):
+        J = self._jacobian_at_last()
+        return J if self.weights is None else J * self.weights[:, None]
+
+
+class _PinocchioPoseTask(_PoseTask):
+    """:class:`_PoseTask` on Pinocchio, with residual and Jacobian in tool-frame axes.
+
+    Rotating residual and Jacobian by the same ``diag(R, R)`` changes neither their norms nor
+    the Newton and LM steps, and saves work: with ``E = T^-1 T_t`` the residual is
+    ``[E.translation; log(E.rotation)]`` and the Jacobian is Pinocchio's ``LOCAL`` one.
+    """
+
+    def __init__(self, model, target, weights, tolerances):
+        import pinocchio as pin
+
+        super().__init__(model, target, weights, tolerances)
+        self.M_target = pin.SE3(target)
+        self._model, self._data, self._frame = model.pin_model, model.pin_data, model.frame_id
+        self._joint_jacobians, self._placement = pin.computeJointJacobians, pin.updateFramePlacement
+        self._frame_jacobian, self._local = pin.getFrameJacobian, pin.ReferenceFrame.LOCAL
+
+    def _residual_at(self, q):
+        self._joint_jacobians(self._model, self._data, q)
+        error_pose = self._placement(self._model, self._data, self._frame).actInv(self.M_target)
+        r = np.empty(6)
+        ep = r[:3] = error_pose.translation
+        eo = r[3:] = self.log3(error_pose.rotation)
+        return r, ep.dot(ep), eo.dot(eo)
+
+    def _jacobian_at_last(self):
+        return self._frame_jacobian(self._model, self._data, self._frame, self._local)
+
+
+class PinocchioModel:
+    """A ``Robot`` through its :class:`~moro.numeric.NumericRobot` (tool frame, world axes)."""
+
+    def __init__(self, numeric):
+        from moro.chain import REVOLUTE
+
+        self.numeric = numeric
+        self.dof = numeric.dof
+        self.pin_model, self.pin_data = numeric.model, numeric.data
+        self.frame_id = numeric.model.getFrameId(numeric.chain.tool_frame)
+        self.joint_types = [
+            "r" if joint.kind == REVOLUTE else "p" for joint in numeric.chain.joints
+        ]
+        self.joint_limits = numeric.joint_limits.tolist()
+        self._local_axes = [np.asarray(joint.axis, dtype=float) for joint in numeric.chain.joints]
+
+    def position(self, q) -> np.ndarray:
+        import pinocchio as pin
+
+        pin.forwardKinematics(self.pin_model, self.pin_data, q)
+        return pin.updateFramePlacement(self.pin_model, self.pin_data, self.frame_id).translation
+
+    def pose(self, q) -> np.ndarray:
+        import pinocchio as pin
+
+        pin.forwardKinematics(self.pin_model, self.pin_data, q)
+        return pin.updateFramePlacement(self.pin_model, self.pin_data, self.frame_id).homogeneous
+
+    def jacobian(self, q) -> np.ndarray:
+        import pinocchio as pin
+
+        return pin.computeFrameJacobian(
+            self.pin_model, self.pin_data, q, self.frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+
+    def joint_axis_and_origin(self, q, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """World axis (unit) and a point on the axis of joint ``i`` (1-based) at ``q``."""
+        import pinocchio as pin
+
+        pin.forwardKinematics(self.pin_model, self.pin_data, q)
+        placement = self.pin_data.oMi[i]
+        return placement.rotation @ self._local_axes[i - 1], placement.translation
+
+    def position_task(self, target, tol):
+        return _PositionTask(self, target, tol)
+
+    def pose_task(self, target, weights, tolerances):
+        return _PinocchioPoseTask(self, target, weights, tolerances)
+
+
+class SymbolicModel:
+    """A robot-like object evaluated from its symbolic ``T``, ``J``, ``z(i)``, ``r_o(i)``.
+
+    Each attribute is lambdified once per object over ``(qs, other symbols)``; ``parameters``
+    supply the other symbols (``ValueError`` "no numerical value" for any left without one).
+    The joint axis and origin of joint ``i`` are ``z(i-1)`` and ``r_o(i-1)`` (standard DH).
+    """
+
+    def __init__(self, robot, parameters):
+        self.robot = robot
+        self.dof = int(robot.dof)
+        self._cache = _cache_of(robot)
+        self._substitution = NumericSubstitution(parameters)
+        self._values: dict[str, tuple] = {}
+
+    def _function(self, name: str, build):
+        """The lambdified ``name`` and its parameter values (resolved once)."""
+        if name not in self._cache:
+            from sympy import Matrix, lambdify
+
+            matrix = Matrix(build())
+            qs = list(self.robot.qs)
+            symbols = sorted(
+                set().union(*(variable_candidates(x) for x in matrix)) - set(qs), key=str
+            )
+            self._cache[name] = (
+                lambdify([qs, symbols], matrix.tolist(), modules="numpy"),
+                symbols,
+                matrix.shape,
+            )
+        function, symbols, shape = self._cache[name]
+        if name not in self._values:
+            values = [self._substitution.number(symbol, str(symbol)) for symbol in symbols]
+            self._substitution.raise_if_missing()
+            self._values[name] = values
+        return function, self._values[name], shape
+
+    def _evaluate(self, name: str, build, q) -> np.ndarray:
+        function, values, shape = self._function(name, build)
+        with np.errstate(all="ignore"):
+            result = np.array(function(np.asarray(q, dtype=float).tolist(), values))
+        if np.iscomplexobj(result):
+            if np.abs(result.imag).max() > 1e-12:
+                return np.full(shape, np.nan)
+            result = result.real
+        return np.broadcast_to(result.astype(float), shape).copy()
+
+    def check_dimensions(self, names: tuple[str, ...]) -> None:
+        """``ValueError`` unless ``J`` is 6 x dof, ``T`` (if named) 4x4 and ``len(qs) == dof``."""
+        if len(list(self.robot.qs)) != self.dof:
+            raise ValueError(
+                f"robot.qs has {len(list(self.robot.qs))} joint variables but robot.dof is {self.dof}"
+            )
+        shape = getattr(self.robot.J, "shape", None)
+        if shape != (6, self.dof):
+            raise ValueError(f"robot.J must be 6 x dof = (6, {self.dof}), got shape {shape}")
+        if "T" in names and getattr(self.robot.T, "shape", None) != (4, 4):
+            raise ValueError(
+                f"robot.T must be a 4x4 transform, got shape {getattr(self.robot.T, 'shape', None)}"
+            )
+
+    def resolve(self, names: tuple[str, ...]) -> None:
+        """Lambdify ``names`` now, so that missing parameters are reported up front."""
+        for name in names:
+            self._function(name, getattr(self, f"_build_{name}"))
+
+    def _build_T(self):
+        return self.robot.T
+
+    def _build_J(self):
+        return self.robot.J
+
+    def _build_frames(self):
+        from sympy import Matrix
+
+        columns = [self.robot.z(i) for i in range(self.dof)] + [
+            self.robot.r_o(i) for i in range(self.dof)
+        ]
+        return Matrix.hstack(*(Matrix(c).reshape(3, 1) for c in columns))
+
+    @property
+    def joint_types(self) -> list[str]:
+        return [str(self.robot.joint_type(i)).strip().lower() for i in range(1, self.dof + 1)]
+
+    @property
+    def joint_limits(self) -> list:
+        """``robot.joint_limits`` with ``parameters`` substituted into symbolic entries."""
+        values = self._substitution.values
+        return [
+            tuple(x.xreplace(values) if hasattr(x, "xreplace") else x for x in pair)
+            if isinstance(pair, (list, tuple))
+            else pair
+            for pair in self.robot.joint_limits
+        ]
+
+    def pose(self, q) -> np.ndarray:
+        return self._evaluate("T", self._build_T, q)
+
+    def position(self, q) -> np.ndarray:
+        return self.pose(q)[:3, 3]
+
+    def jacobian(self, q) -> np.ndarray:
+        return self._evaluate("J", self._build_J, q)
+
+    def joint_axis_and_origin(self, q, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """``z(i-1)`` and ``r_o(i-1)`` at ``q`` (world frame), joint ``i`` 1-based."""
+        frames = self._evaluate("frames", self._build_frames, q)
+        return frames[:, i - 1], frames[:, self.dof + i - 1]
+
+    def position_task(self, target, tol):
+        return _PositionTask(self, target, tol)
+
+    def pose_task(self, target, weights, tolerances):
+        return _PoseTask(self, target, weights, tolerances)

@@ -1,0 +1,1024 @@
+"""Tests of moro.inverse_kinematics (contract section 8, plus wrap-around, restarts, base and
+tool, unbounded joints and pose trajectories).
+
+Independent answers: the closed-form FK and Jacobian of the planar 2R arm, and reference
+implementations of the contract's Newton, LM and CCD updates written here in plain NumPy; pose
+targets are FK of known joint values (symbolic ``robot.T`` evaluated with SymPy when the numeric
+robot is under test); rotation vectors come from SciPy's ``Rotation`` and from
+``moro.transformations.rot2rotvec``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+
+import numpy as np
+import pytest
+import sympy
+from scipy.spatial.transform import Rotation
+from sympy import Matrix, exp, pi, sqrt, symbols
+
+import moro.inverse_kinematics as ik
+from moro import Robot, robots
+from moro.inverse_kinematics import (
+    IKSolution,
+    IKTrajectorySolution,
+    PoseIKSolution,
+    PoseIKTrajectorySolution,
+    solve_pose_ik,
+    solve_pose_trajectory,
+    solve_position_ik,
+    solve_position_trajectory,
+)
+from moro.transformations import htmrot, htmtra, rot2rotvec
+
+MESSAGES = {
+    "MSG_CONVERGED": ["Converged"],
+    "MSG_MAX_ITER": ["Maximum number of iterations"],
+    "MSG_STAGNATED_STEP": ["stagnated", "joint update"],
+    "MSG_STAGNATED_ERROR": ["stagnated", "position error"],
+    "MSG_STAGNATED_POSE_ERROR": ["stagnated", "pose error"],
+    "MSG_NUMERICAL_FK": ["Numerical failure", "forward kinematics"],
+    "MSG_NUMERICAL_JACOBIAN": ["Numerical failure", "Jacobian"],
+    "MSG_NUMERICAL_UPDATE": ["Numerical failure", "joint update"],
+    "MSG_NUMERICAL_CCD": ["Numerical failure", "CCD"],
+    "MSG_TRAJECTORY_CONVERGED": ["Trajectory solved"],
+    "MSG_TRAJECTORY_FAILED": ["failed at target index", "{index}", "{reason}"],
+}
+SOLVER_MESSAGES = {getattr(ik, name) for name in MESSAGES if not name.startswith("MSG_TRAJECTORY")}
+TARGET = [1.5, 0.5, 0.0]
+LIMITS_2R = [(-math.pi, math.pi)] * 2
+NO_STAGNATION = {"stagnation_iterations": 10_000}
+
+
+# ---------------------------------------------------------------------- helpers
+def fk_2r(q, l1=1.0, l2=1.0) -> np.ndarray:
+    return np.array(
+        [
+            l1 * math.cos(q[0]) + l2 * math.cos(q[0] + q[1]),
+            l1 * math.sin(q[0]) + l2 * math.sin(q[0] + q[1]),
+            0.0,
+        ]
+    )
+
+
+def jv_2r(q, l1=1.0, l2=1.0) -> np.ndarray:
+    s1, c1, s12, c12 = math.sin(q[0]), math.cos(q[0]), math.sin(q[0] + q[1]), math.cos(q[0] + q[1])
+    return np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12], [0.0, 0.0]])
+
+
+def project(q, limits, revolute=True) -> np.ndarray:
+    """Reference limit rule: a revolute value outside its limits takes the nearest q + 2 pi k
+    inside them, if any; everything left outside is clipped."""
+    out = []
+    for value, (lo, hi) in zip(q, limits):
+        if revolute and not lo <= value <= hi:
+            inside = [
+                value + 2 * math.pi * k
+                for k in range(-20, 21)
+                if lo <= value + 2 * math.pi * k <= hi
+            ]
+            if inside:
+                out.append(min(inside, key=lambda x: abs(x - value)))
+                continue
+        out.append(min(max(value, lo), hi))
+    return np.array(out)
+
+
+def reference_lm(q0, target, iterations, limits=LIMITS_2R, lam=1.0, scale=0.5):
+    """The contract's LM on the closed-form 2R, ``iterations`` steps; returns (q, rejected)."""
+    q = project(np.asarray(q0, float), limits)
+    error = np.linalg.norm(target - fk_2r(q))
+    rejected = 0
+    for _ in range(iterations):
+        J = jv_2r(q)
+        dq = np.linalg.solve(J.T @ J + lam**2 * np.eye(2), J.T @ (target - fk_2r(q)))
+        trial = project(q + dq, limits)
+        trial_error = np.linalg.norm(target - fk_2r(trial))
+        if trial_error < error:
+            q, error, lam = trial, trial_error, lam * scale
+        else:
+            lam, rejected = lam / scale, rejected + 1
+    return q, rejected
+
+
+def reference_newton(q0, target, iterations, limits=LIMITS_2R):
+    q = project(np.asarray(q0, float), limits)
+    for _ in range(iterations):
+        q = project(q + np.linalg.pinv(jv_2r(q)) @ (target - fk_2r(q)), limits)
+    return q
+
+
+def reference_ccd(q0, target, iterations, limits=LIMITS_2R):
+    """Sweeps joints 2, 1 about z through r_o(1) = (cos q1, sin q1, 0) and r_o(0) = 0."""
+    q = project(np.asarray(q0, float), limits)
+    z = np.array([0.0, 0.0, 1.0])
+    for _ in range(iterations):
+        for i in (1, 0):
+            origin = np.array([math.cos(q[0]), math.sin(q[0]), 0.0]) if i == 1 else np.zeros(3)
+            v1, v2 = fk_2r(q) - origin, np.asarray(target) - origin
+            angle = math.atan2(np.cross(v1, v2) @ z, v1 @ v2)
+            q[i] = project([q[i] + angle], [limits[i]])[0]
+    return q
+
+
+class SymbolicArm:
+    """A robot-like object built from explicit symbolic attributes (the IK interface)."""
+
+    def __init__(self, qs, T, J, joint_limits, joint_types, axes=None, origins=None):
+        self.qs, self.dof = list(qs), len(qs)
+        self.T, self.J, self.joint_limits = Matrix(T), Matrix(J), joint_limits
+        self._types = joint_types
+        self._axes = axes or [Matrix([0, 0, 1])] * self.dof
+        self._origins = origins or [Matrix([0, 0, 0])] * self.dof
+
+    def joint_type(self, i):
+        return self._types[i - 1]
+
+    def z(self, i):
+        return self._axes[i]
+
+    def r_o(self, i):
+        return self._origins[i]
+
+
+class RobotView:
+    """A robot-like view of a moro Robot through its symbolic attributes only."""
+
+    def __init__(self, robot):
+        self._robot = robot
+        self.dof, self.qs, self.joint_limits = robot.dof, robot.qs, robot.joint_limits
+        self.T, self.J = robot.T, robot.J
+
+    def joint_type(self, i):
+        return self._robot.joint_type(i)
+
+    def z(self, i):
+        return self._robot.z(i)
+
+    def r_o(self, i):
+        return self._robot.r_o(i)
+
+
+def line_arm(x, dx, limits=((-10, 10),)):
+    """A one-joint prismatic-like arm with tool x-coordinate ``x(q)`` and Jacobian ``dx``."""
+    q = symbols("q", real=True)
+    T = sympy.eye(4)
+    T[0, 3] = x(q)
+    J = Matrix([dx(q), 0, 0, 0, 0, 0])
+    return SymbolicArm([q], T, J, list(limits), ["p"], axes=[Matrix([1, 0, 0])])
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return robots.planar_2r()
+
+
+def symbolic_pose(robot, q) -> np.ndarray:
+    """``robot.T`` evaluated with SymPy (independent of the numeric robot)."""
+    return np.array(robot.T.subs(dict(zip(robot.qs, q))).evalf(), dtype=float)
+
+
+# ---------------------------------------------------------------------- module surface
+def test_all_and_message_constants():
+    for name in (
+        "solve_position_ik",
+        "solve_pose_ik",
+        "solve_position_trajectory",
+        "IKSolution",
+        "PoseIKSolution",
+        "IKTrajectorySolution",
+    ):
+        assert name in ik.__all__
+    values = []
+    for name, keywords in MESSAGES.items():
+        value = getattr(ik, name)
+        assert isinstance(value, str) and name not in ik.__all__
+        for keyword in keywords:
+            assert keyword in value, (name, keyword)
+        values.append(value)
+    assert len(set(values)) == 11
+    assert "failed at target index 3" in ik.MSG_TRAJECTORY_FAILED.format(index=3, reason="why")
+
+
+def test_signatures_defaults_and_keyword_only_markers():
+    def shape(function):
+        return [
+            (p.name, p.default, p.kind) for p in inspect.signature(function).parameters.values()
+        ]
+
+    P, K = inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY
+    empty = inspect.Parameter.empty
+    assert shape(solve_position_ik) == [
+        ("robot", empty, P), ("target_position", empty, P), ("q0", None, P), ("joint_limits", None, P),
+        ("tol", 1e-6, P), ("max_iter", None, P), ("method", "lm", P), ("damping", 1.0, P),
+        ("damping_scale", 0.5, P), ("parameters", None, K), ("random_state", None, K),
+        ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K), ("stagnation_iterations", 5, K),
+        ("restarts", 0, K),
+    ]  # fmt: skip
+    assert shape(solve_pose_ik) == [
+        ("robot", empty, P), ("target", empty, P), ("q0", None, P), ("method", "lm", K),
+        ("position_weight", 1.0, K), ("orientation_weight", 1.0, K), ("position_tol", 1e-6, K),
+        ("orientation_tol", 1e-6, K), ("joint_limits", None, K), ("parameters", None, K),
+        ("max_iter", None, K), ("damping", 1.0, K), ("damping_scale", 0.5, K), ("random_state", None, K),
+        ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K), ("stagnation_iterations", 5, K),
+        ("restarts", 0, K),
+    ]  # fmt: skip
+    assert shape(solve_position_trajectory) == [
+        ("robot", empty, P), ("target_positions", empty, P), ("q0", empty, P), ("parameters", None, K),
+        ("method", "lm", K), ("joint_limits", None, K), ("tol", 1e-6, K), ("max_iter", None, K),
+        ("damping", 1.0, K), ("damping_scale", 0.5, K), ("random_state", None, K), ("step_tol", 1e-12, K),
+        ("error_change_tol", 1e-12, K), ("stagnation_iterations", 5, K), ("restarts", 0, K),
+    ]  # fmt: skip
+    assert [name for name, _, kind in shape(solve_pose_trajectory) if kind == P] == [
+        "robot",
+        "target_poses",
+        "q0",
+    ]
+
+
+# ---------------------------------------------------------------------- validation (8.2)
+@pytest.mark.parametrize(
+    "options, keywords",
+    [
+        ({"method": "gauss"}, ["Unknown method", "'newton', 'lm', or 'ccd'"]),
+        ({"method": 3}, ["Unknown method"]),
+        ({"max_iter": 0}, ["max_iter"]),
+        ({"max_iter": 2.0}, ["max_iter"]),
+        ({"max_iter": True}, ["max_iter"]),
+        ({"tol": 0.0}, ["tol"]),
+        ({"tol": -1e-6}, ["tol"]),
+        ({"tol": math.inf}, ["tol"]),
+        ({"tol": math.nan}, ["tol"]),
+        ({"tol": True}, ["tol"]),
+        ({"tol": "1e-6"}, ["tol"]),
+        ({"damping": 0.0}, ["damping"]),
+        ({"damping": False}, ["damping"]),
+        ({"damping_scale": 0.0}, ["damping_scale"]),
+        ({"damping_scale": 1.0}, ["damping_scale"]),
+        ({"step_tol": -1.0}, ["step_tol"]),
+        ({"step_tol": math.inf}, ["step_tol"]),
+        ({"error_change_tol": -1e-9}, ["error_change_tol"]),
+        ({"error_change_tol": True}, ["error_change_tol"]),
+        ({"stagnation_iterations": 0}, ["stagnation_iterations"]),
+        ({"stagnation_iterations": 2.0}, ["stagnation_iterations"]),
+        ({"stagnation_iterations": True}, ["stagnation_iterations"]),
+        ({"restarts": -1}, ["restarts"]),
+        ({"random_state": True}, ["random_state"]),
+        ({"target_position": [1.0, 2.0]}, ["3-element"]),
+        ({"target_position": [[1.0, 2.0, 3.0, 4.0]]}, ["3-element"]),
+        ({"target_position": [1.0, math.nan, 0.0]}, ["finite"]),
+        ({"target_position": ["a", 1, 2]}, ["target_position"]),
+        ({"q0": [0.1]}, ["q0", "2"]),
+        ({"q0": [0.1, math.inf]}, ["q0", "2"]),
+        ({"q0": [[0.1, 0.2], [0.3, 0.4]]}, ["q0", "2"]),
+    ],
+)
+def test_position_validation_value_errors(arm, options, keywords):
+    arguments = {"target_position": TARGET, "q0": [0.1, 0.1]} | options
+    with pytest.raises(ValueError) as error:
+        solve_position_ik(arm, **arguments)
+    for keyword in keywords:
+        assert keyword in str(error.value)
+
+
+def test_random_state_types(arm):
+    for state in ("seed", 1.5, np.random.RandomState(0)):
+        with pytest.raises(TypeError, match="random_state"):
+            solve_position_ik(arm, TARGET, random_state=state)
+    assert solve_position_ik(arm, TARGET, random_state=np.int64(3)).converged
+
+
+def test_pose_method_validation(arm):
+    target = np.eye(4)
+    with pytest.raises(ValueError, match="CCD is position-only"):
+        solve_pose_ik(arm, target, method="ccd")
+    with pytest.raises(ValueError, match="Unknown method"):
+        solve_pose_ik(arm, target, method="bfgs")
+    for name in ("position_weight", "orientation_weight", "position_tol", "orientation_tol"):
+        for value in (0.0, -1.0, math.inf, True):
+            with pytest.raises(ValueError, match=name):
+                solve_pose_ik(arm, target, **{name: value})
+
+
+@pytest.mark.parametrize(
+    "target, keyword",
+    [
+        (np.eye(3), "shape"),
+        (np.eye(4)[:3], "shape"),
+        (np.diag([1.0, 1.0, 2.0, 1.0]), "homogeneous"),
+        (np.diag([1.0, -1.0, 1.0, 1.0]), "homogeneous"),  # reflection, det -1
+        (np.array([[1.0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0.5, 1]]), "homogeneous"),
+        (htmtra(x=symbols("x")), "numerical"),
+        (np.where(np.eye(4) == 1, 1.0, np.nan), "finite"),
+    ],
+)
+def test_pose_target_validation(arm, target, keyword):
+    with pytest.raises(ValueError, match=keyword):
+        solve_pose_ik(arm, target)
+
+
+def test_missing_parameters_are_named_sorted(arm):
+    l1, l2 = symbols("l1 l2")
+    symbolic = robots.planar_2r(l2, l1)
+    with pytest.raises(ValueError, match="no numerical value") as error:
+        solve_position_ik(symbolic, TARGET, [0.1, 0.1])
+    assert "l1, l2" in str(error.value) and "parameters" in str(error.value)
+    with pytest.raises(ValueError, match="no numerical value for l1"):
+        solve_pose_ik(RobotView(symbolic), np.eye(4), [0.1, 0.1], parameters={l2: 1})
+    solution = solve_position_ik(symbolic, TARGET, [0.1, 0.1], parameters={l1: 1.0, l2: 1.0})
+    assert solution.converged
+
+
+def test_robot_like_interface_errors(arm):
+    class Incomplete:
+        dof, qs = 2, arm.qs
+
+    with pytest.raises(TypeError, match="missing: joint_limits, T, J, joint_type, r_o, z"):
+        solve_position_ik(Incomplete(), TARGET)
+    weird = RobotView(arm)
+    weird.joint_type = lambda i: "x"
+    with pytest.raises(ValueError, match="Unsupported joint type"):
+        solve_position_ik(weird, TARGET, [0.1, 0.1], method="ccd")
+    assert solve_position_ik(weird, TARGET, [0.1, 0.1]).converged  # LM does not need the types
+
+
+# ---------------------------------------------------------------------- limits and initial guess (8.3)
+def test_bad_joint_limits_name_the_entry(arm):
+    for limits, keyword in (
+        ([(0, 1), (2, 1)], "joint_limits[1]"),
+        ([(0, 1)], "one (lower, upper) pair per joint"),
+        ([(0, 1), (0, math.nan)], "joint_limits[1]"),
+        ([(0, 1), (0, 1, 2)], "joint_limits[1]"),
+        ([("a", 1), (0, 1)], "joint_limits[0]"),
+        ([(math.inf, math.inf), (0, 1)], "joint_limits[0]"),
+        (3, "joint_limits"),
+    ):
+        with pytest.raises(
+            ValueError, match=keyword.replace("[", r"\[").replace("(", r"\(").replace(")", r"\)")
+        ):
+            solve_position_ik(arm, TARGET, [0.1, 0.1], joint_limits=limits)
+
+
+def test_equal_bounds_fix_a_joint_and_q_stays_within_limits(arm):
+    limits = [(-0.5, 0.5), (0.7, 0.7)]
+    for method in ("lm", "newton", "ccd"):
+        solution = solve_position_ik(
+            arm, [1.2, 1.0, 0.0], [2.0, 0.1], joint_limits=limits, method=method, max_iter=50
+        )
+        q = np.array(solution.q)
+        assert q[1] == 0.7 and -0.5 <= q[0] <= 0.5
+
+
+def test_q0_outside_the_limits_is_clipped_first(arm):
+    limits = [(-1.0, 1.0), (-math.pi, math.pi)]  # joint 1 spans less than 2 pi: clipped
+    target = fk_2r([1.0, 0.1])
+    solution = solve_position_ik(arm, target, [5.0, 0.1], joint_limits=limits)
+    assert solution.converged and solution.iterations == 0 and solution.q == [1.0, 0.1]
+    for method in ("lm", "newton", "ccd"):
+        solution = solve_position_ik(
+            arm, [3.0, 0.5, 0.0], [5.0, -9.0], joint_limits=limits, method=method, max_iter=30
+        )
+        assert all(lo <= x <= hi for x, (lo, hi) in zip(solution.q, limits))
+
+
+def test_random_initial_guess_is_default_rng_uniform(arm):
+    guess = np.random.default_rng(42).uniform([-math.pi] * 2, [math.pi] * 2)
+    state = np.random.get_state()
+    solution = solve_position_ik(arm, fk_2r(guess), random_state=42)
+    assert solution.converged and solution.iterations == 0
+    np.testing.assert_array_equal(solution.q, guess)
+    assert solve_position_ik(arm, fk_2r(guess), random_state=43).iterations > 0  # another guess
+    again = [solve_position_ik(arm, [0.3, 1.2, 0.0], random_state=7, max_iter=3) for _ in range(2)]
+    assert again[0] == again[1]
+    generator = np.random.default_rng(42)
+    assert (
+        solve_position_ik(arm, fk_2r(guess), random_state=generator).iterations == 0
+    )  # used directly
+    assert (
+        solve_position_ik(arm, fk_2r(guess), random_state=generator).iterations > 0
+    )  # ... and advanced
+    np.testing.assert_array_equal(np.random.get_state()[1], state[1])  # global RNG untouched
+
+
+# ---------------------------------------------------------------------- algorithms (8.4)
+@pytest.mark.parametrize("method", ["lm", "newton", "ccd"])
+def test_planar_2r_converges(arm, method):
+    solution = solve_position_ik(arm, TARGET, [0.1, 0.1], method=method)
+    assert solution.converged and solution.error < 1e-6 and solution.method == method
+    assert solution.message == ik.MSG_CONVERGED
+    np.testing.assert_allclose(fk_2r(solution.q), TARGET, atol=1e-6)
+    assert solution.residual == pytest.approx(
+        list(np.subtract(TARGET, fk_2r(solution.q))), abs=1e-12
+    )
+    assert solution.error == pytest.approx(np.linalg.norm(solution.residual), rel=1e-12)
+
+
+@pytest.mark.parametrize("target", [TARGET, [3.0, 0.5, 0.0]])
+def test_lm_follows_the_contract_iteration_by_iteration(arm, target):
+    total_rejected = 0
+    for k in range(1, 13):
+        solution = solve_position_ik(arm, target, [0.1, 0.2], max_iter=k, **NO_STAGNATION)
+        expected, rejected = reference_lm([0.1, 0.2], np.array(target), solution.iterations)
+        np.testing.assert_allclose(solution.q, expected, atol=1e-12)
+        if not solution.converged:
+            assert solution.iterations == k and solution.message == ik.MSG_MAX_ITER
+            total_rejected = rejected
+    if target != TARGET:
+        assert total_rejected > 0  # rejected steps happened and were counted as iterations
+
+
+def test_newton_and_ccd_follow_the_contract(arm):
+    for k in (1, 2, 3):
+        newton = solve_position_ik(
+            arm, TARGET, [0.1, 0.2], method="newton", max_iter=k, **NO_STAGNATION
+        )
+        np.testing.assert_allclose(
+            newton.q, reference_newton([0.1, 0.2], np.array(TARGET), newton.iterations), atol=1e-12
+        )
+        ccd = solve_position_ik(arm, TARGET, [0.1, 0.2], method="ccd", max_iter=k, **NO_STAGNATION)
+        np.testing.assert_allclose(
+            ccd.q, reference_ccd([0.1, 0.2], TARGET, ccd.iterations), atol=1e-12
+        )
+        assert ccd.iterations == k
+
+
+def test_rejected_lm_step_counts_and_keeps_q():
+    # x = exp(q) from q = 0 towards 10: the first LM step (lambda = 1) overshoots to exp(4.5).
+    arm = line_arm(exp, exp)
+    solution = solve_position_ik(arm, [10.0, 0.0, 0.0], [0.0], max_iter=1)
+    assert solution.iterations == 1 and solution.q == [0.0] and solution.message == ik.MSG_MAX_ITER
+    assert math.exp(4.5) - 10 > 9  # the trial error exceeds the current one: rejected
+    second = solve_position_ik(arm, [10.0, 0.0, 0.0], [0.0], max_iter=2)
+    assert second.q == pytest.approx([9 * 1 / (1 + 4)])  # lambda doubled: dq = J e / (J^2 + 4)
+    assert solve_position_ik(arm, [10.0, 0.0, 0.0], [0.0]).converged
+
+
+def test_starting_at_a_solution_takes_no_iteration(arm):
+    q = [0.4, 0.9]
+    for method in ("lm", "newton", "ccd"):
+        solution = solve_position_ik(arm, fk_2r(q), q, method=method)
+        assert solution.converged and solution.iterations == 0 and solution.q == q
+    pose = solve_pose_ik(arm, symbolic_pose(arm, q), q)
+    assert pose.converged and pose.iterations == 0
+
+
+@pytest.mark.parametrize("method", ["lm", "newton", "ccd"])
+def test_max_iter_one_on_an_unreachable_target(arm, method):
+    solution = solve_position_ik(arm, [3.0, 0.5, 0.0], [0.1, 0.2], method=method, max_iter=1)
+    assert (
+        not solution.converged and solution.iterations == 1 and solution.message == ik.MSG_MAX_ITER
+    )
+
+
+def test_default_max_iter(arm):
+    far = [3.0, 0.5, 0.0]
+    assert (
+        solve_position_ik(arm, far, [0.1, 0.2], method="newton", **NO_STAGNATION).iterations == 100
+    )
+    assert solve_position_ik(arm, far, [0.1, 0.2], method="lm", **NO_STAGNATION).iterations == 100
+    assert solve_position_ik(arm, far, [0.1, 0.2], method="ccd", **NO_STAGNATION).iterations == 500
+
+
+# ---------------------------------------------------------------------- stopping rules (8.5)
+@pytest.mark.parametrize("method", ["lm", "ccd"])
+def test_out_of_reach_target_stagnates(arm, method):
+    solution = solve_position_ik(arm, [3.0, 0.5, 0.0], [0.1, 0.2], method=method)
+    limit = 100 if method == "lm" else 500
+    assert not solution.converged and solution.iterations < limit
+    assert "stagnated" in solution.message
+    assert abs(solution.q[1]) < 1e-3  # stretched out towards the target
+
+
+def test_stagnation_counters(arm):
+    far = [3.0, 0.5, 0.0]
+    steps = solve_position_ik(arm, far, [0.1, 0.2], step_tol=10.0, stagnation_iterations=3)
+    assert steps.message == ik.MSG_STAGNATED_STEP and steps.iterations == 3
+    errors = solve_position_ik(
+        arm, far, [0.1, 0.2], step_tol=0.0, error_change_tol=10.0, stagnation_iterations=4
+    )
+    assert errors.message == ik.MSG_STAGNATED_ERROR and errors.iterations == 4
+    newton = solve_position_ik(
+        arm, far, [0.1, 0.2], method="newton", step_tol=10.0, stagnation_iterations=2
+    )
+    assert newton.message == ik.MSG_STAGNATED_STEP and newton.iterations == 2
+    pose = solve_pose_ik(
+        arm, symbolic_pose(arm, [0.3, 0.4]), [1.0, -1.0], step_tol=0.0, error_change_tol=10.0
+    )
+    assert pose.message == ik.MSG_STAGNATED_POSE_ERROR and pose.iterations == 5
+
+
+def test_lm_step_stagnation_with_one_iteration_needs_an_accepted_step():
+    arm = line_arm(exp, exp)
+    rejected = solve_position_ik(arm, [10.0, 0, 0], [0.0], step_tol=100.0, stagnation_iterations=1)
+    assert rejected.iterations == 1 and rejected.message == ik.MSG_STAGNATED_ERROR
+    accepted = solve_position_ik(arm, [1.5, 0, 0], [0.0], step_tol=100.0, stagnation_iterations=1)
+    assert (
+        accepted.iterations == 1
+        and accepted.message == ik.MSG_STAGNATED_STEP
+        and accepted.q != [0.0]
+    )
+
+
+def test_numerical_failures_are_reported_not_raised():
+    q = symbols("q", real=True)
+    root = line_arm(lambda q: sqrt(1 - q), lambda q: -1 / (2 * sqrt(1 - q)))
+    newton = solve_position_ik(root, [0.0, 0, 0], [0.0], method="newton")
+    assert newton.message == ik.MSG_NUMERICAL_FK and newton.q == [0.0] and newton.iterations == 0
+    assert newton.residual == pytest.approx([-1.0, 0, 0]) and not newton.converged
+    with pytest.raises(ValueError, match="finite"):
+        solve_position_ik(root, [0.0, 0, 0], [2.0])
+    bad_slope = sympy.Piecewise((sympy.oo, q > 1.5), (0.5, True))
+    jacobian = line_arm(lambda q: q, lambda _: bad_slope, limits=[(-100, 100)])
+    for method, iterations in (("newton", 1), ("lm", 1)):
+        solution = solve_position_ik(jacobian, [10.0, 0, 0], [0.0], method=method)
+        assert solution.message == ik.MSG_NUMERICAL_JACOBIAN and solution.iterations == iterations
+    huge = line_arm(lambda q: q, lambda _: sympy.Float(1e200))
+    update = solve_position_ik(huge, [10.0, 0, 0], [0.0])
+    assert (
+        update.message == ik.MSG_NUMERICAL_UPDATE and update.q == [0.0] and update.iterations == 0
+    )
+    sliding = line_arm(lambda q: q, lambda _: 1)
+    sliding._axes = [Matrix([1e308, 0, 0])]
+    ccd = solve_position_ik(sliding, [10.0, 0, 0], [0.0], method="ccd")
+    assert ccd.message == ik.MSG_NUMERICAL_CCD and ccd.q == [0.0] and ccd.iterations == 0
+
+
+# ---------------------------------------------------------------------- robot-like objects
+@pytest.mark.parametrize("method", ["lm", "newton", "ccd"])
+def test_robot_like_object_gives_the_robot_results(arm, method):
+    robot_solution = solve_position_ik(arm, [0.2, 1.1, 0.0], [2.5, -0.3], method=method)
+    view_solution = solve_position_ik(RobotView(arm), [0.2, 1.1, 0.0], [2.5, -0.3], method=method)
+    assert (
+        view_solution.iterations == robot_solution.iterations
+        and view_solution.message == robot_solution.message
+    )
+    np.testing.assert_allclose(view_solution.q, robot_solution.q, atol=1e-9)
+
+
+def test_robot_like_pose_ik_and_modified_dh_ccd():
+    panda = robots.panda()
+    q_star = np.array([0.3, -0.5, 0.2, -2.0, 0.4, 1.6, 0.5])
+    target = symbolic_pose(panda, q_star)
+    seed = q_star + 0.05
+    robot_solution = solve_pose_ik(panda, target, seed)
+    view_solution = solve_pose_ik(RobotView(panda), target, seed)
+    assert robot_solution.converged and view_solution.converged
+    assert view_solution.iterations == robot_solution.iterations
+    np.testing.assert_allclose(view_solution.q, robot_solution.q, atol=1e-8)
+    ccd = solve_position_ik(
+        panda, target[:3, 3], seed + 0.2, method="ccd"
+    )  # joint axes of modified DH
+    assert ccd.converged and ccd.error < 1e-6
+
+
+def test_prismatic_ccd_slides_along_the_axis():
+    stanford = robots.stanford()
+    q_star = [0.3, -0.4, 0.8, 0.1, 0.2, 0.3]
+    target = symbolic_pose(stanford, q_star)[:3, 3]
+    solution = solve_position_ik(stanford, target, [0.25, -0.35, 0.5, 0.1, 0.2, 0.3], method="ccd")
+    assert solution.converged and 0.3048 <= solution.q[2] <= 1.27
+    view = solve_position_ik(
+        RobotView(stanford), target, [0.25, -0.35, 0.5, 0.1, 0.2, 0.3], method="ccd"
+    )
+    np.testing.assert_allclose(view.q, solution.q, atol=1e-8)
+
+
+# ---------------------------------------------------------------------- pose IK
+def _check_pose_solution(robot, solution, target):
+    assert (
+        solution.converged
+        and solution.position_error <= 1e-6
+        and solution.orientation_error <= 1e-6
+    )
+    achieved = symbolic_pose(robot, solution.q)
+    R_error = target[:3, :3] @ achieved[:3, :3].T
+    np.testing.assert_allclose(
+        solution.orientation_residual, Rotation.from_matrix(R_error).as_rotvec(), atol=1e-12
+    )
+    np.testing.assert_allclose(
+        solution.orientation_residual,
+        np.array(rot2rotvec(Matrix(R_error)), dtype=float).ravel(),
+        atol=1e-9,
+    )
+    np.testing.assert_allclose(
+        solution.position_residual, target[:3, 3] - achieved[:3, 3], atol=1e-12
+    )
+    assert isinstance(solution.target_pose, sympy.MatrixBase) and isinstance(
+        solution.achieved_pose, sympy.MatrixBase
+    )
+    np.testing.assert_allclose(np.array(solution.achieved_pose, dtype=float), achieved, atol=1e-12)
+    np.testing.assert_array_equal(np.array(solution.target_pose, dtype=float), target)
+
+
+@pytest.mark.parametrize(
+    "make, q_star",
+    [
+        (
+            lambda: Robot(
+                (0, pi / 2, 0.3, symbols("a1")),
+                (0.4, 0, 0, symbols("a2")),
+                (0.3, 0, 0, symbols("a3")),
+            ),
+            [0.3, -0.6, 1.1],
+        ),
+        (robots.puma560, [0.2, 0.5, -0.7, 0.4, 0.9, -0.3]),
+        (robots.ur5, [0.2, -1.2, 1.4, -0.6, 1.1, 0.4]),
+        (robots.panda, [0.3, -0.5, 0.2, -2.0, 0.4, 1.6, 0.5]),
+    ],
+    ids=["3R", "puma560", "ur5", "panda"],
+)
+@pytest.mark.parametrize("method", ["lm", "newton"])
+def test_pose_round_trip(make, q_star, method):
+    robot = make()
+    target = symbolic_pose(robot, q_star)
+    seed = np.array(q_star) + np.random.default_rng(0).normal(scale=0.1, size=len(q_star))
+    solution = solve_pose_ik(robot, target, seed, method=method)
+    _check_pose_solution(robot, solution, target)
+    assert solution.method == method and solution.message == ik.MSG_CONVERGED
+
+
+def test_pose_weights_change_steps_not_the_convergence_test():
+    ur5 = robots.ur5()
+    q_star = [0.2, -1.2, 1.4, -0.6, 1.1, 0.4]
+    target = symbolic_pose(ur5, q_star)
+    plain = solve_pose_ik(ur5, target, np.add(q_star, 0.2), max_iter=3, **NO_STAGNATION)
+    weighted = solve_pose_ik(
+        ur5,
+        target,
+        np.add(q_star, 0.2),
+        position_weight=5.0,
+        orientation_weight=0.5,
+        max_iter=3,
+        **NO_STAGNATION,
+    )
+    assert not np.allclose(plain.q, weighted.q)
+    full = solve_pose_ik(
+        ur5, target, np.add(q_star, 0.2), position_weight=5.0, orientation_weight=0.5
+    )
+    _check_pose_solution(ur5, full, target)
+
+
+def test_pose_lm_matches_a_world_frame_reference():
+    """The solver's tool-frame residual gives the same LM steps as the contract's world-frame one."""
+    ur5 = robots.ur5()
+    q_star = np.array([0.2, -1.2, 1.4, -0.6, 1.1, 0.4])
+    target = symbolic_pose(ur5, q_star)
+    jacobian = sympy.lambdify([ur5.qs], ur5.J, "numpy")
+    weights = np.array([2.0] * 3 + [0.5] * 3)
+
+    def residual(q):
+        T = symbolic_pose(ur5, q)
+        e_o = Rotation.from_matrix(target[:3, :3] @ T[:3, :3].T).as_rotvec()
+        return weights * np.concatenate([target[:3, 3] - T[:3, 3], e_o])
+
+    q, lam = q_star + 0.3, 1.0
+    r = residual(q)
+    for k in range(1, 5):
+        J = weights[:, None] * np.array(jacobian(q), dtype=float)
+        trial = q + np.linalg.solve(J.T @ J + lam**2 * np.eye(6), J.T @ r)
+        trial_r = residual(trial)
+        if np.linalg.norm(trial_r) < np.linalg.norm(r):
+            q, r, lam = trial, trial_r, lam * 0.5
+        else:
+            lam /= 0.5
+        solution = solve_pose_ik(
+            ur5,
+            target,
+            q_star + 0.3,
+            position_weight=2.0,
+            orientation_weight=0.5,
+            max_iter=k,
+            **NO_STAGNATION,
+        )
+        np.testing.assert_allclose(solution.q, q, atol=1e-9)
+
+
+def test_base_and_tool_are_honoured():
+    a1, a2, a3 = symbols("a1:4")
+    base = htmtra(0.5, -0.2, 0.3) * htmrot(pi / 3, "z")
+    tool = htmtra(z=0.15) * htmrot(pi / 2, "x")
+    robot = Robot((0, pi / 2, 0.3, a1), (0.4, 0, 0, a2), (0.3, 0, 0, a3), base=base, tool=tool)
+    q_star = [0.5, -0.3, 0.9]
+    target = symbolic_pose(robot, q_star)  # robot.T includes base and tool
+    solution = solve_pose_ik(robot, target, [0.4, -0.2, 1.0])
+    _check_pose_solution(robot, solution, target)
+    position = solve_position_ik(robot, target[:3, 3], [0.4, -0.2, 1.0])
+    assert position.converged
+    np.testing.assert_allclose(symbolic_pose(robot, position.q)[:3, 3], target[:3, 3], atol=1e-6)
+    view = solve_pose_ik(RobotView(robot), target, [0.4, -0.2, 1.0])
+    np.testing.assert_allclose(view.q, solution.q, atol=1e-9)
+
+
+# ---------------------------------------------------------------------- beyond the old contract
+def test_wrap_around_reaches_a_target_across_the_seam(arm):
+    target = fk_2r([-3.0, 0.4])  # reachable from q1 = 3.0 by turning through +pi
+    for method in ("lm", "newton", "ccd"):
+        solution = solve_position_ik(arm, target, [3.0, 0.4], method=method)
+        assert solution.converged, method
+        assert -math.pi <= solution.q[0] <= math.pi and solution.q[0] == pytest.approx(
+            -3.0, abs=1e-5
+        )
+    wrapped = solve_position_ik(arm, fk_2r([0.3, 0.5]), [0.3 + 2 * math.pi, 0.5 - 4 * math.pi])
+    assert wrapped.iterations == 0 and wrapped.q == pytest.approx([0.3, 0.5], abs=1e-12)
+
+
+def test_joint_box_wrap_rule():
+    from moro._ik_solvers import JointBox
+
+    box = JointBox(
+        np.array([-1.0, -math.pi, 0.0, 0.0]),
+        np.array([1.0, math.pi, 10.0, 1.0]),
+        ["r", "r", "r", "p"],
+    )
+    for q in (
+        [0.5, 3.5, -0.5, 2.0],
+        [1.5, -3.5, 10.5, -1.0],
+        [-7.0, 20.0, 30.0, 0.5],
+        [6.0, 1.0, -13.0, 1.0],
+    ):
+        expected = np.concatenate(
+            [
+                project(q[:3], [(-1, 1), (-math.pi, math.pi), (0, 10)]),
+                project(q[3:], [(0, 1)], revolute=False),
+            ]
+        )
+        np.testing.assert_allclose(box.project(np.array(q, dtype=float)), expected, atol=1e-12)
+        single = np.array(q, dtype=float)
+        for i in range(4):
+            box.project_joint(single, i, q[i])
+        np.testing.assert_allclose(single, expected, atol=1e-12)
+
+
+def test_unbounded_joint(arm):
+    limits = [(-math.inf, math.inf), (-math.pi, math.pi)]
+    solution = solve_position_ik(arm, fk_2r([5.0, 0.7]), [4.8, 0.6], joint_limits=limits)
+    assert solution.converged and solution.q[0] == pytest.approx(
+        5.0, abs=1e-5
+    )  # no wrapping needed
+    guess = np.random.default_rng(5).uniform([-math.pi, -math.pi], [math.pi, math.pi])
+    drawn = solve_position_ik(arm, fk_2r(guess), joint_limits=limits, random_state=5)
+    assert drawn.iterations == 0 and drawn.q == pytest.approx(list(guess), abs=0)
+    half = [(0.0, math.inf), (-math.pi, math.inf)]
+    guess = np.random.default_rng(6).uniform([0.0, -math.pi], [2 * math.pi, math.pi])
+    assert solve_position_ik(
+        arm, fk_2r(guess), joint_limits=half, random_state=6
+    ).q == pytest.approx(list(guess), abs=0)
+
+
+def test_restarts_are_seeded_counted_and_help():
+    from moro import _ik_solvers
+
+    puma = robots.puma560()
+    rng = np.random.default_rng(3)
+    lower, upper = np.array(puma.numeric().joint_limits).T
+    target = symbolic_pose(puma, rng.uniform(lower, upper))
+    for _ in range(20):
+        q0 = rng.uniform(lower, upper)
+        if not solve_pose_ik(puma, target, q0).converged:
+            break
+    else:
+        pytest.fail("no failing start found")
+    attempts = []
+
+    def recording(task, q, box, settings, patience=None):
+        attempt = _ik_solvers.levenberg_marquardt(task, q, box, settings, patience)
+        attempts.append((q.copy(), attempt.iterations))
+        return attempt
+
+    state = np.random.get_state()
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(ik, "levenberg_marquardt", recording)
+        solution = solve_pose_ik(puma, target, q0, restarts=10, random_state=11)
+    assert solution.converged and len(attempts) >= 2
+    assert solution.iterations == sum(
+        iterations for _, iterations in attempts
+    )  # counts all attempts
+    generator = np.random.default_rng(11)
+    for guess, _ in attempts[1:]:
+        np.testing.assert_array_equal(guess, generator.uniform(lower, upper))
+        assert np.all((lower <= guess) & (guess <= upper))
+    again = solve_pose_ik(puma, target, q0, restarts=10, random_state=11)
+    assert again == solution  # reproducible
+    np.testing.assert_array_equal(np.random.get_state()[1], state[1])
+    _check_pose_solution(puma, solution, target)
+
+
+# ---------------------------------------------------------------------- result classes (8.7)
+def test_ik_solution_fields_invariants_and_repr():
+    fields = dataclasses.fields(IKSolution)
+    assert [f.name for f in fields] == [
+        "q",
+        "converged",
+        "iterations",
+        "error",
+        "method",
+        "residual",
+        "message",
+    ]
+    assert [f.default for f in fields[4:]] == ["lm", None, ""]
+    solution = IKSolution(np.array([0.1, 0.2]), True, 7, 1.29e-08)
+    assert solution.q == [0.1, 0.2] and isinstance(solution.q, list)
+    assert (
+        repr(solution) == "IKSolution(q=[0.1, 0.2], Converged, method=lm, iters=7, error=1.29e-08)"
+    )
+    assert IKSolution(0.5, False, 0, math.inf).q == [0.5]
+    failed = IKSolution([1, 2], False, 3, 2.5, method="ccd", residual=(1, 2, 1))
+    assert (
+        repr(failed)
+        == "IKSolution(q=[1.0, 2.0], Did not converge, method=ccd, iters=3, error=2.50e+00)"
+    )
+    assert failed.residual == [1.0, 2.0, 1.0]
+    for arguments in (
+        {"q": [0.1], "converged": True, "iterations": 1, "error": math.inf},
+        {"q": [math.nan], "converged": True, "iterations": 1, "error": 0.0},
+        {"q": [0.1], "converged": False, "iterations": -1, "error": 0.0},
+        {"q": [0.1], "converged": False, "iterations": 1.0, "error": 0.0},
+        {"q": [0.1], "converged": "yes", "iterations": 1, "error": 0.0},
+        {"q": [0.1], "converged": False, "iterations": 1, "error": -1.0},
+        {"q": [0.1], "converged": False, "iterations": 1, "error": math.nan},
+        {"q": [0.1], "converged": False, "iterations": 1, "error": 0.0, "residual": [1, 2]},
+        {
+            "q": [0.1],
+            "converged": False,
+            "iterations": 1,
+            "error": 0.0,
+            "residual": [1, 2, math.inf],
+        },
+        {"q": [0.1], "converged": False, "iterations": 1, "error": 0.0, "method": "bfgs"},
+        {"q": [0.1], "converged": False, "iterations": 1, "error": 0.0, "message": None},
+    ):
+        with pytest.raises(ValueError):
+            IKSolution(**arguments)
+
+
+def test_pose_solution_fields_invariants_and_repr():
+    names = [f.name for f in dataclasses.fields(PoseIKSolution)]
+    assert names == [
+        "q", "converged", "iterations", "position_error", "orientation_error", "method", "position_residual",
+        "orientation_residual", "target_pose", "achieved_pose", "message",
+    ]  # fmt: skip
+    bare = PoseIKSolution([0.1], False, 0, 1.0, 2.0)
+    assert (
+        bare.method,
+        bare.position_residual,
+        bare.orientation_residual,
+        bare.target_pose,
+        bare.achieved_pose,
+        bare.message,
+    ) == ("lm", None, None, None, None, "")
+    pose = symbolic_pose(robots.planar_2r(), [0.1, 0.2])
+    good = {
+        "q": [0.1, 0.2], "converged": True, "iterations": 4, "position_error": 5.0, "orientation_error": 0.0,
+        "position_residual": [3, 4, 0], "orientation_residual": [0, 0, 0], "target_pose": pose, "achieved_pose": Matrix(pose),
+    }  # fmt: skip
+    solution = PoseIKSolution(**good)
+    assert (
+        repr(solution)
+        == "PoseIKSolution(q=[0.1, 0.2], Converged, method=lm, iters=4, position_error=5.00e+00, orientation_error=0.00e+00)"
+    )
+    assert isinstance(solution.target_pose, sympy.MatrixBase) and solution.target_pose.shape == (
+        4,
+        4,
+    )
+    assert not solution.target_pose.free_symbols
+    np.testing.assert_allclose(np.array(solution.achieved_pose, dtype=float), pose)
+    for change in (
+        {"method": "ccd"},
+        {"iterations": -1},
+        {"position_error": -1.0, "position_residual": None, "converged": False},
+        {"position_error": 4.0},  # not the norm of the residual
+        {"orientation_residual": [0, 0]},
+        {"target_pose": np.diag([1.0, 1.0, 2.0, 1.0])},
+        {"achieved_pose": np.eye(3)},
+        {"target_pose": None},
+        {"orientation_residual": None, "orientation_error": 0.0},
+    ):
+        with pytest.raises(ValueError):
+            PoseIKSolution(**(good | change))
+
+
+def test_trajectory_solution_invariants_properties_and_repr():
+    ok = IKSolution([0.1, 0.2], True, 3, 1e-9)
+    bad = IKSolution([0.3, 0.4], False, 100, 0.5)
+    result = IKTrajectorySolution([ok, ok], True)
+    assert [f.name for f in dataclasses.fields(IKTrajectorySolution)] == [
+        "solutions",
+        "converged",
+        "failed_index",
+        "message",
+    ]
+    assert repr(result) == "IKTrajectorySolution(points=2, status=Converged, failed_index=None)"
+    qs = result.qs
+    qs[0][0] = 99.0
+    assert (
+        result.solutions[0].q == [0.1, 0.2]
+        and result.errors == [1e-9, 1e-9]
+        and result.iterations == [3, 3]
+    )
+    failed = IKTrajectorySolution([ok, bad], False, failed_index=1)
+    assert repr(failed) == "IKTrajectorySolution(points=2, status=Did not converge, failed_index=1)"
+    for solutions in ([], "abc", [ok, "x"], [PoseIKSolution([0.1], False, 0, 1.0, 1.0)]):
+        with pytest.raises(TypeError):
+            IKTrajectorySolution(solutions, False, 0)
+    for arguments in (
+        ([ok, bad], True, None),
+        ([ok, ok], True, 1),
+        ([ok, bad], False, 0),
+        ([bad, bad], False, 1),
+        ([ok, ok], False, 1),
+        ([ok, bad], False, None),
+    ):
+        with pytest.raises(ValueError):
+            IKTrajectorySolution(*arguments)
+
+
+# ---------------------------------------------------------------------- trajectories (8.8)
+def test_position_trajectory_seeds_sequentially(arm):
+    targets = [fk_2r([0.1 * k, 0.5 + 0.05 * k]) for k in range(5)]
+    result = solve_position_trajectory(arm, np.array(targets), [0.0, 0.5])
+    assert (
+        isinstance(result, IKTrajectorySolution)
+        and result.converged
+        and result.failed_index is None
+    )
+    assert result.message == ik.MSG_TRAJECTORY_CONVERGED and len(result.solutions) == 5
+    for q, target in zip(result.qs, targets):
+        np.testing.assert_allclose(fk_2r(q), target, atol=1e-6)
+    chained = solve_position_ik(arm, targets[1], result.qs[0])
+    assert chained.q == result.qs[1]  # point 1 was seeded by point 0's solution
+
+
+def test_position_trajectory_stops_at_the_first_failure(arm):
+    targets = [TARGET, [3.0, 0.0, 0.0], TARGET]
+    result = solve_position_trajectory(arm, targets, [0.1, 0.1])
+    assert not result.converged and result.failed_index == 1 and len(result.solutions) == 2
+    assert result.message == ik.MSG_TRAJECTORY_FAILED.format(
+        index=1, reason=result.solutions[1].message
+    )
+
+
+def test_position_trajectory_honours_a_monkeypatched_solver(arm, monkeypatch):
+    calls = []
+
+    def fake(robot, target_position, q0=None, **options):
+        calls.append((list(target_position), list(q0), options))
+        return IKSolution(np.asarray(q0) + 1.0, True, 1, 0.0, message=ik.MSG_CONVERGED)
+
+    monkeypatch.setattr(ik, "solve_position_ik", fake)
+    result = solve_position_trajectory(
+        arm, [[1, 0, 0], [0, 1, 0], [0, 0, 1]], [0.0, 0.0], tol=1e-4, method="ccd"
+    )
+    assert [q0 for _, q0, _ in calls] == [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]
+    assert result.qs[-1] == [3.0, 3.0]
+    assert calls[0][2] == {
+        "parameters": None, "method": "ccd", "joint_limits": None, "tol": 1e-4, "max_iter": None, "damping": 1.0, "damping_scale": 0.5,
+        "random_state": None, "step_tol": 1e-12, "error_change_tol": 1e-12, "stagnation_iterations": 5,
+    }  # fmt: skip
+
+
+def test_position_trajectory_validation(arm):
+    with pytest.raises(ValueError, match="not a single 3-element vector"):
+        solve_position_trajectory(arm, [1.5, 0.5, 0.0], [0.1, 0.1])
+    with pytest.raises(ValueError, match="not a single 3-element vector"):
+        solve_position_trajectory(arm, np.array(TARGET), [0.1, 0.1])
+    with pytest.raises(ValueError, match=r"target_positions\[1\]"):
+        solve_position_trajectory(arm, [TARGET, [1.0, 2.0]], [0.1, 0.1])
+    with pytest.raises(ValueError, match=r"target_positions\[0\]"):
+        solve_position_trajectory(arm, [[1.0, math.nan, 0.0]], [0.1, 0.1])
+    with pytest.raises(ValueError, match="at least one"):
+        solve_position_trajectory(arm, [], [0.1, 0.1])
+    with pytest.raises(ValueError, match="q0 is required"):
+        solve_position_trajectory(arm, [TARGET], None)
+    with pytest.raises(TypeError):
+        solve_position_trajectory(arm, [TARGET])  # q0 is required
+
+
+def test_pose_trajectory():
+    ur5 = robots.ur5()
+    qs = [np.array([0.2, -1.2, 1.4, -0.6, 1.1, 0.4]) + 0.05 * k for k in range(4)]
+    targets = [symbolic_pose(ur5, q) for q in qs]
+    result = solve_pose_trajectory(ur5, np.array(targets), qs[0] + 0.05)
+    assert isinstance(result, PoseIKTrajectorySolution) and result.converged
+    assert repr(result) == "PoseIKTrajectorySolution(points=4, status=Converged, failed_index=None)"
+    for solution, target in zip(result.solutions, targets):
+        _check_pose_solution(ur5, solution, target)
+    assert max(result.position_errors) <= 1e-6 and max(result.orientation_errors) <= 1e-6
+    unreachable = htmtra(x=5.0)
+    failed = solve_pose_trajectory(ur5, [targets[0], unreachable, targets[1]], qs[0])
+    assert not failed.converged and failed.failed_index == 1 and len(failed.solutions) == 2
+    with pytest.raises(ValueError, match="not a single 4x4 pose"):
+        solve_pose_trajectory(ur5, targets[0], qs[0])
+    with pytest.raises(ValueError, match=r"target_poses\[1\]"):
+        solve_pose_trajectory(ur5, [targets[0], np.eye(3)], qs[0])
+
+
+def test_every_solver_message_is_a_constant(arm):
+    messages = set()
+    for method in ("lm", "newton", "ccd"):
+        for target in (TARGET, [3.0, 0.5, 0.0]):
+            messages.add(solve_position_ik(arm, target, [0.1, 0.2], method=method).message)
+    messages.add(solve_pose_ik(arm, htmtra(x=5.0), [0.1, 0.2]).message)
+    assert messages <= SOLVER_MESSAGES and len(messages) >= 3
