@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sympy import Basic, Expr, Symbol, sympify
+from sympy import Basic, Expr, Symbol, nan, oo, sympify, zoo
 from sympy.core.function import AppliedUndef
 from sympy.core.sympify import SympifyError
 
@@ -63,8 +63,10 @@ def to_expression(value, what: str) -> Expr:
         raise TypeError(
             f"{what} must be a number or a SymPy expression, got {type(value).__name__}"
         ) from error
-    if not isinstance(expression, Expr):
+    if not isinstance(expression, Expr) or getattr(expression, "is_Matrix", False):
         raise TypeError(f"{what} must be a scalar expression, got {type(value).__name__}")
+    if expression.has(nan, oo, -oo, zoo) or (expression.is_Float and not expression.is_finite):
+        raise ValueError(f"{what} must be finite, got {expression}")
     return expression
 
 

@@ -66,7 +66,7 @@ class _RotationAccumulator:
         self._current: Matrix | None = self._committed
 
     def rotate(self, axis: str, angle) -> None:
-        if angle == 0:
+        if angle.is_zero:
             return
         if axis != self._axis:
             self.commit()
@@ -127,7 +127,7 @@ def _walk(motions, base: Matrix):
         kind, value = motion
         if kind[0] == "R":
             rotation.rotate(kind[1], value)
-        elif value != 0:
+        elif not value.is_zero:
             column = rotation.matrix[:, _AXIS_INDEX[kind[1]]]
             position = (position + column * value).applyfunc(expand_mul)
     return frames, joint_axes, joint_points, rotation, position

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from sympy import ImmutableMatrix, Matrix, eye
 
 from moro._dh_rows import variable_candidates
@@ -46,9 +47,10 @@ def homogeneous_transform(value, name: str, joint_variables=()) -> ImmutableMatr
         raise TypeError(f"{name} must be a 4x4 homogeneous transform, got {type(value).__name__}") from error
     if H.shape != (4, 4):
         raise ValueError(f"{name} must be a 4x4 homogeneous transform, got shape {H.shape}")
-    if list(H[3, :]) != [0, 0, 0, 1]:
+    if not all((x - target).is_zero for x, target in zip(H[3, :], (0, 0, 0, 1))):
         raise ValueError(f"{name} must have the last row [0, 0, 0, 1], got {list(H[3, :])}")
-    if not H.free_symbols:
+    H[3, :] = Matrix([[0, 0, 0, 1]])
+    if not H[:3, :3].free_symbols:
         R = H[:3, :3].evalf()
         error = max(abs(float(x)) for x in (R.T * R - eye(3)))
         if error > 1e-9 or abs(float(R.det()) - 1) > 1e-9:
@@ -72,6 +74,8 @@ def joint_limit_pairs(limits, dof: int) -> list[tuple]:
         raise ValueError(f"joint limits must have one (lower, upper) pair per joint: DOF is {dof}, got {len(pairs)}")
     checked = []
     for k, pair in enumerate(pairs, start=1):
+        if isinstance(pair, np.ndarray):
+            pair = tuple(pair.tolist()) if pair.ndim == 1 else pair
         if not isinstance(pair, (list, tuple)) or len(pair) != 2:
             raise ValueError(f"joint {k}: limits must be a 2-tuple (lower, upper), got {pair!r}")
         try:

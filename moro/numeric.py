@@ -42,23 +42,25 @@ def _as_state(value, name: str, dof: int) -> np.ndarray:
     if type(value) is np.ndarray and value.dtype == np.float64:
         array = value
     else:
-        if isinstance(value, str):
-            raise TypeError(f"{name} must be an array of numbers, got the string {value!r}")
+        if value is None or isinstance(value, str):
+            raise TypeError(f"{name} must be an array of real numbers, got {value!r}")
         try:
             array = np.asarray(value)
         except Exception as error:
-            raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__}") from error
+            raise TypeError(f"{name} must be an array of real numbers, got {type(value).__name__}") from error
         if np.iscomplexobj(array):
             raise ValueError(f"{name} must be real, got complex values {array.tolist()}")
         if array.dtype.kind not in "biuf":
+            if any(x is None or isinstance(x, str) for x in array.flat):
+                raise TypeError(f"{name} must be an array of real numbers, got {array.tolist()}")
             try:
                 array = array.astype(float)
             except (TypeError, ValueError) as error:
-                raise TypeError(f"{name} must be an array of real numbers, got {array.dtype} values") from error
+                raise TypeError(f"{name} must be an array of real numbers, got {array.tolist()}") from error
         array = array.astype(float)
     if array.shape[-1:] != (dof,) or array.ndim > 2:
         raise ValueError(f"{name} has shape {array.shape}, expected ({dof},) or (N, {dof}) for this {dof}-joint robot")
-    if not np.isfinite(array.sum()) and not np.isfinite(array).all():
+    if not np.isfinite(array).all():
         raise ValueError(f"{name} must be finite, got {array.tolist()}")
     return array
 
@@ -138,12 +140,14 @@ class NumericRobot:
     def jacobian(self, q, frame=None) -> np.ndarray:
         """Geometric Jacobian of the origin of ``frame``: ``(6, dof)`` or ``(N, 6, dof)``."""
         if frame is None and _plain_vectors(self._shape, q) and _finite_vector(q):
-            return self._pin.computeFrameJacobian(self.model, self.data, q, self._tool_id, self._world_aligned)
+            J = self._pin.computeFrameJacobian(self.model, self.data, q, self._tool_id, self._world_aligned)
+            return J if self.dof > 1 else J.reshape(6, 1)  # eigenpy returns (6,) for one column
         q = _as_state(q, "q", self.dof)
         name = self._frame_name(frame)
         if q.ndim == 2:
             return self._batch.jacobian(q, name)
-        return self._pin.computeFrameJacobian(self.model, self.data, q, self._frame_ids[name], self._world_aligned)
+        J = self._pin.computeFrameJacobian(self.model, self.data, q, self._frame_ids[name], self._world_aligned)
+        return J.reshape(6, self.dof)
 
     # ------------------------------------------------------------------ dynamics
     def _require_dynamics(self, *needs: str) -> None:
@@ -213,7 +217,7 @@ class NumericRobot:
         (q,) = self._states(("q", q))
 
         def crba(model, data, q_row):
-            M = pin.crba(model, data, q_row)
+            M = pin.crba(model, data, q_row).reshape(self.dof, self.dof)
             return np.triu(M) + np.triu(M, 1).T
 
         return self._per_configuration(crba, q)
@@ -224,7 +228,11 @@ class NumericRobot:
         import pinocchio as pin
 
         q, qd = self._states(("q", q), ("qd", qd))
-        return self._per_configuration(pin.computeCoriolisMatrix, q, qd)
+
+        def coriolis(model, data, q_row, qd_row):
+            return pin.computeCoriolisMatrix(model, data, q_row, qd_row).reshape(self.dof, self.dof)
+
+        return self._per_configuration(coriolis, q, qd)
 
     def gravity(self, q) -> np.ndarray:
         """Generalized gravity torques ``g(q)``: ``(dof,)`` or ``(N, dof)``."""

@@ -348,21 +348,11 @@ def test_bad_input_table_is_large_and_distinct():
     assert len({case[0] for case in BAD_INPUTS}) == len(BAD_INPUTS) >= 15
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="moro/_dh_rows.py to_expression: a SymPy Matrix entry passes isinstance(.., Expr) "
-    "(MatrixExpr is an Expr) and is silently used as a scalar; expected TypeError",
-)
 def test_matrix_entry_is_rejected():
     with pytest.raises(TypeError, match="row 1"):
         Robot((Matrix([1]), 0, 0, q1))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="moro/_dh_rows.py to_expression accepts NaN and infinite DH entries; a bad value "
-    "should raise ValueError naming the row and entry",
-)
 @pytest.mark.parametrize(
     "value", [nan, oo, float("nan"), float("inf")], ids=["nan", "oo", "float nan", "float inf"]
 )
@@ -371,11 +361,6 @@ def test_non_finite_entry_is_rejected(value):
         Robot((value, 0, 0, q1))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="moro/_validation.py homogeneous_transform skips the SO(3) check whenever the matrix "
-    "has any free symbol, even when only the translation is symbolic and the rotation is not rigid",
-)
 def test_base_with_symbolic_translation_and_bad_rotation_is_rejected():
     base = diag(2, 1, 1, 1)
     base[0, 3] = x_symbol
@@ -822,11 +807,6 @@ class TestJointLimits:
         with pytest.raises(ValueError, match=r"joint 2.*NaN"):
             planar_2r().joint_limits = [(-1, 1), (0, math.nan)]
 
-    @pytest.mark.xfail(
-        strict=True,
-        reason="moro/_validation.py joint_limit_pairs requires each pair to be a list or tuple, so "
-        "a (dof, 2) NumPy array (e.g. robot.numeric().joint_limits) is rejected as not a 2-tuple",
-    )
     def test_numpy_array_of_pairs_is_accepted(self):
         robot = planar_2r()
         robot.joint_limits = np.array([[-1.0, 1.0], [-2.0, 2.0]])
