@@ -1,11 +1,48 @@
 """moro: kinematics and dynamics of serial robot manipulators.
 
 One Denavit-Hartenberg description gives a SymPy model (``robot.T``, ``robot.J``, the equations
-of motion) and a Pinocchio model (``robot.numeric()``) for fast numbers.
+of motion) and a Pinocchio model (``robot.numeric()``) for fast numbers. Solvers, trajectories,
+dynamics, workspaces, URDF and visualization live in their submodules.
 """
 
 from moro.core import Robot
-from moro.transformations import dh, htmrot, htmtra, rot2htm, rotx, roty, rotz
+from moro.transformations import (
+    axa2rot,
+    dh,
+    eul2rot,
+    htm2rot,
+    htm2tra,
+    htmrot,
+    htmtra,
+    invhtm,
+    rot2axa,
+    rot2eul,
+    rot2htm,
+    rotx,
+    roty,
+    rotz,
+    rt2htm,
+)
+from moro.util import enable_vprinting
 from moro.version import __version__
 
-__all__ = ["__version__", "Robot", "rotx", "roty", "rotz", "htmtra", "htmrot", "rot2htm", "dh"]
+__all__ = [
+    "__version__",
+    "Robot",
+    "enable_vprinting",
+    "rotx",
+    "roty",
+    "rotz",
+    "rot2eul",
+    "eul2rot",
+    "axa2rot",
+    "rot2axa",
+    "htmtra",
+    "htmrot",
+    "rot2htm",
+    "rt2htm",
+    "htm2rot",
+    "htm2tra",
+    "invhtm",
+    "dh",
+]
