@@ -1,0 +1,340 @@
+"""What every backend draws: frame poses of one configuration, and the style to draw them in.
+
+Poses are 4x4 homogeneous matrices in the world frame (frame {0} unless the robot has a
+``base``), lengths in metres. :func:`evaluate_robot` computes them through the numeric robot
+(``robot.numeric(parameters).frames(q)``), never by SymPy substitution.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["FrameData", "SceneData", "VisualizationStyle", "evaluate_robot"]
+
+
+@dataclass(slots=True)
+class FrameData:
+    """A coordinate frame: its 4x4 pose ``T`` in the world frame (stored as a float64 copy)."""
+
+    T: np.ndarray
+
+    def __post_init__(self) -> None:
+        try:
+            matrix = np.array(self.T, dtype=float)
+        except (TypeError, ValueError) as error:
+            raise ValueError(f"T must be a 4x4 matrix of real numbers, got {self.T!r}") from error
+        if matrix.shape != (4, 4):
+            raise ValueError(f"T has shape {matrix.shape}, expected (4, 4)")
+        self.T = matrix
+
+    @property
+    def position(self) -> np.ndarray:
+        """Origin, shape (3,)."""
+        return self.T[:3, 3].copy()
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """Orientation, shape (3, 3); its columns are the unit axes in world coordinates."""
+        return self.T[:3, :3].copy()
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.T[:3, 0].copy()
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.T[:3, 1].copy()
+
+    @property
+    def z(self) -> np.ndarray:
+        return self.T[:3, 2].copy()
+
+
+@dataclass(slots=True)
+class SceneData:
+    """One drawn configuration: joint points ``(3,)`` (base first), frames, scene size (m)."""
+
+    joints: list
+    frames: list
+    dimension: float
+
+
+@dataclass(slots=True)
+class VisualizationStyle:
+    """Drawing options shared by the backends; ``None`` sizes follow the scene dimension.
+
+    Derived sizes: ``frame_scale = dimension / 5``, ``joint_size = max(0.025 dimension, 0.1)``,
+    ``base_size = max(0.035 dimension, 0.15)`` (see :meth:`resolved`). ``trajectory_mode`` is
+    ``"full"`` (whole end-effector path) or ``"trace"`` (the path up to the current frame).
+    """
+
+    show_frames: bool = True
+    show_links: bool = True
+    show_joints: bool = True
+    show_base: bool = True
+    show_grid: bool = True
+    link_color: str = "#778877"
+    joint_color: str = "#ff1493"
+    base_color: str = "#ff00ff"
+    frame_scale: float | None = None
+    joint_size: float | None = None
+    base_size: float | None = None
+    link_linewidth: float = 3
+    show_trajectory: bool = False
+    trajectory_color: str = "#1565c0"
+    trajectory_linewidth: float = 2
+    trajectory_mode: str = "full"
+
+    def __post_init__(self) -> None:
+        if self.trajectory_mode not in ("full", "trace"):
+            raise ValueError(
+                f"trajectory_mode must be 'full' or 'trace', got {self.trajectory_mode!r}"
+            )
+        for name in (
+            "frame_scale",
+            "joint_size",
+            "base_size",
+            "link_linewidth",
+            "trajectory_linewidth",
+        ):
+            value = getattr(self, name)
+            if value is not None and (
+                isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0
+            ):
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
+
+    def resolved(self, dimension: float) -> tuple[float, float, float]:
+        """``(frame_scale, joint_size, base_size)`` with ``None`` sizes derived from ``dimension``."""
+        frame_scale = dimension / 5 if self.frame_scale is None else float(self.frame_scale)
+        joint_size = (
+            max(0.025 * dimension, 0.1) if self.joint_size is None else float(self.joint_size)
+        )
+        base_size = (
+            max(0.035 * dimension, 0.15) if self.base_size is None else float(self.base_size)
+        )
+        return frame_scale, joint_size, base_size
+
+
+def checked_style(style) -> VisualizationStyle:
+    """``style`` or the default style; anything else is a ``TypeError``."""
+    if style is None:
+        return VisualizationStyle()
+    if not isinstance(style, VisualizationStyle):
+        raise TypeError(f"style must be a VisualizationStyle or None, got {type(style).__name__}")
+    return style
+
+
+# ---------------------------------------------------------------------------- configurations
+def _real_number(value, what: str) -> float:
+    """``value`` (Python, NumPy or SymPy number) as a finite float."""
+    from sympy import Basic, sympify
+
+    if isinstance(value, bool):
+        raise TypeError(f"{what} must be a real number, got the Boolean {value!r}")
+    if isinstance(value, Basic):
+        value = sympify(value)
+        if value.free_symbols:
+            raise ValueError(f"{what} must be a number, got the expression {value}")
+        number = complex(value.evalf())
+        if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
+            raise ValueError(f"{what} must be real, got the complex number {number}")
+        value = number.real
+    if isinstance(value, (complex, np.complexfloating)):
+        raise ValueError(f"{what} must be real, got the complex number {value}")  # noqa: TRY004 (contract)
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as error:
+        raise TypeError(
+            f"{what} must be a real number, got {value!r} ({type(value).__name__})"
+        ) from error
+    if not math.isfinite(number):
+        raise ValueError(f"{what} must be finite, got {number}")
+    return number
+
+
+def _flat(values):
+    """A SymPy row or column as a flat list; anything else unchanged."""
+    from sympy import MatrixBase
+
+    if isinstance(values, MatrixBase) and 1 in values.shape:
+        return list(values)
+    return values
+
+
+def _vector(values, dof: int, what: str) -> np.ndarray:
+    """A 1-D configuration of ``dof`` real numbers (robot.dof entries, finite, real)."""
+    array = (
+        np.asarray(_flat(values), dtype=object) if not isinstance(values, np.ndarray) else values
+    )
+    if array.ndim != 1 or len(array) != dof:
+        raise ValueError(
+            f"{what} has shape {np.shape(array)}, expected robot.dof = {dof} joint values"
+        )
+    if array.dtype.kind in "biuf":
+        vector = array.astype(float)
+        if not np.isfinite(vector).all():
+            raise ValueError(f"{what} must be finite, got {vector.tolist()}")
+        return vector
+    if array.dtype.kind == "c":
+        raise ValueError(f"{what} must be real, got complex values {array.tolist()}")
+    return np.array([_real_number(v, f"{what}[{k}]") for k, v in enumerate(array)])
+
+
+def split_values(robot, num_vals, parameters=None) -> tuple[np.ndarray, dict]:
+    """``num_vals`` as joint values ``q (dof,)`` and the parameters for ``robot.numeric``.
+
+    A mapping's keys that are joint variables (``robot.qs``) give ``q``; its other keys join
+    ``parameters`` (the mapping wins on a clash). A vector is ``q`` itself, in ``robot.qs`` order.
+    """
+    from moro._numeric_values import checked_parameters, missing_values_error
+
+    extra = checked_parameters(parameters)
+    qs = robot.qs
+    if isinstance(num_vals, Mapping):
+        values = checked_parameters(num_vals)
+        q, missing = [], []
+        for symbol in qs:
+            value = values.get(symbol, extra.get(symbol))
+            if value is None:
+                missing.append(symbol)
+            else:
+                q.append(_real_number(value, f"num_vals[{symbol}]"))
+        if missing:
+            raise missing_values_error(missing)
+        joint_set = set(qs)
+        merged = {k: v for k, v in extra.items() if k not in joint_set}
+        merged.update({k: v for k, v in values.items() if k not in joint_set})
+        return np.array(q, dtype=float), merged
+    if isinstance(num_vals, (str, bytes)) or not hasattr(num_vals, "__len__"):
+        raise TypeError(
+            f"num_vals must be a mapping {{symbol: value}} or a vector of robot.dof = {robot.dof} "
+            f"joint values, got {type(num_vals).__name__}"
+        )
+    joint_set = set(qs)
+    return _vector(num_vals, robot.dof, "num_vals"), {
+        k: v for k, v in extra.items() if k not in joint_set
+    }
+
+
+def configuration_list(robot, num_vals_list, parameters=None) -> list[tuple[np.ndarray, dict]]:
+    """A sequence of configurations as ``[(q, parameters), ...]`` (at least one).
+
+    Accepts mappings or vectors, a 2-D array ``(N, dof)``, or an object with a ``.q`` array
+    ``(N, dof)`` (trajectories, simulations) or a ``.qs`` list of configurations (IK paths).
+    """
+    source = num_vals_list
+    for attribute in ("q", "qs"):
+        if not isinstance(source, (Mapping, np.ndarray, list, tuple)) and hasattr(
+            source, attribute
+        ):
+            source = getattr(source, attribute)
+            break
+    if isinstance(source, (Mapping, str, bytes)):
+        raise TypeError(
+            "num_vals_list must be a sequence of configurations, a (N, dof) array or a result with "
+            f"a .q array, got {type(num_vals_list).__name__}"
+        )
+    if callable(getattr(source, "tolist", None)) and not isinstance(source, np.ndarray):
+        source = np.asarray(source.tolist())
+    try:
+        count = len(source)
+    except TypeError:
+        raise TypeError(
+            f"num_vals_list must be a sequence of configurations, got {type(num_vals_list).__name__}"
+        ) from None
+    if count == 0:
+        raise ValueError(
+            "num_vals_list must hold at least one configuration, got an empty sequence"
+        )
+    if not isinstance(source, np.ndarray):
+        source = [item if isinstance(item, Mapping) else _flat(item) for item in source]
+    if isinstance(source, np.ndarray) or not any(isinstance(item, Mapping) for item in source):
+        array = np.asarray(source, dtype=object) if not isinstance(source, np.ndarray) else source
+        if array.ndim != 2 or array.shape[1] != robot.dof:
+            raise ValueError(
+                f"configurations have shape {array.shape}, expected (N, {robot.dof}) for this "
+                f"{robot.dof}-joint robot"
+            )
+    return [split_values(robot, item, parameters) for item in source]
+
+
+# ---------------------------------------------------------------------------- evaluation
+def frame_indices(numeric) -> list[int]:
+    """Indices in ``numeric.frames(q)`` of the DH frames {0}..{n}, then the tool if not identity."""
+    names = numeric.frame_names
+    indices = [names.index(f"frame{i}") for i in range(numeric.dof + 1)]
+    tool = names.index(numeric.chain.tool_frame)
+    last = numeric.chain.frame(f"frame{numeric.dof}")
+    tool_frame = numeric.chain.frame(numeric.chain.tool_frame)
+    if tool_frame.parent != last.parent or not np.allclose(
+        tool_frame.placement, last.placement, atol=1e-12
+    ):
+        indices.append(tool)
+    return indices
+
+
+def scene_dimension(points: np.ndarray) -> float:
+    """``max(1.5 max |coordinate|, 1.0)`` over ``points`` of shape ``(..., 3)``."""
+    return max(1.5 * float(np.abs(points).max(initial=0.0)), 1.0)
+
+
+def scene_from_poses(poses: np.ndarray) -> SceneData:
+    """A scene from frame poses ``(F, 4, 4)``: joints are their origins."""
+    frames = [FrameData(T) for T in poses]
+    joints = [pose[:3, 3].copy() for pose in poses]
+    return SceneData(joints, frames, scene_dimension(poses[:, :3, 3]))
+
+
+def evaluate_robot(robot, num_vals, *, parameters=None) -> SceneData:
+    """The frames of ``robot`` at ``num_vals`` (mapping ``{symbol: value}`` or joint vector).
+
+    ``frames`` are the base frame {0} and ``T_i0(i)`` for ``i = 1..dof`` (``dof + 1`` entries;
+    one more, the tool, when the robot has a non-identity tool); ``joints`` are their origins.
+    ``dimension = max(1.5 max |coordinate of a joint|, 1.0)``.
+    """
+    from moro.core import Robot
+
+    if not isinstance(robot, Robot):
+        raise TypeError(f"Expected a Robot instance, got {type(robot).__name__}")
+    q, values = split_values(robot, num_vals, parameters)
+    numeric = robot.numeric(values)
+    return scene_from_poses(numeric.frames(q)[frame_indices(numeric)])
+
+
+def evaluate_configurations(
+    robot, configurations: list[tuple[np.ndarray, dict]]
+) -> list[SceneData]:
+    """Scenes of many ``(q, parameters)`` pairs, batched per parameter set."""
+    from moro._numeric_values import checked_parameters
+
+    scenes: list = [None] * len(configurations)
+    groups: dict = {}
+    for k, (q, values) in enumerate(configurations):
+        groups.setdefault(frozenset(checked_parameters(values).items()), []).append(k)
+    for members in groups.values():
+        numeric = robot.numeric(configurations[members[0]][1])
+        poses = numeric.frames(np.array([configurations[k][0] for k in members]))
+        indices = frame_indices(numeric)
+        for k, frame_poses in zip(members, poses):
+            scenes[k] = scene_from_poses(frame_poses[indices])
+    return scenes
+
+
+def end_effector_path(scenes: list[SceneData]) -> np.ndarray:
+    """Origins of the last frame of every scene, shape ``(N, 3)``."""
+    return np.array([scene.joints[-1] for scene in scenes], dtype=float).reshape(-1, 3)
+
+
+def check_topology(scenes: list[SceneData]) -> None:
+    """All scenes must have the same number of joints and frames."""
+    if not scenes:
+        raise ValueError("scene_data_list must hold at least one scene, got an empty list")
+    counts = {(len(s.joints), len(s.frames)) for s in scenes}
+    if len(counts) > 1:
+        raise ValueError(
+            f"all scenes must have the same topology, got (joints, frames) counts {sorted(counts)}"
+        )
