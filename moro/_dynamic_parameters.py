@@ -1,7 +1,8 @@
 """Dynamic parameters of a robot's links: masses, centres of mass, inertia tensors, gravity.
 
 Conventions: the centre of mass of link i is given in frame {i}; its inertia tensor is about
-the centre of mass with axes parallel to {i}; gravity is the acceleration vector in frame {0}.
+the centre of mass with axes parallel to {i}; gravity is the acceleration vector in the world
+frame (frame {0} unless the robot has a base).
 Generated symbols are ``real=True`` (``m_i`` equals ``moro.abc.m<i>``).
 """
 

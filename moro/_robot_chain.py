@@ -65,7 +65,7 @@ def robot_chain(robot, parameters=None) -> tuple[Chain, dict[str, str | None]]:
         (substitution.number(lo, f"joint {k} lower limit"), substitution.number(hi, f"joint {k} upper limit"))
         for k, (lo, hi) in enumerate(robot.joint_limits, start=1)
     ]
-    continuous = getattr(robot, "continuous_joints", ())  # 1-based; set by moro.urdf.robot_from_urdf
+    continuous = robot.continuous_joints  # 1-based
     limits = [(-np.inf, np.inf) if k in continuous else pair for k, pair in enumerate(limits, 1)]
     substitution.raise_if_missing()
     inertials, inertials_error = _inertials(robot, substitution)

@@ -88,7 +88,7 @@ def _transform_text(H) -> str:
 
 
 def _info(robot, name: str) -> str:
-    continuous = getattr(robot, "continuous_joints", ())
+    continuous = robot.continuous_joints
     header = ("j", "name", "type", "a", "alpha", "d", "theta", "limits")
     table = [header]
     for k, (row, joint, limits) in enumerate(

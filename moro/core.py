@@ -46,6 +46,7 @@ class Robot(SymbolicDynamics):
         self._tool = homogeneous_transform(tool, "tool", variables)
         self._joint_names = self._checked_joint_names(joint_names)
         self._joint_limits = None
+        self._continuous_joints: tuple[int, ...] = ()
         self._qis_range = None
         self._parameters = DynamicParameters(self.dof)
         self._cache: dict = {}  # kinematics: fixed once the robot is built
@@ -260,6 +261,20 @@ class Robot(SymbolicDynamics):
         self._derived.clear()
 
     @property
+    def continuous_joints(self) -> tuple[int, ...]:
+        """1-based indices of unbounded revolute joints (their numeric limits are +-inf)."""
+        return self._continuous_joints
+
+    @continuous_joints.setter
+    def continuous_joints(self, joints) -> None:
+        joints = tuple(sorted(set(joints)))
+        for j in joints:
+            if self.joint_type(j) != "r":
+                raise ValueError(f"continuous_joints: joint {j} is prismatic; only revolute joints can be unbounded")
+        self._continuous_joints = joints
+        self._derived.clear()
+
+    @property
     def has_custom_joint_limits(self) -> bool:
         """True once ``joint_limits`` has been set."""
         return self._joint_limits is not None
@@ -308,7 +323,7 @@ class Robot(SymbolicDynamics):
 
     @property
     def gravity(self) -> Matrix:
-        """3x1 gravitational acceleration in frame {0}, e.g. ``(0, 0, -9.81)``."""
+        """3x1 gravitational acceleration in the world frame ({0} unless a base is set), m/s^2."""
         return self._parameters.gravity
 
     @gravity.setter
