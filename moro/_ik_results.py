@@ -33,44 +33,53 @@ MSG_TRAJECTORY_FAILED = "Trajectory failed at target index {index}: {reason}"
 POSITION_METHODS = ("newton", "lm", "ccd")
 POSE_METHODS = ("newton", "lm")
 SE3_TOLERANCE = 1e-9  # orthonormality and last-row tolerance of a numeric pose
-_IDENTITY3 = np.eye(3)
 
 
 def se3_array(value, name: str) -> np.ndarray:
     """``value`` as a new float ``(4, 4)`` rigid transform (``ValueError`` with "shape",
     "numerical", "finite" or "homogeneous")."""
-    free_symbols = getattr(value, "free_symbols", None)
-    if free_symbols:
-        names = ", ".join(sorted(map(str, free_symbols)))
-        raise ValueError(f"{name} must be numerical, got free symbols {names}")
-    try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise ValueError(
-            f"{name} must be a numerical 4x4 homogeneous transform, got {value!r}"
-        ) from error
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        array = value.copy()
+    else:
+        free_symbols = getattr(value, "free_symbols", None)
+        if free_symbols:
+            names = ", ".join(sorted(map(str, free_symbols)))
+            raise ValueError(f"{name} must be numerical, got free symbols {names}")
+        try:
+            array = np.array(value, dtype=float)
+        except (TypeError, ValueError) as error:
+            message = f"{name} must be a numerical 4x4 homogeneous transform, got {value!r}"
+            raise ValueError(message) from error
     if array.shape != (4, 4):
         raise ValueError(f"{name} must have shape (4, 4), got shape {array.shape}")
     if not math.isfinite(array.sum()) and not np.isfinite(array).all():
         raise ValueError(f"{name} must be finite, got {array.tolist()}")
-    (a, b, c), (d, e, f), (g, h, i) = R = array[:3, :3].tolist()
+    (a, b, c, _), (d, e, f, _), (g, h, i, _), last = array.tolist()
     determinant = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    gram = (array[:3, :3].T.dot(array[:3, :3]) - _IDENTITY3).ravel().tolist()
-    last_row = array[3].tolist()
-    deviations = (
-        [abs(x) for x in gram]
-        + [abs(determinant - 1.0)]
-        + [abs(x - y) for x, y in zip(last_row, (0, 0, 0, 1))]
+    deviation = max(
+        abs(a * a + d * d + g * g - 1.0),  # columns of R: unit length ...
+        abs(b * b + e * e + h * h - 1.0),
+        abs(c * c + f * f + i * i - 1.0),
+        abs(a * b + d * e + g * h),  # ... and orthogonal
+        abs(a * c + d * f + g * i),
+        abs(b * c + e * f + h * i),
+        abs(determinant - 1.0),
+        abs(last[0]),
+        abs(last[1]),
+        abs(last[2]),
+        abs(last[3] - 1.0),
     )
-    if max(deviations) > SE3_TOLERANCE:
+    if not deviation <= SE3_TOLERANCE:
         raise ValueError(
             f"{name} must be a homogeneous transform in SE(3) (orthonormal rotation with det +1, "
-            f"last row [0, 0, 0, 1], to {SE3_TOLERANCE:g}), got rotation {R} and last row {last_row}"
+            f"last row [0, 0, 0, 1], to {SE3_TOLERANCE:g}), got {array.tolist()}"
         )
     return array
 
 
 def _float_list(value, name: str) -> list[float]:
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == 1:
+        return value.tolist()
     try:
         values = np.atleast_1d(np.array(value, dtype=float))
     except (TypeError, ValueError) as error:
@@ -83,7 +92,11 @@ def _float_list(value, name: str) -> list[float]:
 def _residual(value, name: str) -> list[float] | None:
     if value is None:
         return None
-    values = _float_list(value, name)
+    values = (
+        value
+        if type(value) is list and all(type(x) is float for x in value)
+        else _float_list(value, name)
+    )
     if len(values) != 3 or not all(math.isfinite(x) for x in values):
         raise ValueError(f"{name} must be None or a list of 3 finite floats, got {value!r}")
     return values

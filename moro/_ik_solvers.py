@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -29,8 +30,7 @@ _INF = math.inf
 _SAMPLING_SPAN = {"r": TWO_PI, "p": 2.0}  # width of the random-guess interval of an unbounded joint
 
 
-@dataclass(frozen=True)
-class Settings:
+class Settings(NamedTuple):
     """Validated solver options (see ``solve_position_ik``)."""
 
     max_iter: int

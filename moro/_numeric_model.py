@@ -101,25 +101,35 @@ class _PoseTask:
             None if (self.wp, self.wo) == (1.0, 1.0) else np.repeat([self.wp, self.wo], 3)
         )
         self.position_tol, self.orientation_tol = tolerances
+        # the weighted squared norm of a converged residual is at most this (1e-9 of slack)
+        self._bound = (
+            (self.wp * self.position_tol) ** 2 + (self.wo * self.orientation_tol) ** 2
+        ) * (1 + 1e-9)
 
-    def _residual_at(self, q):
-        """Unweighted residual at ``q`` and the squared norms of its two halves."""
+    def _residual_at(self, q) -> np.ndarray:
+        """Unweighted residual at ``q``."""
         T = self.model.pose(q)
         r = np.empty(6)
-        ep = r[:3] = self.p_target - T[:3, 3]
-        eo = r[3:] = self.log3(self.R_target @ T[:3, :3].T)
-        return r, ep.dot(ep), eo.dot(eo)
+        r[:3] = self.p_target - T[:3, 3]
+        r[3:] = self.log3(self.R_target @ T[:3, :3].T)
+        return r
 
     def _jacobian_at_last(self):
         return self.model.jacobian(self.q)
 
     def evaluate(self, q):
         self.q = q
-        r, ep2, eo2 = self._residual_at(q)
-        converged = math.sqrt(ep2) <= self.position_tol and math.sqrt(eo2) <= self.orientation_tol
-        if self.weights is None:
-            return r, math.sqrt(ep2 + eo2), converged
-        return r * self.weights, math.sqrt(self.wp**2 * ep2 + self.wo**2 * eo2), converged
+        r = self._residual_at(q)
+        weighted = r if self.weights is None else r * self.weights
+        e2 = weighted.dot(weighted)
+        if e2 > self._bound:  # then a half is out of tolerance: skip testing them
+            return weighted, math.sqrt(e2), False
+        ep, eo = r[:3], r[3:]
+        converged = (
+            math.sqrt(ep.dot(ep)) <= self.position_tol
+            and math.sqrt(eo.dot(eo)) <= self.orientation_tol
+        )
+        return weighted, math.sqrt(e2), converged
 
     def jacobian(self):
         J = self._jacobian_at_last()
@@ -143,13 +153,13 @@ class _PinocchioPoseTask(_PoseTask):
         self._joint_jacobians, self._placement = pin.computeJointJacobians, pin.updateFramePlacement
         self._frame_jacobian, self._local = pin.getFrameJacobian, pin.ReferenceFrame.LOCAL
 
-    def _residual_at(self, q):
+    def _residual_at(self, q) -> np.ndarray:
         self._joint_jacobians(self._model, self._data, q)
         error_pose = self._placement(self._model, self._data, self._frame).actInv(self.M_target)
         r = np.empty(6)
-        ep = r[:3] = error_pose.translation
-        eo = r[3:] = self.log3(error_pose.rotation)
-        return r, ep.dot(ep), eo.dot(eo)
+        r[:3] = error_pose.translation
+        r[3:] = self.log3(error_pose.rotation)
+        return r
 
     def _jacobian_at_last(self):
         return self._frame_jacobian(self._model, self._data, self._frame, self._local)

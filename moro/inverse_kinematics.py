@@ -10,7 +10,11 @@ joint, infinite bounds allowed. A revolute value outside them is wrapped by a mu
 when that lands inside, and clipped otherwise; this applies to ``q0`` and to every trial point.
 ``restarts=k`` retries up to ``k`` times from random guesses within the limits when a solve does
 not converge; ``iterations`` then counts the iterations of all attempts, and the best attempt
-(lowest error) is returned. Random guesses come from ``numpy.random.default_rng(random_state)``.
+(converged, else lowest error) is returned with its message. An attempt that a restart follows
+gives up early, as stagnated, after ``(a + 1) * stagnation_iterations`` non-improving iterations
+in all (attempt ``a`` = 0, 1, ...); the last one follows the plain rules, so ``restarts=0``
+changes nothing. Random guesses come from ``numpy.random.default_rng(random_state)``; an
+unbounded revolute joint is drawn in [-pi, pi].
 """
 
 from __future__ import annotations
@@ -64,6 +68,8 @@ __all__ = [
 
 # ---------------------------------------------------------------------- option checks
 def _real(value, name: str) -> float:
+    if type(value) is float:
+        return value
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         # The contract makes every option error a ValueError, wrong types included.
         raise ValueError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")  # noqa: TRY004
@@ -85,6 +91,8 @@ def _non_negative(value, name: str) -> float:
 
 
 def _integer(value, name: str, minimum: int) -> int:
+    if type(value) is int and value >= minimum:
+        return value
     if (
         isinstance(value, (bool, np.bool_))
         or not isinstance(value, numbers.Integral)

@@ -436,3 +436,36 @@ def test_velocity_ik_pinv_drops_singular_directions(arm):
         floats(solution.qd), np.linalg.pinv(J, rcond=1e-12) @ [1.0, 1.0], atol=1e-12
     )
     assert solution.rank == 1 and solution.condition_number == math.inf and not solution.success
+
+
+def test_duck_typed_jacobian_is_lambdified_once_per_object(arm, monkeypatch):
+    calls = []
+    original = sympy.lambdify
+
+    def counting(*args, **kwargs):
+        calls.append(args)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(sympy, "lambdify", counting)
+    duck = JacobianOnly(arm.J, arm.qs, arm.dof)
+    for q in (Q, (0.1, 0.2), (0.4, -0.3)):
+        dk.singular_values(duck, q)
+        dk.manipulability(duck, q, task=["vx", "vy"])
+    assert len(calls) == 1
+    dk.singular_values(JacobianOnly(arm.J, arm.qs, arm.dof), Q)  # another object: its own
+    assert len(calls) == 2
+    dk.singular_values(arm, Q)  # a Robot runs on its numeric model: no lambdify
+    assert len(calls) == 2
+
+
+def test_numeric_diagnostics_agree_with_the_symbolic_jacobian():
+    ur5 = robots.ur5()
+    q = [0.3, -1.1, 0.9, 0.2, -0.7, 1.3]
+    J = np.array(ur5.J.subs(dict(zip(ur5.qs, q))).evalf(), dtype=float)
+    for task, rows in (("twist", list(range(6))), ("linear", [0, 1, 2]), (["wz", "vx"], [5, 0])):
+        expected = np.linalg.svd(J[rows], compute_uv=False)
+        np.testing.assert_allclose(
+            floats(dk.singular_values(ur5, q, task=task)), expected, rtol=1e-9, atol=1e-12
+        )
+        manipulability = dk.manipulability(ur5, q, task=task)
+        assert manipulability == pytest.approx(np.prod(expected), rel=1e-9)

@@ -574,6 +574,24 @@ def test_robot_like_pose_ik_and_modified_dh_ccd():
     assert ccd.converged and ccd.error < 1e-6
 
 
+@pytest.mark.parametrize("make", [robots.puma560, robots.panda], ids=["standard", "modified"])
+def test_ccd_joint_axes_are_the_symbolic_ones(make):
+    from moro._numeric_model import numeric_model
+
+    robot = make()
+    q = np.linspace(-0.8, 0.9, robot.dof)
+    model = numeric_model(robot, None)
+    values = dict(zip(robot.qs, q))
+    for j in range(1, robot.dof + 1):
+        axis, origin = model.joint_axis_and_origin(q, j)
+        expected_axis = np.array(robot.joint_axis(j).subs(values).evalf(), dtype=float).ravel()
+        expected_origin = np.array(robot.joint_origin(j).subs(values).evalf(), dtype=float).ravel()
+        np.testing.assert_allclose(axis, expected_axis, atol=1e-12)
+        np.testing.assert_allclose(
+            np.cross(origin - expected_origin, axis), 0, atol=1e-12
+        )  # same line
+
+
 def test_prismatic_ccd_slides_along_the_axis():
     stanford = robots.stanford()
     q_star = [0.3, -0.4, 0.8, 0.1, 0.2, 0.3]
@@ -804,6 +822,22 @@ def test_restarts_are_seeded_counted_and_help():
     assert again == solution  # reproducible
     np.testing.assert_array_equal(np.random.get_state()[1], state[1])
     _check_pose_solution(puma, solution, target)
+
+
+def test_attempts_before_a_restart_give_up_early():
+    from moro._ik_solvers import _StopRules
+    from moro.inverse_kinematics import _patience, _settings
+
+    settings = _settings("lm", None, 1.0, 0.5, 0.0, 1e-12, 3, ik.MSG_STAGNATED_POSE_ERROR)
+    assert [_patience(a, 2, settings) for a in range(3)] == [3, 6, None]
+    impatient, plain = _StopRules(settings, True, 3), _StopRules(settings, True, None)
+    outcomes = []
+    for k, improvement in enumerate([0.0, 1.0, 0.0, 1.0, 0.0, 1.0], start=1):
+        outcomes.append(
+            (impatient.check(k, 1.0, improvement, True), plain.check(k, 1.0, improvement, True))
+        )
+    assert outcomes[4] == (ik.MSG_STAGNATED_POSE_ERROR, None)  # 3 non-improving iterations in all
+    assert all(b is None for _, b in outcomes)  # the plain rule needs 3 in a row
 
 
 # ---------------------------------------------------------------------- result classes (8.7)
