@@ -15,7 +15,6 @@ import numpy as np
 
 from moro.chain import REVOLUTE, Chain
 
-
 def rotation_taking_z_to(axis: np.ndarray) -> np.ndarray:
     """A 3x3 rotation ``A`` with ``A @ e_z = axis`` (``axis`` a unit vector)."""
     axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
@@ -28,9 +27,31 @@ def rotation_taking_z_to(axis: np.ndarray) -> np.ndarray:
     return np.eye(3) + K + K @ K / (1 + c)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross products of two ``(3, N)`` arrays of column vectors."""
-    return np.stack((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]))
+def _cross_into(out: np.ndarray, a: np.ndarray, b: np.ndarray, scratch: np.ndarray) -> np.ndarray:
+    """Cross products of two ``(3, N)`` arrays of column vectors, written into ``out``."""
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        np.multiply(a[j], b[k], out=out[i])
+        np.multiply(a[k], b[j], out=scratch)
+        out[i] -= scratch
+    return out
+
+
+class _Buffers:
+    """Work arrays for batches of ``n`` configurations, reused from call to call.
+
+    Fresh temporaries of this size go through mmap and cost a page fault per 4 KiB on every
+    call (about 3,000 faults, 8 ms, for 10,000 UR5 poses); reused buffers cost none.
+    """
+
+    def __init__(self, n: int, dof: int):
+        self.n = n
+        self.cos_sin = np.empty((2, dof, n))
+        self.axes = [(np.empty((3, 3, n)), np.empty((3, n))) for _ in range(dof)]
+        self.bodies = [(np.empty((3, 3, n)), np.empty((3, n))) for _ in range(dof)]
+        self.frame = (np.empty((3, 3, n)), np.empty((3, n)))
+        self.vector = np.empty((3, n))
+        self.cross = np.empty((3, n))
+        self.row = np.empty(n)
 
 
 class BatchKinematics:
@@ -53,72 +74,97 @@ class BatchKinematics:
             A = alignments[frame.parent - 1] if frame.parent > 0 else np.eye(3)
             self.frames[frame.name] = (frame.parent, A.T @ frame.placement[:3, :3], A.T @ frame.placement[:3, 3])
 
+    def _buffers(self, n: int) -> _Buffers:
+        if getattr(self, "_cached_buffers", None) is None or self._cached_buffers.n != n:
+            self._cached_buffers = _Buffers(n, len(self.placements))
+        return self._cached_buffers
+
     @staticmethod
-    def _place(columns: np.ndarray, p: np.ndarray, R_place: np.ndarray, p_place: np.ndarray):
-        """World pose of a frame placed at ``(R_place, p_place)`` in the frame ``(columns, p)``.
+    def _place_into(target, columns, p, R_place, p_place, scratch) -> None:
+        """``target`` = the frame placed at ``(R_place, p_place)`` in the frame ``(columns, p)``.
 
         Batches are component-major: ``columns[k, i]`` is the ``(N,)`` array of entry ``(i, k)``
         of the rotations and ``p[i]`` that of the positions, so a placement is two matrix
         products over the whole batch and a joint motion only touches contiguous rows.
         """
+        target_columns, target_p = target
         flat = columns.reshape(3, -1)
-        placed = (R_place.T @ flat).reshape(columns.shape)
-        return placed, p + (p_place @ flat).reshape(p.shape)
+        np.matmul(R_place.T, flat, out=target_columns.reshape(3, -1))
+        np.matmul(p_place, flat, out=scratch.reshape(-1))
+        np.add(p, scratch, out=target_p)
 
     def joint_poses(self, q: np.ndarray):
         """World poses of every joint frame before and after its motion, for ``(N, dof)`` q.
 
-        Returns two lists of ``(columns, p)`` pairs, shapes ``(3, 3, N)`` and ``(3, N)``.
+        Returns two lists of ``(columns, p)`` pairs, shapes ``(3, 3, N)`` and ``(3, N)``; they
+        are work buffers, valid until the next call.
         """
-        n = q.shape[0]
-        q_rows = np.ascontiguousarray(q.T)
-        cosines, sines = np.cos(q_rows), np.sin(q_rows)
-        columns = np.repeat(np.eye(3)[:, :, None], n, axis=2)
-        p = np.zeros((3, n))
-        axes, bodies = [], []
+        buffers = self._buffers(q.shape[0])
+        cosines, sines = buffers.cos_sin
+        np.cos(q.T, out=cosines)
+        np.sin(q.T, out=sines)
+        scratch = buffers.vector
+        bodies = []
         for i, (R_place, p_place) in enumerate(self.placements):
-            columns, p = self._place(columns, p, R_place, p_place)
-            axes.append((columns, p))
-            if self.revolute[i]:
-                c, s = cosines[i], sines[i]
-                x, y, z = columns
-                columns = np.stack((x * c + y * s, y * c - x * s, z))
+            columns, p = buffers.axes[i]
+            if i == 0:
+                columns[...] = R_place.T[:, :, None]
+                p[...] = p_place[:, None]
             else:
-                p = p + columns[2] * q_rows[i]
-            bodies.append((columns, p))
-        return axes, bodies
+                self._place_into(buffers.axes[i], *bodies[-1], R_place, p_place, scratch)
+            body_columns, body_p = buffers.bodies[i]
+            if self.revolute[i]:
+                x, y, z = columns
+                c, s = cosines[i], sines[i]
+                np.multiply(x, c, out=body_columns[0])
+                np.multiply(y, s, out=scratch)
+                body_columns[0] += scratch
+                np.multiply(y, c, out=body_columns[1])
+                np.multiply(x, s, out=scratch)
+                body_columns[1] -= scratch
+                body_columns[2] = z
+                bodies.append((body_columns, p))
+            else:
+                np.multiply(columns[2], q[:, i], out=body_p)
+                body_p += p
+                bodies.append((columns, body_p))
+        return buffers.axes, bodies
 
-    def _frame_pose(self, name: str, bodies, n: int):
+    def _frame_pose(self, name: str, bodies, buffers: _Buffers):
         parent, R_frame, p_frame = self.frames[name]
+        columns, p = buffers.frame
         if parent == 0:
-            return np.repeat(R_frame.T[:, :, None], n, axis=2), np.repeat(p_frame[:, None], n, axis=1)
-        return self._place(*bodies[parent - 1], R_frame, p_frame)
+            columns[...] = R_frame.T[:, :, None]
+            p[...] = p_frame[:, None]
+        else:
+            self._place_into(buffers.frame, *bodies[parent - 1], R_frame, p_frame, buffers.vector)
+        return columns, p
 
     def poses(self, q: np.ndarray, names) -> np.ndarray:
         """``(N, len(names), 4, 4)`` world poses of the named frames."""
-        n = q.shape[0]
-        _, bodies = self.joint_poses(q)
-        out = np.zeros((n, len(names), 4, 4))
+        out = np.zeros((q.shape[0], len(names), 4, 4))
         out[:, :, 3, 3] = 1.0
+        _, bodies = self.joint_poses(q)
         for k, name in enumerate(names):
-            columns, p = self._frame_pose(name, bodies, n)
+            columns, p = self._frame_pose(name, bodies, self._cached_buffers)
             out[:, k, :3, :3] = columns.transpose(2, 1, 0)
             out[:, k, :3, 3] = p.T
         return out
 
     def jacobian(self, q: np.ndarray, name: str) -> np.ndarray:
         """``(N, 6, dof)`` Jacobians of the origin of frame ``name``, rows ``[v; w]``, world axes."""
-        n, dof = q.shape
+        out = np.zeros((q.shape[0], 6, q.shape[1]))
         axes, bodies = self.joint_poses(q)
-        parent = self.frames[name][0]
-        _, point = self._frame_pose(name, bodies, n)
-        J = np.zeros((6, dof, n))
-        for i in range(parent):
+        buffers = self._cached_buffers
+        _, point = self._frame_pose(name, bodies, buffers)
+        lever, velocity = buffers.vector, buffers.cross
+        for i in range(self.frames[name][0]):
             columns, p_joint = axes[i]
             z = columns[2]
             if self.revolute[i]:
-                J[:3, i] = _cross(z, point - p_joint)
-                J[3:, i] = z
+                np.subtract(point, p_joint, out=lever)
+                out[:, :3, i] = _cross_into(velocity, z, lever, buffers.row).T
+                out[:, 3:, i] = z.T
             else:
-                J[:3, i] = z
-        return J.transpose(2, 0, 1).copy()
+                out[:, :3, i] = z.T
+        return out
