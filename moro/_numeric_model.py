@@ -180,6 +180,7 @@ class PinocchioModel:
         ]
         self.joint_limits = numeric.joint_limits.tolist()
         self._local_axes = [np.asarray(joint.axis, dtype=float) for joint in numeric.chain.joints]
+        self.default_box = None  # the checked robot.joint_limits, filled by the IK on first use
 
     def position(self, q) -> np.ndarray:
         import pinocchio as pin
@@ -229,6 +230,7 @@ class SymbolicModel:
         self._cache = _cache_of(robot)
         self._substitution = NumericSubstitution(parameters)
         self._values: dict[str, tuple] = {}
+        self.default_box = None  # the checked robot.joint_limits, filled by the IK on first use
 
     def _function(self, name: str, build):
         """The lambdified ``name`` and its parameter values (resolved once)."""

@@ -26,6 +26,7 @@ from sympy import Basic, Matrix, sympify
 from moro._dh_rows import variable_candidates
 from moro._numeric_model import DIFFERENTIAL_INTERFACE, check_interface, numeric_model
 from moro._numeric_values import checked_parameters
+from moro.core import Robot
 
 __all__ = [
     "VelocityIKSolution",
@@ -90,7 +91,10 @@ def _task_rows(task) -> tuple[int, ...]:
 
 
 def _checked_robot(robot) -> int:
-    """The robot's dof after checking its interface and sizes."""
+    """The robot's dof after checking its interface and sizes (a ``Robot`` is consistent, and
+    its symbolic ``J`` is not built just for the check)."""
+    if isinstance(robot, Robot):
+        return robot.dof
     check_interface(robot, DIFFERENTIAL_INTERFACE, _INTERFACE)
     dof = robot.dof
     if isinstance(dof, bool) or not isinstance(dof, numbers.Integral) or dof < 1:

@@ -206,7 +206,7 @@ def _limit_pair(pair, k: int, name: str) -> tuple[float, float]:
 
 def _joint_box(joint_limits, model) -> JointBox:
     """The limits as a :class:`JointBox`; the robot's own limits are checked once per model."""
-    if joint_limits is None and getattr(model, "default_box", None) is not None:
+    if joint_limits is None and model.default_box is not None:
         return model.default_box
     name = "robot.joint_limits" if joint_limits is None else "joint_limits"
     pairs = model.joint_limits if joint_limits is None else joint_limits
