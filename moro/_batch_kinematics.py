@@ -11,6 +11,8 @@ Poses are in the world frame; the Jacobian has rows ``[v; w]`` in world axes (Pi
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from moro.chain import REVOLUTE, Chain
@@ -58,6 +60,7 @@ class BatchKinematics:
     """Batch FK and Jacobians of ``chain``; configurations are ``(N, dof)`` arrays."""
 
     def __init__(self, chain: Chain):
+        self._thread_local = threading.local()
         self.revolute = [joint.kind == REVOLUTE for joint in chain.joints]
         self.placements = []  # (R, p) of each joint, axis turned into z
         previous_alignment = np.eye(3)
@@ -75,9 +78,11 @@ class BatchKinematics:
             self.frames[frame.name] = (frame.parent, A.T @ frame.placement[:3, :3], A.T @ frame.placement[:3, 3])
 
     def _buffers(self, n: int) -> _Buffers:
-        if getattr(self, "_cached_buffers", None) is None or self._cached_buffers.n != n:
-            self._cached_buffers = _Buffers(n, len(self.placements))
-        return self._cached_buffers
+        """This thread's work buffers for ``n`` rows (threads never share them)."""
+        buffers = getattr(self._thread_local, "buffers", None)
+        if buffers is None or buffers.n != n:
+            buffers = self._thread_local.buffers = _Buffers(n, len(self.placements))
+        return buffers
 
     @staticmethod
     def _place_into(target, columns, p, R_place, p_place, scratch) -> None:
@@ -146,7 +151,7 @@ class BatchKinematics:
         out[:, :, 3, 3] = 1.0
         _, bodies = self.joint_poses(q)
         for k, name in enumerate(names):
-            columns, p = self._frame_pose(name, bodies, self._cached_buffers)
+            columns, p = self._frame_pose(name, bodies, self._thread_local.buffers)
             out[:, k, :3, :3] = columns.transpose(2, 1, 0)
             out[:, k, :3, 3] = p.T
         return out
@@ -155,7 +160,7 @@ class BatchKinematics:
         """``(N, 6, dof)`` Jacobians of the origin of frame ``name``, rows ``[v; w]``, world axes."""
         out = np.zeros((q.shape[0], 6, q.shape[1]))
         axes, bodies = self.joint_poses(q)
-        buffers = self._cached_buffers
+        buffers = self._thread_local.buffers
         _, point = self._frame_pose(name, bodies, buffers)
         lever, velocity = buffers.vector, buffers.cross
         for i in range(self.frames[name][0]):

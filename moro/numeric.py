@@ -70,6 +70,8 @@ class NumericRobot:
 
     Build it with ``robot.numeric(parameters)`` or ``NumericRobot(chain)``. Frames are chosen by
     DH frame index ``0..dof``, by ``"tool"`` (the default) or by the name of a chain frame.
+    Single-configuration calls share one Pinocchio ``data``: give each thread its own copy
+    (``copy.deepcopy`` or pickling) when calling from several threads; batches are thread-safe.
     """
 
     def __init__(self, chain: Chain, dynamics_errors: dict | None = None):
