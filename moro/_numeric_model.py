@@ -14,6 +14,7 @@ The solvers use *tasks* made by a model: ``evaluate(q) -> (residual, error, conv
 from __future__ import annotations
 
 import math
+import numbers
 import weakref
 
 import numpy as np
@@ -52,6 +53,25 @@ def check_interface(robot, names: tuple[str, ...], interface: str) -> None:
         )
 
 
+def check_dimensions(robot, with_pose: bool) -> int:
+    """The ``dof`` of a robot-like object; ``ValueError`` unless it is a positive int,
+    ``len(qs) == dof``, ``J`` is 6 x dof and (``with_pose``) ``T`` is 4x4."""
+    dof = robot.dof
+    if isinstance(dof, bool) or not isinstance(dof, numbers.Integral) or dof < 1:
+        raise ValueError(f"robot.dof must be a positive integer, got {dof!r}")
+    count = len(list(robot.qs))
+    if count != dof:
+        raise ValueError(f"robot.qs has {count} joint variables but robot.dof is {dof}")
+    shape = getattr(robot.J, "shape", None)
+    if shape != (6, dof):
+        raise ValueError(f"robot.J must be 6 x dof = (6, {dof}), got shape {shape}")
+    if with_pose and getattr(robot.T, "shape", None) != (4, 4):
+        raise ValueError(
+            f"robot.T must be a 4x4 transform, got shape {getattr(robot.T, 'shape', None)}"
+        )
+    return int(dof)
+
+
 def numeric_model(
     robot, parameters, names: tuple[str, ...] = IK_INTERFACE, interface: str = "inverse-kinematics"
 ):
@@ -65,6 +85,7 @@ def numeric_model(
             cache["model"] = PinocchioModel(numeric)
         return cache["model"]
     check_interface(robot, names, interface)
+    check_dimensions(robot, with_pose="T" in names)
     return SymbolicModel(robot, parameters)
 
 
@@ -263,20 +284,6 @@ class SymbolicModel:
                 return np.full(shape, np.nan)
             result = result.real
         return np.broadcast_to(result.astype(float), shape).copy()
-
-    def check_dimensions(self, names: tuple[str, ...]) -> None:
-        """``ValueError`` unless ``J`` is 6 x dof, ``T`` (if named) 4x4 and ``len(qs) == dof``."""
-        if len(list(self.robot.qs)) != self.dof:
-            raise ValueError(
-                f"robot.qs has {len(list(self.robot.qs))} joint variables but robot.dof is {self.dof}"
-            )
-        shape = getattr(self.robot.J, "shape", None)
-        if shape != (6, self.dof):
-            raise ValueError(f"robot.J must be 6 x dof = (6, {self.dof}), got shape {shape}")
-        if "T" in names and getattr(self.robot.T, "shape", None) != (4, 4):
-            raise ValueError(
-                f"robot.T must be a 4x4 transform, got shape {getattr(self.robot.T, 'shape', None)}"
-            )
 
     def resolve(self, names: tuple[str, ...]) -> None:
         """Lambdify ``names`` now, so that missing parameters are reported up front."""

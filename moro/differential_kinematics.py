@@ -24,7 +24,12 @@ import numpy as np
 from sympy import Basic, Matrix, sympify
 
 from moro._dh_rows import variable_candidates
-from moro._numeric_model import DIFFERENTIAL_INTERFACE, check_interface, numeric_model
+from moro._numeric_model import (
+    DIFFERENTIAL_INTERFACE,
+    check_dimensions,
+    check_interface,
+    numeric_model,
+)
 from moro._numeric_values import checked_parameters
 from moro.core import Robot
 
@@ -96,16 +101,7 @@ def _checked_robot(robot) -> int:
     if isinstance(robot, Robot):
         return robot.dof
     check_interface(robot, DIFFERENTIAL_INTERFACE, _INTERFACE)
-    dof = robot.dof
-    if isinstance(dof, bool) or not isinstance(dof, numbers.Integral) or dof < 1:
-        raise ValueError(f"robot.dof must be a positive integer, got {dof!r}")
-    qs = list(robot.qs)
-    if len(qs) != dof:
-        raise ValueError(f"robot.qs has {len(qs)} joint variables but robot.dof is {dof}")
-    shape = getattr(robot.J, "shape", None)
-    if shape != (6, dof):
-        raise ValueError(f"robot.J must be 6 x dof = (6, {dof}), got shape {shape}")
-    return int(dof)
+    return check_dimensions(robot, with_pose=False)
 
 
 def _joint_entries(value, dof: int, name: str, what: str = "joint") -> list:

@@ -231,7 +231,6 @@ def _model(robot, parameters, ccd: bool = False):
     model = numeric_model(robot, parameters)
     names = ("T", "J", "frames") if ccd else ("T", "J")
     if hasattr(model, "resolve"):
-        model.check_dimensions(names)
         model.resolve(names)
     if ccd:
         for i, kind in enumerate(model.joint_types, start=1):

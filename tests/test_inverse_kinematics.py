@@ -338,6 +338,14 @@ def test_robot_like_interface_errors(arm):
 
     with pytest.raises(TypeError, match="missing: joint_limits, T, J, joint_type, r_o, z"):
         solve_position_ik(Incomplete(), TARGET)
+    short = RobotView(arm)
+    short.J = arm.J[:5, :]
+    with pytest.raises(ValueError, match="6 x dof"):
+        solve_position_ik(short, TARGET)
+    flat = RobotView(arm)
+    flat.T = arm.T[:3, :]
+    with pytest.raises(ValueError, match="4x4"):
+        solve_pose_ik(flat, np.eye(4))
     weird = RobotView(arm)
     weird.joint_type = lambda i: "x"
     with pytest.raises(ValueError, match="Unsupported joint type"):
