@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from moro._numeric_values import checked_parameters, missing_values_error
+from moro._progress import ProgressBar
 from moro._validation import joint_limit_pairs
 from moro.core import Robot
 from moro.numeric import NumericRobot
@@ -178,6 +179,11 @@ def _tool_positions(numeric, configurations: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(numeric.fk(configurations)[:, :3, 3])
 
 
+def _counted(part: np.ndarray, bar: ProgressBar) -> np.ndarray:
+    bar.update()
+    return part
+
+
 def sample_workspace(
     robot,
     *,
@@ -186,6 +192,7 @@ def sample_workspace(
     parameters=None,
     seed: int | None = None,
     executor=None,
+    progress: bool = False,
 ) -> Workspace:
     """Sample ``samples`` configurations uniformly in the joint limits and their tool positions.
 
@@ -194,6 +201,7 @@ def sample_workspace(
     the robot; points are the tool-frame origins in the world frame (``robot.T[:3, 3]``).
     ``executor`` (any ``concurrent.futures.Executor``) evaluates chunks of the samples, all drawn
     first in the calling process, on its workers: the result equals the serial one.
+    ``progress=True`` shows a progress bar over the chunks (on standard error).
     """
     samples = _checked_samples(samples)
     seed = _checked_seed(seed)
@@ -212,7 +220,8 @@ def sample_workspace(
             itertools.repeat(numeric, chunks),
             np.array_split(configurations, chunks),
         )
-    points = np.concatenate(list(parts))
+    with ProgressBar(chunks, f"sampling {samples} configurations", progress) as bar:
+        points = np.concatenate([_counted(part, bar) for part in parts])
     bad = ~np.isfinite(points).all(axis=1)
     if bad.any():
         k = int(np.argmax(bad))
