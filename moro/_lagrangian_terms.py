@@ -118,7 +118,7 @@ class InertiaTerms:
     """
 
     def __init__(
-        self, rows, convention: str, symbols: JointSymbols, masses, cm_positions, inertias
+        self, rows, convention: str, symbols: JointSymbols, masses, cm_positions, inertias, on_link=None
     ):
         n = len(rows)
         self.joint_types = [row.joint_type for row in rows]
@@ -141,6 +141,8 @@ class InertiaTerms:
             mass, cm = to_poly(masses[i]), [to_poly(x) for x in cm_positions[i]]
             inertia = [[to_poly(x) for x in inertias[i].row(r)] for r in range(3)]
             self.link_terms.append(self._link_inertia(frame_axes, mass, cm, inertia, n))
+            if on_link is not None:
+                on_link()
         zero = self.algebra.constant(0)
         self.inertia = [
             [sum((M[j][k] for M in self.link_terms), zero) for k in range(n)] for j in range(n)
@@ -173,8 +175,11 @@ class InertiaTerms:
             return poly.diff_angle(self.algebra.angles.index(self.q[k]))
         return poly.diff_atom(self.algebra.atom_id(self.q[k]))
 
-    def coriolis(self) -> list[list[TrigPoly]]:
-        """``C_ij = Σ_k c_ijk q̇_k`` with ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``."""
+    def coriolis(self, on_row=None) -> list[list[TrigPoly]]:
+        """``C_ij = Σ_k c_ijk q̇_k`` with ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``.
+
+        ``on_row``, if given, is called after each row (progress reporting).
+        """
         n = len(self.q)
         dM = [
             [[self.derivative(self.inertia[i][j], k) for j in range(n)] for i in range(n)]
@@ -191,6 +196,8 @@ class InertiaTerms:
                     entry = entry + c_ijk * rates[k]
                 row.append(entry)
             C.append(row)
+            if on_row is not None:
+                on_row()
         return C
 
     def kinetic_energy(self, M) -> TrigPoly:

@@ -35,7 +35,9 @@ class ProgressBar:
         self._draw(force=True)
         return self
 
-    def __exit__(self, *exc_info) -> None:
+    def __exit__(self, exc_type, *exc_info) -> None:
+        if exc_type is None:
+            self.done = self.total  # work that was already cached completes at once
         if self.enabled:
             self._draw(force=True)
             self.stream.write("\n")

@@ -34,6 +34,7 @@ from sympy import (
 from moro._lagrangian_terms import InertiaTerms, JointSymbols, joint_symbols
 from moro._symbolic_kinematics import sum_of_products_derivative
 from moro._symbolic_rnea import InverseDynamicsExpression, inverse_dynamics_program, numpy_function
+from moro._progress import ProgressBar
 from moro._validation import check_index
 from moro.abc import t
 
@@ -119,8 +120,24 @@ class SymbolicDynamics:
                 self.masses,
                 self.cm_positions,
                 self.inertia_tensors,
+                on_link=self._progress_step,
             ),
         )
+
+    def _progress_step(self) -> None:
+        """One step of the progress bar of the running derivation, if one was asked for."""
+        bar = getattr(self, "_progress_bar", None)
+        if bar is not None:
+            bar.update()
+
+    def _with_progress(self, progress: bool, label: str, build: Callable):
+        """Run ``build()`` under a progress bar of ``2 dof + 1`` steps (M by link, C by row, G)."""
+        with ProgressBar(2 * self.dof + 1, f"{label} of {self}", progress) as bar:
+            self._progress_bar = bar
+            try:
+                return build()
+            finally:
+                self._progress_bar = None
 
     # ------------------------------------------------------------------ link parameters and CoM kinematics
     def m(self, i: int):
@@ -219,8 +236,13 @@ class SymbolicDynamics:
         return self._kinetic_energy() - self._potential_energy()
 
     # ------------------------------------------------------------------ equations of motion
-    def inertia_matrix(self) -> ImmutableMatrix:
-        """nxn symmetric joint-space inertia matrix ``M(q) = Σ m_i Jv_iᵀ Jv_i + Jw_iᵀ R_i I_i R_iᵀ Jw_i``."""
+    def inertia_matrix(self, progress: bool = False) -> ImmutableMatrix:
+        """nxn symmetric joint-space inertia matrix ``M(q) = Σ m_i Jv_iᵀ Jv_i + Jw_iᵀ R_i I_i R_iᵀ Jw_i``.
+
+        ``progress=True`` shows a progress bar (on standard error) while it is derived.
+        """
+        if progress:
+            return self._with_progress(True, "inertia matrix", self.inertia_matrix)
         terms = self._inertia_terms
         return self._cached(
             "M",
@@ -243,17 +265,20 @@ class SymbolicDynamics:
         value = Rational(1, 2) * (partial(i, j, k) + partial(i, k, j) - partial(j, k, i))
         return value.xreplace(self._from_dummies())
 
-    def coriolis_matrix(self) -> Matrix:
-        """nxn Coriolis and centrifugal matrix ``C_ij = Σ_k c_ijk q̇_k`` (Christoffel symbols of ``M``)."""
+    def coriolis_matrix(self, progress: bool = False) -> Matrix:
+        """nxn Coriolis and centrifugal matrix ``C_ij = Σ_k c_ijk q̇_k`` (Christoffel symbols of ``M``).
+
+        ``progress=True`` shows a progress bar (on standard error) while it is derived.
+        """
         self._warn_if_static("coriolis_matrix")
-        return Matrix(self._coriolis_matrix())
+        return Matrix(self._with_progress(progress, "Coriolis matrix", self._coriolis_matrix))
 
     def _coriolis_matrix(self) -> ImmutableMatrix:
         terms = self._inertia_terms
         return self._cached(
             "C",
             lambda: ImmutableMatrix(
-                [[self._poly_to_sympy(x) for x in row] for row in terms.coriolis()]
+                [[self._poly_to_sympy(x) for x in row] for row in terms.coriolis(self._progress_step)]
             ),
         )
 
@@ -265,9 +290,11 @@ class SymbolicDynamics:
         def build():
             potential = self._potential_energy().xreplace(self._to_dummies())
             back = self._from_dummies()
-            return ImmutableMatrix(
+            G = ImmutableMatrix(
                 [sum_of_products_derivative(potential, q).xreplace(back) for q in self._symbols.q]
             )
+            self._progress_step()
+            return G
 
         return self._cached("G", build)
 
@@ -292,9 +319,14 @@ class SymbolicDynamics:
             equations.append(Eq(left.xreplace(back), tau))
         return equations
 
-    def dynamic_model(self) -> Eq:
-        """``Eq(M q̈ + C q̇ + G, τ)`` with an unevaluated ``MatAdd`` left side and ``[tau_1..tau_n]``."""
+    def dynamic_model(self, progress: bool = False) -> Eq:
+        """``Eq(M q̈ + C q̇ + G, τ)`` with an unevaluated ``MatAdd`` left side and ``[tau_1..tau_n]``.
+
+        ``progress=True`` shows a progress bar (on standard error) while M, C and G are derived.
+        """
         self._warn_if_static("dynamic_model")
+        if progress:
+            self._with_progress(True, "dynamic model", lambda: (self._coriolis_matrix(), self._gravity_vector()))
         rates = self._rates()
         qd = ImmutableMatrix(rates)
         qdd = ImmutableMatrix([rate.diff(t) for rate in rates])

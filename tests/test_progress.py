@@ -41,3 +41,13 @@ def test_sample_workspace_progress(capsys):
     err = capsys.readouterr().err
     assert "sampling 25000 configurations" in err and "3/3" in err
     assert (shown.points == quiet.points).all()
+
+
+def test_symbolic_dynamics_progress_counts_links_rows_and_gravity(capsys):
+    robot = robots.puma560()
+    model = robot.dynamic_model(progress=True)
+    err = capsys.readouterr().err
+    assert "dynamic model of Robot RRRRRR" in err and "13/13" in err
+    assert model == robots.puma560().dynamic_model()
+    robot.inertia_matrix(progress=True)  # cached: the bar completes at once
+    assert "inertia matrix of Robot RRRRRR" in capsys.readouterr().err
