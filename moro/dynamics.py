@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from sympy.core.function import AppliedUndef
 
+from moro._time_series import TimeSampled
 from moro.abc import t as TIME
 from moro.core import Robot
 from moro.numeric import _as_state, _finite_vector
@@ -222,11 +223,13 @@ def state_derivative(robot, t, state, tau=None, *, parameters=None) -> np.ndarra
 
 
 @dataclass(eq=False)
-class DynamicsSolution:
+class DynamicsSolution(TimeSampled):
     """A simulated motion: times ``t`` ``(N,)`` (s) and ``q``, ``qd``, ``qdd`` ``(N, dof)``.
 
     ``success`` and ``message`` come from the integrator; ``method`` names it.
     """
+
+    _display_fields = ("samples", "dof", "duration", "success", "method", "message")
 
     t: np.ndarray
     q: np.ndarray
@@ -259,16 +262,6 @@ class DynamicsSolution:
         self.success = bool(self.success)
         self.message = str(self.message)
         self.method = str(self.method)
-
-    @property
-    def samples(self) -> int:
-        """Number of time samples N."""
-        return int(self.t.size)
-
-    @property
-    def duration(self) -> float:
-        """``t[-1] - t[0]`` (s)."""
-        return float(self.t[-1] - self.t[0])
 
     @property
     def dof(self) -> int:

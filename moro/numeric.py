@@ -104,6 +104,17 @@ class NumericRobot:
     def __repr__(self) -> str:
         return f"NumericRobot(dof={self.dof}, frames={self.frame_names})"
 
+    def _repr_html_(self) -> str:
+        from moro._html import html_table
+
+        rows = [
+            (k, joint.name, joint.kind, f"[{joint.lower:.6g}, {joint.upper:.6g}]",
+             "-" if joint.inertial is None else f"{joint.inertial.mass:.6g}")
+            for k, joint in enumerate(self.chain.joints, start=1)
+        ]
+        title = f"NumericRobot: {self.dof} joints (Pinocchio), frames {', '.join(self.frame_names)}"
+        return html_table(title, rows, header=("joint", "name", "type", "limits", "mass (kg)"))
+
     # ------------------------------------------------------------------ frames
     def _frame_name(self, frame) -> str:
         if frame is None:

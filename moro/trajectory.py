@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moro._time_series import TimeSampled
+
 __all__ = [
     "JointTrajectory",
     "PoseTrajectory",
@@ -209,11 +211,13 @@ def _horner(C: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 
 @dataclass(eq=False, repr=False)
-class JointTrajectory:
+class JointTrajectory(TimeSampled):
     """Joint-space samples: ``q``, ``qd``, ``qdd`` of shape ``(N, dof)`` at times ``t`` (N,).
 
     Units follow the joints (radians or metres), per second and per second squared.
     """
+
+    _display_fields = ("samples", "dof", "duration", "method")
 
     t: np.ndarray
     q: np.ndarray
@@ -240,16 +244,6 @@ class JointTrajectory:
         self.q, self.qd, self.qdd = arrays["q"], arrays["qd"], arrays["qdd"]
 
     @property
-    def samples(self) -> int:
-        """Number of time samples N."""
-        return int(self.t.size)
-
-    @property
-    def duration(self) -> float:
-        """``t[-1] - t[0]`` in seconds."""
-        return float(self.t[-1] - self.t[0])
-
-    @property
     def dof(self) -> int:
         """Number of joints (columns of ``q``)."""
         return int(self.q.shape[1])
@@ -270,8 +264,10 @@ def _cartesian_rows(value, name: str, samples: int) -> np.ndarray:
 
 
 @dataclass(eq=False, repr=False)
-class PositionTrajectory:
+class PositionTrajectory(TimeSampled):
     """Cartesian point samples: ``p``, ``v``, ``a`` of shape ``(N, 3)`` (m, m/s, m/s²) at ``t``."""
+
+    _display_fields = ("samples", "duration", "method")
 
     t: np.ndarray
     p: np.ndarray
@@ -287,16 +283,6 @@ class PositionTrajectory:
             _cartesian_rows(getattr(self, name), name, n) for name in ("p", "v", "a")
         )
 
-    @property
-    def samples(self) -> int:
-        """Number of time samples N."""
-        return int(self.t.size)
-
-    @property
-    def duration(self) -> float:
-        """``t[-1] - t[0]`` in seconds."""
-        return float(self.t[-1] - self.t[0])
-
     def __repr__(self) -> str:
         return (
             f"PositionTrajectory(samples={self.samples}, duration={self.duration!r}, "
@@ -305,13 +291,15 @@ class PositionTrajectory:
 
 
 @dataclass(eq=False, repr=False)
-class PoseTrajectory:
+class PoseTrajectory(TimeSampled):
     """Rigid-body pose samples at times ``t`` (N,), every vector in the base frame.
 
     ``p``, ``v``, ``a`` (N, 3): origin position, velocity, acceleration; ``R`` (N, 3, 3):
     orientation; ``omega``, ``alpha`` (N, 3): angular velocity and acceleration, defined by
     ``dR/dt = [omega]x R``. ``poses`` gives the (N, 4, 4) homogeneous transforms.
     """
+
+    _display_fields = ("samples", "duration", "method")
 
     t: np.ndarray
     p: np.ndarray
@@ -340,16 +328,6 @@ class PoseTrajectory:
                 f"got a deviation of {gram_error:.3g} from orthonormality"
             )
         self.R = R
-
-    @property
-    def samples(self) -> int:
-        """Number of time samples N."""
-        return int(self.t.size)
-
-    @property
-    def duration(self) -> float:
-        """``t[-1] - t[0]`` in seconds."""
-        return float(self.t[-1] - self.t[0])
 
     @property
     def poses(self) -> np.ndarray:

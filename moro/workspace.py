@@ -109,6 +109,11 @@ class Workspace:
         low, high = self.points.min(axis=0), self.points.max(axis=0)
         return tuple((float(a), float(b)) for a, b in zip(low, high))
 
+    def _repr_html_(self) -> str:
+        from moro._html import fields_table
+
+        return fields_table(self, ("samples", "dof", "seed", "bounds"))
+
     def __repr__(self) -> str:
         return f"Workspace(samples={self.samples}, dof={self.dof}, seed={self.seed})"
 
