@@ -191,23 +191,19 @@ class NumericRobot:
             if _finite_vector(tau):
                 return tau
         self._require_dynamics("inertials", "gravity")
-        import pinocchio as pin
-
         q, qd, qdd = self._states(("q", q), ("qd", qd), ("qdd", qdd))
         if q.ndim == 2 and q.shape[0] >= 64:
             return self._rnea_in_parallel(q, qd, qdd)
-        return self._per_configuration(pin.rnea, q, qd, qdd)
+        return self._per_configuration(self._pin.rnea, q, qd, qdd)
 
     def _rnea_in_parallel(self, q, qd, qdd) -> np.ndarray:
         import os
 
-        import pinocchio as pin
-
         threads = max(1, min(os.cpu_count() or 1, 8))
         if self._pool is None or self._pool.size() != threads:
-            self._pool = pin.ModelPool(self.model, threads)
+            self._pool = self._pin.ModelPool(self.model, threads)
         tau = np.empty((self.dof, q.shape[0]), order="F")
-        pin.rneaInParallel(threads, self._pool, np.asfortranarray(q.T), np.asfortranarray(qd.T), np.asfortranarray(qdd.T), tau)
+        self._pin.rneaInParallel(threads, self._pool, np.asfortranarray(q.T), np.asfortranarray(qd.T), np.asfortranarray(qdd.T), tau)
         return tau.T.copy()
 
     def aba(self, q, qd, tau) -> np.ndarray:
@@ -217,20 +213,16 @@ class NumericRobot:
             if _finite_vector(qdd):
                 return qdd
         self._require_dynamics("inertials", "gravity")
-        import pinocchio as pin
-
         q, qd, tau = self._states(("q", q), ("qd", qd), ("tau", tau))
-        return self._per_configuration(pin.aba, q, qd, tau)
+        return self._per_configuration(self._pin.aba, q, qd, tau)
 
     def mass_matrix(self, q) -> np.ndarray:
         """Joint-space inertia matrix ``M(q)``, symmetric: ``(dof, dof)`` or ``(N, dof, dof)``."""
         self._require_dynamics("inertials")
-        import pinocchio as pin
-
         (q,) = self._states(("q", q))
 
         def crba(model, data, q_row):
-            M = pin.crba(model, data, q_row).reshape(self.dof, self.dof)
+            M = self._pin.crba(model, data, q_row).reshape(self.dof, self.dof)
             return np.triu(M) + np.triu(M, 1).T
 
         return self._per_configuration(crba, q)
@@ -238,27 +230,21 @@ class NumericRobot:
     def coriolis_matrix(self, q, qd) -> np.ndarray:
         """Coriolis matrix ``C(q, qd)`` with ``C qd`` the velocity-product torques (Pinocchio's)."""
         self._require_dynamics("inertials")
-        import pinocchio as pin
-
         q, qd = self._states(("q", q), ("qd", qd))
 
         def coriolis(model, data, q_row, qd_row):
-            return pin.computeCoriolisMatrix(model, data, q_row, qd_row).reshape(self.dof, self.dof)
+            return self._pin.computeCoriolisMatrix(model, data, q_row, qd_row).reshape(self.dof, self.dof)
 
         return self._per_configuration(coriolis, q, qd)
 
     def gravity(self, q) -> np.ndarray:
         """Generalized gravity torques ``g(q)``: ``(dof,)`` or ``(N, dof)``."""
         self._require_dynamics("inertials", "gravity")
-        import pinocchio as pin
-
         (q,) = self._states(("q", q))
-        return self._per_configuration(pin.computeGeneralizedGravity, q)
+        return self._per_configuration(self._pin.computeGeneralizedGravity, q)
 
     def nle(self, q, qd) -> np.ndarray:
         """Nonlinear effects ``C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``."""
         self._require_dynamics("inertials", "gravity")
-        import pinocchio as pin
-
         q, qd = self._states(("q", q), ("qd", qd))
-        return self._per_configuration(pin.nonLinearEffects, q, qd)
+        return self._per_configuration(self._pin.nonLinearEffects, q, qd)
