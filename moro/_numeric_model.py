@@ -28,15 +28,29 @@ IK_INTERFACE = ("dof", "qs", "joint_limits", "T", "J", "joint_type", "r_o", "z")
 _CACHES: dict[int, tuple[weakref.ref, dict]] = {}
 
 
+def _forget(key: int) -> None:
+    """Drop the cache of a dead object (the weak-reference callback of :func:`_cache_of`).
+
+    At interpreter shutdown the module's globals may already be ``None`` when the last objects
+    die, so the callback holds this function itself and checks ``_CACHES`` before using it.
+    """
+    caches = _CACHES
+    if caches is not None:
+        caches.pop(key, None)
+
+
 def _cache_of(obj) -> dict:
-    """A dict living as long as ``obj`` (a fresh, uncached one if ``obj`` has no weak references)."""
+    """A dict living as long as ``obj`` (a fresh, uncached one if ``obj`` has no weak references).
+
+    The cache must not refer to ``obj`` itself, or ``obj`` would live as long as the module.
+    """
     key = id(obj)
     entry = _CACHES.get(key)
     if entry is not None and entry[0]() is obj:
         return entry[1]
     cache: dict = {}
     try:
-        reference = weakref.ref(obj, lambda _, key=key: _CACHES.pop(key, None))
+        reference = weakref.ref(obj, lambda _, key=key, forget=_forget: forget(key))
     except TypeError:
         return cache
     _CACHES[key] = (reference, cache)
@@ -192,8 +206,7 @@ class PinocchioModel:
     def __init__(self, numeric):
         from moro.chain import REVOLUTE
 
-        self.numeric = numeric
-        self.dof = numeric.dof
+        self.dof = numeric.dof  # no reference to numeric itself: it is the key of this cache
         self.pin_model, self.pin_data = numeric.model, numeric.data
         self.frame_id = numeric.model.getFrameId(numeric.chain.tool_frame)
         self.joint_types = [

@@ -1064,3 +1064,42 @@ def test_every_solver_message_is_a_constant(arm):
             messages.add(solve_position_ik(arm, target, [0.1, 0.2], method=method).message)
     messages.add(solve_pose_ik(arm, htmtra(x=5.0), [0.1, 0.2]).message)
     assert messages <= SOLVER_MESSAGES and len(messages) >= 3
+
+
+# ---------------------------------------------------------------------- numeric-model cache
+def test_model_cache_does_not_keep_the_numeric_robot_alive():
+    import gc
+    import weakref
+
+    from moro import _numeric_model
+
+    robot = robots.planar_2r()
+    solve_position_ik(robot, TARGET, [0.1, 0.1])
+    numeric = weakref.ref(robot.numeric())
+    count = len(_numeric_model._CACHES)
+    del robot
+    gc.collect()
+    assert numeric() is None  # the cached IK model held it before
+    assert len(_numeric_model._CACHES) == count - 1
+
+
+def test_cache_callback_survives_module_teardown(monkeypatch):
+    """Regression: at interpreter shutdown the suite printed "Exception ignored in:
+    <function _cache_of.<locals>.<lambda>>: 'NoneType' object has no attribute 'pop'", because
+    the weak-reference callback looked ``_CACHES`` up after module teardown had set it to None."""
+    import gc
+    import sys
+
+    from moro import _numeric_model
+
+    class Owner:
+        pass
+
+    owner = Owner()
+    _numeric_model._cache_of(owner)["x"] = 1
+    caught = []
+    monkeypatch.setattr(sys, "unraisablehook", caught.append)
+    monkeypatch.setattr(_numeric_model, "_CACHES", None)  # what module teardown does
+    del owner
+    gc.collect()
+    assert caught == []
