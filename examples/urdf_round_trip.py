@@ -1,0 +1,95 @@
+# %% [markdown]
+# # URDF round trip
+#
+# A DH robot through URDF and back (docs: Examples → URDF round trip): the Puma 560 with its
+# inertials exported, read by Pinocchio and yourdfpy, imported back as DH rows with the same
+# kinematics and dynamics; the Panda converted between modified and standard DH through URDF.
+#
+# Run: `python examples/urdf_round_trip.py [--out FOLDER]` (a temporary folder by default).
+
+# %%
+import argparse
+import tempfile
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pinocchio as pin
+import yourdfpy
+
+from moro import Robot, robots
+from moro.visualization import RobotVisualizer
+
+parser = argparse.ArgumentParser(description="URDF round trip of the Puma 560 and the Panda.")
+parser.add_argument("--out", type=Path, default=None, help="folder for the URDF files and pictures")
+OUT = parser.parse_known_args()[0].out or Path(tempfile.mkdtemp(prefix="moro-urdf-"))
+OUT.mkdir(parents=True, exist_ok=True)
+
+# %% [markdown]
+# ## Export the Puma 560 (kinematics, limits and inertials)
+
+# %%
+puma = robots.puma560()
+puma_file = OUT / "puma560.urdf"
+text = puma.to_urdf(puma_file, name="puma560")
+print(text.count("<joint "), "joints,", text.count("<inertial>"), "inertials in", puma_file)
+
+# %% [markdown]
+# ## Independent readers: Pinocchio and yourdfpy
+
+# %%
+model = pin.buildModelFromXML(text)
+data = model.createData()
+tool = model.getFrameId("tool0")
+numeric = puma.numeric()
+rng = np.random.default_rng(3)
+q, qd, qdd = rng.uniform(-1, 1, (3, 6))
+pin.framesForwardKinematics(model, data, q)
+print("FK difference:  ", np.abs(data.oMf[tool].homogeneous - numeric.fk(q)).max())
+print(
+    "RNEA difference:", np.abs(pin.rnea(model, data, q, qd, qdd) - numeric.rnea(q, qd, qdd)).max()
+)
+urdf = yourdfpy.URDF.load(str(puma_file))
+print("yourdfpy:", urdf.robot.name, len(urdf.actuated_joints), "actuated joints")
+
+# %% [markdown]
+# ## Import back: the same DH table, the same dynamics
+
+# %%
+back = Robot.from_urdf(puma_file)
+print(repr(back.dh_table))
+imported = back.numeric()
+assert np.abs(imported.fk(q) - numeric.fk(q)).max() < 1e-12
+assert np.abs(imported.rnea(q, qd, qdd) - numeric.rnea(q, qd, qdd)).max() < 1e-10
+
+# %% [markdown]
+# ## The Panda: modified DH -> URDF -> standard DH (and back to modified)
+
+# %%
+panda = robots.panda()
+panda_file = OUT / "panda.urdf"
+panda.to_urdf(panda_file)
+standard = Robot.from_urdf(panda_file)
+modified = Robot.from_urdf(panda_file, convention="modified")
+print(repr(standard.dh_table))
+q7 = rng.uniform(-1, 1, 7)
+for other in (standard, modified):
+    assert np.abs(other.numeric().fk(q7) - panda.numeric().fk(q7)).max() < 1e-12
+
+# %% [markdown]
+# ## Pictures: the original and the imported Puma, and the exported file in meshcat
+
+# %%
+fig = plt.figure(figsize=(10, 5))
+for index, (robot, title) in enumerate(
+    [(puma, "DH catalogue"), (back, "imported from URDF")], start=1
+):
+    ax = fig.add_subplot(1, 2, index, projection="3d")
+    RobotVisualizer(robot).plot(q, ax=ax)
+    ax.set_title(title)
+fig.savefig(OUT / "puma560_round_trip.png", dpi=80)
+plt.close(fig)
+page = RobotVisualizer(back).plot(q, backend="meshcat", urdf=puma_file)
+written = [OUT / "puma560_round_trip.png", page.save(OUT / "puma560_urdf_meshcat.html")]
+for path in written:
+    print("wrote", path)
