@@ -58,7 +58,7 @@ def write_pictures(out: Path) -> list[str]:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=None, help="folder for the pictures")
-    arguments = parser.parse_args()
+    arguments, _ = parser.parse_known_args()  # tolerates Jupyter's own arguments
     folder = arguments.out or Path(tempfile.mkdtemp(prefix="moro-quick-start-"))
     for written in write_pictures(folder):
         print("wrote", written)

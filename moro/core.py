@@ -28,12 +28,16 @@ class Robot(SymbolicDynamics):
 
     Parameters
     ----------
-    *rows : DH rows ``(a, alpha, d, theta)`` or ``(a, alpha, d, theta, joint_type)``, joint type
+    *rows : tuple
+        DH rows ``(a, alpha, d, theta)`` or ``(a, alpha, d, theta, joint_type)``, joint type
         ``"r"`` (revolute, variable in ``theta``) or ``"p"`` (prismatic, variable in ``d``).
-    convention : ``"standard"`` (classic DH, default) or ``"modified"`` (Craig).
-    base, tool : 4x4 homogeneous transforms (SymPy or numeric): frame {0} in the world frame and
-        the tool frame in {n}. Identity by default.
-    joint_names : names of the joints, default ``joint1 .. jointn``.
+    convention : str
+        ``"standard"`` (classic DH, default) or ``"modified"`` (Craig).
+    base, tool : 4x4 matrix, optional
+        Homogeneous transforms (SymPy or numeric): frame {0} in the world frame and the tool
+        frame in {n}. Identity by default.
+    joint_names : list of str, optional
+        Names of the joints, default ``joint1 .. jointn``.
     """
 
     def __init__(self, *rows, convention: str = "standard", base=None, tool=None, joint_names=None):
