@@ -142,8 +142,25 @@ def _status(converged: bool) -> str:
     return "Converged" if converged else "Did not converge"
 
 
+class _SolverResult:
+    """``from_solver``: build a result from values a solver computed, without re-validating.
+
+    The solvers produce valid fields by construction (``q`` a list of finite floats, errors the
+    norms of finite residuals, poses in SE(3)), and checking them again cost more than a short
+    solve; results built by users go through the dataclass ``__init__`` and its checks.
+    """
+
+    __slots__ = ()
+
+    @classmethod
+    def from_solver(cls, **fields):
+        result = object.__new__(cls)
+        result.__dict__.update(fields)
+        return result
+
+
 @dataclass
-class IKSolution:
+class IKSolution(_SolverResult):
     """Result of :func:`~moro.inverse_kinematics.solve_position_ik`.
 
     ``q`` (list of floats), ``error = ||residual||`` (m, ``inf`` without a residual), ``residual``
@@ -206,7 +223,7 @@ class _PoseField:
 
 
 @dataclass
-class PoseIKSolution:
+class PoseIKSolution(_SolverResult):
     """Result of :func:`~moro.inverse_kinematics.solve_pose_ik`.
 
     Residuals are world-frame lists of 3 floats: ``p_target - p`` (m) and the rotation vector of

@@ -53,6 +53,15 @@ class Attempt:
     error: float
 
 
+def _wrapped(value: float, lower: float, upper: float) -> float | None:
+    """``value + 2 pi k`` inside ``[lower, upper]`` nearest to ``value`` (outside them), if any."""
+    if value < lower:
+        wrapped = lower + (value - lower) % TWO_PI
+    else:
+        wrapped = upper - (upper - value) % TWO_PI
+    return wrapped if lower <= wrapped <= upper else None
+
+
 class JointBox:
     """Joint limits ``lower <= q <= upper`` (bounds may be infinite) and how trial points enter.
 
@@ -66,6 +75,8 @@ class JointBox:
         self.revolute = revolute
         self.identity = np.eye(lower.size)
         self.wraps = bool(revolute.any())
+        # plain floats and bools for the per-joint wrap of project and project_joint
+        self._bounds = list(zip(lower.tolist(), upper.tolist(), revolute.tolist()))
         span = np.array([_SAMPLING_SPAN.get(kind, 2.0) for kind in joint_types])
         finite_lower, finite_upper = np.isfinite(lower), np.isfinite(upper)
         self.sample_lower = np.where(
@@ -78,26 +89,31 @@ class JointBox:
         clipped = np.minimum(np.maximum(q, self.lower), self.upper)
         if not self.wraps or clipped.tobytes() == q.tobytes():
             return clipped
-        wrapped = q.copy()
-        below = self.revolute & (q < self.lower)
-        above = self.revolute & (q > self.upper)
-        wrapped[below] = self.lower[below] + np.mod(q[below] - self.lower[below], TWO_PI)
-        wrapped[above] = self.upper[above] - np.mod(self.upper[above] - q[above], TWO_PI)
-        inside = (wrapped >= self.lower) & (wrapped <= self.upper)
-        return np.where(inside, wrapped, clipped)
+        bounds = self._bounds
+        values = q.tolist()
+        for i in (clipped != q).nonzero()[0].tolist():  # the few joints outside their limits
+            lower, upper, revolute = bounds[i]
+            if revolute:
+                wrapped = _wrapped(values[i], lower, upper)
+                if wrapped is not None:
+                    clipped[i] = wrapped
+        return clipped
 
     def project_joint(self, q: np.ndarray, i: int, value: float) -> None:
         """Set ``q[i]`` to ``value`` wrapped and clipped like :meth:`project`."""
-        lower, upper = self.lower[i], self.upper[i]
-        if self.revolute[i] and not lower <= value <= upper:
-            if value < lower:
-                wrapped = lower + (value - lower) % TWO_PI
-            else:
-                wrapped = upper - (upper - value) % TWO_PI
-            if lower <= wrapped <= upper:
+        lower, upper, revolute = self._bounds[i]
+        if revolute and not lower <= value <= upper:
+            wrapped = _wrapped(value, lower, upper)
+            if wrapped is not None:
                 q[i] = wrapped
                 return
         q[i] = min(max(value, lower), upper)
+
+    def sample_many(self, rng: np.random.Generator, count: int) -> np.ndarray:
+        """``count`` guesses as by :meth:`sample`, ``(count, dof)``, the same random numbers."""
+        return self.sample_lower + (self.sample_upper - self.sample_lower) * rng.random(
+            (count, self.lower.size)
+        )
 
     def sample(self, rng: np.random.Generator) -> np.ndarray:
         """A uniform random guess in the limits (unbounded revolute joints in [-pi, pi]).
@@ -110,38 +126,71 @@ class JointBox:
         )
 
 
+# An attempt that a restart follows gives up (as stagnated) when its best error has not
+# dropped by GIVE_UP_FACTOR within the last GIVE_UP_WINDOW iterations, or after
+# GIVE_UP_ITERATIONS iterations: hopeless attempts cost a few iterations instead of max_iter.
+GIVE_UP_WINDOW = 4
+GIVE_UP_FACTOR = 1.5
+GIVE_UP_ITERATIONS = 40
+
+
 class _StopRules:
     """Stagnation counters and the iteration limit, checked after each completed iteration.
 
-    ``patience`` (``None``: unlimited) also stops a solve, as stagnated, after that many
-    non-improving iterations in all (rejected LM steps count), consecutive or not.
+    With ``give_up`` (an attempt that a restart follows) the attempt also stops, as stagnated,
+    by the GIVE_UP_* rule above (``best_error`` is the lowest error so far).
     """
 
-    __slots__ = ("errors", "lm", "non_improving", "patience", "settings", "steps")
+    __slots__ = (
+        "error_change_tol",
+        "errors",
+        "give_up",
+        "history",
+        "lm",
+        "max_iter",
+        "stagnated",
+        "stagnation_iterations",
+        "step_tol",
+        "steps",
+    )
 
-    def __init__(self, settings: Settings, lm: bool, patience: int | None):
-        self.settings, self.lm = settings, lm
-        self.patience = math.inf if patience is None else patience
-        self.steps = self.errors = self.non_improving = 0
+    def __init__(self, settings: Settings, lm: bool, give_up: bool, start_error: float):
+        self.lm, self.give_up = lm, give_up
+        self.step_tol, self.error_change_tol = settings.step_tol, settings.error_change_tol
+        self.stagnation_iterations, self.max_iter = (
+            settings.stagnation_iterations,
+            settings.max_iter,
+        )
+        self.stagnated = settings.stagnation_message
+        self.steps = self.errors = 0
+        self.history = [start_error] if give_up else None
 
     def check(
-        self, iterations: int, step: float, improvement: float, accepted: bool = True
+        self,
+        iterations: int,
+        step: float,
+        improvement: float,
+        accepted: bool = True,
+        best_error: float = _INF,
     ) -> str | None:
-        s = self.settings
-        self.steps = self.steps + 1 if s.step_tol > 0 and step <= s.step_tol else 0
-        if improvement <= s.error_change_tol:
-            self.errors += 1
-            self.non_improving += 1
-        else:
-            self.errors = 0
-        if self.steps >= s.stagnation_iterations and (
-            accepted or not self.lm or s.stagnation_iterations > 1
-        ):
+        step_tol = self.step_tol
+        self.steps = self.steps + 1 if step_tol > 0 and step <= step_tol else 0
+        self.errors = self.errors + 1 if improvement <= self.error_change_tol else 0
+        n = self.stagnation_iterations
+        if self.steps >= n and (accepted or not self.lm or n > 1):
             return MSG_STAGNATED_STEP
-        if self.errors >= s.stagnation_iterations or self.non_improving >= self.patience:
-            return s.stagnation_message
-        if iterations >= s.max_iter:
+        if self.errors >= n:
+            return self.stagnated
+        if iterations >= self.max_iter:
             return MSG_MAX_ITER
+        history = self.history
+        if history is not None:
+            history.append(best_error)
+            if iterations >= GIVE_UP_ITERATIONS or (
+                iterations >= GIVE_UP_WINDOW
+                and best_error * GIVE_UP_FACTOR > history[iterations - GIVE_UP_WINDOW]
+            ):
+                return self.stagnated
         return None
 
 
@@ -155,9 +204,20 @@ def _initial(task, q: np.ndarray, needs_jacobian: bool = True):
     if converged or not needs_jacobian:
         return r, error, converged, None
     J = task.jacobian()
-    if not np.isfinite(J).all():
+    if not math.isfinite(J.sum()) and not np.isfinite(J).all():  # the sum may overflow
         raise ValueError(f"the Jacobian at the initial guess q0 = {q.tolist()} is not finite")
     return r, error, converged, J
+
+
+_LAPACK: list = []  # [dposv, dgesv], imported on first use (SciPy is not loaded by ``import moro``)
+
+
+def _lapack():
+    if not _LAPACK:
+        from scipy.linalg.lapack import dgesv, dposv
+
+        _LAPACK.extend((dposv, dgesv))
+    return _LAPACK
 
 
 def _pseudo_inverse_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -168,29 +228,37 @@ def _pseudo_inverse_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.full(A.shape[1], np.nan)
 
 
-def _bad_jacobian_message(J: np.ndarray) -> str:
-    """For a Jacobian whose normal matrix overflowed: non-finite entries, or a hopeless step."""
-    return MSG_NUMERICAL_UPDATE if np.isfinite(J).all() else MSG_NUMERICAL_JACOBIAN
+def _bad_gradient_message(J: np.ndarray, JtJ: np.ndarray, g: np.ndarray) -> str | None:
+    """Why ``g = J^T r`` has a non-finite squared norm: non-finite entries in ``J`` (which always
+    reach ``g``), an overflow of ``J^T J`` or ``g`` (a hopeless step), or ``None`` when only the
+    squared norm overflowed."""
+    if not np.isfinite(J).all():
+        return MSG_NUMERICAL_JACOBIAN
+    if not (np.isfinite(JtJ).all() and np.isfinite(g).all()):
+        return MSG_NUMERICAL_UPDATE
+    return None
 
 
 def levenberg_marquardt(
-    task, q: np.ndarray, box: JointBox, settings: Settings, patience: int | None = None
+    task, q: np.ndarray, box: JointBox, settings: Settings, give_up: bool = False
 ) -> Attempt:
     """LM: ``dq = (J^T J + lambda^2 I)^-1 J^T r``; accept iff the error strictly drops.
 
     An accepted step multiplies ``lambda`` by ``damping_scale``, a rejected one (q unchanged,
-    still an iteration) divides it.
+    still an iteration) divides it. ``give_up``: see :class:`_StopRules`.
     """
-    from scipy.linalg.lapack import dposv
-
+    dposv = _lapack()[0]
     r, error, converged, J = _initial(task, q)
     if converged:
         return Attempt(q, True, 0, MSG_CONVERGED, error)
-    rules = _StopRules(settings, True, patience)
+    rules = _StopRules(settings, True, give_up, error)
+    check, evaluate, jacobian, project = rules.check, task.evaluate, task.jacobian, box.project
     identity = box.identity
     JtJ, g = J.T.dot(J), J.T.dot(r)
-    if not JtJ.trace() < _INF:
-        return Attempt(q, False, 0, MSG_NUMERICAL_UPDATE, error)
+    if not g.dot(g) < _INF:  # NaN or inf in J always reaches g
+        message = _bad_gradient_message(J, JtJ, g)
+        if message is not None:
+            return Attempt(q, False, 0, message, error)
     lam, scale = settings.damping, settings.damping_scale
     iterations = 0
     while True:
@@ -202,8 +270,8 @@ def levenberg_marquardt(
             dq = _pseudo_inverse_solve(JtJ + lam2 * identity, g)
         if not dq.dot(dq) < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_UPDATE, error)
-        q_trial = box.project(q + dq)
-        r_trial, error_trial, converged_trial = task.evaluate(q_trial)
+        q_trial = project(q + dq)
+        r_trial, error_trial, converged_trial = evaluate(q_trial)
         if not error_trial < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_FK, error)
         iterations += 1
@@ -215,31 +283,33 @@ def levenberg_marquardt(
             lam *= scale
             if converged_trial:
                 return Attempt(q, True, iterations, MSG_CONVERGED, error)
-            J = task.jacobian()
+            J = jacobian()
             JtJ, g = J.T.dot(J), J.T.dot(r)
-            if not JtJ.trace() < _INF:  # also catches NaN and inf in J
-                return Attempt(q, False, iterations, _bad_jacobian_message(J), error)
+            if not g.dot(g) < _INF:
+                message = _bad_gradient_message(J, JtJ, g)
+                if message is not None:
+                    return Attempt(q, False, iterations, message, error)
         else:
             step = improvement = 0.0
             lam /= scale
-        stop = rules.check(iterations, step, improvement, accepted)
+        stop = check(iterations, step, improvement, accepted, error)
         if stop is not None:
             return Attempt(q, False, iterations, stop, error)
 
 
 def newton(
-    task, q: np.ndarray, box: JointBox, settings: Settings, patience: int | None = None
+    task, q: np.ndarray, box: JointBox, settings: Settings, give_up: bool = False
 ) -> Attempt:
     """Newton-Raphson: ``dq = solve(J, r)`` for square ``J`` (pinv if singular), else ``pinv(J) r``.
 
-    Every step is taken.
+    Every step is taken. ``give_up``: see :class:`_StopRules`.
     """
-    from scipy.linalg.lapack import dgesv
-
+    dgesv = _lapack()[1]
     r, error, converged, J = _initial(task, q)
+    best_error = error
     if converged:
         return Attempt(q, True, 0, MSG_CONVERGED, error)
-    rules = _StopRules(settings, False, patience)
+    rules = _StopRules(settings, False, give_up, error)
     square = J.shape[0] == J.shape[1]
     iterations = 0
     while True:
@@ -264,7 +334,8 @@ def newton(
         J = task.jacobian()
         if not np.isfinite(J).all():
             return Attempt(q, False, iterations, MSG_NUMERICAL_JACOBIAN, error)
-        stop = rules.check(iterations, step, improvement)
+        best_error = min(best_error, error)
+        stop = rules.check(iterations, step, improvement, True, best_error)
         if stop is not None:
             return Attempt(q, False, iterations, stop, error)
 
@@ -281,18 +352,20 @@ def _rotation_towards(axis, origin, p, target) -> float | None:
 
 
 def cyclic_coordinate_descent(
-    model, task, q: np.ndarray, box: JointBox, settings: Settings, patience: int | None = None
+    model, task, q: np.ndarray, box: JointBox, settings: Settings, give_up: bool = False
 ) -> Attempt:
     """CCD: one iteration sweeps joints n..1, each update wrapped/clipped at once.
 
     Revolute joint ``i`` turns about its axis by the angle from ``p - o`` to ``target - o``
     (projected normal to the axis); prismatic joint ``i`` slides by ``axis . (target - p)``.
+    ``give_up``: see :class:`_StopRules`.
     """
     target = task.target
     _, error, converged, _ = _initial(task, q, needs_jacobian=False)
+    best_error = error
     if converged:
         return Attempt(q, True, 0, MSG_CONVERGED, error)
-    rules = _StopRules(settings, False, patience)
+    rules = _StopRules(settings, False, give_up, error)
     revolute = box.revolute
     iterations = 0
     while True:
@@ -322,6 +395,7 @@ def cyclic_coordinate_descent(
         error = error_next
         if converged:
             return Attempt(q, True, iterations, MSG_CONVERGED, error)
-        stop = rules.check(iterations, step, improvement)
+        best_error = min(best_error, error)
+        stop = rules.check(iterations, step, improvement, True, best_error)
         if stop is not None:
             return Attempt(q, False, iterations, stop, error)

@@ -118,6 +118,10 @@ class _PositionTask:
     def jacobian(self):
         return self.model.jacobian(self.q)[:3]
 
+    def position_distances(self, qs: np.ndarray) -> np.ndarray:
+        """``||target - p(q)||`` for every row of ``qs`` (m)."""
+        return self.model.position_distances(qs, self.target)
+
 
 class _PoseTask:
     """Weighted pose residual ``[wp e_p; wo e_o]`` in world axes, ``e_o = log(R_t R^T)``.
@@ -126,11 +130,10 @@ class _PoseTask:
     the norm of the weighted residual.
     """
 
-    def __init__(self, model, target: np.ndarray, weights, tolerances):
+    def __init__(self, model, weights, tolerances):
         import pinocchio as pin
 
         self.model, self.log3 = model, pin.log3
-        self.p_target, self.R_target = target[:3, 3].copy(), target[:3, :3].copy()
         self.wp, self.wo = weights
         self.weights = (
             None if (self.wp, self.wo) == (1.0, 1.0) else np.repeat([self.wp, self.wo], 3)
@@ -140,6 +143,11 @@ class _PoseTask:
         self._bound = (
             (self.wp * self.position_tol) ** 2 + (self.wo * self.orientation_tol) ** 2
         ) * (1 + 1e-9)
+
+    def retarget(self, target: np.ndarray):
+        """Aim at the 4x4 pose ``target`` (not copied: the caller's own array); returns self."""
+        self.p_target, self.R_target = target[:3, 3], target[:3, :3]
+        return self
 
     def _residual_at(self, q) -> np.ndarray:
         """Unweighted residual at ``q``."""
@@ -151,6 +159,10 @@ class _PoseTask:
 
     def _jacobian_at_last(self):
         return self.model.jacobian(self.q)
+
+    def position_distances(self, qs: np.ndarray) -> np.ndarray:
+        """``||p_target - p(q)||`` for every row of ``qs`` (m)."""
+        return self.model.position_distances(qs, self.p_target)
 
     def evaluate(self, q):
         self.q = q
@@ -179,22 +191,25 @@ class _PinocchioPoseTask(_PoseTask):
     ``[E.translation; log(E.rotation)]`` and the Jacobian is Pinocchio's ``LOCAL`` one.
     """
 
-    def __init__(self, model, target, weights, tolerances):
+    def __init__(self, model, weights, tolerances):
         import pinocchio as pin
 
-        super().__init__(model, target, weights, tolerances)
-        self.M_target = pin.SE3(target)
+        super().__init__(model, weights, tolerances)
+        self._se3 = pin.SE3
         self._model, self._data, self._frame = model.pin_model, model.pin_data, model.frame_id
         self._joint_jacobians, self._placement = pin.computeJointJacobians, pin.updateFramePlacement
         self._frame_jacobian, self._local = pin.getFrameJacobian, pin.ReferenceFrame.LOCAL
+        self._concatenate = np.concatenate
+
+    def retarget(self, target: np.ndarray):
+        super().retarget(target)
+        self.M_target = self._se3(target)
+        return self
 
     def _residual_at(self, q) -> np.ndarray:
         self._joint_jacobians(self._model, self._data, q)
         error_pose = self._placement(self._model, self._data, self._frame).actInv(self.M_target)
-        r = np.empty(6)
-        r[:3] = error_pose.translation
-        r[3:] = self.log3(error_pose.rotation)
-        return r
+        return self._concatenate((error_pose.translation, self.log3(error_pose.rotation)))
 
     def _jacobian_at_last(self):
         return self._frame_jacobian(self._model, self._data, self._frame, self._local)
@@ -215,6 +230,7 @@ class PinocchioModel:
         self.joint_limits = numeric.joint_limits.tolist()
         self._local_axes = [np.asarray(joint.axis, dtype=float) for joint in numeric.chain.joints]
         self.default_box = None  # the checked robot.joint_limits, filled by the IK on first use
+        self._pose_tasks: dict = {}
 
     def position(self, q) -> np.ndarray:
         import pinocchio as pin
@@ -227,6 +243,19 @@ class PinocchioModel:
 
         pin.forwardKinematics(self.pin_model, self.pin_data, q)
         return pin.updateFramePlacement(self.pin_model, self.pin_data, self.frame_id).homogeneous
+
+    def position_distances(self, qs: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """``||target - p(q)||`` of the tool for every row of ``qs`` (m)."""
+        import pinocchio as pin
+
+        model, data, frame = self.pin_model, self.pin_data, self.frame_id
+        forward, placement = pin.forwardKinematics, pin.updateFramePlacement
+        positions = np.empty((len(qs), 3))
+        for k, q in enumerate(qs):
+            forward(model, data, q)
+            positions[k] = placement(model, data, frame).translation
+        positions -= target
+        return np.sqrt((positions * positions).sum(axis=1))
 
     def jacobian(self, q) -> np.ndarray:
         import pinocchio as pin
@@ -247,7 +276,15 @@ class PinocchioModel:
         return _PositionTask(self, target, tol)
 
     def pose_task(self, target, weights, tolerances):
-        return _PinocchioPoseTask(self, target, weights, tolerances)
+        """The pose task aimed at ``target``; one task object per (weights, tolerances) is
+        kept and re-aimed, as the solves of one model run one at a time (they share ``data``)."""
+        key = (weights, tolerances)
+        task = self._pose_tasks.get(key)
+        if task is None:
+            if len(self._pose_tasks) >= 8:
+                self._pose_tasks.clear()
+            task = self._pose_tasks[key] = _PinocchioPoseTask(self, weights, tolerances)
+        return task.retarget(target)
 
 
 class SymbolicModel:
@@ -341,6 +378,11 @@ class SymbolicModel:
     def jacobian(self, q) -> np.ndarray:
         return self._evaluate("J", self._build_J, q)
 
+    def position_distances(self, qs: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """``||target - p(q)||`` of the tool for every row of ``qs`` (NaN where not finite)."""
+        positions = np.array([self.position(q) for q in qs]) - target
+        return np.sqrt((positions * positions).sum(axis=1))
+
     def joint_axis_and_origin(self, q, i: int) -> tuple[np.ndarray, np.ndarray]:
         """``z(i-1)`` and ``r_o(i-1)`` at ``q`` (world frame), joint ``i`` 1-based."""
         frames = self._evaluate("frames", self._build_frames, q)
@@ -350,4 +392,4 @@ class SymbolicModel:
         return _PositionTask(self, target, tol)
 
     def pose_task(self, target, weights, tolerances):
-        return _PoseTask(self, target, weights, tolerances)
+        return _PoseTask(self, weights, tolerances).retarget(target)

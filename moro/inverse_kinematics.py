@@ -8,13 +8,11 @@ objects are evaluated from their symbolic ``T``, ``J``, ``z(i)``, ``r_o(i)`` (la
 Joint limits are ``joint_limits`` or ``robot.joint_limits``: one ``(lower, upper)`` pair per
 joint, infinite bounds allowed. A revolute value outside them is wrapped by a multiple of 2 pi
 when that lands inside, and clipped otherwise; this applies to ``q0`` and to every trial point.
-``restarts=k`` retries up to ``k`` times from random guesses within the limits when a solve does
-not converge; ``iterations`` then counts the iterations of all attempts, and the best attempt
-(converged, else lowest error) is returned with its message. An attempt that a restart follows
-gives up early, as stagnated, after ``(a + 1) * stagnation_iterations`` non-improving iterations
-in all (attempt ``a`` = 0, 1, ...); the last one follows the plain rules, so ``restarts=0``
-changes nothing. Random guesses come from ``numpy.random.default_rng(random_state)``; an
-unbounded revolute joint is drawn in [-pi, pi].
+``restarts=k`` retries up to ``k`` times when a solve does not converge, by the policy stated
+in :mod:`moro._ik_restarts` (early give-up, Newton polish, seeds screened by tool position,
+short probes, LM restarts at damping / 10); ``iterations`` then counts the iterations of all
+attempts, and the best attempt (converged, else lowest error) is returned with its message.
+``restarts=0`` (the default) is the plain contract solve.
 """
 
 from __future__ import annotations
@@ -24,6 +22,7 @@ import numbers
 
 import numpy as np
 
+from moro._ik_restarts import Guesses, solve_with_restarts
 from moro._ik_results import (  # noqa: F401  (the message constants are public attributes)
     MSG_CONVERGED,
     MSG_MAX_ITER,
@@ -144,27 +143,6 @@ def _settings(
     )
 
 
-class _Guesses:
-    """Random initial guesses from ``numpy.random.default_rng(random_state)``, made on first use."""
-
-    def __init__(self, random_state):
-        if isinstance(random_state, (bool, np.bool_)):
-            message = f"random_state must be None, an int or a numpy.random.Generator, got {random_state!r}"
-            raise ValueError(message)  # noqa: TRY004 (the contract: a bool is a ValueError)
-        if random_state is not None and not isinstance(
-            random_state, (numbers.Integral, np.random.Generator)
-        ):
-            raise TypeError(
-                f"random_state must be None, an int or a numpy.random.Generator, got {type(random_state).__name__}"
-            )
-        self._state, self._rng = random_state, None
-
-    def draw(self, box: JointBox) -> np.ndarray:
-        if self._rng is None:
-            self._rng = np.random.default_rng(self._state)
-        return box.sample(self._rng)
-
-
 # ---------------------------------------------------------------------- inputs
 def _vector(value, name: str, size: int, what: str) -> np.ndarray:
     try:
@@ -241,48 +219,7 @@ def _model(robot, parameters, ccd: bool = False):
     return model
 
 
-def _patience(attempt: int, restarts: int, settings: Settings) -> int | None:
-    """How many non-improving iterations attempt ``attempt`` (0-based) may have in all.
-
-    Attempts that a restart follows give up early, after ``(attempt + 1) *
-    stagnation_iterations`` of them (so each restart is more patient than the last); the last
-    attempt has no such limit and follows the plain stopping rules.
-    """
-    return None if attempt == restarts else (attempt + 1) * settings.stagnation_iterations
-
-
-def _solve(
-    kernel, task, q, box: JointBox, settings: Settings, restarts: int, guesses: _Guesses
-) -> Attempt:
-    """The first attempt from ``q``, then up to ``restarts`` from random guesses; the best one
-    (converged, else lowest error) with the iterations of all attempts. Overflow and invalid
-    operations are reported through the result's message, so NumPy's warnings are silenced."""
-    with np.errstate(all="ignore"):
-        return _attempts(kernel, task, q, box, settings, restarts, guesses)
-
-
-def _attempts(
-    kernel, task, q, box: JointBox, settings: Settings, restarts: int, guesses: _Guesses
-) -> Attempt:
-    best = kernel(task, q, box, settings, _patience(0, restarts, settings))
-    total = best.iterations
-    for restart in range(1, restarts + 1):
-        if best.converged:
-            break
-        try:
-            attempt = kernel(
-                task, guesses.draw(box), box, settings, _patience(restart, restarts, settings)
-            )
-        except ValueError:  # the model is not finite at this random guess
-            continue
-        total += attempt.iterations
-        if attempt.converged or attempt.error < best.error:
-            best = attempt
-    best.iterations = total
-    return best
-
-
-def _start(q0, box: JointBox, guesses: _Guesses, dof: int) -> np.ndarray:
+def _start(q0, box: JointBox, guesses: Guesses, dof: int) -> np.ndarray:
     return guesses.draw(box) if q0 is None else box.project(_initial_guess(q0, dof))
 
 
@@ -324,26 +261,30 @@ def solve_position_ik(
     )
     tol = _positive(tol, "tol")
     restarts = _integer(restarts, "restarts", 0)
-    guesses = _Guesses(random_state)
+    guesses = Guesses(random_state)
     target = _target_position(target_position)
     model = _model(robot, parameters, ccd=method == "ccd")
     box = _joint_box(joint_limits, model)
     q = _start(q0, box, guesses, model.dof)
     if method == "ccd":
 
-        def kernel(task, q, box, settings, patience):
-            return cyclic_coordinate_descent(model, task, q, box, settings, patience)
+        def kernel(task, q, box, settings, give_up):
+            return cyclic_coordinate_descent(model, task, q, box, settings, give_up)
 
+        polish = None
     else:
-        kernel = levenberg_marquardt if method == "lm" else newton
-    attempt = _solve(kernel, model.position_task(target, tol), q, box, settings, restarts, guesses)
-    residual = target - model.position(attempt.q)
-    finite = bool(np.isfinite(residual).all())
-    return IKSolution(
-        q=attempt.q,
+        kernel, polish = levenberg_marquardt if method == "lm" else newton, newton
+    attempt = solve_with_restarts(
+        kernel, polish, model.position_task(target, tol), q, box, settings, restarts, guesses
+    )
+    residual = (target - model.position(attempt.q)).tolist()
+    error = math.hypot(*residual)
+    finite = math.isfinite(error)
+    return IKSolution.from_solver(
+        q=attempt.q.tolist(),
         converged=attempt.converged,
         iterations=attempt.iterations,
-        error=math.sqrt(residual.dot(residual)) if finite else math.inf,
+        error=error if finite else math.inf,
         method=method,
         residual=residual if finite else None,
         message=attempt.message,
@@ -397,37 +338,40 @@ def solve_pose_ik(
         _positive(orientation_tol, "orientation_tol"),
     )
     restarts = _integer(restarts, "restarts", 0)
-    guesses = _Guesses(random_state)
+    guesses = Guesses(random_state)
     target = se3_array(target, "target")
     model = _model(robot, parameters)
     box = _joint_box(joint_limits, model)
     q = _start(q0, box, guesses, model.dof)
     kernel = levenberg_marquardt if method == "lm" else newton
-    attempt = _solve(
-        kernel, model.pose_task(target, weights, tolerances), q, box, settings, restarts, guesses
-    )
+    task = model.pose_task(target, weights, tolerances)
+    attempt = solve_with_restarts(kernel, newton, task, q, box, settings, restarts, guesses)
     return _pose_solution(model, target, attempt, method)
 
 
 def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> PoseIKSolution:
+    """The result at ``attempt.q``: residuals and achieved pose recomputed there."""
     import pinocchio as pin
 
     achieved = model.pose(attempt.q)
     position_residual = (target[:3, 3] - achieved[:3, 3]).tolist()
     orientation_residual = pin.log3(target[:3, :3] @ achieved[:3, :3].T).tolist()
-    return PoseIKSolution(
-        q=attempt.q,
-        converged=attempt.converged,
-        iterations=attempt.iterations,
-        position_error=math.hypot(*position_residual),
-        orientation_error=math.hypot(*orientation_residual),
-        method=method,
-        position_residual=position_residual,
-        orientation_residual=orientation_residual,
-        target_pose=target,
-        achieved_pose=achieved,
-        message=attempt.message,
-    )
+    position_error = math.hypot(*position_residual)
+    orientation_error = math.hypot(*orientation_residual)
+    fields = {
+        "q": attempt.q.tolist(),
+        "converged": attempt.converged,
+        "iterations": attempt.iterations,
+        "position_error": position_error,
+        "orientation_error": orientation_error,
+        "method": method,
+        "position_residual": position_residual,
+        "orientation_residual": orientation_residual,
+        "message": attempt.message,
+    }
+    if not math.isfinite(position_error + orientation_error):  # let the checks report it
+        return PoseIKSolution(**fields, target_pose=target, achieved_pose=achieved)
+    return PoseIKSolution.from_solver(**fields, _target_pose=target, _achieved_pose=achieved)
 
 
 # ---------------------------------------------------------------------- trajectories

@@ -794,9 +794,8 @@ def test_unbounded_joint(arm):
     ).q == pytest.approx(list(guess), abs=0)
 
 
-def test_restarts_are_seeded_counted_and_help():
-    from moro import _ik_solvers
-
+def _failing_puma_case():
+    """A Puma 560 pose target (FK of random joint values) and a q0 from which the plain solve fails."""
     puma = robots.puma560()
     rng = np.random.default_rng(3)
     lower, upper = np.array(puma.numeric().joint_limits).T
@@ -804,48 +803,142 @@ def test_restarts_are_seeded_counted_and_help():
     for _ in range(20):
         q0 = rng.uniform(lower, upper)
         if not solve_pose_ik(puma, target, q0).converged:
-            break
-    else:
-        pytest.fail("no failing start found")
-    attempts = []
+            return puma, target, q0, lower, upper
+    pytest.fail("no failing start found")
 
-    def recording(task, q, box, settings, patience=None):
-        attempt = _ik_solvers.levenberg_marquardt(task, q, box, settings, patience)
-        attempts.append((q.copy(), attempt.iterations))
-        return attempt
 
+def _recorded_solve(monkeypatch, robot, target, q0, **options):
+    """Solve with every kernel run recorded: (kernel name, start q, settings, give_up, attempt)."""
+    from moro import _ik_solvers
+
+    runs = []
+
+    def recorder(name):
+        kernel = getattr(_ik_solvers, name)
+
+        def recording(task, q, box, settings, give_up=False):
+            attempt = kernel(task, q, box, settings, give_up)
+            runs.append((name, q.copy(), settings, give_up, attempt))
+            return attempt
+
+        return recording
+
+    monkeypatch.setattr(ik, "levenberg_marquardt", recorder("levenberg_marquardt"))
+    monkeypatch.setattr(ik, "newton", recorder("newton"))
+    solution = solve_pose_ik(robot, target, q0, **options)
+    monkeypatch.undo()
+    return solution, runs
+
+
+def test_restarts_follow_the_documented_policy(monkeypatch):
+    from moro import _ik_restarts as policy
+    from moro import _ik_solvers
+
+    # a case found by search whose solve runs every branch: restart 1, a polish, probes
+    puma = robots.puma560()
+    lower, upper = np.array(puma.numeric().joint_limits).T
+    q_star = [-2.6993857674648276, -0.9724184821001335, 1.7024095760020659, -3.1226507097231173,
+              0.6619077418984045, -2.327027146582834]  # fmt: skip
+    q0 = np.array([-2.426242586295748, -1.1807668355975158, 0.8384581384053189,
+                   0.015378112529818466, 0.17115062061186315, -0.4348767768867745])  # fmt: skip
+    target = puma.numeric().fk(np.array(q_star))
     state = np.random.get_state()
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(ik, "levenberg_marquardt", recording)
-        solution = solve_pose_ik(puma, target, q0, restarts=10, random_state=11)
-    assert solution.converged and len(attempts) >= 2
-    assert solution.iterations == sum(
-        iterations for _, iterations in attempts
-    )  # counts all attempts
-    generator = np.random.default_rng(11)
-    for guess, _ in attempts[1:]:
-        np.testing.assert_array_equal(guess, generator.uniform(lower, upper))
-        assert np.all((lower <= guess) & (guess <= upper))
-    again = solve_pose_ik(puma, target, q0, restarts=10, random_state=11)
+    solution, runs = _recorded_solve(monkeypatch, puma, target, q0, restarts=10, random_state=15)
+    _check_pose_solution(puma, solution, target)
+    kinds = [(run[0], run[2].max_iter) for run in runs]
+    assert ("newton", policy.POLISH_ITERATIONS) in kinds
+    assert kinds.count(("levenberg_marquardt", policy.PROBE_ITERATIONS)) >= policy.PROBES
+    assert solution.iterations == sum(run[4].iterations for run in runs)  # counts every run
+    again = solve_pose_ik(puma, target, q0, restarts=10, random_state=15)
     assert again == solution  # reproducible
     np.testing.assert_array_equal(np.random.get_state()[1], state[1])
-    _check_pose_solution(puma, solution, target)
+
+    # Replay the policy against the recorded runs, drawing the guesses from the same seed.
+    position = sympy.lambdify([puma.qs], puma.T[:3, 3], "numpy")  # independent of Pinocchio
+
+    def nearest(guesses, count):
+        distances = [np.linalg.norm(np.ravel(position(g)) - target[:3, 3]) for g in guesses]
+        return [guesses[k] for k in np.argsort(distances, kind="stable")[:count]]
+
+    generator = np.random.default_rng(15)
+    draw = lambda count: [generator.uniform(lower, upper) for _ in range(count)]
+    name, start, settings, give_up, first = runs[0]
+    assert name == "levenberg_marquardt" and settings.damping == 1.0 and give_up
+    np.testing.assert_array_equal(start, q0)
+    k, restart, last, polishes = 1, 1, first, 0
+    while k < len(runs):
+        name, start, settings, give_up, attempt = runs[k]
+        assert np.all((lower <= start) & (start <= upper))
+        if last is not None and last.error < policy.POLISH_BELOW and polishes < 2:
+            assert name == "newton" and settings.max_iter == policy.POLISH_ITERATIONS
+            assert not give_up
+            np.testing.assert_array_equal(start, last.q)  # polishes where the attempt ended
+            polishes, last, k = polishes + 1, None, k + 1
+        elif restart == 1:
+            assert name == "levenberg_marquardt" and settings.damping == pytest.approx(0.1)
+            assert give_up == (restart < 10)
+            np.testing.assert_array_equal(start, nearest(draw(5), 1)[0])
+            last, k = attempt, k + 1
+        else:
+            seeds = nearest(draw(policy.PROBE_GUESSES), policy.PROBES)
+            probes = runs[k : k + policy.PROBES]
+            for seed, (name, start, settings, give_up, probe) in zip(seeds, probes):
+                assert name == "levenberg_marquardt" and not give_up
+                assert settings.max_iter == policy.PROBE_ITERATIONS
+                np.testing.assert_array_equal(start, seed)
+                if probe.converged:
+                    assert k + policy.PROBES - 1 >= len(runs) - 1
+            k += len(probes)
+            if k < len(runs):
+                best_probe = min((run[4] for run in probes), key=lambda a: a.error)
+                name, start, settings, give_up, last = runs[k]
+                np.testing.assert_array_equal(start, best_probe.q)  # continues the best probe
+                assert settings.max_iter == 100 and settings.damping == pytest.approx(0.1)
+                assert give_up == (restart < 10)
+                k += 1
+        restart += 1
+    assert restart - 1 <= 10
+    assert all(run[4].iterations <= _ik_solvers.GIVE_UP_ITERATIONS for run in runs if run[3])
+
+
+def test_restarts_help_and_zero_restarts_is_the_plain_solve(monkeypatch):
+    puma, target, q0, _, _ = _failing_puma_case()
+    plain = solve_pose_ik(puma, target, q0)
+    assert not plain.converged and solve_pose_ik(puma, target, q0, restarts=0) == plain
+    _, runs = _recorded_solve(monkeypatch, puma, target, q0, restarts=0)
+    assert [(run[0], run[3]) for run in runs] == [("levenberg_marquardt", False)]
+    for method in ("lm", "newton"):
+        assert solve_pose_ik(puma, target, q0, method=method, restarts=10, random_state=2).converged
+    position = solve_position_ik(
+        puma, target[:3, 3], q0, method="ccd", restarts=3, random_state=2, max_iter=50
+    )
+    assert position.converged and np.all(np.isfinite(position.q))
 
 
 def test_attempts_before_a_restart_give_up_early():
-    from moro._ik_solvers import _StopRules
-    from moro.inverse_kinematics import _patience, _settings
+    from moro._ik_solvers import GIVE_UP_FACTOR, GIVE_UP_ITERATIONS, GIVE_UP_WINDOW, _StopRules
+    from moro.inverse_kinematics import _settings
 
-    settings = _settings("lm", None, 1.0, 0.5, 0.0, 1e-12, 3, ik.MSG_STAGNATED_POSE_ERROR)
-    assert [_patience(a, 2, settings) for a in range(3)] == [3, 6, None]
-    impatient, plain = _StopRules(settings, True, 3), _StopRules(settings, True, None)
-    outcomes = []
-    for k, improvement in enumerate([0.0, 1.0, 0.0, 1.0, 0.0, 1.0], start=1):
-        outcomes.append(
-            (impatient.check(k, 1.0, improvement, True), plain.check(k, 1.0, improvement, True))
-        )
-    assert outcomes[4] == (ik.MSG_STAGNATED_POSE_ERROR, None)  # 3 non-improving iterations in all
-    assert all(b is None for _, b in outcomes)  # the plain rule needs 3 in a row
+    settings = _settings("lm", None, 1.0, 0.5, 0.0, 1e-12, 5, ik.MSG_STAGNATED_POSE_ERROR)
+    assert (GIVE_UP_WINDOW, GIVE_UP_FACTOR, GIVE_UP_ITERATIONS) == (4, 1.5, 40)
+
+    def stops(errors, give_up=True):
+        rules, best = _StopRules(settings, True, give_up, errors[0]), errors[0]
+        for k, error in enumerate(errors[1:], start=1):
+            improvement, best = best - min(best, error), min(best, error)
+            stop = rules.check(k, 1.0, improvement, True, best)
+            if stop is not None:
+                return k, stop
+        return None
+
+    halving = [2.0**-k for k in range(60)]
+    assert stops(halving[:39]) is None  # fast progress goes on ...
+    assert stops(halving) == (40, ik.MSG_STAGNATED_POSE_ERROR)  # ... up to 40 iterations
+    slow = [1.0 / 1.1**k for k in range(60)]  # 1.1**4 < 1.5: too slow
+    assert stops(slow) == (4, ik.MSG_STAGNATED_POSE_ERROR)
+    assert stops(slow, give_up=False) is None  # the plain rules only count stagnation
+    window = [1.0, 0.5, 0.4, 0.35, 0.3, 0.25, 0.24, 0.23, 0.22]  # 0.22 * 1.5 > 0.3, 4 back
+    assert stops(window) == (8, ik.MSG_STAGNATED_POSE_ERROR)
 
 
 # ---------------------------------------------------------------------- result classes (8.7)
@@ -1076,11 +1169,12 @@ def test_model_cache_does_not_keep_the_numeric_robot_alive():
     robot = robots.planar_2r()
     solve_position_ik(robot, TARGET, [0.1, 0.1])
     numeric = weakref.ref(robot.numeric())
-    count = len(_numeric_model._CACHES)
+    key = id(numeric())
+    assert key in _numeric_model._CACHES
     del robot
     gc.collect()
     assert numeric() is None  # the cached IK model held it before
-    assert len(_numeric_model._CACHES) == count - 1
+    assert key not in _numeric_model._CACHES
 
 
 def test_cache_callback_survives_module_teardown(monkeypatch):

@@ -1,10 +1,15 @@
 """Benchmark of solve_pose_ik: success rate and time per solve on random reachable targets.
 
 Run by hand: ``python tests/benchmarks/bench_ik.py [N] [robot ...]`` (default N = 1000 targets
-per robot, robots UR5, Puma560, Panda).
+per robot, robots UR5, Puma560, Panda). Not part of the test suite.
+
 Targets are the FK of uniform random q within the joint limits; every solve starts from a
 random guess (``q0=None``) drawn from one seeded Generator per robot, tolerances 1e-6 m and
-1e-6 rad, up to 10 restarts. Prints one table row per robot. Not part of the test suite.
+1e-6 rad, up to 10 restarts. For reference, the same targets are solved in the same run by a
+plain Pinocchio damped-least-squares loop (the pattern of Pinocchio's IK example: error
+``log6(T^-1 T_target)``, Jacobian ``Jlog6 . J_local``, ``dq = J^T (J J^T + 1e-6 I)^-1 e``, full
+step, clipped to the limits, the same convergence test, up to 100 iterations per attempt and
+10 random restarts). The machine is shared: compare the columns of one run, not runs.
 """
 
 from __future__ import annotations
@@ -19,6 +24,55 @@ from moro.inverse_kinematics import solve_pose_ik
 
 ROBOTS = {"UR5": robots.ur5, "Puma560": robots.puma560, "Panda": robots.panda}
 RESTARTS = 10
+DLS_DAMPING = 1e-6  # lambda^2 of the reference loop
+DLS_MAX_ITER = 100
+TOLERANCE = 1e-6
+
+
+def dls_solve(numeric, target: np.ndarray, rng: np.random.Generator) -> tuple[bool, int]:
+    """The reference loop: ``(converged, iterations of all attempts)``."""
+    import pinocchio as pin
+
+    model, data = numeric.model, numeric.data
+    frame = model.getFrameId(numeric.chain.tool_frame)
+    lower, upper = numeric.joint_limits.T
+    goal, identity = pin.SE3(target), np.eye(6)
+    iterations = 0
+    for _ in range(RESTARTS + 1):
+        q = rng.uniform(lower, upper)
+        for _ in range(DLS_MAX_ITER):
+            pin.forwardKinematics(model, data, q)
+            error_pose = pin.updateFramePlacement(model, data, frame).actInv(goal)
+            position, rotation = error_pose.translation, pin.log3(error_pose.rotation)
+            if np.linalg.norm(position) <= TOLERANCE and np.linalg.norm(rotation) <= TOLERANCE:
+                return True, iterations
+            error = pin.log6(error_pose).vector
+            J = pin.Jlog6(error_pose.inverse()) @ pin.computeFrameJacobian(
+                model, data, q, frame, pin.LOCAL
+            )
+            dq = J.T @ np.linalg.solve(J @ J.T + DLS_DAMPING * identity, error)
+            q = np.clip(q + dq, lower, upper)
+            iterations += 1
+    return False, iterations
+
+
+def _timed(solve, targets) -> dict:
+    times, iterations, converged = [], [], 0
+    for target in targets:
+        start = time.perf_counter()
+        ok, count = solve(target)
+        times.append(time.perf_counter() - start)
+        iterations.append(count)
+        converged += ok
+    times = np.array(times) * 1e3
+    return {
+        "success": 100.0 * converged / len(targets),
+        "median_ms": float(np.median(times)),
+        "p90_ms": float(np.percentile(times, 90)),
+        "mean_ms": float(times.mean()),
+        "median_iters": float(np.median(iterations)),
+        "us_per_iter": 1e3 * float(times.sum()) / max(1, sum(iterations)),
+    }
 
 
 def bench(name: str, make, count: int, seed: int) -> dict:
@@ -28,39 +82,32 @@ def bench(name: str, make, count: int, seed: int) -> dict:
     lower, upper = numeric.joint_limits.T
     targets = numeric.fk(rng.uniform(lower, upper, size=(count, robot.dof)))
     guesses = np.random.default_rng(seed + 1)
-    solve_pose_ik(
-        robot, targets[0], random_state=guesses, restarts=RESTARTS
-    )  # warm-up (imports, caches)
-    times, iterations, converged, worst = [], [], 0, 0.0
-    for target in targets:
-        start = time.perf_counter()
+    worst = []
+
+    def moro_solve(target):
         solution = solve_pose_ik(robot, target, random_state=guesses, restarts=RESTARTS)
-        times.append(time.perf_counter() - start)
-        iterations.append(solution.iterations)
-        converged += solution.converged
         if solution.converged:
-            worst = max(worst, solution.position_error, solution.orientation_error)
-    times = np.array(times) * 1e3
-    return {
-        "robot": name,
-        "dof": robot.dof,
-        "success": 100.0 * converged / count,
-        "median_ms": float(np.median(times)),
-        "p90_ms": float(np.percentile(times, 90)),
-        "mean_ms": float(times.mean()),
-        "median_iters": float(np.median(iterations)),
-        "us_per_iter": 1e3 * float(times.sum()) / max(1, sum(iterations)),
-        "worst_error": worst,
-    }
+            worst.append(max(solution.position_error, solution.orientation_error))
+        return solution.converged, solution.iterations
+
+    dls_guesses = np.random.default_rng(seed + 2)
+    moro_solve(targets[0])  # warm-up (imports, caches)
+    dls_solve(numeric, targets[0], dls_guesses)
+    row = {"robot": name, "dof": robot.dof, "moro": _timed(moro_solve, targets)}
+    row["dls"] = _timed(lambda target: dls_solve(numeric, target, dls_guesses), targets)
+    row["worst_error"] = max(worst, default=0.0)
+    return row
 
 
 def main(count: int = 1000, names=tuple(ROBOTS)) -> None:
-    header = (
-        f"{'robot':<10}{'dof':>4}{'success %':>11}{'median ms':>11}{'p90 ms':>9}{'mean ms':>9}"
-        f"{'med iters':>10}{'us/iter':>9}{'max err':>10}"
-    )
     print(
-        f"solve_pose_ik, {count} random reachable targets per robot, tol 1e-6 m / 1e-6 rad, restarts <= {RESTARTS}"
+        f"solve_pose_ik, {count} random reachable targets per robot, tol {TOLERANCE:g} m / "
+        f"{TOLERANCE:g} rad, restarts <= {RESTARTS}; DLS = the plain Pinocchio loop, same run"
+    )
+    header = (
+        f"{'robot':<9}{'dof':>4}{'success %':>10}{'median ms':>10}{'p90 ms':>8}{'mean ms':>8}"
+        f"{'med it':>7}{'us/it':>7}{'max err':>9} |{'DLS %':>7}{'DLS med ms':>11}{'DLS us/it':>10}"
+        f"{'median ratio':>13}"
     )
     print(header)
     print("-" * len(header))
@@ -68,10 +115,14 @@ def main(count: int = 1000, names=tuple(ROBOTS)) -> None:
         if name not in names:
             continue
         row = bench(name, make, count, seed=100 + 10 * seed)
+        ours, dls = row["moro"], row["dls"]
         print(
-            f"{row['robot']:<10}{row['dof']:>4}{row['success']:>11.1f}{row['median_ms']:>11.3f}{row['p90_ms']:>9.3f}"
-            f"{row['mean_ms']:>9.3f}{row['median_iters']:>10.0f}{row['us_per_iter']:>9.1f}"
-            f"{row['worst_error']:>10.1e}"
+            f"{row['robot']:<9}{row['dof']:>4}{ours['success']:>10.1f}{ours['median_ms']:>10.3f}"
+            f"{ours['p90_ms']:>8.3f}{ours['mean_ms']:>8.3f}{ours['median_iters']:>7.0f}"
+            f"{ours['us_per_iter']:>7.1f}{row['worst_error']:>9.1e} |{dls['success']:>7.1f}"
+            f"{dls['median_ms']:>11.3f}{dls['us_per_iter']:>10.1f}"
+            f"{ours['median_ms'] / dls['median_ms']:>13.3f}",
+            flush=True,
         )
 
 

@@ -1,0 +1,166 @@
+"""The restart policy of the inverse-kinematics solvers (``restarts=k``; not in the old contract).
+
+One attempt is one run of a kernel of :mod:`moro._ik_solvers` (Newton, LM or CCD, by the
+contract's rules) from one initial guess. With ``restarts=0`` only the first attempt runs, from
+``q0``. With ``restarts=k`` up to ``k`` more attempts follow while none has converged:
+
+- every attempt but the last gives up early, as stagnated, when its best error has not dropped
+  by a factor 1.5 within 4 iterations, or after 40 iterations (``_ik_solvers.GIVE_UP_*``);
+- a *polish* restart: when an attempt ended with an error below 1e-2 (the norm of the weighted
+  residual, m and rad) without converging (slow convergence near a singular solution or along a
+  joint limit), the next restart runs at most 10 Newton iterations from where it ended (at most
+  twice per solve; a polish never follows a polish and never gives up early);
+- restart 1 otherwise starts from the best of 5 random guesses (least tool-position error);
+- later restarts take the 3 best of 20 random guesses by tool-position error, run 5 iterations
+  (*probes*) from each and continue from the probe with the lowest error;
+- restart attempts and probes of LM start at ``damping / 10``.
+
+``iterations`` counts the iterations of every attempt, probe and polish; the result is the
+converged attempt, else the one with the lowest error, with its message. Random guesses are
+uniform within the limits, drawn from ``numpy.random.default_rng(random_state)`` (a passed
+``Generator`` is used directly); an unbounded revolute joint is drawn in [-pi, pi].
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+
+import numpy as np
+
+from moro._ik_solvers import Attempt, JointBox, Settings
+
+POLISH_BELOW = 1e-2  # an attempt ending below this error (not converged) is polished
+POLISH_ITERATIONS = 10
+MAX_POLISHES = 2
+FIRST_RESTART_GUESSES = 5
+PROBE_GUESSES = 20
+PROBES = 3
+PROBE_ITERATIONS = 5
+RESTART_DAMPING = 0.1  # restart attempts and probes of LM start at damping * RESTART_DAMPING
+
+
+class Guesses:
+    """Random initial guesses from ``numpy.random.default_rng(random_state)``, made on first use."""
+
+    def __init__(self, random_state):
+        if isinstance(random_state, (bool, np.bool_)):
+            message = f"random_state must be None, an int or a numpy.random.Generator, got {random_state!r}"
+            raise ValueError(message)  # noqa: TRY004 (the contract: a bool is a ValueError)
+        if random_state is not None and not isinstance(
+            random_state, (numbers.Integral, np.random.Generator)
+        ):
+            raise TypeError(
+                f"random_state must be None, an int or a numpy.random.Generator, got {type(random_state).__name__}"
+            )
+        self._state, self._rng = random_state, None
+
+    def _generator(self) -> np.random.Generator:
+        if self._rng is None:
+            self._rng = np.random.default_rng(self._state)
+        return self._rng
+
+    def draw(self, box: JointBox) -> np.ndarray:
+        """One uniform guess within the limits (see :meth:`JointBox.sample`)."""
+        return box.sample(self._generator())
+
+    def draw_many(self, box: JointBox, count: int) -> np.ndarray:
+        """``count`` guesses, ``(count, dof)``: the same numbers as ``count`` calls of :meth:`draw`."""
+        return box.sample_many(self._generator(), count)
+
+
+def _closest(task, guesses: np.ndarray, count: int) -> list[np.ndarray]:
+    """The ``count`` guesses whose tool position is nearest to the task's target position."""
+    distances = task.position_distances(guesses)
+    order = np.argsort(np.where(np.isfinite(distances), distances, np.inf), kind="stable")
+    return [guesses[k] for k in order[:count]]
+
+
+class _Run:
+    """One solve with restarts: the best attempt so far and the iterations spent."""
+
+    def __init__(self, kernel, task, box: JointBox, settings: Settings):
+        self.kernel, self.task, self.box = kernel, task, box
+        self.settings = settings
+        self.restart_settings = settings._replace(damping=settings.damping * RESTART_DAMPING)
+        self.best: Attempt | None = None
+        self.total = 0
+
+    def attempt(self, kernel, q, settings: Settings, give_up: bool) -> Attempt | None:
+        """Run ``kernel`` from ``q``; ``None`` when the model is not finite at ``q``."""
+        try:
+            attempt = kernel(self.task, q, self.box, settings, give_up)
+        except ValueError:
+            return None
+        self.total += attempt.iterations
+        best = self.best
+        if best is None or attempt.converged or attempt.error < best.error:
+            self.best = attempt
+        return attempt
+
+    def probe_seed(self, guesses: Guesses) -> np.ndarray | None:
+        """Where the best of the probes ended (``None`` if a probe converged or none ran)."""
+        settings = self.restart_settings._replace(
+            max_iter=min(PROBE_ITERATIONS, self.settings.max_iter)
+        )
+        seed, error = None, math.inf
+        for guess in _closest(self.task, guesses.draw_many(self.box, PROBE_GUESSES), PROBES):
+            probe = self.attempt(self.kernel, guess, settings, False)
+            if probe is None:
+                continue
+            if probe.converged:
+                return None
+            if probe.error < error:
+                seed, error = probe.q, probe.error
+        return seed
+
+
+def solve_with_restarts(
+    kernel,
+    polish,
+    task,
+    q: np.ndarray,
+    box: JointBox,
+    settings: Settings,
+    restarts: int,
+    guesses: Guesses,
+) -> Attempt:
+    """The first attempt from ``q``, then up to ``restarts`` more by the policy of this module.
+
+    ``polish`` is the Newton kernel for LM and Newton solves, ``None`` for CCD. Overflow and
+    invalid operations are reported through the result's message, so NumPy's warnings are
+    silenced. ``ValueError`` only if the model is not finite at ``q``.
+    """
+    with np.errstate(all="ignore"):
+        first = kernel(task, q, box, settings, restarts > 0)
+        if restarts == 0 or first.converged:
+            return first
+        run = _Run(kernel, task, box, settings)
+        run.best, run.total = first, first.iterations
+        last, polishes = first, 0  # last: the latest attempt that was not a polish
+        polish_settings = settings._replace(max_iter=min(POLISH_ITERATIONS, settings.max_iter))
+        for restart in range(1, restarts + 1):
+            give_up = restart < restarts
+            if (
+                polish is not None
+                and polishes < MAX_POLISHES
+                and last is not None
+                and last.error < POLISH_BELOW
+            ):
+                polishes += 1
+                run.attempt(polish, last.q, polish_settings, give_up=False)
+                last = None
+            else:
+                if restart == 1:
+                    seed = _closest(task, guesses.draw_many(box, FIRST_RESTART_GUESSES), 1)[0]
+                else:
+                    seed = run.probe_seed(guesses)
+                    if run.best.converged:
+                        break
+                    if seed is None:
+                        continue
+                last = run.attempt(kernel, seed, run.restart_settings, give_up)
+            if run.best.converged:
+                break
+        return dataclasses.replace(run.best, iterations=run.total)
