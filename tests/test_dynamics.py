@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import _reference_values as ref
 import numpy as np
 import pytest
 import scipy.integrate
@@ -226,13 +227,13 @@ def test_forward_and_inverse_dynamics_are_inverse(name):
 
 def test_puma560_holding_torques_match_the_published_values():
     robot = puma560()
-    qn = np.array([0, np.pi / 4, np.pi, 0, np.pi / 4, 0])
+    qn = np.array(ref.PUMA_QN, dtype=float)
     zero = np.zeros(6)
     np.testing.assert_allclose(
-        inverse_dynamics(robot, qn, zero, zero), [0, 31.6399, 6.0351, 0, 0.0283, 0], atol=5e-5
+        inverse_dynamics(robot, qn, zero, zero), ref.PUMA_GRAVITY_QN, atol=ref.PUBLISHED_TOLERANCE
     )
     np.testing.assert_allclose(
-        inverse_dynamics(robot, zero, zero, zero), [0, 37.4837, 0.2489, 0, 0, 0], atol=5e-5
+        inverse_dynamics(robot, zero, zero, zero), ref.PUMA_GRAVITY_QZ, atol=ref.PUBLISHED_TOLERANCE
     )
 
 

@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import pickle
 
+import _reference_values as ref
 import numpy as np
 import pytest
+from _reference_models import ReferenceArm
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from sympy import Matrix, Symbol, lambdify, pi
 
-from _reference_models import ReferenceArm
 from moro import Robot
 from moro.transformations import dh
 
@@ -324,30 +325,25 @@ def test_symbolic_dynamic_parameters_resolve_through_parameters():
 
 
 # ----------------------------------------------------------------------------- references
-# Values from shared/spec/reference-robots.md (Puma 560: Corke and Armstrong-Helouvry; UR5:
-# manufacturer's DH). Rounded to 4-5 decimals there, hence the 5e-5 tolerance.
 def test_puma560_reference_values():
     from moro import robots
 
     numeric = robots.puma560().numeric()
-    qn = np.array([0, np.pi / 4, np.pi, 0, np.pi / 4, 0])
-    qz = np.zeros(6)
-    np.testing.assert_allclose(numeric.gravity(qn), [0, 31.6399, 6.0351, 0, 0.0283, 0], atol=5e-5)
-    np.testing.assert_allclose(numeric.gravity(qz), [0, 37.4837, 0.2489, 0, 0, 0], atol=5e-5)
-    np.testing.assert_allclose(numeric.jacobian(qn), [
-        [0.15005, 0.01435, 0.31968, 0, 0, 0], [0.5963, 0, 0, 0, 0, 0], [0, 0.5963, 0.29097, 0, 0, 0],
-        [0, 0, 0, 0.70711, 0, 1], [0, -1, -1, 0, -1, 0], [1, 0, 0, -0.70711, 0, 0]], atol=5e-5)
-    np.testing.assert_allclose(numeric.fk(qz)[:3, 3], [0.4521, -0.15005, 0.4318], atol=5e-5)
+    qn, qz = (np.array(q, dtype=float) for q in (ref.PUMA_QN, ref.PUMA_QZ))
+    np.testing.assert_allclose(numeric.gravity(qn), ref.PUMA_GRAVITY_QN, atol=ref.PUBLISHED_TOLERANCE)
+    np.testing.assert_allclose(numeric.gravity(qz), ref.PUMA_GRAVITY_QZ, atol=ref.PUBLISHED_TOLERANCE)
+    np.testing.assert_allclose(numeric.jacobian(qn), ref.PUMA_JACOBIAN_QN, atol=ref.PUBLISHED_TOLERANCE)
+    np.testing.assert_allclose(numeric.fk(qz)[:3, 3], ref.PUMA_FK_QZ_POSITION, atol=ref.PUBLISHED_TOLERANCE)
 
 
-def test_ur5_reference_values():
+@pytest.mark.parametrize("name", ref.UR5_POSES)
+def test_ur5_reference_values(name):
     from moro import robots
 
-    numeric = robots.ur5().numeric()
-    np.testing.assert_allclose(numeric.fk(np.zeros(6)), [[1, 0, 0, -0.81725], [0, 0, -1, -0.19145],
-                                                        [0, 1, 0, -0.005491], [0, 0, 0, 1]], atol=5e-5)
-    np.testing.assert_allclose(numeric.fk([0, -np.pi / 2, 0, -np.pi / 2, 0, 0]),
-                               [[-1, 0, 0, 0], [0, 0, -1, -0.19145], [0, -1, 0, 1.00106], [0, 0, 0, 1]], atol=5e-5)
+    q, R, p = ref.UR5_POSES[name]
+    T = robots.ur5().numeric().fk(np.array(q, dtype=float))
+    np.testing.assert_allclose(T[:3, :3], R, atol=ref.PUBLISHED_TOLERANCE)
+    np.testing.assert_allclose(T[:3, 3], p, atol=ref.PUBLISHED_TOLERANCE)
 
 
 def _example_robot_data_urdf(relative: str) -> str:

@@ -12,6 +12,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _reference_values import (
+    PANDA_POSES,
+    PUBLISHED_TOLERANCE,
+    PUMA_FK_QZ_POSITION,
+    PUMA_JACOBIAN_QN,
+    PUMA_PEDESTAL,
+    PUMA_QN,
+    PUMA_QZ,
+    UR5_POSES,
+)
 from sympy import Matrix, cos, eye, lambdify, pi, sin
 
 from moro import Robot
@@ -19,7 +29,6 @@ from moro.abc import l1, l2, q1, q2, q3, q4, q5, q6
 from moro.robots import panda, planar_2r, puma560, stanford, ur5
 from moro.transformations import dh, htmtra
 
-PUBLISHED_TOLERANCE = 5e-5
 AGREEMENT_TOLERANCE = 1e-9  # symbolic against numeric at the same numbers (compat-api.md 1)
 
 
@@ -52,33 +61,22 @@ def lambdified(robot: Robot, matrix):
 
 
 # ---------------------------------------------------------------------------- Puma 560
-PUMA_QZ = (0, 0, 0, 0, 0, 0)
-PUMA_QN = (0, pi / 4, pi, 0, pi / 4, 0)
 
 
 def test_puma560_fk_at_qz():
     # reference-robots.md, Puma 560: FK without a pedestal at qz, R = I, p = (0.4521, -0.15005, 0.4318)
-    check_pose(puma560(), PUMA_QZ, np.eye(3), (0.4521, -0.15005, 0.4318))
+    check_pose(puma560(), PUMA_QZ, np.eye(3), PUMA_FK_QZ_POSITION)
 
 
 def test_puma560_fk_at_qz_on_its_pedestal():
     # reference-robots.md: the 0.67183 m pedestal as a base transform gives z = 1.10363
-    robot = Robot(*puma560().dh_parameters, base=htmtra(z=0.67183))
+    robot = Robot(*puma560().dh_parameters, base=htmtra(z=PUMA_PEDESTAL))
     check_pose(robot, PUMA_QZ, np.eye(3), (0.4521, -0.15005, 1.10363))
 
 
 def test_puma560_jacobian_at_qn():
     # reference-robots.md, Puma 560: geometric Jacobian at qn, base frame, rows vx vy vz wx wy wz
-    expected = np.array(
-        [
-            [0.15005, 0.01435, 0.31968, 0, 0, 0],
-            [0.5963, 0, 0, 0, 0, 0],
-            [0, 0.5963, 0.29097, 0, 0, 0],
-            [0, 0, 0, 0.70711, 0, 1],
-            [0, -1, -1, 0, -1, 0],
-            [1, 0, 0, -0.70711, 0, 0],
-        ]
-    )
+    expected = np.array(PUMA_JACOBIAN_QN, dtype=float)
     robot = puma560()
     np.testing.assert_allclose(
         substituted(robot, robot.J, PUMA_QN), expected, atol=PUBLISHED_TOLERANCE
@@ -89,42 +87,13 @@ def test_puma560_jacobian_at_qn():
 
 
 # ---------------------------------------------------------------------------- UR5
-@pytest.mark.parametrize(
-    ("q", "rotation", "position"),
-    [
-        # reference-robots.md, UR5 (CB3, manufacturer's standard DH): q = 0
-        ((0, 0, 0, 0, 0, 0), [[1, 0, 0], [0, 0, -1], [0, 1, 0]], (-0.81725, -0.19145, -0.005491)),
-        # reference-robots.md, UR5: q = (0, -pi/2, 0, -pi/2, 0, 0)
-        (
-            (0, -pi / 2, 0, -pi / 2, 0, 0),
-            [[-1, 0, 0], [0, 0, -1], [0, -1, 0]],
-            (0, -0.19145, 1.00106),
-        ),
-    ],
-    ids=["zero", "upright"],
-)
+@pytest.mark.parametrize(("q", "rotation", "position"), list(UR5_POSES.values()), ids=list(UR5_POSES))
 def test_ur5_fk(q, rotation, position):
     check_pose(ur5(), q, np.array(rotation, dtype=float), position)
 
 
 # ---------------------------------------------------------------------------- Panda
-INV_SQRT2 = 1 / np.sqrt(2)
-
-
-@pytest.mark.parametrize(
-    ("q", "rotation", "position"),
-    [
-        # reference-robots.md, Panda (modified DH, flange as tool): q = 0
-        ((0,) * 7, np.diag([1.0, -1.0, -1.0]), (0.088, 0, 0.926)),
-        # reference-robots.md, Panda: q = (0, -pi/4, 0, -3pi/4, 0, pi/2, pi/4)
-        (
-            (0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4),
-            [[INV_SQRT2, -INV_SQRT2, 0], [-INV_SQRT2, -INV_SQRT2, 0], [0, 0, -1]],
-            (0.30689, 0, 0.59028),
-        ),
-    ],
-    ids=["zero", "ready"],
-)
+@pytest.mark.parametrize(("q", "rotation", "position"), list(PANDA_POSES.values()), ids=list(PANDA_POSES))
 def test_panda_flange(q, rotation, position):
     robot = panda()
     assert robot.convention == "modified" and robot.dof == 7

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import warnings
 
+import _reference_values as ref
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -630,14 +631,12 @@ def test_fully_symbolic_3r_evaluates_to_the_numeric_answer():
 def test_puma_gravity_torques_match_the_reference(puma):
     # shared/spec/reference-robots.md: holding torques, g = 9.81 along -z of the base
     G = puma.gravity_vector()
-    qn = [0, pi / 4, pi, 0, pi / 4, 0]
-    expected_qn = [0, 31.6399, 6.0351, 0, 0.0283, 0]
-    expected_qz = [0, 37.4837, 0.2489, 0, 0, 0]
-    np.testing.assert_allclose(evaluate(G, state_values(puma, qn)).ravel(), expected_qn, atol=5e-5)
+    qn, tolerance = list(ref.PUMA_QN), ref.PUBLISHED_TOLERANCE
+    np.testing.assert_allclose(evaluate(G, state_values(puma, qn)).ravel(), ref.PUMA_GRAVITY_QN, atol=tolerance)
     np.testing.assert_allclose(
-        evaluate(G, state_values(puma, [0] * 6)).ravel(), expected_qz, atol=5e-5
+        evaluate(G, state_values(puma, list(ref.PUMA_QZ))).ravel(), ref.PUMA_GRAVITY_QZ, atol=tolerance
     )
-    assert G.subs(dict(zip(puma.qs, qn)))[1].evalf() == pytest.approx(31.6399, abs=5e-5)
+    assert G.subs(dict(zip(puma.qs, qn)))[1].evalf() == pytest.approx(ref.PUMA_GRAVITY_QN[1], abs=tolerance)
 
 
 @pytest.mark.slow
