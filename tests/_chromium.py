@@ -12,6 +12,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 
@@ -111,3 +112,21 @@ def remote_references(document: str) -> list[str]:
     )
     found += sorted(set(re.findall(r"https?://[^\s\"'<>)]*", document)) - NAMESPACE_URIS)
     return found
+
+
+# Shared by the page tests of every backend.
+OUTPUT = Path(__file__).resolve().parents[1] / "test-output" / "visualization"
+UR5_A = [0.3, -1.2, 1.5, -0.8, 1.2, 0.4]  # two UR5 configurations whose pictures must differ
+UR5_B = [-1.4, -0.4, -1.0, 0.9, -0.6, 2.0]
+
+needs_chromium = pytest.mark.skipif(
+    chromium_binary() is None,
+    reason="Chromium is not installed (apt-get install chromium): page rendering not checked",
+)
+
+
+@pytest.fixture(scope="module")
+def output_folder() -> Path:
+    """``test-output/visualization/``, created once per test module."""
+    OUTPUT.mkdir(parents=True, exist_ok=True)
+    return OUTPUT

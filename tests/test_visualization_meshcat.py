@@ -21,7 +21,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import umsgpack
-from _chromium import chromium_binary, remote_references, screenshot
+from _chromium import (  # noqa: F401 (output_folder is a fixture)
+    OUTPUT,
+    UR5_A,
+    UR5_B,
+    needs_chromium,
+    output_folder,
+    remote_references,
+    screenshot,
+)
 
 import moro.robots
 from moro import Robot
@@ -30,22 +38,10 @@ from moro.abc import q1, q2
 from moro.visualization import RobotVisualizer, VisualizationStyle, _meshcat, evaluate_robot
 from moro.visualization._scene import frame_indices
 
-pytestmark = pytest.mark.filterwarnings(
-    "ignore:zmq.eventloop.ioloop is deprecated:DeprecationWarning"
-)
-OUTPUT = Path(__file__).resolve().parents[1] / "test-output" / "visualization"
-UR5_A = [0.3, -1.2, 1.5, -0.8, 1.2, 0.4]
-UR5_B = [-1.4, -0.4, -1.0, 0.9, -0.6, 2.0]
-
-needs_chromium = pytest.mark.skipif(
-    chromium_binary() is None,
-    reason="Chromium is not installed (apt-get install chromium): page rendering not checked",
-)
-
-
-@pytest.fixture(autouse=True, scope="module")
-def output_folder():
-    OUTPUT.mkdir(parents=True, exist_ok=True)
+pytestmark = [
+    pytest.mark.filterwarnings("ignore:zmq.eventloop.ioloop is deprecated:DeprecationWarning"),
+    pytest.mark.usefixtures("output_folder"),  # screenshots are written there
+]
 
 
 def world(numeric, q, body: int, point) -> np.ndarray:

@@ -13,27 +13,25 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _chromium import chromium_binary, color_pixels, dump_dom, remote_references, screenshot
+from _chromium import (  # noqa: F401 (output_folder is a fixture)
+    OUTPUT,
+    UR5_A,
+    UR5_B,
+    color_pixels,
+    dump_dom,
+    needs_chromium,
+    output_folder,
+    remote_references,
+    screenshot,
+)
 from IPython.display import HTML
 
 import moro.robots
 from moro.visualization import RobotVisualizer, ThreeJSBackend, VisualizationStyle, evaluate_robot
 from moro.visualization._scene import SceneData
 
-OUTPUT = Path(__file__).resolve().parents[1] / "test-output" / "visualization"
 VENDOR = Path(moro.visualization.__file__).parent / "vendor"
-UR5_A = [0.3, -1.2, 1.5, -0.8, 1.2, 0.4]
-UR5_B = [-1.4, -0.4, -1.0, 0.9, -0.6, 2.0]
-
-needs_chromium = pytest.mark.skipif(
-    chromium_binary() is None,
-    reason="Chromium is not installed (apt-get install chromium): page rendering not checked",
-)
-
-
-@pytest.fixture(autouse=True, scope="module")
-def output_folder():
-    OUTPUT.mkdir(parents=True, exist_ok=True)
+pytestmark = pytest.mark.usefixtures("output_folder")  # screenshots are written there
 
 
 def uid_of(document: str) -> str:
