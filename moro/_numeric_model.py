@@ -192,6 +192,8 @@ class _PinocchioPoseTask(_PoseTask):
     """
 
     def __init__(self, model, weights, tolerances):
+        import functools
+
         import pinocchio as pin
 
         super().__init__(model, weights, tolerances)
@@ -200,6 +202,26 @@ class _PinocchioPoseTask(_PoseTask):
         self._joint_jacobians, self._placement = pin.computeJointJacobians, pin.updateFramePlacement
         self._frame_jacobian, self._local = pin.getFrameJacobian, pin.ReferenceFrame.LOCAL
         self._concatenate = np.concatenate
+        if self.weights is None:  # the common case, in one call each (the solvers' hot path)
+            self.evaluate = self._evaluate_unweighted
+            self.jacobian = functools.partial(
+                pin.getFrameJacobian, self._model, self._data, self._frame, self._local
+            )
+
+    def _evaluate_unweighted(self, q):
+        """:meth:`evaluate` with unit weights, inlined."""
+        self._joint_jacobians(self._model, self._data, q)
+        error_pose = self._placement(self._model, self._data, self._frame).actInv(self.M_target)
+        r = self._concatenate((error_pose.translation, self.log3(error_pose.rotation)))
+        e2 = r.dot(r)
+        if e2 > self._bound:
+            return r, math.sqrt(e2), False
+        ep, eo = r[:3], r[3:]
+        converged = (
+            math.sqrt(ep.dot(ep)) <= self.position_tol
+            and math.sqrt(eo.dot(eo)) <= self.orientation_tol
+        )
+        return r, math.sqrt(e2), converged
 
     def retarget(self, target: np.ndarray):
         super().retarget(target)

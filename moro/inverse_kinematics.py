@@ -152,7 +152,7 @@ def _vector(value, name: str, size: int, what: str) -> np.ndarray:
     if array.size != size or array.ndim > 2 or (array.ndim == 2 and 1 not in array.shape):
         raise ValueError(f"{name} must be {what}, got shape {array.shape}")
     array = array.reshape(size)
-    if not np.isfinite(array).all():
+    if not math.isfinite(array.sum()) and not np.isfinite(array).all():  # the sum may overflow
         raise ValueError(f"{name} must be finite: {what}, got {array.tolist()}")
     return array
 

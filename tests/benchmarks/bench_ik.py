@@ -9,7 +9,8 @@ random guess (``q0=None``) drawn from one seeded Generator per robot, tolerances
 plain Pinocchio damped-least-squares loop (the pattern of Pinocchio's IK example: error
 ``log6(T^-1 T_target)``, Jacobian ``Jlog6 . J_local``, ``dq = J^T (J J^T + 1e-6 I)^-1 e``, full
 step, clipped to the limits, the same convergence test, up to 100 iterations per attempt and
-10 random restarts). The machine is shared: compare the columns of one run, not runs.
+10 random restarts), run right after ours. The machine is shared: compare the columns of
+one run (``DLS it/solve`` is our median time per solve in DLS iterations), not runs.
 """
 
 from __future__ import annotations
@@ -56,7 +57,21 @@ def dls_solve(numeric, target: np.ndarray, rng: np.random.Generator) -> tuple[bo
     return False, iterations
 
 
+def _summary(times: list, iterations: list, converged: int) -> dict:
+    times = np.array(times) * 1e3
+    return {
+        "success": 100.0 * converged / len(times),
+        "median_ms": float(np.median(times)),
+        "p90_ms": float(np.percentile(times, 90)),
+        "mean_ms": float(times.mean()),
+        "median_iters": float(np.median(iterations)),
+        "us_per_iter": 1e3 * float(times.sum()) / max(1, sum(iterations)),
+    }
+
+
 def _timed(solve, targets) -> dict:
+    """Time ``solve`` on every target in turn (one solver at a time: interleaving two solvers
+    target by target makes each run on cold CPU caches, about twice as slow here)."""
     times, iterations, converged = [], [], 0
     for target in targets:
         start = time.perf_counter()
@@ -64,15 +79,7 @@ def _timed(solve, targets) -> dict:
         times.append(time.perf_counter() - start)
         iterations.append(count)
         converged += ok
-    times = np.array(times) * 1e3
-    return {
-        "success": 100.0 * converged / len(targets),
-        "median_ms": float(np.median(times)),
-        "p90_ms": float(np.percentile(times, 90)),
-        "mean_ms": float(times.mean()),
-        "median_iters": float(np.median(iterations)),
-        "us_per_iter": 1e3 * float(times.sum()) / max(1, sum(iterations)),
-    }
+    return _summary(times, iterations, converged)
 
 
 def bench(name: str, make, count: int, seed: int) -> dict:
@@ -107,7 +114,7 @@ def main(count: int = 1000, names=tuple(ROBOTS)) -> None:
     header = (
         f"{'robot':<9}{'dof':>4}{'success %':>10}{'median ms':>10}{'p90 ms':>8}{'mean ms':>8}"
         f"{'med it':>7}{'us/it':>7}{'max err':>9} |{'DLS %':>7}{'DLS med ms':>11}{'DLS us/it':>10}"
-        f"{'median ratio':>13}"
+        f"{'DLS it/solve':>13}"
     )
     print(header)
     print("-" * len(header))
@@ -121,7 +128,7 @@ def main(count: int = 1000, names=tuple(ROBOTS)) -> None:
             f"{ours['p90_ms']:>8.3f}{ours['mean_ms']:>8.3f}{ours['median_iters']:>7.0f}"
             f"{ours['us_per_iter']:>7.1f}{row['worst_error']:>9.1e} |{dls['success']:>7.1f}"
             f"{dls['median_ms']:>11.3f}{dls['us_per_iter']:>10.1f}"
-            f"{ours['median_ms'] / dls['median_ms']:>13.3f}",
+            f"{1e3 * ours['median_ms'] / dls['us_per_iter']:>13.1f}",
             flush=True,
         )
 
