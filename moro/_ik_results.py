@@ -142,6 +142,22 @@ def _status(converged: bool) -> str:
     return "Converged" if converged else "Did not converge"
 
 
+def format_numbers(values) -> str:
+    """``[v1, v2, ...]`` with 6 significant digits (``-`` for ``None``): for notebook tables."""
+    if values is None:
+        return "-"
+    return "[" + ", ".join(f"{float(v):.6g}" for v in values) + "]"
+
+
+def _table(title: str, rows) -> str:
+    from moro._html import html_table
+
+    return html_table(title, rows, header=("field", "value"))
+
+
+_TRAJECTORY_ROWS_SHOWN = 20  # longer trajectories show their first points and a count
+
+
 class _SolverResult:
     """``from_solver``: build a result from values a solver computed, without re-validating.
 
@@ -194,6 +210,19 @@ class IKSolution(_SolverResult):
         return (
             f"IKSolution(q={self.q}, {_status(self.converged)}, method={self.method}, "
             f"iters={self.iterations}, error={self.error:.2e})"
+        )
+
+    def _repr_html_(self) -> str:
+        return _table(
+            f"IKSolution: {_status(self.converged)}",
+            [
+                ("q", format_numbers(self.q)),
+                ("method", self.method),
+                ("iterations", self.iterations),
+                ("error (m)", f"{self.error:.2e}"),
+                ("residual (m)", format_numbers(self.residual)),
+                ("message", self.message),
+            ],
         )
 
 
@@ -285,6 +314,26 @@ class PoseIKSolution(_SolverResult):
             f"orientation_error={self.orientation_error:.2e})"
         )
 
+    def _repr_html_(self) -> str:
+        achieved = self.__dict__["_achieved_pose"]  # the array, or the Matrix once read
+        return _table(
+            f"PoseIKSolution: {_status(self.converged)}",
+            [
+                ("q", format_numbers(self.q)),
+                ("method", self.method),
+                ("iterations", self.iterations),
+                ("position error (m)", f"{self.position_error:.2e}"),
+                ("orientation error (rad)", f"{self.orientation_error:.2e}"),
+                ("position residual (m)", format_numbers(self.position_residual)),
+                ("orientation residual (rad)", format_numbers(self.orientation_residual)),
+                (
+                    "achieved position (m)",
+                    "-" if achieved is None else format_numbers(np.array(achieved)[:3, 3]),
+                ),
+                ("message", self.message),
+            ],
+        )
+
 
 def _check_trajectory(result, kind: type) -> None:
     solutions = result.solutions
@@ -326,6 +375,24 @@ class _TrajectoryResult:
             f"failed_index={self.failed_index})"
         )
 
+    def _repr_html_(self) -> str:
+        from moro._html import html_table
+
+        header = ("point", "status", "iterations", *self._error_header, "q")
+        shown = self.solutions[:_TRAJECTORY_ROWS_SHOWN]
+        rows = [
+            (k, _status(s.converged), s.iterations, *self._error_cells(s), format_numbers(s.q))
+            for k, s in enumerate(shown)
+        ]
+        hidden = len(self.solutions) - len(shown)
+        if hidden:
+            rows.append(("...", f"{hidden} more points", *[""] * (len(header) - 2)))
+        title = (
+            f"{type(self).__name__}: {len(self.solutions)} points, {_status(self.converged)}"
+            f" (failed_index={self.failed_index}). {self.message}"
+        )
+        return html_table(title, rows, header=header)
+
     @property
     def qs(self) -> list[list[float]]:
         """Joint values of every point (copies)."""
@@ -349,8 +416,14 @@ class IKTrajectorySolution(_TrajectoryResult):
     failed_index: int | None = None
     message: str = ""
 
+    _error_header = ("error (m)",)
+
     def __post_init__(self):
         _check_trajectory(self, IKSolution)
+
+    @staticmethod
+    def _error_cells(solution) -> tuple:
+        return (f"{solution.error:.2e}",)
 
     @property
     def errors(self) -> list[float]:
@@ -370,8 +443,14 @@ class PoseIKTrajectorySolution(_TrajectoryResult):
     failed_index: int | None = None
     message: str = ""
 
+    _error_header = ("position error (m)", "orientation error (rad)")
+
     def __post_init__(self):
         _check_trajectory(self, PoseIKSolution)
+
+    @staticmethod
+    def _error_cells(solution) -> tuple:
+        return (f"{solution.position_error:.2e}", f"{solution.orientation_error:.2e}")
 
     @property
     def position_errors(self) -> list[float]:

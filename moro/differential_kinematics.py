@@ -24,6 +24,7 @@ import numpy as np
 from sympy import Basic, Matrix, sympify
 
 from moro._dh_rows import variable_candidates
+from moro._ik_results import format_numbers
 from moro._numeric_model import (
     DIFFERENTIAL_INTERFACE,
     check_dimensions,
@@ -307,6 +308,30 @@ class VelocityIKSolution:
     success: bool
     limited: bool
     message: str
+
+    def _repr_html_(self) -> str:
+        from moro._html import html_table
+
+        status = "success" if self.success else "failed"
+        rows = [
+            (name.replace("_", " "), format_numbers(getattr(self, name)))
+            for name in (
+                "qd",
+                "unconstrained_qd",
+                "desired_velocity",
+                "achieved_velocity",
+                "residual",
+            )
+        ]
+        rows += [
+            ("residual norm", f"{self.residual_norm:.2e}"),
+            ("rank", self.rank),
+            ("condition number", f"{self.condition_number:.4g}"),
+            ("method", self.method),
+            ("limited", self.limited),
+            ("message", self.message),
+        ]
+        return html_table(f"VelocityIKSolution: {status}", rows, header=("field", "value"))
 
 
 def _velocity_limits(limits, dof: int) -> tuple[np.ndarray, np.ndarray] | None:

@@ -421,21 +421,28 @@ def _pose_rows(target_poses) -> list[np.ndarray]:
     return [se3_array(row, f"{name}[{k}]") for k, row in enumerate(rows)]
 
 
-def _solve_sequence(solve, robot, target_keyword, targets, q0, result_class, options):
-    """Solve each target seeded with the previous solution; stop at the first failure."""
+def _solve_sequence(solve, robot, target_keyword, targets, q0, result_class, options, progress):
+    """Solve each target seeded with the previous solution; stop at the first failure.
+
+    ``progress=True`` shows a bar on standard error, one step per target (it completes when
+    solving stops, at a failure too).
+    """
+    from moro._progress import ProgressBar
+
     if q0 is None:
         raise ValueError(
             "q0 is required: the initial guess of the first target (one value per joint)"
         )
     solutions, seed = [], q0
-    for k, target in enumerate(targets):
-        solution = solve(robot, **{target_keyword: target, "q0": seed}, **options)
-        solutions.append(solution)
-        if not solution.converged:
-            return result_class(
-                solutions, False, k, MSG_TRAJECTORY_FAILED.format(index=k, reason=solution.message)
-            )
-        seed = solution.q
+    with ProgressBar(len(targets), f"IK over {len(targets)} targets", progress) as bar:
+        for k, target in enumerate(targets):
+            solution = solve(robot, **{target_keyword: target, "q0": seed}, **options)
+            solutions.append(solution)
+            bar.update()
+            if not solution.converged:
+                message = MSG_TRAJECTORY_FAILED.format(index=k, reason=solution.message)
+                return result_class(solutions, False, k, message)
+            seed = solution.q
     return result_class(solutions, True, None, MSG_TRAJECTORY_CONVERGED)
 
 
@@ -456,11 +463,13 @@ def solve_position_trajectory(
     error_change_tol=1e-12,
     stagnation_iterations=5,
     restarts=0,
+    progress: bool = False,
 ) -> IKTrajectorySolution:
     """Solve ``target_positions`` ((m, 3), world frame, m) in order, each seeded by the last.
 
     Point 0 starts from ``q0``; each point calls this module's ``solve_position_ik`` (looked
     up at call time) with every option by keyword (``restarts`` only when non-zero).
+    ``progress=True`` shows a progress bar on standard error, one step per target.
     """
     targets = _position_rows(target_positions)
     options = {
@@ -479,7 +488,14 @@ def solve_position_trajectory(
     if restarts != 0:
         options["restarts"] = restarts
     return _solve_sequence(
-        solve_position_ik, robot, "target_position", targets, q0, IKTrajectorySolution, options
+        solve_position_ik,
+        robot,
+        "target_position",
+        targets,
+        q0,
+        IKTrajectorySolution,
+        options,
+        progress,
     )
 
 
@@ -503,10 +519,12 @@ def solve_pose_trajectory(
     error_change_tol=1e-12,
     stagnation_iterations=5,
     restarts=0,
+    progress: bool = False,
 ) -> PoseIKTrajectorySolution:
     """Solve the 4x4 ``target_poses`` (world frame) in order, each seeded by the last solution.
 
-    Like :func:`solve_position_trajectory`, calling this module's ``solve_pose_ik``.
+    Like :func:`solve_position_trajectory`, calling this module's ``solve_pose_ik``;
+    ``progress=True`` shows a progress bar on standard error, one step per pose.
     """
     targets = _pose_rows(target_poses)
     options = {
@@ -528,5 +546,5 @@ def solve_pose_trajectory(
     if restarts != 0:
         options["restarts"] = restarts
     return _solve_sequence(
-        solve_pose_ik, robot, "target", targets, q0, PoseIKTrajectorySolution, options
+        solve_pose_ik, robot, "target", targets, q0, PoseIKTrajectorySolution, options, progress
     )

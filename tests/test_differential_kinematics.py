@@ -469,3 +469,31 @@ def test_numeric_diagnostics_agree_with_the_symbolic_jacobian():
         )
         manipulability = dk.manipulability(ur5, q, task=task)
         assert manipulability == pytest.approx(np.prod(expected), rel=1e-9)
+
+
+def test_velocity_ik_solution_html(arm):
+    """The notebook display: a table of the main fields; the text repr is the dataclass one."""
+    from html.parser import HTMLParser
+
+    solution = dk.solve_velocity_ik(arm, [0.3, 0.5], [0.1, 0.2], task=["vx", "vy"])
+    html = solution._repr_html_()
+    cells = []
+
+    class Cells(HTMLParser):
+        def handle_data(self, data):
+            cells.append(data)
+
+    Cells().feed(html)
+    assert html.startswith("<table>") and cells[0] == "VelocityIKSolution: success"
+    assert (
+        cells[cells.index("qd") + 1]
+        == "[" + ", ".join(f"{float(x):.6g}" for x in solution.qd) + "]"
+    )
+    assert cells[cells.index("rank") + 1] == "2"
+    assert cells[cells.index("residual norm") + 1] == f"{solution.residual_norm:.2e}"
+    assert cells[cells.index("message") + 1] == solution.message
+    assert repr(solution).startswith("VelocityIKSolution(qd=Matrix(")
+    limited = dk.solve_velocity_ik(
+        arm, [0.3, 0.5], [1.0, 2.0], task=["vx", "vy"], joint_velocity_limits=[0.1, 0.1]
+    )
+    assert "VelocityIKSolution: failed" in limited._repr_html_()

@@ -231,7 +231,9 @@ def test_signatures_defaults_and_keyword_only_markers():
         ("method", "lm", K), ("joint_limits", None, K), ("tol", 1e-6, K), ("max_iter", None, K),
         ("damping", 1.0, K), ("damping_scale", 0.5, K), ("random_state", None, K), ("step_tol", 1e-12, K),
         ("error_change_tol", 1e-12, K), ("stagnation_iterations", 5, K), ("restarts", 0, K),
+        ("progress", False, K),
     ]  # fmt: skip
+    assert shape(solve_pose_trajectory)[-2:] == [("restarts", 0, K), ("progress", False, K)]
     assert [name for name, _, kind in shape(solve_pose_trajectory) if kind == P] == [
         "robot",
         "target_poses",
@@ -1197,3 +1199,100 @@ def test_cache_callback_survives_module_teardown(monkeypatch):
     del owner
     gc.collect()
     assert caught == []
+
+
+# ---------------------------------------------------------------------- notebook displays
+def _cells(html: str) -> list[str]:
+    """The text of every <td> of an HTML table (the html module's parser, not regexes)."""
+    from html.parser import HTMLParser
+
+    class Cells(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.cells, self.inside = [], False
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "td":
+                self.inside = True
+                self.cells.append("")
+
+        def handle_endtag(self, tag):
+            self.inside = self.inside and tag != "td"
+
+        def handle_data(self, data):
+            if self.inside:
+                self.cells[-1] += data
+
+    parser = Cells()
+    parser.feed(html)
+    return parser.cells
+
+
+def test_ik_solution_html(arm):
+    solution = solve_position_ik(arm, TARGET, [0.1, 0.1])
+    html = solution._repr_html_()
+    assert html.startswith("<table>") and "IKSolution: Converged" in html
+    cells = _cells(html)
+    assert cells[cells.index("q") + 1] == "[" + ", ".join(f"{x:.6g}" for x in solution.q) + "]"
+    assert cells[cells.index("iterations") + 1] == str(solution.iterations)
+    assert cells[cells.index("error (m)") + 1] == f"{solution.error:.2e}"
+    assert cells[cells.index("message") + 1] == ik.MSG_CONVERGED
+    assert repr(solution).startswith("IKSolution(q=[")  # the text repr is unchanged
+    odd = IKSolution([0.5], False, 2, 1.0, message="a <b> & c")
+    assert "a &lt;b&gt; &amp; c" in odd._repr_html_() and "Did not converge" in odd._repr_html_()
+    assert _cells(odd._repr_html_())[_cells(odd._repr_html_()).index("residual (m)") + 1] == "-"
+
+
+def test_pose_solution_html():
+    robot = robots.puma560()
+    q_star = [0.3, -0.5, 0.9, 0.2, 0.4, -0.1]
+    target = symbolic_pose(robot, q_star)
+    solution = solve_pose_ik(robot, target, [0.35, -0.45, 0.85, 0.25, 0.35, -0.05])
+    cells = _cells(solution._repr_html_())
+    assert "PoseIKSolution: Converged" in solution._repr_html_()
+    assert cells[cells.index("position error (m)") + 1] == f"{solution.position_error:.2e}"
+    achieved = cells[cells.index("achieved position (m)") + 1]
+    np.testing.assert_allclose(
+        [float(x) for x in achieved.strip("[]").split(",")], target[:3, 3], atol=1e-5
+    )
+    assert solution.achieved_pose.shape == (4, 4)  # read as a Matrix: the display still works
+    assert _cells(solution._repr_html_()) == cells
+
+
+def test_trajectory_html(arm):
+    trajectory = solve_position_trajectory(arm, [TARGET, [1.4, 0.6, 0.0]], [0.1, 0.1])
+    html = trajectory._repr_html_()
+    assert (
+        "IKTrajectorySolution: 2 points, Converged" in html and ik.MSG_TRAJECTORY_CONVERGED in html
+    )
+    cells = _cells(html)
+    assert len(cells) == 2 * 5 and cells[0] == "0" and cells[5] == "1"
+    assert cells[3] == f"{trajectory.errors[0]:.2e}"
+    long = IKTrajectorySolution([trajectory.solutions[0]] * 25, True)
+    cells = _cells(long._repr_html_())
+    assert len(cells) == 21 * 5 and "5 more points" in cells
+    puma = robots.puma560()
+    poses = [symbolic_pose(puma, [0.3, -0.5, 0.9, 0.2, 0.4, -0.1])]
+    pose_trajectory = solve_pose_trajectory(puma, poses, [0.35, -0.45, 0.85, 0.25, 0.35, -0.05])
+    html = pose_trajectory._repr_html_()
+    cells = _cells(html)
+    assert "PoseIKTrajectorySolution: 1 points, Converged" in html and len(cells) == 6
+    assert cells[3] == f"{pose_trajectory.position_errors[0]:.2e}"
+    assert cells[4] == f"{pose_trajectory.orientation_errors[0]:.2e}"
+
+
+def test_trajectory_progress(arm, capsys):
+    targets = [TARGET, [1.4, 0.6, 0.0], [1.3, 0.7, 0.0]]
+    quiet = solve_position_trajectory(arm, targets, [0.1, 0.1])
+    assert capsys.readouterr().err == ""
+    shown = solve_position_trajectory(arm, targets, [0.1, 0.1], progress=True)
+    err = capsys.readouterr().err
+    assert "IK over 3 targets" in err and "3/3" in err and err.endswith("\n")
+    assert shown == quiet
+    failing = solve_position_trajectory(arm, [TARGET, [3.0, 0.5, 0.0]], [0.1, 0.1], progress=True)
+    assert failing.failed_index == 1 and "IK over 2 targets" in capsys.readouterr().err
+    pose = symbolic_pose(arm, [0.4, 0.3])
+    solve_pose_trajectory(arm, [pose, pose], [0.3, 0.2], progress=True)
+    assert "IK over 2 targets" in capsys.readouterr().err
+    with pytest.raises(TypeError, match="progress must be True or False"):
+        solve_position_trajectory(arm, targets, [0.1, 0.1], progress="yes")
