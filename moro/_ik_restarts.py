@@ -1,24 +1,6 @@
-"""The restart policy of the inverse-kinematics solvers (``restarts=k``; not in the old contract).
-
-One attempt is one run of a kernel of :mod:`moro._ik_solvers` (Newton, LM or CCD, by the
-contract's rules) from one initial guess. With ``restarts=0`` only the first attempt runs, from
-``q0``. With ``restarts=k`` up to ``k`` more attempts follow while none has converged:
-
-- every attempt but the last gives up early, as stagnated, when its best error has not dropped
-  by a factor 1.5 within 4 iterations, or after 40 iterations (``_ik_solvers.GIVE_UP_*``);
-- a *polish* restart: when an attempt ended with an error below 1e-2 (the norm of the weighted
-  residual, m and rad) without converging (slow convergence near a singular solution or along a
-  joint limit), the next restart runs at most 10 Newton iterations from where it ended (at most
-  twice per solve; a polish never follows a polish and never gives up early);
-- restart 1 otherwise starts from the best of 5 random guesses (least tool-position error);
-- later restarts take the 3 best of 20 random guesses by tool-position error, run 5 iterations
-  (*probes*) from each and continue from the probe with the lowest error;
-- restart attempts and probes of LM start at ``damping / 10``.
-
-``iterations`` counts the iterations of every attempt, probe and polish; the result is the
-converged attempt, else the one with the lowest error, with its message. Random guesses are
-uniform within the limits, drawn from ``numpy.random.default_rng(random_state)`` (a passed
-``Generator`` is used directly); an unbounded revolute joint is drawn in [-pi, pi].
+"""The restart policy of the inverse-kinematics solvers (``restarts=k``), as stated in the
+docstring of :mod:`moro.inverse_kinematics`; the numbers are the constants below and the
+``GIVE_UP_*`` constants of :mod:`moro._ik_solvers`.
 """
 
 from __future__ import annotations

@@ -8,11 +8,26 @@ objects are evaluated from their symbolic ``T``, ``J``, ``z(i)``, ``r_o(i)`` (la
 Joint limits are ``joint_limits`` or ``robot.joint_limits``: one ``(lower, upper)`` pair per
 joint, infinite bounds allowed. A revolute value outside them is wrapped by a multiple of 2 pi
 when that lands inside, and clipped otherwise; this applies to ``q0`` and to every trial point.
-``restarts=k`` retries up to ``k`` times when a solve does not converge, by the policy stated
-in :mod:`moro._ik_restarts` (early give-up, Newton polish, seeds screened by tool position,
-short probes, LM restarts at damping / 10); ``iterations`` then counts the iterations of all
-attempts, and the best attempt (converged, else lowest error) is returned with its message.
-``restarts=0`` (the default) is the plain contract solve.
+
+Restarts (an extension of the contract): one *attempt* is one solve by the contract's rules
+(Newton, LM or CCD) from one initial guess. With ``restarts=0`` (the default) only the first
+attempt runs, from ``q0``. With ``restarts=k`` up to ``k`` more follow while none converged:
+
+- every attempt but the last gives up early, as stagnated, when its best error has not dropped
+  by a factor 1.5 within 4 iterations, or after 40 iterations;
+- a *polish* restart (LM, Newton): when an attempt ended with an error below 1e-2 (the norm of the weighted
+  residual, m and rad) without converging (slow convergence near a singular solution or along a
+  joint limit), the next restart runs at most 10 Newton iterations from where it ended (at most
+  twice per solve; a polish never follows a polish and never gives up early);
+- restart 1 otherwise starts from the best of 5 random guesses (least tool-position error);
+- later restarts take the 3 best of 20 random guesses by tool-position error, run 5 iterations
+  (*probes*) from each and continue from the probe with the lowest error;
+- restart attempts and probes of LM start at ``damping / 10``.
+
+``iterations`` counts the iterations of every attempt, probe and polish; the result is the
+converged attempt, else the one with the lowest error, with its message. Random guesses are
+uniform within the limits, drawn from ``numpy.random.default_rng(random_state)`` (a passed
+``Generator`` is used directly); an unbounded revolute joint is drawn in [-pi, pi].
 """
 
 from __future__ import annotations
@@ -246,7 +261,8 @@ def solve_position_ik(
 
     ``method`` is ``"lm"`` (Levenberg-Marquardt, default), ``"newton"`` or ``"ccd"`` (cyclic
     coordinate descent); convergence is ``||target - p(q)|| < tol``. ``q0=None`` draws a random
-    guess within the limits. Returns an :class:`IKSolution`; it never raises for non-convergence.
+    guess within the limits; ``restarts=k`` retries by the policy of the module docstring.
+    Returns an :class:`IKSolution`; it never raises for non-convergence.
     """
     method = _position_method(method)
     settings = _settings(
@@ -316,7 +332,8 @@ def solve_pose_ik(
 
     Newton or LM on ``r = [wp e_p; wo e_o]`` with ``e_p = p_t - p`` and ``e_o`` the rotation
     vector of ``R_t R^T`` (world axes); converged when ``||e_p|| <= position_tol`` and
-    ``||e_o|| <= orientation_tol`` (weights change the steps, not this test).
+    ``||e_o|| <= orientation_tol`` (weights change the steps, not this test). ``restarts=k``
+    retries by the policy of the module docstring.
     """
     method = _pose_method(method)
     settings = _settings(

@@ -4,17 +4,19 @@ Run by hand: ``python tests/benchmarks/bench_ik.py [N] [robot ...]`` (default N 
 per robot, robots UR5, Puma560, Panda). Not part of the test suite.
 
 Targets are the FK of uniform random q within the joint limits; every solve starts from a
-random guess (``q0=None``) drawn from one seeded Generator per robot, tolerances 1e-6 m and
-1e-6 rad, up to 10 restarts. For reference, the same targets are solved in the same run by a
-plain Pinocchio damped-least-squares loop (the pattern of Pinocchio's IK example: error
-``log6(T^-1 T_target)``, Jacobian ``Jlog6 . J_local``, ``dq = J^T (J J^T + 1e-6 I)^-1 e``, full
-step, clipped to the limits, the same convergence test, up to 100 iterations per attempt and
-10 random restarts), run right after ours. The machine is shared: compare the columns of
-one run (``DLS it/solve`` is our median time per solve in DLS iterations), not runs.
+random guess (``q0=None``) drawn from a Generator seeded per target, tolerances 1e-6 m and
+1e-6 rad, up to 10 restarts; each time is the fastest of 3 identical solves. For reference,
+a plain Pinocchio damped-least-squares loop (the pattern of Pinocchio's IK example: error
+``log6(T^-1 T_target)``, Jacobian ``Jlog6 . J_local``, ``dq = J^T (J J^T + 1e-6 I)^-1 e``,
+full step, clipped to the limits, the same convergence test, up to 100 iterations per attempt
+and 10 random restarts) solves the first quarter of the targets in the same run, right after
+ours. The machine is shared: compare the columns of one run (``DLS it/solve`` is our median
+time per solve in DLS iterations), not runs.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -28,6 +30,7 @@ RESTARTS = 10
 DLS_DAMPING = 1e-6  # lambda^2 of the reference loop
 DLS_MAX_ITER = 100
 TOLERANCE = 1e-6
+REPEATS = 3  # each time is the fastest of this many identical solves
 
 
 def dls_solve(numeric, target: np.ndarray, rng: np.random.Generator) -> tuple[bool, int]:
@@ -69,14 +72,19 @@ def _summary(times: list, iterations: list, converged: int) -> dict:
     }
 
 
-def _timed(solve, targets) -> dict:
-    """Time ``solve`` on every target in turn (one solver at a time: interleaving two solvers
-    target by target makes each run on cold CPU caches, about twice as slow here)."""
+def _timed(solve, targets, seed: int) -> dict:
+    """Time ``solve(target, rng)`` on every target: the fastest of REPEATS identical runs (each
+    from a fresh ``default_rng([seed, k])``), which filters out the load of the shared machine.
+    One solver at a time: interleaving two solvers makes both run on cold CPU caches."""
     times, iterations, converged = [], [], 0
-    for target in targets:
-        start = time.perf_counter()
-        ok, count = solve(target)
-        times.append(time.perf_counter() - start)
+    for k, target in enumerate(targets):
+        best = math.inf
+        for _ in range(REPEATS):
+            rng = np.random.default_rng([seed, k])
+            start = time.perf_counter()
+            ok, count = solve(target, rng)
+            best = min(best, time.perf_counter() - start)
+        times.append(best)
         iterations.append(count)
         converged += ok
     return _summary(times, iterations, converged)
@@ -88,20 +96,20 @@ def bench(name: str, make, count: int, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     lower, upper = numeric.joint_limits.T
     targets = numeric.fk(rng.uniform(lower, upper, size=(count, robot.dof)))
-    guesses = np.random.default_rng(seed + 1)
     worst = []
 
-    def moro_solve(target):
-        solution = solve_pose_ik(robot, target, random_state=guesses, restarts=RESTARTS)
+    def moro_solve(target, rng):
+        solution = solve_pose_ik(robot, target, random_state=rng, restarts=RESTARTS)
         if solution.converged:
             worst.append(max(solution.position_error, solution.orientation_error))
         return solution.converged, solution.iterations
 
-    dls_guesses = np.random.default_rng(seed + 2)
-    moro_solve(targets[0])  # warm-up (imports, caches)
-    dls_solve(numeric, targets[0], dls_guesses)
-    row = {"robot": name, "dof": robot.dof, "moro": _timed(moro_solve, targets)}
-    row["dls"] = _timed(lambda target: dls_solve(numeric, target, dls_guesses), targets)
+    moro_solve(targets[0], np.random.default_rng(0))  # warm-up (imports, caches)
+    dls_solve(numeric, targets[0], np.random.default_rng(0))
+    row = {"robot": name, "dof": robot.dof, "moro": _timed(moro_solve, targets, seed + 1)}
+    row["dls"] = _timed(
+        lambda target, rng: dls_solve(numeric, target, rng), targets[: max(1, count // 4)], seed + 2
+    )
     row["worst_error"] = max(worst, default=0.0)
     return row
 
