@@ -15,10 +15,10 @@ attempt runs, from ``q0``. With ``restarts=k`` up to ``k`` more follow while non
 
 - every attempt but the last gives up early, as stagnated, when its best error has not dropped
   by a factor 1.5 within 4 iterations, or after 40 iterations;
-- a *polish* restart (LM, Newton): when an attempt ended with an error below 1e-2 (the norm of the weighted
-  residual, m and rad) without converging (slow convergence near a singular solution or along a
-  joint limit), the next restart runs at most 10 Newton iterations from where it ended (at most
-  twice per solve; a polish never follows a polish and never gives up early);
+- a *polish* restart (LM and Newton): when an attempt ended with an error below 1e-2 (the norm
+  of the weighted residual, m and rad) without converging (slow convergence near a singular
+  solution or along a joint limit), the next restart runs at most 10 Newton iterations from
+  where it ended (at most twice per solve; a polish never follows a polish nor gives up early);
 - restart 1 otherwise starts from the best of 5 random guesses (least tool-position error);
 - later restarts take the 3 best of 20 random guesses by tool-position error, run 5 iterations
   (*probes*) from each and continue from the probe with the lowest error;
