@@ -13,6 +13,7 @@ import sys
 import tomllib
 from pathlib import Path
 
+import _reference_values as ref
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -111,15 +112,16 @@ def test_fk_prints_the_published_ur5_pose(capsys, ur5_file):
         status, out, _ = _run(capsys, "fk", robot, "--q", *q)
         assert status == 0
         pose = _printed_pose(out)
-        np.testing.assert_allclose(pose[:3, :3], [[-1, 0, 0], [0, 0, -1], [0, -1, 0]], atol=1e-6)
-        np.testing.assert_allclose(pose[:3, 3], [0, -0.19145, 1.00106], atol=5e-6)
+        _, rotation, position = ref.UR5_POSES["upright"]
+        np.testing.assert_allclose(pose[:3, :3], rotation, atol=1e-6)
+        np.testing.assert_allclose(pose[:3, 3], position, atol=5e-6)
         assert out.splitlines()[-1] == "position (m): 0.000000 -0.191450 1.001059"
 
 
 def test_fk_in_degrees_with_commas_and_of_a_dh_frame(capsys):
     status, out, _ = _run(capsys, "fk", "panda", "--q", "0,-45,0,-135,0,90,45", "--deg")
     assert status == 0
-    np.testing.assert_allclose(_printed_pose(out)[:3, 3], [0.30689, 0, 0.59028], atol=5e-5)
+    np.testing.assert_allclose(_printed_pose(out)[:3, 3], ref.PANDA_POSES["ready"][2], atol=ref.PUBLISHED_TOLERANCE)
     status, out, _ = _run(capsys, "fk", "planar_2r", "--q", "0.5", "0.25", "--frame", "1")
     assert status == 0 and "pose of the frame 1" in out
     np.testing.assert_allclose(_printed_pose(out)[:2, 3], [np.cos(0.5), np.sin(0.5)], atol=1e-6)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import _reference_values as ref
 import numpy as np
 import pytest
 import sympy
@@ -285,22 +286,13 @@ def test_rank_tolerance_errors(arm, tol, error):
 
 def test_puma_at_qn_against_published_values():
     # Corke, reference-robots.md: Jacobian at qn and Yoshikawa manipulability 0.0786.
-    published = np.array(
-        [
-            [0.15005, 0.01435, 0.31968, 0, 0, 0],
-            [0.5963, 0, 0, 0, 0, 0],
-            [0, 0.5963, 0.29097, 0, 0, 0],
-            [0, 0, 0, 0.70711, 0, 1],
-            [0, -1, -1, 0, -1, 0],
-            [1, 0, 0, -0.70711, 0, 0],
-        ]
-    )
+    published = np.array(ref.PUMA_JACOBIAN_QN, dtype=float)
     puma = robots.puma560()
-    qn = [0, pi / 4, pi, 0, pi / 4, 0]
+    qn = list(ref.PUMA_QN)
     sigma = floats(dk.singular_values(puma, qn))
     np.testing.assert_allclose(sigma, np.linalg.svd(published, compute_uv=False), atol=5e-5)
     value = dk.manipulability(puma, qn, task="twist")
-    assert value == pytest.approx(0.0786, abs=5e-4)
+    assert value == pytest.approx(ref.PUMA_MANIPULABILITY_QN, abs=5e-4)
     assert value == pytest.approx(math.sqrt(np.linalg.det(published @ published.T)), abs=5e-5)
     duck = JacobianOnly(puma.J, puma.qs, puma.dof)
     assert dk.manipulability(duck, qn, task="twist") == pytest.approx(value, rel=1e-12)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 
+import _reference_values as ref
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -315,8 +316,9 @@ def test_panda_urdf_in_modified_dh_is_the_published_table_with_the_flange_as_too
     # The equivalent standard table of reference-robots.md gives the same flange pose.
     standard = Robot.from_urdf("panda")
     assert standard.convention == "standard"
-    q = np.array([0, -np.pi / 4, 0, -3 * np.pi / 4, 0, np.pi / 2, np.pi / 4])
-    np.testing.assert_allclose(standard.numeric().fk(q)[:3, 3], [0.30689, 0, 0.59028], atol=5e-5)
+    q_ready, _, flange = ref.PANDA_POSES["ready"]
+    q = np.array(q_ready, dtype=float)
+    np.testing.assert_allclose(standard.numeric().fk(q)[:3, 3], flange, atol=ref.PUBLISHED_TOLERANCE)
 
 
 def test_inertials_move_into_the_dh_frames():
