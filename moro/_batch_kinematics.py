@@ -17,6 +17,7 @@ import numpy as np
 
 from moro.chain import REVOLUTE, Chain
 
+
 def rotation_taking_z_to(axis: np.ndarray) -> np.ndarray:
     """A 3x3 rotation ``A`` with ``A @ e_z = axis`` (``axis`` a unit vector)."""
     axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)

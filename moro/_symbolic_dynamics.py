@@ -32,9 +32,9 @@ from sympy import (
 )
 
 from moro._lagrangian_terms import InertiaTerms, JointSymbols, joint_symbols
+from moro._progress import ProgressBar
 from moro._symbolic_kinematics import sum_of_products_derivative
 from moro._symbolic_rnea import InverseDynamicsExpression, inverse_dynamics_program, numpy_function
-from moro._progress import ProgressBar
 from moro._validation import check_index
 from moro.abc import t
 

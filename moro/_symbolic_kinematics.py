@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sympy import Add, ImmutableMatrix, Matrix, Mul, cos, eye, expand_mul, sin, zeros
+from sympy import Add, ImmutableMatrix, Matrix, Mul, cos, expand_mul, eye, sin, zeros
 
 from moro._dh_rows import DHRow
 
@@ -195,7 +195,7 @@ def point_jacobian(position: Matrix, joint_axes, joint_types, variables, columns
     """
     J = zeros(6, len(variables))
     for j in range(columns):
-        J[:3, j] = position.applyfunc(lambda x: sum_of_products_derivative(x, variables[j]))
+        J[:3, j] = position.applyfunc(lambda x, v=variables[j]: sum_of_products_derivative(x, v))
         if joint_types[j] == "r":
             J[3:, j] = joint_axes[j]
     return J
