@@ -8,6 +8,7 @@ Generated symbols are ``real=True`` (``m_i`` equals ``moro.abc.m<i>``).
 
 from __future__ import annotations
 
+import numpy as np
 from sympy import ImmutableMatrix, Matrix, Symbol, diag
 
 from moro._dh_rows import to_expression
@@ -25,6 +26,21 @@ def generated_masses(dof: int) -> list[Symbol]:
 def generated_inertia(i: int) -> ImmutableMatrix:
     """``diag(I_{x_ix_i}, I_{y_iy_i}, I_{z_iz_i})`` with real symbols."""
     return ImmutableMatrix(diag(*(Symbol(f"I_{{{a}_{i}{a}_{i}}}", real=True) for a in "xyz")))
+
+
+def _sequence(values, name: str) -> list:
+    """``values`` as a list, or a ``TypeError`` naming ``name`` when it is not a sequence."""
+    if isinstance(values, str) or not hasattr(values, "__iter__"):
+        raise TypeError(f"{name} must be a sequence with one entry per link, got {values!r}")
+    return list(values)
+
+
+def _shape(value) -> str:
+    """The NumPy shape of ``value`` for an error message (``"ragged"`` when it has none)."""
+    try:
+        return str(np.shape(value))
+    except ValueError:
+        return "ragged"
 
 
 class DynamicParameters:
@@ -49,7 +65,7 @@ class DynamicParameters:
         if masses is None:
             self._masses, self.sources["masses"] = tuple(generated_masses(self.dof)), "assumed (symbolic m_i)"
             return
-        values = [to_expression(m, f"mass of link {k}") for k, m in enumerate(masses, start=1)]
+        values = [to_expression(m, f"mass of link {k}") for k, m in enumerate(_sequence(masses, "masses"), start=1)]
         if len(values) != self.dof:
             raise ValueError(f"Number of masses must equal the DOF ({self.dof}), got {len(values)}")
         self._masses, self.sources["masses"] = tuple(values), EXPLICIT
@@ -62,7 +78,7 @@ class DynamicParameters:
         return [Matrix(p) for p in self._cm_positions]
 
     def set_cm_positions(self, positions) -> None:
-        positions = list(positions)
+        positions = _sequence(positions, "cm_positions")
         if len(positions) != self.dof:
             raise ValueError(f"Number of center of mass positions must equal the DOF ({self.dof}), got {len(positions)}")
         self._cm_positions = tuple(
@@ -82,7 +98,7 @@ class DynamicParameters:
             self._inertias = tuple(generated_inertia(i) for i in range(1, self.dof + 1))
             self.sources["inertia_tensors"] = "assumed (diagonal symbolic)"
             return
-        tensors = list(tensors)
+        tensors = _sequence(tensors, "inertia_tensors")
         if len(tensors) != self.dof:
             raise ValueError(f"Number of inertia tensors must equal the DOF ({self.dof}), got {len(tensors)}")
         checked = []
@@ -90,7 +106,9 @@ class DynamicParameters:
             try:
                 I = Matrix(tensor)
             except Exception as error:
-                raise ValueError(f"inertia tensor of link {k} must be a 3x3 matrix, got {tensor!r}") from error
+                raise ValueError(
+                    f"inertia tensor of link {k} must be a 3x3 matrix, got shape {_shape(tensor)}: {tensor!r}"
+                ) from error
             if I.shape != (3, 3):
                 raise ValueError(f"inertia tensor of link {k} must be a 3x3 matrix, got shape {I.shape}")
             checked.append(ImmutableMatrix(I))
