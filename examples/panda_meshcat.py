@@ -11,7 +11,6 @@
 # %%
 import argparse
 import tempfile
-from importlib.metadata import distribution
 from pathlib import Path
 
 import numpy as np
@@ -45,10 +44,7 @@ print(panda, "flange at the ready pose:", flange[:3, 3].round(5))
 # ## Static pages: primitives, URDF meshes, a motion
 
 # %%
-files = distribution("example-robot-data").files
-panda_urdf = next(
-    f.locate() for f in files if f.as_posix().endswith("panda_description/urdf/panda.urdf")
-)
+panda_urdf = robots.urdf_path("panda")  # found through the installed package's metadata
 
 viz = RobotVisualizer(panda)
 motion = joint_trajectory(np.zeros(7), q_ready, np.linspace(0, 2, 21))

@@ -14,7 +14,7 @@ from moro.abc import q1, q2, q3, q4, q5, q6
 from moro.core import Robot
 from moro.transformations import htmtra
 
-__all__ = ["planar_2r", "puma560", "stanford", "ur5", "ur5e", "ur10", "panda", "available", "load"]
+__all__ = ["planar_2r", "puma560", "stanford", "ur5", "ur5e", "ur10", "panda", "available", "load", "urdf_path"]
 
 q7 = dynamicsymbols("q_7")
 
@@ -147,3 +147,14 @@ def load(name: str) -> Robot:
 
 
 CATALOGUE = {f.__name__: f for f in (planar_2r, puma560, stanford, ur5, ur5e, ur10, panda)}
+
+
+def urdf_path(name: str):
+    """Path of the URDF file of the example-robot-data arm ``name`` (see :func:`available`).
+
+    Found through the installed package's metadata, e.g. for meshes in
+    ``RobotVisualizer.plot(..., backend="meshcat", urdf=urdf_path("panda"))``.
+    """
+    from moro._example_robot_data import urdf_path as located
+
+    return located(name)

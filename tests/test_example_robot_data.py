@@ -161,3 +161,10 @@ def test_load_of_an_unknown_name_lists_the_names():
         robots.load("ur7")
     with pytest.raises(ValueError, match="is not an example-robot-data arm"):
         robots.load(urdf_path("ur5"))  # a path is for Robot.from_urdf, not load
+
+
+def test_public_urdf_path_finds_the_installed_files():
+    path = robots.urdf_path("panda")
+    assert path.is_file() and path.as_posix().endswith("panda_description/urdf/panda.urdf")
+    with pytest.raises(ValueError):
+        robots.urdf_path("no_such_robot")
