@@ -10,6 +10,8 @@ Every pose, axis and Jacobian of the robot is expressed in the world frame.
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 from sympy import ImmutableMatrix, Matrix, Symbol, eye, pi
 
 from moro import _symbolic_kinematics as kinematics
@@ -21,6 +23,8 @@ from moro._validation import check_index, homogeneous_transform, joint_limit_pai
 from moro.abc import t
 
 __all__ = ["Robot"]
+
+NUMERIC_CACHE_SIZE = 32  # numeric models kept per robot, most recently used parameter sets
 
 
 class Robot(SymbolicDynamics):
@@ -224,19 +228,26 @@ class Robot(SymbolicDynamics):
     def numeric(self, parameters=None):
         """The Pinocchio-backed :class:`~moro.numeric.NumericRobot` under ``parameters``.
 
-        ``parameters`` maps the non-joint symbols (lengths, masses, ``g``) to numbers. The
-        result is cached per parameter set until a dynamic parameter or a limit is set.
+        ``parameters`` maps the non-joint symbols (lengths, masses, ``g``) to numbers; values of
+        joint variables in it are ignored. The result is cached for the last
+        ``NUMERIC_CACHE_SIZE`` parameter sets, until a dynamic parameter or a limit is set.
         """
         from moro._numeric_values import checked_parameters
 
-        values = checked_parameters(parameters)
-        key = ("numeric", frozenset(values.items()))
-        if key not in self._derived:
+        joint_variables = set(self.qs)
+        values = {k: v for k, v in checked_parameters(parameters).items() if k not in joint_variables}
+        models = self._derived.setdefault("numeric", OrderedDict())
+        key = frozenset(values.items())
+        if key in models:
+            models.move_to_end(key)
+        else:
             from moro._robot_chain import robot_chain
             from moro.numeric import NumericRobot
 
-            self._derived[key] = NumericRobot(*robot_chain(self, values))
-        return self._derived[key]
+            models[key] = NumericRobot(*robot_chain(self, values))
+            if len(models) > NUMERIC_CACHE_SIZE:
+                models.popitem(last=False)
+        return models[key]
 
     def to_urdf(self, path=None, *, parameters=None, name=None) -> str:
         """URDF text of this robot, also written to ``path`` if given (see :mod:`moro.urdf`)."""

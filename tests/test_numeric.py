@@ -384,3 +384,16 @@ def test_standard_dh_row_placement_matches_dh_matrix():
         robot = Robot(row)
         expected = np.array(dh(*row).subs(q, 0.25), dtype=float)
         np.testing.assert_allclose(robot.numeric().fk([0.25], frame=1), expected, atol=1e-12)
+
+
+def test_numeric_cache_ignores_joint_values_and_keeps_the_last_parameter_sets():
+    from moro.core import NUMERIC_CACHE_SIZE
+
+    l1, q1 = Symbol("l1"), Symbol("q1")
+    robot = Robot((l1, 0, 0, q1))
+    first = robot.numeric({l1: 1.0, q1: 0.3})
+    assert robot.numeric({l1: 1.0, q1: 2.0}) is first  # joint values are not parameters
+    assert robot.numeric({l1: 1.0}) is first
+    for k in range(NUMERIC_CACHE_SIZE):
+        robot.numeric({l1: 2.0 + k})
+    assert robot.numeric({l1: 1.0}) is not first  # evicted after NUMERIC_CACHE_SIZE newer sets
