@@ -422,7 +422,7 @@ class LiveMeshcatViewer:
         from meshcat.visualizer import ViewerWindow
 
         self._process = subprocess.Popen(
-            [sys.executable, "-u", "-m", "moro.visualization._meshcat_server"],
+            [sys.executable, "-u", "-m", "moro.adapters.meshcat_server"],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
