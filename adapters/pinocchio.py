@@ -38,7 +38,9 @@ def _inertia(joint: Joint) -> pin.Inertia:
     if joint.inertial is None:
         return pin.Inertia.Zero()
     inertial = joint.inertial
-    return pin.Inertia(float(inertial.mass), np.asarray(inertial.com, float), np.asarray(inertial.inertia, float))
+    return pin.Inertia(
+        float(inertial.mass), np.asarray(inertial.com, float), np.asarray(inertial.inertia, float)
+    )
 
 
 def build_model(chain: Chain) -> tuple[pin.Model, dict[str, int]]:

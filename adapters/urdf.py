@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from lxml import etree
 
-from moro._batch_kinematics import rotation_taking_z_to
+from moro._numeric.batch_kinematics import rotation_taking_z_to
 from moro.chain import DEFAULT_EFFORT_LIMIT, DEFAULT_VELOCITY_LIMIT, PRISMATIC, Chain, Inertial
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")

@@ -44,7 +44,10 @@ numeric = robot.numeric({l1: 1.0, l2: 0.8})
 q = np.array([np.pi / 4, -np.pi / 6])
 print("\nThe numeric robot (Pinocchio) agrees:")
 print("fk(q) position:", numeric.fk(q)[:3, 3].round(6))
-print("max |J_numeric - J_symbolic|:", np.abs(numeric.jacobian(q) - np.array(robot.J.subs(values), dtype=float)).max())
+print(
+    "max |J_numeric - J_symbolic|:",
+    np.abs(numeric.jacobian(q) - np.array(robot.J.subs(values), dtype=float)).max(),
+)
 
 
 # %%

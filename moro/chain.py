@@ -143,8 +143,16 @@ def dh_chain(
         inertial = inertials[i].transformed(post) if inertials is not None else None
         kind = REVOLUTE if row.joint_type == "r" else PRISMATIC
         lower, upper = limits[i]
-        joints.append(Joint(names[i], kind, previous_post @ pre, lower=lower, upper=upper, inertial=inertial))
+        joints.append(
+            Joint(names[i], kind, previous_post @ pre, lower=lower, upper=upper, inertial=inertial)
+        )
         frames.append(Frame(f"frame{i + 1}", i + 1, post))
         previous_post = post
     frames.append(Frame("tool", len(rows), previous_post @ tool))
-    return Chain(tuple(joints), tuple(frames), "tool", np.asarray(gravity, dtype=float), inertials is not None)
+    return Chain(
+        tuple(joints),
+        tuple(frames),
+        "tool",
+        np.asarray(gravity, dtype=float),
+        inertials is not None,
+    )

@@ -33,7 +33,7 @@ class _Parser(argparse.ArgumentParser):
 def _load(spec: str, args) -> tuple[object, str]:
     """The robot named by ``spec`` and a short name for it."""
     from moro import robots
-    from moro._example_robot_data import ROBOTS
+    from moro._io.example_robot_data import ROBOTS
     from moro.urdf import robot_from_urdf
 
     options = {
@@ -81,7 +81,7 @@ def _variable_entry(row, k: int) -> str:
 def _transform_text(H) -> str:
     from sympy import eye
 
-    if H == eye(4):
+    if eye(4) == H:
         return "identity"
     rows = ["[" + ", ".join(_number(x) for x in H.row(i)) + "]" for i in range(3)]
     return "[" + ", ".join(rows) + ", [0, 0, 0, 1]]"
@@ -149,7 +149,7 @@ def _fk(robot, name: str, args) -> str:
 
 def _list() -> str:
     from moro import robots
-    from moro._example_robot_data import ROBOTS
+    from moro._io.example_robot_data import ROBOTS
 
     lines = ["catalogue (DH tables):"] + [f"  {name}" for name in robots.CATALOGUE]
     lines.append("example-robot-data arms (URDF; erd:NAME when the name is also in the catalogue):")

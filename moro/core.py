@@ -14,12 +14,12 @@ from collections import OrderedDict
 
 from sympy import ImmutableMatrix, Matrix, Symbol, eye, pi
 
-from moro import _symbolic_kinematics as kinematics
-from moro._dh_rows import DHRow, parse_rows
-from moro._dynamic_parameters import DynamicParameters
-from moro._robot_display import dh_table_html, dh_table_latex
-from moro._symbolic_dynamics import SymbolicDynamics
-from moro._validation import check_index, homogeneous_transform, joint_limit_pairs, three_vector
+from moro._display.robot_display import dh_table_html, dh_table_latex
+from moro._model.checks import check_index, homogeneous_transform, joint_limit_pairs, three_vector
+from moro._model.dh_rows import DHRow, parse_rows
+from moro._model.dynamic_parameters import DynamicParameters
+from moro._symbolic import kinematics as kinematics
+from moro._symbolic.dynamics import SymbolicDynamics
 from moro.abc import t
 
 __all__ = ["Robot"]
@@ -46,7 +46,10 @@ class Robot(SymbolicDynamics):
 
     def __init__(self, *rows, convention: str = "standard", base=None, tool=None, joint_names=None):
         self._rows: tuple[DHRow, ...] = tuple(parse_rows(rows))
-        if not isinstance(convention, str) or convention.strip().lower() not in kinematics.CONVENTIONS:
+        if (
+            not isinstance(convention, str)
+            or convention.strip().lower() not in kinematics.CONVENTIONS
+        ):
             raise ValueError(f"convention must be 'standard' or 'modified', got {convention!r}")
         self._convention = convention.strip().lower()
         variables = {row.variable for row in self._rows}
@@ -139,7 +142,9 @@ class Robot(SymbolicDynamics):
         """Per-row 4x4 transforms ``T_i^{i-1}`` (fresh copies)."""
         if "Ts" not in self._cache:
             self._cache["Ts"] = tuple(
-                kinematics.homogeneous(*kinematics.chain_kinematics([row], self._convention).frames[-1])
+                kinematics.homogeneous(
+                    *kinematics.chain_kinematics([row], self._convention).frames[-1]
+                )
                 for row in self._rows
             )
         return [Matrix(T) for T in self._cache["Ts"]]
@@ -149,7 +154,9 @@ class Robot(SymbolicDynamics):
     def _chain(self) -> kinematics.ChainKinematics:
         if "chain" not in self._cache:
             tool = None if self._tool == eye(4) else self._tool
-            self._cache["chain"] = kinematics.chain_kinematics(self._rows, self._convention, self._base, tool)
+            self._cache["chain"] = kinematics.chain_kinematics(
+                self._rows, self._convention, self._base, tool
+            )
         return self._cache["chain"]
 
     def _frame_index(self, i: int) -> int:
@@ -222,7 +229,9 @@ class Robot(SymbolicDynamics):
         return self._point_jacobian((origin + rotation * point).applyfunc(kinematics.expand_mul), i)
 
     def _point_jacobian(self, position: Matrix, columns: int) -> Matrix:
-        return kinematics.point_jacobian(position, self._chain.joint_axes, self.joint_types, self.qs, columns)
+        return kinematics.point_jacobian(
+            position, self._chain.joint_axes, self.joint_types, self.qs, columns
+        )
 
     # ------------------------------------------------------------------ numeric model
     def numeric(self, parameters=None):
@@ -232,16 +241,18 @@ class Robot(SymbolicDynamics):
         joint variables in it are ignored. The result is cached for the last
         ``NUMERIC_CACHE_SIZE`` parameter sets, until a dynamic parameter or a limit is set.
         """
-        from moro._numeric_values import checked_parameters
+        from moro._model.parameters import checked_parameters
 
         joint_variables = set(self.qs)
-        values = {k: v for k, v in checked_parameters(parameters).items() if k not in joint_variables}
+        values = {
+            k: v for k, v in checked_parameters(parameters).items() if k not in joint_variables
+        }
         models = self._derived.setdefault("numeric", OrderedDict())
         key = frozenset(values.items())
         if key in models:
             models.move_to_end(key)
         else:
-            from moro._robot_chain import robot_chain
+            from moro._model.robot_chain import robot_chain
             from moro.numeric import NumericRobot
 
             models[key] = NumericRobot(*robot_chain(self, values))
@@ -260,7 +271,9 @@ class Robot(SymbolicDynamics):
         """The DH robot of a URDF serial chain: path, URDF text or arm name (see :mod:`moro.urdf`)."""
         from moro.urdf import robot_from_urdf
 
-        return robot_from_urdf(source, base_link=base_link, tip_link=tip_link, convention=convention)
+        return robot_from_urdf(
+            source, base_link=base_link, tip_link=tip_link, convention=convention
+        )
 
     # ------------------------------------------------------------------ limits
     @property
@@ -285,7 +298,9 @@ class Robot(SymbolicDynamics):
         joints = tuple(sorted(set(joints)))
         for j in joints:
             if self.joint_type(j) != "r":
-                raise ValueError(f"continuous_joints: joint {j} is prismatic; only revolute joints can be unbounded")
+                raise ValueError(
+                    f"continuous_joints: joint {j} is prismatic; only revolute joints can be unbounded"
+                )
         self._continuous_joints = joints
         self._derived.clear()
 

@@ -23,15 +23,15 @@ from dataclasses import dataclass
 import numpy as np
 from sympy import Basic, Matrix, sympify
 
-from moro._dh_rows import variable_candidates
-from moro._ik_results import format_numbers
-from moro._numeric_model import (
+from moro._ik.results import format_numbers
+from moro._model.dh_rows import variable_candidates
+from moro._model.parameters import checked_parameters
+from moro._numeric.resolver import (
     DIFFERENTIAL_INTERFACE,
     check_dimensions,
     check_interface,
     numeric_model,
 )
-from moro._numeric_values import checked_parameters
 from moro.core import Robot
 
 __all__ = [
@@ -310,7 +310,7 @@ class VelocityIKSolution:
     message: str
 
     def _repr_html_(self) -> str:
-        from moro._html import html_table
+        from moro._display.html import html_table
 
         status = "success" if self.success else "failed"
         rows = [

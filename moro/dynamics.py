@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from sympy.core.function import AppliedUndef
 
-from moro._time_series import TimeSampled
+from moro._display.time_series import TimeSampled
 from moro.abc import t as TIME
 from moro.core import Robot
 from moro.numeric import _as_state, _finite_vector

@@ -37,8 +37,8 @@ import numbers
 
 import numpy as np
 
-from moro._ik_restarts import Guesses, solve_with_restarts
-from moro._ik_results import (  # noqa: F401  (the message constants are public attributes)
+from moro._ik.restarts import Guesses, solve_with_restarts
+from moro._ik.results import (  # noqa: F401  (the message constants are public attributes)
     MSG_CONVERGED,
     MSG_MAX_ITER,
     MSG_NUMERICAL_CCD,
@@ -58,7 +58,7 @@ from moro._ik_results import (  # noqa: F401  (the message constants are public 
     PoseIKTrajectorySolution,
     se3_array,
 )
-from moro._ik_solvers import (
+from moro._ik.solvers import (
     Attempt,
     JointBox,
     Settings,
@@ -66,7 +66,7 @@ from moro._ik_solvers import (
     levenberg_marquardt,
     newton,
 )
-from moro._numeric_model import numeric_model
+from moro._numeric.resolver import numeric_model
 
 __all__ = [
     "IKSolution",
@@ -86,7 +86,7 @@ def _real(value, name: str) -> float:
         return value
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         # The contract makes every option error a ValueError, wrong types included.
-        raise ValueError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")  # noqa: TRY004
+        raise ValueError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
     return float(value)
 
 
@@ -444,7 +444,7 @@ def _solve_sequence(solve, robot, target_keyword, targets, q0, result_class, opt
     ``progress=True`` shows a bar on standard error, one step per target (it completes when
     solving stops, at a failure too).
     """
-    from moro._progress import ProgressBar
+    from moro._display.progress import ProgressBar
 
     if q0 is None:
         raise ValueError(

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from moro._batch_kinematics import BatchKinematics
+from moro._numeric.batch_kinematics import BatchKinematics
 from moro.chain import Chain
 
 __all__ = ["NumericRobot"]
@@ -47,7 +47,9 @@ def _as_state(value, name: str, dof: int) -> np.ndarray:
         try:
             array = np.asarray(value)
         except Exception as error:
-            raise TypeError(f"{name} must be an array of real numbers, got {type(value).__name__}") from error
+            raise TypeError(
+                f"{name} must be an array of real numbers, got {type(value).__name__}"
+            ) from error
         if np.iscomplexobj(array):
             raise ValueError(f"{name} must be real, got complex values {array.tolist()}")
         if array.dtype.kind not in "biuf":
@@ -56,10 +58,14 @@ def _as_state(value, name: str, dof: int) -> np.ndarray:
             try:
                 array = array.astype(float)
             except (TypeError, ValueError) as error:
-                raise TypeError(f"{name} must be an array of real numbers, got {array.tolist()}") from error
+                raise TypeError(
+                    f"{name} must be an array of real numbers, got {array.tolist()}"
+                ) from error
         array = array.astype(float)
     if array.shape[-1:] != (dof,) or array.ndim > 2:
-        raise ValueError(f"{name} has shape {array.shape}, expected ({dof},) or (N, {dof}) for this {dof}-joint robot")
+        raise ValueError(
+            f"{name} has shape {array.shape}, expected ({dof},) or (N, {dof}) for this {dof}-joint robot"
+        )
     if not np.isfinite(array).all():
         raise ValueError(f"{name} must be finite, got {array.tolist()}")
     return array
@@ -105,11 +111,16 @@ class NumericRobot:
         return f"NumericRobot(dof={self.dof}, frames={self.frame_names})"
 
     def _repr_html_(self) -> str:
-        from moro._html import html_table
+        from moro._display.html import html_table
 
         rows = [
-            (k, joint.name, joint.kind, f"[{joint.lower:.6g}, {joint.upper:.6g}]",
-             "-" if joint.inertial is None else f"{joint.inertial.mass:.6g}")
+            (
+                k,
+                joint.name,
+                joint.kind,
+                f"[{joint.lower:.6g}, {joint.upper:.6g}]",
+                "-" if joint.inertial is None else f"{joint.inertial.mass:.6g}",
+            )
             for k, joint in enumerate(self.chain.joints, start=1)
         ]
         title = f"NumericRobot: {self.dof} joints (Pinocchio), frames {', '.join(self.frame_names)}"
@@ -121,13 +132,19 @@ class NumericRobot:
             return self.chain.tool_frame
         if isinstance(frame, str):
             if frame not in self._frame_ids:
-                raise ValueError(f"frame {frame!r} is not a frame of this robot; expected one of {self.frame_names}")
+                raise ValueError(
+                    f"frame {frame!r} is not a frame of this robot; expected one of {self.frame_names}"
+                )
             return frame
         if isinstance(frame, (int, np.integer)) and not isinstance(frame, bool):
             if not 0 <= frame <= self.dof:
-                raise ValueError(f"frame index {frame} out of range: expected 0 to {self.dof}, or 'tool'")
+                raise ValueError(
+                    f"frame index {frame} out of range: expected 0 to {self.dof}, or 'tool'"
+                )
             return f"frame{int(frame)}"
-        raise TypeError(f"frame must be an index 0..{self.dof}, a frame name or None, got {type(frame).__name__}")
+        raise TypeError(
+            f"frame must be an index 0..{self.dof}, a frame name or None, got {type(frame).__name__}"
+        )
 
     def fk(self, q, frame=None) -> np.ndarray:
         """Pose of ``frame`` (default the tool): ``(4, 4)``, or ``(N, 4, 4)`` for a batch."""
@@ -139,7 +156,9 @@ class NumericRobot:
         if q.ndim == 2:
             return self._batch.poses(q, [name])[:, 0]
         self._pin.forwardKinematics(self.model, self.data, q)
-        return self._pin.updateFramePlacement(self.model, self.data, self._frame_ids[name]).homogeneous
+        return self._pin.updateFramePlacement(
+            self.model, self.data, self._frame_ids[name]
+        ).homogeneous
 
     def frames(self, q) -> np.ndarray:
         """Poses of every chain frame in ``frame_names`` order ({0}..{n}, then the tool).
@@ -153,13 +172,17 @@ class NumericRobot:
     def jacobian(self, q, frame=None) -> np.ndarray:
         """Geometric Jacobian of the origin of ``frame``: ``(6, dof)`` or ``(N, 6, dof)``."""
         if frame is None and _plain_vectors(self._shape, q) and _finite_vector(q):
-            J = self._pin.computeFrameJacobian(self.model, self.data, q, self._tool_id, self._world_aligned)
+            J = self._pin.computeFrameJacobian(
+                self.model, self.data, q, self._tool_id, self._world_aligned
+            )
             return J if self.dof > 1 else J.reshape(6, 1)  # eigenpy returns (6,) for one column
         q = _as_state(q, "q", self.dof)
         name = self._frame_name(frame)
         if q.ndim == 2:
             return self._batch.jacobian(q, name)
-        J = self._pin.computeFrameJacobian(self.model, self.data, q, self._frame_ids[name], self._world_aligned)
+        J = self._pin.computeFrameJacobian(
+            self.model, self.data, q, self._frame_ids[name], self._world_aligned
+        )
         return J.reshape(6, self.dof)
 
     # ------------------------------------------------------------------ dynamics
@@ -203,7 +226,14 @@ class NumericRobot:
         if self._pool is None or self._pool.size() != threads:
             self._pool = self._pin.ModelPool(self.model, threads)
         tau = np.empty((self.dof, q.shape[0]), order="F")
-        self._pin.rneaInParallel(threads, self._pool, np.asfortranarray(q.T), np.asfortranarray(qd.T), np.asfortranarray(qdd.T), tau)
+        self._pin.rneaInParallel(
+            threads,
+            self._pool,
+            np.asfortranarray(q.T),
+            np.asfortranarray(qd.T),
+            np.asfortranarray(qdd.T),
+            tau,
+        )
         return tau.T.copy()
 
     def aba(self, q, qd, tau) -> np.ndarray:
@@ -233,7 +263,9 @@ class NumericRobot:
         q, qd = self._states(("q", q), ("qd", qd))
 
         def coriolis(model, data, q_row, qd_row):
-            return self._pin.computeCoriolisMatrix(model, data, q_row, qd_row).reshape(self.dof, self.dof)
+            return self._pin.computeCoriolisMatrix(model, data, q_row, qd_row).reshape(
+                self.dof, self.dof
+            )
 
         return self._per_configuration(coriolis, q, qd)
 

@@ -14,7 +14,18 @@ from moro.abc import q1, q2, q3, q4, q5, q6
 from moro.core import Robot
 from moro.transformations import htmtra
 
-__all__ = ["planar_2r", "puma560", "stanford", "ur5", "ur5e", "ur10", "panda", "available", "load", "urdf_path"]
+__all__ = [
+    "available",
+    "load",
+    "panda",
+    "planar_2r",
+    "puma560",
+    "stanford",
+    "ur5",
+    "ur5e",
+    "ur10",
+    "urdf_path",
+]
 
 q7 = dynamicsymbols("q_7")
 
@@ -78,7 +89,14 @@ def _universal_robot(a, d) -> Robot:
     """A Universal Robots arm from its published standard-DH ``a`` and ``d`` (limits +-2 pi)."""
     alphas = (pi / 2, 0, 0, pi / 2, -pi / 2, 0)
     joints = (q1, q2, q3, q4, q5, q6)
-    names = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
+    names = [
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ]
     robot = Robot(*zip(a, alphas, d, joints), joint_names=names)
     robot.joint_limits = [(-2 * pi, 2 * pi)] * 6
     return robot
@@ -86,7 +104,9 @@ def _universal_robot(a, d) -> Robot:
 
 def ur5() -> Robot:
     """Universal Robots UR5 (CB3), manufacturer's standard DH; the tip is the ``tool0`` flange."""
-    return _universal_robot((0, -0.425, -0.39225, 0, 0, 0), (0.089159, 0, 0, 0.10915, 0.09465, 0.0823))
+    return _universal_robot(
+        (0, -0.425, -0.39225, 0, 0, 0), (0.089159, 0, 0, 0.10915, 0.09465, 0.0823)
+    )
 
 
 def ur5e() -> Robot:
@@ -128,7 +148,7 @@ def panda() -> Robot:
 def available() -> dict[str, list[str]]:
     """Robot names by kind: ``"catalogue"`` (the DH functions of this module) and
     ``"example-robot-data"`` (the serial arms :func:`load` imports from that package's URDFs)."""
-    from moro._example_robot_data import ROBOTS
+    from moro._io.example_robot_data import ROBOTS
 
     return {"catalogue": list(CATALOGUE), "example-robot-data": list(ROBOTS)}
 
@@ -137,9 +157,9 @@ def load(name: str) -> Robot:
     """The example-robot-data arm ``name`` as a DH robot (standard DH), from its URDF.
 
     The file is found through the installed package's metadata; the chain runs from the arm's
-    base to its tip as listed in :mod:`moro._example_robot_data`. See :func:`moro.urdf.robot_from_urdf`.
+    base to its tip as listed in :mod:`moro._io.example_robot_data`. See :func:`moro.urdf.robot_from_urdf`.
     """
-    from moro._example_robot_data import example_robot
+    from moro._io.example_robot_data import example_robot
     from moro.urdf import robot_from_urdf
 
     example_robot(name)
@@ -155,6 +175,6 @@ def urdf_path(name: str):
     Found through the installed package's metadata, e.g. for meshes in
     ``RobotVisualizer.plot(..., backend="meshcat", urdf=urdf_path("panda"))``.
     """
-    from moro._example_robot_data import urdf_path as located
+    from moro._io.example_robot_data import urdf_path as located
 
     return located(name)

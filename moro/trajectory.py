@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moro._time_series import TimeSampled
+from moro._display.time_series import TimeSampled
 
 __all__ = [
     "JointTrajectory",

@@ -11,7 +11,7 @@ show. Only the file ``path`` is written.
 
 Import (:func:`robot_from_urdf`, also ``Robot.from_urdf``): the serial chain from ``base_link``
 to ``tip_link`` becomes DH rows (standard, or modified on request) by the line-geometry
-construction of :mod:`moro._dh_from_axes` (the choices for parallel, intersecting and
+construction of :mod:`moro._io.dh_from_axes` (the choices for parallel, intersecting and
 coincident axes are listed there). Fixed joints are folded into the placements; fixed joints
 may be walked backwards (child to parent) between ``base_link`` and the first movable joint, so
 a UR's ``base`` frame can be the base. ``base`` is frame {0} in the ``base_link`` frame,
@@ -34,7 +34,7 @@ import numpy as np
 from sympy import Float, Integer, Matrix, pi
 from sympy.physics.vector import dynamicsymbols
 
-from moro._dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
+from moro._io.dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
 from moro.chain import Inertial
 from moro.core import Robot
 
@@ -61,7 +61,7 @@ def robot_to_urdf(robot: Robot, path=None, *, parameters=None, name: str | None 
     ``parameters`` maps the robot's non-joint symbols to numbers; ``name`` is the URDF robot
     name (default ``"moro_robot"``).
     """
-    from moro._robot_chain import robot_chain
+    from moro._model.robot_chain import robot_chain
     from moro.adapters.urdf import chain_to_urdf
 
     if name is None:
@@ -79,7 +79,7 @@ def robot_to_urdf(robot: Robot, path=None, *, parameters=None, name: str | None 
 # ---------------------------------------------------------------------- reading the source
 def _read_source(source) -> tuple[bytes, str, str | None, str | None]:
     """``(document, label, default base_link, default tip_link)`` of a path, text or robot name."""
-    from moro import _example_robot_data as erd
+    from moro._io import example_robot_data as erd
 
     if isinstance(source, (bytes, bytearray)):
         return bytes(source), "URDF text", None, None

@@ -15,7 +15,7 @@ import numpy as np
 import sympy
 from sympy import Basic, Matrix, MatrixBase, eye, pi, sympify
 
-from moro._validation import three_vector
+from moro._model.checks import three_vector
 from moro.transformations import _zero_state, is_homogeneous_transform, is_rotation_matrix
 
 __all__ = [

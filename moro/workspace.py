@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moro._numeric_values import checked_parameters, missing_values_error
-from moro._progress import ProgressBar
-from moro._validation import joint_limit_pairs
+from moro._display.progress import ProgressBar
+from moro._model.checks import joint_limit_pairs
+from moro._model.parameters import checked_parameters, missing_values_error
 from moro.core import Robot
 from moro.numeric import NumericRobot
 
@@ -110,7 +110,7 @@ class Workspace:
         return tuple((float(a), float(b)) for a, b in zip(low, high))
 
     def _repr_html_(self) -> str:
-        from moro._html import fields_table
+        from moro._display.html import fields_table
 
         return fields_table(self, ("samples", "dof", "seed", "bounds"))
 
@@ -129,7 +129,7 @@ def _checked_seed(seed):
         return None
     if isinstance(seed, (bool, np.bool_)):
         message = f"seed must be None or an integer, got the Boolean {seed!r}"
-        raise ValueError(message)  # noqa: TRY004 (the contract asks for ValueError)
+        raise ValueError(message)
     if not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be None or an integer, got {type(seed).__name__} {seed!r}")
     if seed < 0:

@@ -75,7 +75,11 @@ class ReferenceArm:
         """Joint torques by recursive Newton-Euler, every vector in world coordinates."""
         frames, axes = self.kinematics(q)
         n = len(self.rows)
-        g = np.zeros(3) if (not gravity or self.gravity is None) else np.asarray(self.gravity, float)
+        g = (
+            np.zeros(3)
+            if (not gravity or self.gravity is None)
+            else np.asarray(self.gravity, float)
+        )
         kinds = [row[4] for row in self.rows]
         omega, alpha = np.zeros(3), np.zeros(3)
         a_point, point = -g, frames[0][:3, 3]  # acceleration of a point of the base (gravity trick)
@@ -103,8 +107,13 @@ class ReferenceArm:
             z, o = axes[i]
             c, I, w = coms[i], inertias[i], omegas[i]
             new_force = self.masses[i] * a_coms[i] + force
-            moment = (moment + np.cross(next_point - c, force) - np.cross(o - c, new_force)
-                      + I @ alphas[i] + np.cross(w, I @ w))
+            moment = (
+                moment
+                + np.cross(next_point - c, force)
+                - np.cross(o - c, new_force)
+                + I @ alphas[i]
+                + np.cross(w, I @ w)
+            )
             force, next_point = new_force, o
             tau[i] = z @ (moment if kinds[i] == "r" else force)
         return tau

@@ -121,7 +121,9 @@ def test_fk_prints_the_published_ur5_pose(capsys, ur5_file):
 def test_fk_in_degrees_with_commas_and_of_a_dh_frame(capsys):
     status, out, _ = _run(capsys, "fk", "panda", "--q", "0,-45,0,-135,0,90,45", "--deg")
     assert status == 0
-    np.testing.assert_allclose(_printed_pose(out)[:3, 3], ref.PANDA_POSES["ready"][2], atol=ref.PUBLISHED_TOLERANCE)
+    np.testing.assert_allclose(
+        _printed_pose(out)[:3, 3], ref.PANDA_POSES["ready"][2], atol=ref.PUBLISHED_TOLERANCE
+    )
     status, out, _ = _run(capsys, "fk", "planar_2r", "--q", "0.5", "0.25", "--frame", "1")
     assert status == 0 and "pose of the frame 1" in out
     np.testing.assert_allclose(_printed_pose(out)[:2, 3], [np.cos(0.5), np.sin(0.5)], atol=1e-6)
@@ -162,7 +164,7 @@ def test_bad_arguments_print_one_line_and_exit_non_zero(capsys, argv, status, me
 
 
 def test_a_branching_urdf_file_without_tip_lists_the_tips(capsys, tmp_path):
-    from moro._example_robot_data import urdf_path
+    from moro._io.example_robot_data import urdf_path
 
     code, _, err = _run(capsys, "info", str(urdf_path("ur5")))
     assert code == 1 and err.count("\n") == 1 and "'base', 'ee_link', 'tool0'" in err

@@ -338,7 +338,9 @@ def test_symbolic_parameters_work_end_to_end():
         state_derivative(numeric, 0.0, [0.3, 0.5]),
     )
     a = simulate(symbolic, (0, 0.5), 0.3, parameters=VALUES)
-    assert symbolic.masses == [m1] and symbolic.gravity[1] == -g  # parameters never mutate the robot
+    assert (
+        symbolic.masses == [m1] and symbolic.gravity[1] == -g
+    )  # parameters never mutate the robot
     b = simulate(numeric, (0, 0.5), 0.3)
     np.testing.assert_array_equal(a.t, b.t)
     close(a.q, b.q)

@@ -17,7 +17,7 @@ import pytest
 import sympy
 
 from moro import Robot, robots
-from moro._example_robot_data import (
+from moro._io.example_robot_data import (
     ROBOTS,
     example_robot,
     package_directory,

@@ -586,7 +586,7 @@ def test_robot_like_pose_ik_and_modified_dh_ccd():
 
 @pytest.mark.parametrize("make", [robots.puma560, robots.panda], ids=["standard", "modified"])
 def test_ccd_joint_axes_are_the_symbolic_ones(make):
-    from moro._numeric_model import numeric_model
+    from moro._numeric.resolver import numeric_model
 
     robot = make()
     q = np.linspace(-0.8, 0.9, robot.dof)
@@ -754,7 +754,7 @@ def test_wrap_around_reaches_a_target_across_the_seam(arm):
 
 
 def test_joint_box_wrap_rule():
-    from moro._ik_solvers import JointBox
+    from moro._ik.solvers import JointBox
 
     box = JointBox(
         np.array([-1.0, -math.pi, 0.0, 0.0]),
@@ -811,7 +811,7 @@ def _failing_puma_case():
 
 def _recorded_solve(monkeypatch, robot, target, q0, **options):
     """Solve with every kernel run recorded: (kernel name, start q, settings, give_up, attempt)."""
-    from moro import _ik_solvers
+    from moro._ik import solvers as _ik_solvers
 
     runs = []
 
@@ -833,8 +833,8 @@ def _recorded_solve(monkeypatch, robot, target, q0, **options):
 
 
 def test_restarts_follow_the_documented_policy(monkeypatch):
-    from moro import _ik_restarts as policy
-    from moro import _ik_solvers
+    from moro._ik import restarts as policy
+    from moro._ik import solvers as _ik_solvers
 
     # a case found by search whose solve runs every branch: restart 1, a polish, probes
     puma = robots.puma560()
@@ -918,7 +918,7 @@ def test_restarts_help_and_zero_restarts_is_the_plain_solve(monkeypatch):
 
 
 def test_attempts_before_a_restart_give_up_early():
-    from moro._ik_solvers import GIVE_UP_FACTOR, GIVE_UP_ITERATIONS, GIVE_UP_WINDOW, _StopRules
+    from moro._ik.solvers import GIVE_UP_FACTOR, GIVE_UP_ITERATIONS, GIVE_UP_WINDOW, _StopRules
     from moro.inverse_kinematics import _settings
 
     settings = _settings("lm", None, 1.0, 0.5, 0.0, 1e-12, 5, ik.MSG_STAGNATED_POSE_ERROR)
@@ -1166,7 +1166,7 @@ def test_model_cache_does_not_keep_the_numeric_robot_alive():
     import gc
     import weakref
 
-    from moro import _numeric_model
+    from moro._numeric import resolver as _numeric_model
 
     robot = robots.planar_2r()
     solve_position_ik(robot, TARGET, [0.1, 0.1])
@@ -1186,7 +1186,7 @@ def test_cache_callback_survives_module_teardown(monkeypatch):
     import gc
     import sys
 
-    from moro import _numeric_model
+    from moro._numeric import resolver as _numeric_model
 
     class Owner:
         pass

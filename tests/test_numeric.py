@@ -22,7 +22,9 @@ from sympy import Matrix, Symbol, lambdify, pi
 from moro import Robot
 from moro.transformations import dh
 
-SETTINGS = settings(max_examples=110, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+SETTINGS = settings(
+    max_examples=110, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck)
+)
 TOL = 1e-9
 ALPHAS = [0.0, np.pi / 2, -np.pi / 2, np.pi]
 
@@ -77,7 +79,9 @@ def random_arms(draw, max_dof=7, dynamics=False, symbolic=False):
         q = Symbol(f"q{i + 1}")
         variables.append(q)
         rows.append((a, alpha, d, theta, kind))
-        symbolic_rows.append((a, alpha, d, q + theta, kind) if kind == "r" else (a, alpha, q + d, theta, kind))
+        symbolic_rows.append(
+            (a, alpha, d, q + theta, kind) if kind == "r" else (a, alpha, q + d, theta, kind)
+        )
     base = _transform(rng, usual_geometry) if draw(st.booleans()) else None
     tool = _transform(rng, usual_geometry) if draw(st.booleans()) else None
     robot = Robot(*symbolic_rows, convention=convention, base=base, tool=tool)
@@ -95,8 +99,15 @@ def random_arms(draw, max_dof=7, dynamics=False, symbolic=False):
 
 
 def _configurations(robot, rng, count=3) -> np.ndarray:
-    return np.array([[rng.uniform(-np.pi, np.pi) if k == "r" else rng.uniform(-0.5, 0.5) for k in robot.joint_types]
-                     for _ in range(count)])
+    return np.array(
+        [
+            [
+                rng.uniform(-np.pi, np.pi) if k == "r" else rng.uniform(-0.5, 0.5)
+                for k in robot.joint_types
+            ]
+            for _ in range(count)
+        ]
+    )
 
 
 @settings(max_examples=50, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
@@ -104,7 +115,9 @@ def _configurations(robot, rng, count=3) -> np.ndarray:
 def test_frames_and_jacobian_equal_the_symbolic_model_and_the_reference(case):
     robot, arm, rng = case
     numeric = robot.numeric()
-    symbolic = lambdify(robot.qs, [robot.T_i0(i) for i in range(robot.dof + 1)] + [robot.T, robot.J])
+    symbolic = lambdify(
+        robot.qs, [robot.T_i0(i) for i in range(robot.dof + 1)] + [robot.T, robot.J]
+    )
     Q = _configurations(robot, rng)
     for q in Q:
         *frames_sym, T_sym, J_sym = (np.array(x, dtype=float) for x in symbolic(*q))
@@ -155,14 +168,21 @@ def test_dynamics_equal_newton_euler_reference(case):
         np.testing.assert_allclose(M, arm.mass_matrix(q), atol=TOL)
         np.testing.assert_allclose(M, M.T, atol=1e-14)
         assert np.linalg.eigvalsh(M).min() > 0
-        np.testing.assert_allclose(numeric.gravity(q), arm.rnea(q, np.zeros(n), np.zeros(n)), atol=TOL)
-        np.testing.assert_allclose(numeric.coriolis_matrix(q, qd) @ qd,
-                                   arm.rnea(q, qd, np.zeros(n), gravity=False), atol=TOL)
+        np.testing.assert_allclose(
+            numeric.gravity(q), arm.rnea(q, np.zeros(n), np.zeros(n)), atol=TOL
+        )
+        np.testing.assert_allclose(
+            numeric.coriolis_matrix(q, qd) @ qd,
+            arm.rnea(q, qd, np.zeros(n), gravity=False),
+            atol=TOL,
+        )
         tau = numeric.rnea(q, qd, qdd)
         np.testing.assert_allclose(tau, arm.rnea(q, qd, qdd), atol=TOL)
         np.testing.assert_allclose(numeric.nle(q, qd), arm.rnea(q, qd, np.zeros(n)), atol=TOL)
         np.testing.assert_allclose(numeric.aba(q, qd, tau), qdd, atol=1e-8)
-        np.testing.assert_allclose(numeric.rnea(q, np.zeros(n), np.zeros(n)), numeric.gravity(q), atol=1e-12)
+        np.testing.assert_allclose(
+            numeric.rnea(q, np.zeros(n), np.zeros(n)), numeric.gravity(q), atol=1e-12
+        )
         # Mdot - 2C is skew-symmetric (Mdot by central differences along qd)
         h = 1e-6
         M_dot = (numeric.mass_matrix(q + h * qd) - numeric.mass_matrix(q - h * qd)) / (2 * h)
@@ -178,10 +198,20 @@ def test_dynamics_batches_equal_single_calls(case):
     N = 70  # above the threshold where rnea switches to Pinocchio's parallel pool
     Q = np.array([_configurations(robot, rng, 1)[0] for _ in range(N)])
     QD, QDD = rng.uniform(-1, 1, (2, N, robot.dof))
-    np.testing.assert_allclose(numeric.rnea(Q, QD, QDD), [numeric.rnea(*x) for x in zip(Q, QD, QDD)], atol=1e-10)
-    np.testing.assert_allclose(numeric.aba(Q[:5], QD[:5], QDD[:5]), [numeric.aba(*x) for x in zip(Q[:5], QD[:5], QDD[:5])], atol=1e-10)
-    np.testing.assert_allclose(numeric.mass_matrix(Q[:5]), [numeric.mass_matrix(x) for x in Q[:5]], atol=1e-12)
-    np.testing.assert_allclose(numeric.gravity(Q[:5]), [numeric.gravity(x) for x in Q[:5]], atol=1e-12)
+    np.testing.assert_allclose(
+        numeric.rnea(Q, QD, QDD), [numeric.rnea(*x) for x in zip(Q, QD, QDD)], atol=1e-10
+    )
+    np.testing.assert_allclose(
+        numeric.aba(Q[:5], QD[:5], QDD[:5]),
+        [numeric.aba(*x) for x in zip(Q[:5], QD[:5], QDD[:5])],
+        atol=1e-10,
+    )
+    np.testing.assert_allclose(
+        numeric.mass_matrix(Q[:5]), [numeric.mass_matrix(x) for x in Q[:5]], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        numeric.gravity(Q[:5]), [numeric.gravity(x) for x in Q[:5]], atol=1e-12
+    )
 
 
 def test_numeric_is_cached_per_parameter_set_and_reset_by_setters():
@@ -250,7 +280,10 @@ BAD_STATES = [
 
 
 @pytest.mark.parametrize(("value", "error", "fragment"), BAD_STATES)
-@pytest.mark.parametrize("method", ["fk", "jacobian", "frames", "rnea", "aba", "mass_matrix", "gravity", "nle", "coriolis_matrix"])
+@pytest.mark.parametrize(
+    "method",
+    ["fk", "jacobian", "frames", "rnea", "aba", "mass_matrix", "gravity", "nle", "coriolis_matrix"],
+)
 def test_bad_states_raise_before_pinocchio(method, value, error, fragment):
     numeric = _planar().numeric()
     arity = {"rnea": 3, "aba": 3, "nle": 2, "coriolis_matrix": 2}.get(method, 1)
@@ -269,13 +302,16 @@ def test_bad_velocity_is_named_and_shapes_must_agree():
         numeric.rnea(np.zeros((3, 2)), np.zeros(2), np.zeros(2))
 
 
-@pytest.mark.parametrize(("frame", "error", "fragment"), [
-    (3, ValueError, "frame index 3 out of range: expected 0 to 2"),
-    (-1, ValueError, "out of range"),
-    ("elbow", ValueError, "'elbow' is not a frame"),
-    (1.0, TypeError, "frame must be"),
-    (True, TypeError, "frame must be"),
-])
+@pytest.mark.parametrize(
+    ("frame", "error", "fragment"),
+    [
+        (3, ValueError, "frame index 3 out of range: expected 0 to 2"),
+        (-1, ValueError, "out of range"),
+        ("elbow", ValueError, "'elbow' is not a frame"),
+        (1.0, TypeError, "frame must be"),
+        (True, TypeError, "frame must be"),
+    ],
+)
 def test_bad_frames(frame, error, fragment):
     numeric = _planar().numeric()
     with pytest.raises(error) as info:
@@ -321,7 +357,9 @@ def test_symbolic_dynamic_parameters_resolve_through_parameters():
     robot.masses = [m1, m2]
     robot.gravity = (0, -g, 0)
     numeric = robot.numeric({m1: 1.0, m2: 1.0, g: 9.81})
-    np.testing.assert_allclose(numeric.gravity([0, 0]), _planar().numeric().gravity([0, 0]), atol=1e-12)
+    np.testing.assert_allclose(
+        numeric.gravity([0, 0]), _planar().numeric().gravity([0, 0]), atol=1e-12
+    )
 
 
 # ----------------------------------------------------------------------------- references
@@ -330,10 +368,18 @@ def test_puma560_reference_values():
 
     numeric = robots.puma560().numeric()
     qn, qz = (np.array(q, dtype=float) for q in (ref.PUMA_QN, ref.PUMA_QZ))
-    np.testing.assert_allclose(numeric.gravity(qn), ref.PUMA_GRAVITY_QN, atol=ref.PUBLISHED_TOLERANCE)
-    np.testing.assert_allclose(numeric.gravity(qz), ref.PUMA_GRAVITY_QZ, atol=ref.PUBLISHED_TOLERANCE)
-    np.testing.assert_allclose(numeric.jacobian(qn), ref.PUMA_JACOBIAN_QN, atol=ref.PUBLISHED_TOLERANCE)
-    np.testing.assert_allclose(numeric.fk(qz)[:3, 3], ref.PUMA_FK_QZ_POSITION, atol=ref.PUBLISHED_TOLERANCE)
+    np.testing.assert_allclose(
+        numeric.gravity(qn), ref.PUMA_GRAVITY_QN, atol=ref.PUBLISHED_TOLERANCE
+    )
+    np.testing.assert_allclose(
+        numeric.gravity(qz), ref.PUMA_GRAVITY_QZ, atol=ref.PUBLISHED_TOLERANCE
+    )
+    np.testing.assert_allclose(
+        numeric.jacobian(qn), ref.PUMA_JACOBIAN_QN, atol=ref.PUBLISHED_TOLERANCE
+    )
+    np.testing.assert_allclose(
+        numeric.fk(qz)[:3, 3], ref.PUMA_FK_QZ_POSITION, atol=ref.PUBLISHED_TOLERANCE
+    )
 
 
 @pytest.mark.parametrize("name", ref.UR5_POSES)
@@ -355,10 +401,13 @@ def _example_robot_data_urdf(relative: str) -> str:
     raise FileNotFoundError(relative)
 
 
-@pytest.mark.parametrize(("factory", "urdf", "base_frame", "tip_frame"), [
-    ("ur5", "ur_description/urdf/ur5_robot.urdf", "base", "tool0"),
-    ("panda", "panda_description/urdf/panda.urdf", "universe", "panda_link8"),
-])
+@pytest.mark.parametrize(
+    ("factory", "urdf", "base_frame", "tip_frame"),
+    [
+        ("ur5", "ur_description/urdf/ur5_robot.urdf", "base", "tool0"),
+        ("panda", "panda_description/urdf/panda.urdf", "universe", "panda_link8"),
+    ],
+)
 def test_dh_tables_equal_the_example_robot_data_urdfs(factory, urdf, base_frame, tip_frame):
     import pinocchio as pin
 

@@ -7,7 +7,7 @@ import io
 import pytest
 
 from moro import robots
-from moro._progress import ProgressBar
+from moro._display.progress import ProgressBar
 from moro.workspace import sample_workspace
 
 

@@ -87,13 +87,17 @@ def test_puma560_jacobian_at_qn():
 
 
 # ---------------------------------------------------------------------------- UR5
-@pytest.mark.parametrize(("q", "rotation", "position"), list(UR5_POSES.values()), ids=list(UR5_POSES))
+@pytest.mark.parametrize(
+    ("q", "rotation", "position"), list(UR5_POSES.values()), ids=list(UR5_POSES)
+)
 def test_ur5_fk(q, rotation, position):
     check_pose(ur5(), q, np.array(rotation, dtype=float), position)
 
 
 # ---------------------------------------------------------------------------- Panda
-@pytest.mark.parametrize(("q", "rotation", "position"), list(PANDA_POSES.values()), ids=list(PANDA_POSES))
+@pytest.mark.parametrize(
+    ("q", "rotation", "position"), list(PANDA_POSES.values()), ids=list(PANDA_POSES)
+)
 def test_panda_flange(q, rotation, position):
     robot = panda()
     assert robot.convention == "modified" and robot.dof == 7

@@ -632,11 +632,17 @@ def test_puma_gravity_torques_match_the_reference(puma):
     # shared/spec/reference-robots.md: holding torques, g = 9.81 along -z of the base
     G = puma.gravity_vector()
     qn, tolerance = list(ref.PUMA_QN), ref.PUBLISHED_TOLERANCE
-    np.testing.assert_allclose(evaluate(G, state_values(puma, qn)).ravel(), ref.PUMA_GRAVITY_QN, atol=tolerance)
     np.testing.assert_allclose(
-        evaluate(G, state_values(puma, list(ref.PUMA_QZ))).ravel(), ref.PUMA_GRAVITY_QZ, atol=tolerance
+        evaluate(G, state_values(puma, qn)).ravel(), ref.PUMA_GRAVITY_QN, atol=tolerance
     )
-    assert G.subs(dict(zip(puma.qs, qn)))[1].evalf() == pytest.approx(ref.PUMA_GRAVITY_QN[1], abs=tolerance)
+    np.testing.assert_allclose(
+        evaluate(G, state_values(puma, list(ref.PUMA_QZ))).ravel(),
+        ref.PUMA_GRAVITY_QZ,
+        atol=tolerance,
+    )
+    assert G.subs(dict(zip(puma.qs, qn)))[1].evalf() == pytest.approx(
+        ref.PUMA_GRAVITY_QN[1], abs=tolerance
+    )
 
 
 @pytest.mark.slow
@@ -755,7 +761,7 @@ def test_symbolic_6r_inverse_dynamics_takes_seconds():
 def test_trig_polynomials_cancel_identities_and_keep_number_kinds():
     from sympy import Dummy, sqrt
 
-    from moro._trig_polynomial import Inexact, TrigAlgebra
+    from moro._symbolic.trig_polynomial import Inexact, TrigAlgebra
 
     x, y, a = Dummy("x"), Dummy("y"), symbols("a", real=True)
     algebra = TrigAlgebra([x, y])

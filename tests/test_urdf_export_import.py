@@ -21,7 +21,7 @@ from sympy import Matrix, pi
 from sympy.physics.vector import dynamicsymbols
 
 from moro import Robot, robots
-from moro._example_robot_data import urdf_path
+from moro._io.example_robot_data import urdf_path
 from moro.urdf import robot_from_urdf
 
 TOL = 1e-9
@@ -318,7 +318,9 @@ def test_panda_urdf_in_modified_dh_is_the_published_table_with_the_flange_as_too
     assert standard.convention == "standard"
     q_ready, _, flange = ref.PANDA_POSES["ready"]
     q = np.array(q_ready, dtype=float)
-    np.testing.assert_allclose(standard.numeric().fk(q)[:3, 3], flange, atol=ref.PUBLISHED_TOLERANCE)
+    np.testing.assert_allclose(
+        standard.numeric().fk(q)[:3, 3], flange, atol=ref.PUBLISHED_TOLERANCE
+    )
 
 
 def test_inertials_move_into_the_dh_frames():

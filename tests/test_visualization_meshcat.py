@@ -33,7 +33,7 @@ from _chromium import (  # noqa: F401 (output_folder is a fixture)
 
 import moro.robots
 from moro import Robot
-from moro._example_robot_data import urdf_path
+from moro._io.example_robot_data import urdf_path
 from moro.abc import q1, q2
 from moro.visualization import RobotVisualizer, VisualizationStyle, _meshcat, evaluate_robot
 from moro.visualization._scene import frame_indices

@@ -144,7 +144,7 @@ def _real_number(value, what: str) -> float:
             raise ValueError(f"{what} must be real, got the complex number {number}")
         value = number.real
     if isinstance(value, (complex, np.complexfloating)):
-        raise ValueError(f"{what} must be real, got the complex number {value}")  # noqa: TRY004 (contract)
+        raise ValueError(f"{what} must be real, got the complex number {value}")
     try:
         number = float(value)
     except (TypeError, ValueError) as error:
@@ -190,7 +190,7 @@ def split_values(robot, num_vals, parameters=None) -> tuple[np.ndarray, dict]:
     A mapping's keys that are joint variables (``robot.qs``) give ``q``; its other keys join
     ``parameters`` (the mapping wins on a clash). A vector is ``q`` itself, in ``robot.qs`` order.
     """
-    from moro._numeric_values import checked_parameters, missing_values_error
+    from moro._model.parameters import checked_parameters, missing_values_error
 
     extra = checked_parameters(parameters)
     qs = robot.qs
@@ -309,7 +309,7 @@ def evaluate_configurations(
     robot, configurations: list[tuple[np.ndarray, dict]]
 ) -> list[SceneData]:
     """Scenes of many ``(q, parameters)`` pairs, batched per parameter set."""
-    from moro._numeric_values import checked_parameters
+    from moro._model.parameters import checked_parameters
 
     scenes: list = [None] * len(configurations)
     groups: dict = {}

@@ -180,7 +180,7 @@ class RobotVisualizer:
         repetitions=1,
         title="moro robot",
     ):
-        from moro._numeric_values import checked_parameters
+        from moro._model.parameters import checked_parameters
         from moro.visualization import _meshcat
 
         style = checked_style(style)

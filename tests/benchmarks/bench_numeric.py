@@ -30,8 +30,10 @@ def batch_time(function, repeat=7) -> float:
 
 def main() -> None:
     rng = np.random.default_rng(0)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}, Pinocchio {pin.__version__}, NumPy {np.__version__}")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, Pinocchio {pin.__version__}, NumPy {np.__version__}"
+    )
     ur5 = robots.ur5()
     puma = robots.puma560()
     n_ur5 = ur5.numeric()
@@ -46,13 +48,23 @@ def main() -> None:
         return data.oMf[tool].homogeneous
 
     def raw_jacobian():
-        return pin.computeFrameJacobian(model, data, q, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return pin.computeFrameJacobian(
+            model, data, q, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
 
     rows = [
         ("fk (UR5)", raw_fk, lambda: n_ur5.fk(q)),
         ("jacobian (UR5)", raw_jacobian, lambda: n_ur5.jacobian(q)),
-        ("rnea (Puma 560)", lambda: pin.rnea(dmodel, ddata, q, qd, qdd), lambda: n_puma.rnea(q, qd, qdd)),
-        ("aba (Puma 560)", lambda: pin.aba(dmodel, ddata, q, qd, qdd), lambda: n_puma.aba(q, qd, qdd)),
+        (
+            "rnea (Puma 560)",
+            lambda: pin.rnea(dmodel, ddata, q, qd, qdd),
+            lambda: n_puma.rnea(q, qd, qdd),
+        ),
+        (
+            "aba (Puma 560)",
+            lambda: pin.aba(dmodel, ddata, q, qd, qdd),
+            lambda: n_puma.aba(q, qd, qdd),
+        ),
     ]
     print("\nper call            raw pinocchio   moro     ratio")
     for name, raw, ours in rows:
@@ -62,8 +74,10 @@ def main() -> None:
     T_lambda = lambdify(ur5.qs, ur5.T, cse=True)
     J_lambda = lambdify(ur5.qs, ur5.J, cse=True)
     print("\nagainst sympy.lambdify (UR5)   lambdify   moro    speed-up")
-    for name, lam, ours in (("T / fk", lambda: T_lambda(*q), lambda: n_ur5.fk(q)),
-                            ("J / jacobian", lambda: J_lambda(*q), lambda: n_ur5.jacobian(q))):
+    for name, lam, ours in (
+        ("T / fk", lambda: T_lambda(*q), lambda: n_ur5.fk(q)),
+        ("J / jacobian", lambda: J_lambda(*q), lambda: n_ur5.jacobian(q)),
+    ):
         t_lam, t_ours = per_call(lam, number=5000), per_call(ours)
         print(f"{name:<28} {t_lam:8.2f} us {t_ours:6.2f} us {t_lam / t_ours:7.1f}x")
 
@@ -79,7 +93,9 @@ def main() -> None:
         return out
 
     def raw_jacobian_loop():
-        return np.array([pin.computeFrameJacobian(model, data, x, tool, pin.LOCAL_WORLD_ALIGNED) for x in Q])
+        return np.array(
+            [pin.computeFrameJacobian(model, data, x, tool, pin.LOCAL_WORLD_ALIGNED) for x in Q]
+        )
 
     def raw_rnea_loop():
         return np.array([pin.rnea(dmodel, ddata, a, b, c) for a, b, c in zip(Q, QD, QDD)])
@@ -101,10 +117,16 @@ def main() -> None:
 
     print(f"\nbatch of {N:,}           raw loop    other                 moro")
     t_lam = batch_time(lambdify_fk_batch)
-    print(f"fk (UR5)            {batch_time(raw_fk_loop):8.2f} ms  lambdify {t_lam:6.2f} ms   {batch_time(lambda: n_ur5.fk(Q)):6.2f} ms")
-    print(f"jacobian (UR5)      {batch_time(raw_jacobian_loop):8.2f} ms  {'':16}   {batch_time(lambda: n_ur5.jacobian(Q)):6.2f} ms")
-    print(f"rnea (Puma 560)     {batch_time(raw_rnea_loop):8.2f} ms  parallel {batch_time(raw_rnea_parallel):6.2f} ms   "
-          f"{batch_time(lambda: n_puma.rnea(Q, QD, QDD)):6.2f} ms")
+    print(
+        f"fk (UR5)            {batch_time(raw_fk_loop):8.2f} ms  lambdify {t_lam:6.2f} ms   {batch_time(lambda: n_ur5.fk(Q)):6.2f} ms"
+    )
+    print(
+        f"jacobian (UR5)      {batch_time(raw_jacobian_loop):8.2f} ms  {'':16}   {batch_time(lambda: n_ur5.jacobian(Q)):6.2f} ms"
+    )
+    print(
+        f"rnea (Puma 560)     {batch_time(raw_rnea_loop):8.2f} ms  parallel {batch_time(raw_rnea_parallel):6.2f} ms   "
+        f"{batch_time(lambda: n_puma.rnea(Q, QD, QDD)):6.2f} ms"
+    )
 
 
 if __name__ == "__main__":

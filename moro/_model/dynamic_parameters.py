@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from sympy import ImmutableMatrix, Matrix, Symbol, diag
 
-from moro._dh_rows import to_expression
-from moro._validation import three_vector
+from moro._model.checks import three_vector
+from moro._model.dh_rows import to_expression
 
 EXPLICIT = "explicit"
 NOT_SET = "NOT SET"
@@ -52,20 +52,33 @@ class DynamicParameters:
         self._cm_positions: tuple | None = None
         self._inertias: tuple | None = None
         self._gravity: ImmutableMatrix | None = None
-        self.sources = {"masses": NOT_SET, "inertia_tensors": NOT_SET, "cm_positions": NOT_SET, "gravity": NOT_SET}
+        self.sources = {
+            "masses": NOT_SET,
+            "inertia_tensors": NOT_SET,
+            "cm_positions": NOT_SET,
+            "gravity": NOT_SET,
+        }
 
     # masses
     @property
     def masses(self) -> list:
         if self._masses is None:
-            raise ValueError("masses are not defined: set robot.masses (a sequence of numbers or symbols, or None)")
+            raise ValueError(
+                "masses are not defined: set robot.masses (a sequence of numbers or symbols, or None)"
+            )
         return list(self._masses)
 
     def set_masses(self, masses) -> None:
         if masses is None:
-            self._masses, self.sources["masses"] = tuple(generated_masses(self.dof)), "assumed (symbolic m_i)"
+            self._masses, self.sources["masses"] = (
+                tuple(generated_masses(self.dof)),
+                "assumed (symbolic m_i)",
+            )
             return
-        values = [to_expression(m, f"mass of link {k}") for k, m in enumerate(_sequence(masses, "masses"), start=1)]
+        values = [
+            to_expression(m, f"mass of link {k}")
+            for k, m in enumerate(_sequence(masses, "masses"), start=1)
+        ]
         if len(values) != self.dof:
             raise ValueError(f"Number of masses must equal the DOF ({self.dof}), got {len(values)}")
         self._masses, self.sources["masses"] = tuple(values), EXPLICIT
@@ -80,9 +93,12 @@ class DynamicParameters:
     def set_cm_positions(self, positions) -> None:
         positions = _sequence(positions, "cm_positions")
         if len(positions) != self.dof:
-            raise ValueError(f"Number of center of mass positions must equal the DOF ({self.dof}), got {len(positions)}")
+            raise ValueError(
+                f"Number of center of mass positions must equal the DOF ({self.dof}), got {len(positions)}"
+            )
         self._cm_positions = tuple(
-            ImmutableMatrix(three_vector(p, f"center of mass of link {k}")) for k, p in enumerate(positions, start=1)
+            ImmutableMatrix(three_vector(p, f"center of mass of link {k}"))
+            for k, p in enumerate(positions, start=1)
         )
         self.sources["cm_positions"] = EXPLICIT
 
@@ -90,7 +106,9 @@ class DynamicParameters:
     @property
     def inertia_tensors(self) -> list[Matrix]:
         if self._inertias is None:
-            raise ValueError("Inertia tensors are not defined: set robot.inertia_tensors (3x3 matrices, or None)")
+            raise ValueError(
+                "Inertia tensors are not defined: set robot.inertia_tensors (3x3 matrices, or None)"
+            )
         return [Matrix(I) for I in self._inertias]
 
     def set_inertia_tensors(self, tensors) -> None:
@@ -100,7 +118,9 @@ class DynamicParameters:
             return
         tensors = _sequence(tensors, "inertia_tensors")
         if len(tensors) != self.dof:
-            raise ValueError(f"Number of inertia tensors must equal the DOF ({self.dof}), got {len(tensors)}")
+            raise ValueError(
+                f"Number of inertia tensors must equal the DOF ({self.dof}), got {len(tensors)}"
+            )
         checked = []
         for k, tensor in enumerate(tensors, start=1):
             try:
@@ -110,7 +130,9 @@ class DynamicParameters:
                     f"inertia tensor of link {k} must be a 3x3 matrix, got shape {_shape(tensor)}: {tensor!r}"
                 ) from error
             if I.shape != (3, 3):
-                raise ValueError(f"inertia tensor of link {k} must be a 3x3 matrix, got shape {I.shape}")
+                raise ValueError(
+                    f"inertia tensor of link {k} must be a 3x3 matrix, got shape {I.shape}"
+                )
             checked.append(ImmutableMatrix(I))
         self._inertias, self.sources["inertia_tensors"] = tuple(checked), EXPLICIT
 
@@ -118,12 +140,16 @@ class DynamicParameters:
     @property
     def gravity(self) -> Matrix:
         if self._gravity is None:
-            raise ValueError("Gravity acceleration is not defined: set robot.gravity, e.g. (0, 0, -9.81)")
+            raise ValueError(
+                "Gravity acceleration is not defined: set robot.gravity, e.g. (0, 0, -9.81)"
+            )
         return Matrix(self._gravity)
 
     def set_gravity(self, gravity) -> None:
         try:
             vector = three_vector(gravity, "Gravity acceleration")
         except ValueError as error:
-            raise ValueError(f"Gravity acceleration must have three components, got {gravity!r}") from error
+            raise ValueError(
+                f"Gravity acceleration must have three components, got {gravity!r}"
+            ) from error
         self._gravity, self.sources["gravity"] = ImmutableMatrix(vector), EXPLICIT

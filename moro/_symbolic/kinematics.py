@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from sympy import Add, ImmutableMatrix, Matrix, Mul, cos, expand_mul, eye, sin, zeros
 
-from moro._dh_rows import DHRow
+from moro._model.dh_rows import DHRow
 
 STANDARD = "standard"
 MODIFIED = "modified"
@@ -88,7 +88,9 @@ class _RotationAccumulator:
     def matrix(self) -> Matrix:
         """The rotation so far, expanded (cached until the next rotation)."""
         if self._current is None:
-            self._current = _expanded(self._committed * elementary_rotation(self._axis, self._angle))
+            self._current = _expanded(
+                self._committed * elementary_rotation(self._axis, self._angle)
+            )
         return self._current
 
 
@@ -133,7 +135,9 @@ def _walk(motions, base: Matrix):
     return frames, joint_axes, joint_points, rotation, position
 
 
-def chain_kinematics(rows, convention: str, base: Matrix | None = None, tool: Matrix | None = None) -> ChainKinematics:
+def chain_kinematics(
+    rows, convention: str, base: Matrix | None = None, tool: Matrix | None = None
+) -> ChainKinematics:
     """Forward kinematics of ``rows`` after the 4x4 ``base``, ending with the 4x4 ``tool``."""
     motions = [("frame",)]
     for row in rows:
@@ -144,7 +148,9 @@ def chain_kinematics(rows, convention: str, base: Matrix | None = None, tool: Ma
         tool = Matrix(tool)
         position = (position + rotation.matrix * tool[:3, 3]).applyfunc(expand_mul)
         rotation.apply(tool[:3, :3])
-    return ChainKinematics(tuple(frames), tuple(joint_axes), tuple(joint_points), (rotation.matrix, position))
+    return ChainKinematics(
+        tuple(frames), tuple(joint_axes), tuple(joint_points), (rotation.matrix, position)
+    )
 
 
 def inverse_chain_pose(rows, convention: str) -> tuple[Matrix, Matrix]:

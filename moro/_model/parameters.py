@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 from sympy import Basic, Matrix, sympify
 
-from moro._dh_rows import variable_candidates
+from moro._model.dh_rows import variable_candidates
 
 
 def checked_parameters(parameters) -> dict:
@@ -21,11 +21,15 @@ def checked_parameters(parameters) -> dict:
     if parameters is None:
         return {}
     if not isinstance(parameters, Mapping):
-        raise TypeError(f"parameters must be a mapping from SymPy symbols to numbers, got {type(parameters).__name__}")
+        raise TypeError(
+            f"parameters must be a mapping from SymPy symbols to numbers, got {type(parameters).__name__}"
+        )
     checked = {}
     for key, value in parameters.items():
         if not isinstance(key, Basic):
-            raise TypeError(f"parameters keys must be SymPy symbols, got {key!r} ({type(key).__name__})")
+            raise TypeError(
+                f"parameters keys must be SymPy symbols, got {key!r} ({type(key).__name__})"
+            )
         if value is None:
             raise ValueError(f"parameters[{key}] is None; expected a real number")
         checked[key] = sympify(value)
@@ -35,9 +39,7 @@ def checked_parameters(parameters) -> dict:
 def missing_values_error(symbols) -> ValueError:
     """The error for symbols left without a value, listing them sorted by name."""
     names = ", ".join(sorted({str(s) for s in symbols}))
-    return ValueError(
-        f"no numerical value for {names}: pass them in parameters={{symbol: value}}"
-    )
+    return ValueError(f"no numerical value for {names}: pass them in parameters={{symbol: value}}")
 
 
 class NumericSubstitution:
@@ -56,7 +58,9 @@ class NumericSubstitution:
             return math.nan
         number = complex(value.evalf())
         if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
-            raise ValueError(f"{what} evaluates to the complex number {number}; expected a real number")
+            raise ValueError(
+                f"{what} evaluates to the complex number {number}; expected a real number"
+            )
         return number.real
 
     def array(self, matrix, what: str = "value") -> np.ndarray:

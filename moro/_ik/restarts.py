@@ -1,6 +1,6 @@
 """The restart policy of the inverse-kinematics solvers (``restarts=k``), as stated in the
 docstring of :mod:`moro.inverse_kinematics`; the numbers are the constants below and the
-``GIVE_UP_*`` constants of :mod:`moro._ik_solvers`.
+``GIVE_UP_*`` constants of :mod:`moro._ik.solvers`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numbers
 
 import numpy as np
 
-from moro._ik_solvers import Attempt, JointBox, Settings
+from moro._ik.solvers import Attempt, JointBox, Settings
 
 POLISH_BELOW = 1e-2  # an attempt ending below this error (not converged) is polished
 POLISH_ITERATIONS = 10
@@ -29,7 +29,7 @@ class Guesses:
     def __init__(self, random_state):
         if isinstance(random_state, (bool, np.bool_)):
             message = f"random_state must be None, an int or a numpy.random.Generator, got {random_state!r}"
-            raise ValueError(message)  # noqa: TRY004 (the contract: a bool is a ValueError)
+            raise ValueError(message)
         if random_state is not None and not isinstance(
             random_state, (numbers.Integral, np.random.Generator)
         ):

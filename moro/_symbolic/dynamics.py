@@ -7,7 +7,7 @@ frame, which is frame {0} unless the robot has a ``base`` (then, like ``robot.nu
 taken in world axes). The model is ``τ = M(q) q̈ + C(q, q̇) q̇ + G(q)``.
 
 ``M`` and ``C`` are built in canonical product-to-sum trigonometric form (``cos(2*q2 + q3)``
-rather than products of cosines, see :mod:`moro._trig_polynomial`), which is reduced by
+rather than products of cosines, see :mod:`moro._symbolic.trig_polynomial`), which is reduced by
 construction: no ``sin² + cos²`` pairs remain and no ``simplify`` runs. Potential energies and
 ``G`` keep the product form of the forward kinematics, which is already reduced. Exact input stays
 exact, floats stay floats. Results are cached until a dynamic parameter or limit is set.
@@ -31,11 +31,11 @@ from sympy import (
     numbered_symbols,
 )
 
-from moro._lagrangian_terms import InertiaTerms, JointSymbols, joint_symbols
-from moro._progress import ProgressBar
-from moro._symbolic_kinematics import sum_of_products_derivative
-from moro._symbolic_rnea import InverseDynamicsExpression, inverse_dynamics_program, numpy_function
-from moro._validation import check_index
+from moro._display.progress import ProgressBar
+from moro._model.checks import check_index
+from moro._symbolic.kinematics import sum_of_products_derivative
+from moro._symbolic.lagrangian import InertiaTerms, JointSymbols, joint_symbols
+from moro._symbolic.rnea import InverseDynamicsExpression, inverse_dynamics_program, numpy_function
 from moro.abc import t
 
 _CACHE = "symbolic_dynamics"
@@ -278,7 +278,10 @@ class SymbolicDynamics:
         return self._cached(
             "C",
             lambda: ImmutableMatrix(
-                [[self._poly_to_sympy(x) for x in row] for row in terms.coriolis(self._progress_step)]
+                [
+                    [self._poly_to_sympy(x) for x in row]
+                    for row in terms.coriolis(self._progress_step)
+                ]
             ),
         )
 
@@ -326,7 +329,9 @@ class SymbolicDynamics:
         """
         self._warn_if_static("dynamic_model")
         if progress:
-            self._with_progress(True, "dynamic model", lambda: (self._coriolis_matrix(), self._gravity_vector()))
+            self._with_progress(
+                True, "dynamic model", lambda: (self._coriolis_matrix(), self._gravity_vector())
+            )
         rates = self._rates()
         qd = ImmutableMatrix(rates)
         qdd = ImmutableMatrix([rate.diff(t) for rate in rates])
@@ -398,7 +403,7 @@ class SymbolicDynamics:
         left without a value raise ``ValueError`` ("no numerical value") naming them. Cached per
         parameter set until a dynamic parameter changes.
         """
-        from moro._numeric_values import checked_parameters, missing_values_error
+        from moro._model.parameters import checked_parameters, missing_values_error
 
         values = checked_parameters(parameters)
 

@@ -104,7 +104,7 @@ def _residual(value, name: str) -> list[float] | None:
 
 def _flag(value, name: str) -> bool:
     if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a bool, got {value!r}")  # noqa: TRY004 (contract: ValueError)
+        raise ValueError(f"{name} must be a bool, got {value!r}")
     return bool(value)
 
 
@@ -116,7 +116,7 @@ def _count(value, name: str) -> int:
 
 def _error_value(value, name: str) -> float:
     if isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a real number >= 0, got {value!r}")  # noqa: TRY004
+        raise ValueError(f"{name} must be a real number >= 0, got {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError) as error:
@@ -134,7 +134,7 @@ def _choice(value, name: str, allowed: tuple[str, ...]) -> str:
 
 def _text(value, name: str) -> str:
     if not isinstance(value, str):
-        raise ValueError(f"{name} must be a str, got {type(value).__name__}")  # noqa: TRY004
+        raise ValueError(f"{name} must be a str, got {type(value).__name__}")
     return value
 
 
@@ -150,7 +150,7 @@ def format_numbers(values) -> str:
 
 
 def _table(title: str, rows) -> str:
-    from moro._html import html_table
+    from moro._display.html import html_table
 
     return html_table(title, rows, header=("field", "value"))
 
@@ -376,7 +376,7 @@ class _TrajectoryResult:
         )
 
     def _repr_html_(self) -> str:
-        from moro._html import html_table
+        from moro._display.html import html_table
 
         header = ("point", "status", "iterations", *self._error_header, "q")
         shown = self.solutions[:_TRAJECTORY_ROWS_SHOWN]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from moro._numeric_values import NumericSubstitution, missing_values_error
+from moro._model.parameters import NumericSubstitution, missing_values_error
 from moro.chain import Chain, Inertial, NumericDHRow, dh_chain
 
 
@@ -25,14 +25,18 @@ def _numeric_rows(robot, substitution: NumericSubstitution) -> list[NumericDHRow
     return rows
 
 
-def _inertials(robot, substitution: NumericSubstitution) -> tuple[list[Inertial] | None, str | None]:
+def _inertials(
+    robot, substitution: NumericSubstitution
+) -> tuple[list[Inertial] | None, str | None]:
     try:
         masses, coms, tensors = robot.masses, robot.cm_positions, robot.inertia_tensors
     except ValueError as error:
         return None, str(error)
     dynamics = NumericSubstitution(substitution.values)
     inertials = [
-        Inertial(dynamics.number(m, f"mass of link {k}"), dynamics.array(c).ravel(), dynamics.array(I))
+        Inertial(
+            dynamics.number(m, f"mass of link {k}"), dynamics.array(c).ravel(), dynamics.array(I)
+        )
         for k, (m, c, I) in enumerate(zip(masses, coms, tensors), start=1)
     ]
     if dynamics.missing:
@@ -62,7 +66,10 @@ def robot_chain(robot, parameters=None) -> tuple[Chain, dict[str, str | None]]:
     base = substitution.array(robot.base, "base")
     tool = substitution.array(robot.tool, "tool")
     limits = [
-        (substitution.number(lo, f"joint {k} lower limit"), substitution.number(hi, f"joint {k} upper limit"))
+        (
+            substitution.number(lo, f"joint {k} lower limit"),
+            substitution.number(hi, f"joint {k} upper limit"),
+        )
         for k, (lo, hi) in enumerate(robot.joint_limits, start=1)
     ]
     continuous = robot.continuous_joints  # 1-based

@@ -49,7 +49,9 @@ def normalise_joint_type(value) -> str:
     """``str(value).strip().lower()``, which must be ``"r"`` or ``"p"``."""
     joint_type = str(value).strip().lower()
     if joint_type not in JOINT_TYPES:
-        raise ValueError(f"Invalid joint type {str(value)!r}: expected 'r' (revolute) or 'p' (prismatic)")
+        raise ValueError(
+            f"Invalid joint type {str(value)!r}: expected 'r' (revolute) or 'p' (prismatic)"
+        )
     return joint_type
 
 
@@ -75,7 +77,9 @@ def variable_candidates(expression: Basic) -> set[Expr]:
 
     The arguments of an undefined function (the ``t`` of ``q_1(t)``) are not candidates.
     """
-    functions = {f for f in expression.atoms(AppliedUndef) if all(isinstance(a, Symbol) for a in f.args)}
+    functions = {
+        f for f in expression.atoms(AppliedUndef) if all(isinstance(a, Symbol) for a in f.args)
+    }
     inside_functions = set().union(*(f.free_symbols for f in functions)) if functions else set()
     return functions | (expression.free_symbols - inside_functions)
 
@@ -86,15 +90,21 @@ def _joint_variable(entry: Expr, row_number: int, entry_name: str, joint_type: s
     where = f"row {row_number}: the {entry_name} entry of a {kind} joint"
     candidates = variable_candidates(entry)
     if not candidates:
-        raise ValueError(f"{where} must hold a joint variable (a Symbol or a function of t), got {entry}")
+        raise ValueError(
+            f"{where} must hold a joint variable (a Symbol or a function of t), got {entry}"
+        )
     unit = [v for v in candidates if entry.diff(v) == 1]
     if len(unit) != 1:
         if len(candidates) == 1:
             (v,) = candidates
             slope = entry.diff(v)
             if slope.has(v):
-                raise ValueError(f"{where} uses its joint variable {v} non-linearly in {entry}; expected {v} + constant")
-            raise ValueError(f"{where} has its joint variable {v} with coefficient {slope}; expected coefficient 1")
+                raise ValueError(
+                    f"{where} uses its joint variable {v} non-linearly in {entry}; expected {v} + constant"
+                )
+            raise ValueError(
+                f"{where} has its joint variable {v} with coefficient {slope}; expected coefficient 1"
+            )
         names = ", ".join(sorted(str(v) for v in candidates))
         raise ValueError(
             f"{where} is ambiguous: {entry} holds {names}; expected one joint variable plus a "
@@ -121,22 +131,29 @@ def parse_row(row, row_number: int) -> DHRow:
         )
     joint_type = normalise_joint_type(row[4]) if len(row) == 5 else "r"
     a, alpha, d, theta = (
-        to_expression(value, f"row {row_number}: {name}") for value, name in zip(row[:4], DH_ENTRY_NAMES)
+        to_expression(value, f"row {row_number}: {name}")
+        for value, name in zip(row[:4], DH_ENTRY_NAMES)
     )
     entry_name = "theta" if joint_type == "r" else "d"
-    variable = _joint_variable(theta if joint_type == "r" else d, row_number, entry_name, joint_type)
+    variable = _joint_variable(
+        theta if joint_type == "r" else d, row_number, entry_name, joint_type
+    )
     return DHRow(a, alpha, d, theta, joint_type, variable)
 
 
 def parse_rows(rows) -> list[DHRow]:
     """Validate all rows: each has one joint variable, used nowhere else in the table."""
     if len(rows) == 0:
-        raise ValueError("Robot needs at least one DH parameter row (a, alpha, d, theta[, joint_type])")
+        raise ValueError(
+            "Robot needs at least one DH parameter row (a, alpha, d, theta[, joint_type])"
+        )
     parsed = [parse_row(row, k) for k, row in enumerate(rows, start=1)]
     owner = {}
     for k, row in enumerate(parsed, start=1):
         if row.variable in owner:
-            raise ValueError(f"joint variable {row.variable} is used by rows {owner[row.variable]} and {k}")
+            raise ValueError(
+                f"joint variable {row.variable} is used by rows {owner[row.variable]} and {k}"
+            )
         owner[row.variable] = k
     for k, row in enumerate(parsed, start=1):
         for name, entry in zip(DH_ENTRY_NAMES, row.entries):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from moro._html import fields_table
+from moro._display.html import fields_table
 
 
 class TimeSampled:

@@ -1,7 +1,7 @@
 """The iterative inverse-kinematics kernels: Newton, Levenberg-Marquardt and CCD.
 
 They work on NumPy arrays only (q in rad or m, shape ``(dof,)``) and on a *task* from
-:mod:`moro._numeric_model` (``evaluate(q) -> (residual, error, converged)``, ``jacobian()``).
+:mod:`moro._numeric.resolver` (``evaluate(q) -> (residual, error, converged)``, ``jacobian()``).
 Inputs are validated by :mod:`moro.inverse_kinematics`; these loops only count, stop and report
 which of the message constants applies. They never raise on trouble while iterating, only for a
 non-finite evaluation at the initial guess.
@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from moro._ik_results import (
+from moro._ik.results import (
     MSG_CONVERGED,
     MSG_MAX_ITER,
     MSG_NUMERICAL_CCD,

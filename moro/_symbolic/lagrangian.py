@@ -3,7 +3,7 @@
 Each link's contribution ``M_i = m_i Jvᵀ Jv + Jwᵀ I_i Jw`` is built from the CoM Jacobian of link
 ``i`` expressed in the link's own frame {i}: there the axis and a point of joint ``k`` depend only
 on ``q_{k+1} .. q_i``, so the expressions stay small, and every product is reduced at once by
-:mod:`moro._trig_polynomial` (no ``simplify``). ``C`` comes from the Christoffel symbols of ``M``,
+:mod:`moro._symbolic.trig_polynomial` (no ``simplify``). ``C`` comes from the Christoffel symbols of ``M``,
 differentiated term by term. Joint variables are plain ``Dummy`` symbols here; the caller maps them
 back to ``q_i(t)`` and ``q̇_i``.
 """
@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 from sympy import Dummy, Expr, Matrix, cos, expand_mul, sin
 
-from moro import _symbolic_kinematics as kinematics
-from moro._dh_rows import DHRow
-from moro._trig_polynomial import (
+from moro._model.dh_rows import DHRow
+from moro._symbolic import kinematics as kinematics
+from moro._symbolic.trig_polynomial import (
     HALF,
     TrigAlgebra,
     TrigPoly,
@@ -118,7 +118,14 @@ class InertiaTerms:
     """
 
     def __init__(
-        self, rows, convention: str, symbols: JointSymbols, masses, cm_positions, inertias, on_link=None
+        self,
+        rows,
+        convention: str,
+        symbols: JointSymbols,
+        masses,
+        cm_positions,
+        inertias,
+        on_link=None,
     ):
         n = len(rows)
         self.joint_types = [row.joint_type for row in rows]

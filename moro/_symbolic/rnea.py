@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 from sympy import Expr, ImmutableMatrix, Matrix, Symbol, cos, lambdify, sin, sympify
 
-from moro._lagrangian_terms import link_geometry
+from moro._symbolic.lagrangian import link_geometry
 
 
 class InverseDynamicsExpression(NamedTuple):

@@ -39,7 +39,7 @@ def _cross_into(out: np.ndarray, a: np.ndarray, b: np.ndarray, scratch: np.ndarr
     return out
 
 
-def _cos_sin_into(buffers: "_Buffers", angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _cos_sin_into(buffers: _Buffers, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """cos and sin of ``angles`` (dof, N) from the half-angle tangent ``t = tan(angle / 2)``.
 
     ``cos = (1 - t^2) / (1 + t^2)`` and ``sin = 2 t / (1 + t^2)`` are exact identities and cost a
@@ -97,7 +97,11 @@ class BatchKinematics:
         self.frames = {}  # name -> (parent joint, R, p) in the aligned joint frame
         for frame in chain.frames:
             A = alignments[frame.parent - 1] if frame.parent > 0 else np.eye(3)
-            self.frames[frame.name] = (frame.parent, A.T @ frame.placement[:3, :3], A.T @ frame.placement[:3, 3])
+            self.frames[frame.name] = (
+                frame.parent,
+                A.T @ frame.placement[:3, :3],
+                A.T @ frame.placement[:3, 3],
+            )
 
     def _buffers(self, n: int) -> _Buffers:
         """This thread's work buffers for ``n`` rows (threads never share them)."""

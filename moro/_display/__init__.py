@@ -1,0 +1,1 @@
+"""Notebook and terminal displays: HTML tables, DH tables, progress bars, time-series summaries."""

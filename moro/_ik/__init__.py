@@ -1,0 +1,1 @@
+"""Inverse kinematics: the solver settings, tasks, iterative solvers, restart policy and results."""
