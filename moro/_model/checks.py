@@ -1,0 +1,630 @@
+"""The argument checks of every public entry point: numbers, arrays, states, transforms, limits,
+parameter mappings and dynamic parameters.
+
+Each check takes the value and the name of the argument it came in as, returns the value in its
+canonical form (a ``float``, an ``int``, a float64 array, an immutable SymPy matrix) and raises a
+:mod:`moro.errors` error whose message and attributes name the argument, the value and what was
+expected. A wrong kind of object is an :class:`~moro.errors.InvalidTypeError` unless the caller's
+contract makes it a ``ValueError`` (``wrong_type=InvalidValueError``). No other module writes its
+own ``isinstance``/``isfinite`` argument check: it calls one of these.
+
+Numeric conventions: bools are not numbers (``True`` is refused where a number goes), complex
+values and masked arrays are refused, NumPy scalars are accepted, and every number that enters is
+finite unless a check says otherwise (joint limits of continuous joints).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from sympy import Basic, Expr, ImmutableMatrix, Matrix, eye, nan, oo, sympify, zoo
+from sympy.core.sympify import SympifyError
+
+from moro.errors import (
+    InvalidIndexError,
+    InvalidTypeError,
+    InvalidValueError,
+    MoroError,
+)
+
+FLOAT64 = np.dtype(np.float64)
+_NOT_NUMBERS = (bool, np.bool_, str, bytes)
+
+
+# ---------------------------------------------------------------------- scalars
+def real_number(
+    value: Any,
+    name: str,
+    *,
+    finite: bool = True,
+    wrong_type: type[MoroError] = InvalidTypeError,
+) -> float:
+    """``value`` as a float: a real number (NumPy scalars and SymPy numbers too), never a bool.
+
+    Parameters
+    ----------
+    value : object
+        The number to check.
+    name : str
+        The argument's name, for the error.
+    finite : bool
+        Refuse NaN and infinities (the default).
+    wrong_type : type
+        The error for a value that is not a real number at all.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InvalidTypeError
+        (or ``wrong_type``) for a bool, a string, a complex number or another object.
+    InvalidValueError
+        For NaN or an infinity when ``finite``.
+    """
+    if type(value) is float:
+        number = value
+    elif isinstance(value, (*_NOT_NUMBERS, complex, np.complexfloating)):
+        raise wrong_type(name, value, "a real number")
+    elif isinstance(value, numbers.Real):
+        number = float(value)
+    elif isinstance(value, Basic) and getattr(value, "is_number", False):
+        if value.is_extended_real is False or value.has(nan, zoo):
+            raise wrong_type(name, value, "a real number")
+        number = float(value)
+    else:
+        raise wrong_type(name, value, "a real number")
+    if finite and not math.isfinite(number):
+        raise InvalidValueError(name, value, "a finite real number")
+    return number
+
+
+def positive_number(
+    value: Any,
+    name: str,
+    *,
+    allow_zero: bool = False,
+    wrong_type: type[MoroError] = InvalidTypeError,
+) -> float:
+    """``value`` as a finite float ``> 0`` (``>= 0`` with ``allow_zero``).
+
+    Raises
+    ------
+    InvalidTypeError
+        (or ``wrong_type``) when ``value`` is not a real number.
+    InvalidValueError
+        When it is not finite or not positive.
+    """
+    number = real_number(value, name, finite=False, wrong_type=wrong_type)
+    if not math.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
+        raise InvalidValueError(
+            name, value, f"a finite real number {'>=' if allow_zero else '>'} 0"
+        )
+    return number
+
+
+def integer(
+    value: Any,
+    name: str,
+    *,
+    minimum: int | None = None,
+    maximum: int | None = None,
+    wrong_type: type[MoroError] = InvalidTypeError,
+) -> int:
+    """``value`` as an int (NumPy integers too, never a bool or an integral float), in range.
+
+    Raises
+    ------
+    InvalidTypeError
+        (or ``wrong_type``) when ``value`` is not an integer.
+    InvalidValueError
+        When it is below ``minimum`` or above ``maximum``.
+    """
+    if type(value) is not int and (
+        isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral)
+    ):
+        raise wrong_type(name, value, _integer_range(minimum, maximum))
+    number = int(value)
+    if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
+        raise InvalidValueError(name, value, _integer_range(minimum, maximum))
+    return number
+
+
+def _integer_range(minimum: int | None, maximum: int | None) -> str:
+    if minimum is not None and maximum is not None:
+        return f"an integer from {minimum} to {maximum}"
+    if minimum is not None:
+        return f"an integer >= {minimum}"
+    if maximum is not None:
+        return f"an integer <= {maximum}"
+    return "an integer"
+
+
+def flag(value: Any, name: str, *, wrong_type: type[MoroError] = InvalidTypeError) -> bool:
+    """``value`` as a bool, ``True`` or ``False`` (NumPy bools too); never 0, 1 or ``None``."""
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise wrong_type(name, value, "a bool (True or False)")
+
+
+def choice(
+    value: Any,
+    name: str,
+    options: Sequence[str],
+    *,
+    wrong_type: type[MoroError] = InvalidTypeError,
+) -> str:
+    """``value`` as one of ``options``: a string, compared stripped and case-insensitively.
+
+    Returns
+    -------
+    str
+        The matching option, as spelled in ``options``.
+    """
+    expected = "one of " + ", ".join(repr(option) for option in options)
+    if not isinstance(value, str):
+        raise wrong_type(name, value, f"a string, {expected}")
+    key = value.strip().lower()
+    for option in options:
+        if option.lower() == key:
+            return option
+    raise InvalidValueError(name, value, expected)
+
+
+def random_generator(value: Any, name: str = "random_state") -> np.random.Generator:
+    """``None``, a non-negative int or a ``numpy.random.Generator`` as a Generator.
+
+    A bool raises :class:`~moro.errors.InvalidValueError`; another kind of object
+    :class:`~moro.errors.InvalidTypeError`. The global NumPy generator is never used.
+    """
+    if isinstance(value, np.random.Generator):
+        return value
+    if value is None:
+        return np.random.default_rng()
+    if isinstance(value, bool | np.bool_):
+        raise InvalidValueError(name, value, "None, an integer >= 0 or a numpy.random.Generator")
+    if not isinstance(value, numbers.Integral):
+        raise InvalidTypeError(name, value, "None, an integer >= 0 or a numpy.random.Generator")
+    return np.random.default_rng(integer(value, name, minimum=0))
+
+
+def function(value: Any, name: str, signature: str) -> Callable:
+    """``value`` when it is callable; ``signature`` (``"tau(t, q, qd)"``) says what is expected."""
+    if not callable(value):
+        raise InvalidTypeError(name, value, f"a callable {signature}")
+    return value
+
+
+def real_expression(value: Any, name: str) -> Expr:
+    """``value`` as a scalar SymPy expression: a real number or a real symbolic expression.
+
+    Strings, matrices, booleans, complex numbers and non-finite numbers (``nan``, ``oo``) are
+    refused; symbols are accepted as they are (their assumptions are the user's).
+    """
+    if isinstance(value, _NOT_NUMBERS):
+        raise InvalidTypeError(name, value, "a real number or a SymPy expression")
+    if isinstance(value, complex | np.complexfloating):
+        raise InvalidValueError(name, value, "a real number or a real SymPy expression")
+    try:
+        expression = sympify(value, strict=True)
+    except (SympifyError, TypeError) as error:
+        raise InvalidTypeError(name, value, "a real number or a SymPy expression") from error
+    if not isinstance(expression, Expr) or getattr(expression, "is_Matrix", False):
+        raise InvalidTypeError(name, value, "a scalar: a real number or a SymPy expression")
+    if expression.has(nan, oo, -oo, zoo) or (expression.is_Float and not expression.is_finite):
+        raise InvalidValueError(name, value, "finite")
+    if expression.is_number and expression.is_real is False:
+        raise InvalidValueError(name, value, "a real number or a real SymPy expression")
+    return expression
+
+
+# ---------------------------------------------------------------------- arrays
+def real_array(
+    value: Any, name: str, *, wrong_type: type[MoroError] = InvalidTypeError
+) -> np.ndarray:
+    """``value`` as a float64 array of finite reals (no bools, complex values or masked arrays).
+
+    Raises
+    ------
+    InvalidTypeError
+        (or ``wrong_type``) for strings, ``None`` entries, bools or other objects.
+    InvalidValueError
+        For complex, NaN or infinite entries.
+    """
+    if type(value) is np.ndarray and value.dtype is FLOAT64:
+        array = value
+    else:
+        if value is None or isinstance(value, str | bytes | np.ma.MaskedArray):
+            raise wrong_type(name, value, "an array of real numbers")
+        try:
+            array = np.asarray(value)
+        except Exception as error:  # ragged or unconvertible input: NumPy raises several types
+            raise wrong_type(name, value, "an array of real numbers") from error
+        if array.dtype.kind == "c":
+            raise InvalidValueError(name, value, "real numbers (not complex)")
+        if array.dtype.kind not in "iuf":
+            if array.dtype.kind == "b" or any(
+                x is None or isinstance(x, _NOT_NUMBERS) for x in array.flat
+            ):
+                raise wrong_type(name, value, "an array of real numbers")
+            try:
+                array = array.astype(float)
+            except (TypeError, ValueError) as error:
+                raise wrong_type(name, value, "an array of real numbers") from error
+        array = array.astype(float)
+    if not is_finite(array):
+        raise InvalidValueError(name, array.tolist(), "finite")
+    return array
+
+
+def is_finite(array: np.ndarray) -> bool:
+    """True when a float array holds no NaN or inf (a float sum first: cheaper, and exact
+    unless it overflows, in which case the element-wise test decides)."""
+    if array.ndim == 1 and array.size <= 64:
+        if math.isfinite(sum(array.tolist())):
+            return True
+    elif math.isfinite(array.sum()):
+        return True
+    return bool(np.isfinite(array).all())
+
+
+def is_plain_state(shape: tuple[int, ...], *arrays: Any) -> bool:
+    """True when every array is already a float64 ndarray of ``shape`` (the hot paths' test)."""
+    for array in arrays:
+        if type(array) is not np.ndarray or array.shape != shape or array.dtype is not FLOAT64:
+            return False
+    return True
+
+
+def vector(
+    value: Any, name: str, size: int, *, wrong_type: type[MoroError] = InvalidTypeError
+) -> np.ndarray:
+    """``value`` as a float64 ``(size,)`` array of finite reals (a row or column is flattened)."""
+    array = real_array(value, name, wrong_type=wrong_type)
+    if array.size != size or array.ndim > 2 or (array.ndim == 2 and 1 not in array.shape):
+        raise InvalidValueError(name, value, f"{size} numbers, got shape {array.shape}")
+    return array.reshape(size)
+
+
+def state(value: Any, name: str, dof: int, *, batch: bool = True) -> np.ndarray:
+    """A joint-space state: float64 ``(dof,)``, or ``(N, dof)`` when ``batch`` (N may be 0)."""
+    array = real_array(value, name)
+    if array.shape[-1:] != (dof,) or array.ndim > (2 if batch else 1):
+        expected = f"({dof},) or (N, {dof})" if batch else f"({dof},)"
+        raise InvalidValueError(
+            name,
+            value,
+            f"shape {expected}",
+            f"{name} has shape {array.shape}, expected {expected} for this {dof}-joint robot",
+        )
+    return array
+
+
+def states(dof: int, **named: Any) -> list[np.ndarray]:
+    """Several states of one shape (``q``, ``qd``, ``qdd`` of one call), checked in order."""
+    arrays = [state(value, name, dof) for name, value in named.items()]
+    shapes = [array.shape for array in arrays]
+    if len(set(shapes)) > 1:
+        names = ", ".join(named)
+        raise InvalidValueError(
+            names, shapes, "arrays of one shape", f"{names} must have the same shape, got {shapes}"
+        )
+    return arrays
+
+
+def rotation_matrix(value: Any, name: str, tol: float = 1e-9) -> np.ndarray:
+    """``value`` as a float64 ``(3, 3)`` rotation: orthonormal with determinant +1 to ``tol``."""
+    R = real_array(value, name)
+    if R.shape != (3, 3):
+        raise InvalidValueError(name, value, f"a 3x3 rotation matrix, got shape {R.shape}")
+    if np.abs(R.T @ R - np.eye(3)).max() > tol or abs(np.linalg.det(R) - 1) > tol:
+        raise InvalidValueError(name, R.tolist(), "a rotation matrix (orthonormal, det +1)")
+    return R
+
+
+def rigid_transform(value: Any, name: str, tol: float = 1e-9) -> np.ndarray:
+    """``value`` as a float64 ``(4, 4)`` rigid transform in SE(3): rotation block, last row
+    ``[0, 0, 0, 1]``, finite translation."""
+    T = real_array(value, name)
+    if T.shape != (4, 4):
+        raise InvalidValueError(name, value, f"a 4x4 homogeneous transform, got shape {T.shape}")
+    if np.abs(T[3] - (0, 0, 0, 1)).max() > tol:
+        raise InvalidValueError(name, T.tolist(), "a transform in SE(3) with last row [0, 0, 0, 1]")
+    rotation_matrix(T[:3, :3], name, tol)
+    return T
+
+
+def index(i: Any, dof: int, kind: str) -> int:
+    """A 1-based ``kind`` (``"link"``/``"joint"``) index in ``1..dof``."""
+    if isinstance(i, bool) or not isinstance(i, int):
+        raise InvalidTypeError(
+            f"{kind} index",
+            i,
+            "an integer",
+            f"{kind} index must be an integer, got {type(i).__name__}",
+        )
+    if not 1 <= i <= dof:
+        raise InvalidIndexError(
+            f"{kind} index", i, f"1 to {dof}", f"{kind} index {i} out of range: expected 1 to {dof}"
+        )
+    return i
+
+
+check_index = index  # the name the facade has used
+
+
+# ---------------------------------------------------------------------- symbolic values
+def three_vector(value: Any, name: str) -> Matrix:
+    """``value`` (list, tuple, (3,1) or (1,3) Matrix, 1-D array of 3) as a 3x1 column of finite
+    real numbers or real expressions."""
+    try:
+        column = Matrix(value)
+    except Exception as error:  # SymPy raises several types for unconvertible input
+        raise InvalidValueError(
+            name, value, "three components", f"{name} must have three components, got {value!r}"
+        ) from error
+    if column.shape not in ((3, 1), (1, 3)):
+        raise InvalidValueError(
+            name,
+            value,
+            "three components",
+            f"{name} must have three components, got shape {column.shape}",
+        )
+    return Matrix([real_expression(x, f"{name}[{k}]") for k, x in enumerate(column)])
+
+
+def symbolic_transform(value: Any, name: str, joint_variables: Iterable = ()) -> ImmutableMatrix:
+    """``value`` as an immutable 4x4 rigid transform; ``None`` gives the identity.
+
+    Entries are finite real numbers or real expressions; numeric rotation blocks are
+    orthonormal with determinant +1 (to 1e-9); the last row is ``[0, 0, 0, 1]``; the transform
+    does not depend on ``joint_variables``.
+    """
+    from moro._model.dh_rows import variable_candidates
+
+    if value is None:
+        return ImmutableMatrix(eye(4))
+    try:
+        H = Matrix(value)
+    except Exception as error:
+        raise InvalidTypeError(
+            name,
+            value,
+            "a 4x4 homogeneous transform",
+            f"{name} must be a 4x4 homogeneous transform, got {type(value).__name__}",
+        ) from error
+    if H.shape != (4, 4):
+        raise InvalidValueError(
+            name,
+            value,
+            "a 4x4 homogeneous transform",
+            f"{name} must be a 4x4 homogeneous transform, got shape {H.shape}",
+        )
+    H = Matrix(4, 4, [real_expression(x, f"{name}[{k // 4}, {k % 4}]") for k, x in enumerate(H)])
+    if not all((x - target).is_zero for x, target in zip(H[3, :], (0, 0, 0, 1))):
+        raise InvalidValueError(
+            name,
+            list(H[3, :]),
+            "the last row [0, 0, 0, 1]",
+            f"{name} must have the last row [0, 0, 0, 1], got {list(H[3, :])}",
+        )
+    H[3, :] = Matrix([[0, 0, 0, 1]])
+    if not H[:3, :3].free_symbols:
+        R = H[:3, :3].evalf()
+        error = max(abs(float(x)) for x in (R.T * R - eye(3)))
+        if error > 1e-9 or abs(float(R.det()) - 1) > 1e-9:
+            raise InvalidValueError(
+                name,
+                H[:3, :3].tolist(),
+                "a rotation block in SO(3)",
+                f"{name} must have a rotation block in SO(3) (orthonormal, det +1), "
+                f"got {H[:3, :3].tolist()}",
+            )
+    used = set().union(*(variable_candidates(x) for x in H)) & set(joint_variables)
+    if used:
+        raise InvalidValueError(
+            name,
+            sorted(map(str, used)),
+            "no joint variables",
+            f"{name} must not depend on joint variables, got {sorted(map(str, used))}",
+        )
+    return ImmutableMatrix(H)
+
+
+homogeneous_transform = symbolic_transform  # the name the facade has used
+
+
+def joint_limit_pairs(
+    limits: Any, dof: int, name: str = "joint limits", *, allow_infinite: bool = False
+) -> list[tuple]:
+    """``dof`` pairs ``(lower, upper)`` of real numbers with ``lower <= upper``.
+
+    NaN is always refused; infinite bounds only with ``allow_infinite``. The original objects
+    are returned (not converted), as a list of tuples.
+    """
+    if isinstance(limits, str | bytes) or not isinstance(limits, Iterable):
+        raise InvalidValueError(
+            name,
+            limits,
+            "a sequence of (lower, upper) pairs",
+            f"{name} must be a sequence of (lower, upper) pairs, got {limits!r}",
+        )
+    pairs = list(limits)
+    if len(pairs) != dof:
+        raise InvalidValueError(
+            name,
+            len(pairs),
+            f"{dof} pairs",
+            f"{name} must have one (lower, upper) pair per joint: DOF is {dof}, got {len(pairs)}",
+        )
+    checked = []
+    for k, pair in enumerate(pairs, start=1):
+        where = f"joint {k}"
+        if isinstance(pair, np.ndarray):
+            pair = tuple(pair.tolist()) if pair.ndim == 1 else pair
+        if not isinstance(pair, list | tuple) or len(pair) != 2:
+            raise InvalidValueError(
+                where,
+                pair,
+                "a 2-tuple (lower, upper)",
+                f"{where}: limits must be a 2-tuple (lower, upper), got {pair!r}",
+            )
+        try:
+            lower, upper = (
+                real_number(x, where, finite=False, wrong_type=InvalidValueError) for x in pair
+            )
+        except InvalidValueError as error:
+            raise InvalidValueError(
+                where, pair, "numeric limits", f"{where}: limits must be numeric, got {pair!r}"
+            ) from error
+        if math.isnan(lower) or math.isnan(upper):
+            raise InvalidValueError(
+                where, pair, "no NaN", f"{where}: limits must not be NaN, got {pair!r}"
+            )
+        if not allow_infinite and (math.isinf(lower) or math.isinf(upper)):
+            raise InvalidValueError(
+                where, pair, "finite limits", f"{where}: limits must not be infinite, got {pair!r}"
+            )
+        if lower > upper:
+            raise InvalidValueError(
+                where,
+                pair,
+                "lower <= upper",
+                f"{where}: limits must satisfy lower <= upper, got {pair!r}",
+            )
+        checked.append(tuple(pair))
+    return checked
+
+
+def names(values: Any, count: int, name: str) -> tuple[str, ...]:
+    """``count`` distinct non-empty strings (a lone string is not a sequence of names)."""
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise InvalidTypeError(name, values, f"a sequence of {count} strings")
+    values = tuple(values)
+    if len(values) != count or not all(isinstance(v, str) and v for v in values):
+        raise InvalidValueError(
+            name,
+            values,
+            f"{count} non-empty strings",
+            f"{name} must be {count} non-empty strings, got {values!r}",
+        )
+    if len(set(values)) != len(values):
+        raise InvalidValueError(
+            name, values, "distinct names", f"{name} must be distinct, got {values!r}"
+        )
+    return values
+
+
+# ---------------------------------------------------------------------- parameters
+def parameter_mapping(parameters: Any, robot_symbols: Iterable = ()) -> dict:
+    """``parameters`` as ``{symbol: SymPy value}``; ``None`` is the empty mapping.
+
+    Keys are SymPy objects; values are finite real numbers or real expressions. A key that
+    matches one of ``robot_symbols`` by name but not by assumptions (``Symbol("l1")`` against
+    the robot's ``Symbol("l1", real=True)``) is refused with a message saying so.
+    """
+    if parameters is None:
+        return {}
+    if not isinstance(parameters, Mapping):
+        raise InvalidTypeError(
+            "parameters",
+            parameters,
+            "a mapping from SymPy symbols to numbers",
+            "parameters must be a mapping from SymPy symbols to numbers, "
+            f"got {type(parameters).__name__}",
+        )
+    by_name = {str(s): s for s in robot_symbols}
+    checked = {}
+    for key, value in parameters.items():
+        if not isinstance(key, Basic):
+            raise InvalidTypeError(
+                "parameters",
+                key,
+                "SymPy symbols as keys",
+                f"parameters keys must be SymPy symbols, got {key!r} ({type(key).__name__})",
+            )
+        twin = by_name.get(str(key))
+        if twin is not None and twin != key:
+            raise InvalidValueError(
+                f"parameters[{key}]",
+                key,
+                f"the robot's symbol {key} with assumptions {twin.assumptions0}",
+                f"parameters key {key} has the name of the robot's symbol {key} but other "
+                f"assumptions ({key.assumptions0} against {twin.assumptions0}); use the robot's "
+                f"own symbol (e.g. from moro.abc, or Symbol('{key}', real=True))",
+            )
+        if value is None:
+            raise InvalidValueError(
+                f"parameters[{key}]",
+                value,
+                "a real number",
+                f"parameters[{key}] is None; expected a real number",
+            )
+        checked[key] = real_expression(value, f"parameters[{key}]")
+    return checked
+
+
+# ---------------------------------------------------------------------- dynamic parameters
+def link_mass(value: Any, link: int) -> Expr:
+    """Mass of ``link`` (kg): a real expression; a number must be finite and ``>= 0`` (zero is a
+    massless link, as a URDF link without ``<inertial>``)."""
+    name = f"mass of link {link}"
+    mass = real_expression(value, name)
+    if mass.is_number and mass < 0:
+        raise InvalidValueError(name, value, "a mass >= 0 (kg)")
+    return mass
+
+
+def inertia_tensor(value: Any, link: int, tol: float = 1e-9) -> ImmutableMatrix:
+    """Inertia of ``link`` about its centre of mass (kg m^2): a symmetric 3x3 of real entries.
+
+    A numeric tensor is also positive semi-definite and its principal moments satisfy the
+    triangle inequality (``I1 + I2 >= I3``), both to ``tol`` relative to its largest moment.
+    """
+    name = f"inertia tensor of link {link}"
+    try:
+        tensor = Matrix(value)
+    except Exception as error:
+        raise InvalidTypeError(name, value, "a 3x3 matrix") from error
+    if tensor.shape != (3, 3):
+        raise InvalidValueError(name, value, f"a 3x3 matrix, got shape {tensor.shape}")
+    tensor = Matrix(3, 3, [real_expression(x, name) for x in tensor])
+    if not all(
+        (tensor[i, j] - tensor[j, i]).is_zero is not False for i in range(3) for j in range(i)
+    ):
+        raise InvalidValueError(name, tensor.tolist(), "a symmetric matrix")
+    if not tensor.free_symbols:
+        array = np.array(tensor.evalf().tolist(), dtype=float)
+        if np.abs(array - array.T).max() > tol * max(1.0, np.abs(array).max()):
+            raise InvalidValueError(name, array.tolist(), "a symmetric matrix")
+        moments = np.linalg.eigvalsh((array + array.T) / 2)
+        slack = tol * max(1.0, abs(moments).max())
+        if moments[0] < -slack:
+            raise InvalidValueError(
+                name,
+                array.tolist(),
+                f"positive semi-definite (principal moments {moments.tolist()})",
+            )
+        if moments[0] + moments[1] < moments[2] - slack:
+            raise InvalidValueError(
+                name,
+                array.tolist(),
+                f"principal moments satisfying the triangle inequality I1 + I2 >= I3 "
+                f"(got {moments.tolist()})",
+            )
+    return ImmutableMatrix(tensor)
+
+
+def centre_of_mass(value: Any, link: int) -> ImmutableMatrix:
+    """Centre of mass of ``link`` in frame {link} (m): a 3x1 of finite real entries."""
+    return ImmutableMatrix(three_vector(value, f"centre of mass of link {link}"))
+
+
+def gravity_vector(value: Any) -> ImmutableMatrix:
+    """Gravitational acceleration in the world frame (m/s^2): a 3x1 of finite real entries."""
+    return ImmutableMatrix(three_vector(value, "gravity"))
