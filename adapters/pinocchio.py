@@ -70,3 +70,8 @@ def build_model(chain: Chain) -> tuple[pin.Model, dict[str, int]]:
         )
     model.gravity = pin.Motion(np.asarray(chain.gravity, dtype=float), np.zeros(3))
     return model, frame_ids
+
+
+def rotation_log(rotation: np.ndarray) -> np.ndarray:
+    """The rotation vector ``log(R)`` of a 3x3 rotation matrix (axis times angle, rad), ``(3,)``."""
+    return pin.log3(np.asarray(rotation, dtype=float))
