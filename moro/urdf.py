@@ -28,257 +28,51 @@ are errors only on the chain itself.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-import numpy as np
-from sympy import Float, Integer, Matrix, pi
-from sympy.physics.vector import dynamicsymbols
-
-from moro._io.dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
-from moro.chain import Inertial
+from moro._io import urdf_conversion
+from moro._io.dh_from_axes import DEFAULT_TOLERANCE
 from moro.core import Robot
 
 __all__ = ["robot_from_urdf", "robot_to_urdf"]
 
-MOVABLE = ("revolute", "continuous", "prismatic")
 
-
-# ---------------------------------------------------------------------- export
-def _output_path(path) -> Path:
-    if not isinstance(path, (str, os.PathLike)):
-        raise TypeError(f"path must be a file path (str or os.PathLike), got {type(path).__name__}")
-    target = Path(path)
-    if target.is_dir():
-        raise ValueError(f"path {str(path)!r} is a directory; expected a file path")
-    if not target.parent.is_dir():
-        raise ValueError(f"path {str(path)!r}: the directory {str(target.parent)!r} does not exist")
-    return target
-
-
-def robot_to_urdf(robot: Robot, path=None, *, parameters=None, name: str | None = None) -> str:
+def robot_to_urdf(
+    robot: Robot,
+    path: str | os.PathLike | None = None,
+    *,
+    parameters: dict | None = None,
+    name: str | None = None,
+) -> str:
     """URDF text of ``robot`` (see the module docstring); written to ``path`` when it is given.
 
-    ``parameters`` maps the robot's non-joint symbols to numbers; ``name`` is the URDF robot
-    name (default ``"moro_robot"``).
+    Parameters
+    ----------
+    robot : Robot
+        The DH robot to export.
+    path : str or os.PathLike, optional
+        File to write (through a temporary file beside it); nothing is written without it.
+    parameters : dict, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+    name : str, optional
+        The URDF robot name (default ``"moro_robot"``).
+
+    Returns
+    -------
+    str
+        The URDF document.
+
+    Raises
+    ------
+    ValueError
+        For a bad ``name`` or ``path``, or symbols left without a value (moro errors).
+    TypeError
+        For a ``path`` that is not a file path.
     """
-    from moro._model.robot_chain import robot_chain
-    from moro.adapters.urdf import chain_to_urdf
-
-    if name is None:
-        name = "moro_robot"
-    if not isinstance(name, str) or not name.strip():
-        raise ValueError(f"name must be a non-empty string, got {name!r}")
-    target = _output_path(path) if path is not None else None
-    chain, _ = robot_chain(robot, parameters)
-    document = chain_to_urdf(chain, name)
-    if target is not None:
-        target.write_bytes(document)
-    return document.decode("utf-8")
-
-
-# ---------------------------------------------------------------------- reading the source
-def _read_source(source) -> tuple[bytes, str, str | None, str | None]:
-    """``(document, label, default base_link, default tip_link)`` of a path, text or robot name."""
-    from moro._io import example_robot_data as erd
-
-    if isinstance(source, (bytes, bytearray)):
-        return bytes(source), "URDF text", None, None
-    if isinstance(source, str) and source.lstrip().startswith("<"):
-        return source.encode("utf-8"), "URDF text", None, None
-    if not isinstance(source, (str, os.PathLike)):
-        raise TypeError(
-            f"source must be a path, URDF text or a robot name, got {type(source).__name__}"
-        )
-    path = Path(source)
-    if path.is_file():
-        return path.read_bytes(), str(path), None, None
-    if isinstance(source, str) and source in erd.ROBOTS:
-        entry = erd.example_robot(source)
-        return (
-            erd.urdf_path(source).read_bytes(),
-            f"{source} ({entry.file})",
-            entry.base_link,
-            entry.tip_link,
-        )
-    raise ValueError(
-        f"source {str(source)!r} is not a URDF file, URDF text (starting with '<') or the name of an "
-        f"example-robot-data arm ({', '.join(erd.ROBOTS)})"
-    )
-
-
-# ---------------------------------------------------------------------- the serial chain
-def _names(names, limit: int = 12) -> str:
-    names = sorted(names)
-    shown = ", ".join(repr(n) for n in names[:limit])
-    return shown + (f", ... ({len(names)} in all)" if len(names) > limit else "")
-
-
-class _Tree:
-    """Parent and child maps of a URDF tree, checked: known links, one parent each, no cycle."""
-
-    def __init__(self, tree, label: str):
-        self.links, self.label = tree.links, label
-        self.parent_joint, self.child_joints = {}, {name: [] for name in tree.links}
-        for joint in tree.joints:
-            for role, link in (("parent", joint.parent), ("child", joint.child)):
-                if link not in self.links:
-                    raise ValueError(
-                        f"{label} line {joint.line}: joint {joint.name!r} names the {role} link {link!r}, "
-                        "which is not a <link> of the URDF (missing link)"
-                    )
-            if joint.child in self.parent_joint:
-                first = self.parent_joint[joint.child].name
-                raise ValueError(
-                    f"{label} line {joint.line}: link {joint.child!r} is the child of both joint {first!r} and "
-                    f"joint {joint.name!r}; a URDF must be a tree (it has a cycle or a closed loop)"
-                )
-            self.parent_joint[joint.child] = joint
-            self.child_joints[joint.parent].append(joint)
-        for link in self.links:
-            self.ancestors(link)
-
-    def ancestors(self, link: str) -> list[str]:
-        """``[link, its parent, ..., the root]``; ``ValueError`` on a cycle."""
-        chain, seen = [link], {link}
-        while chain[-1] in self.parent_joint:
-            parent = self.parent_joint[chain[-1]].parent
-            if parent in seen:
-                loop = chain[chain.index(parent) :]
-                raise ValueError(
-                    f"{self.label}: the joints form a cycle through the links {loop}; a URDF must be a tree"
-                )
-            chain.append(parent)
-            seen.add(parent)
-        return chain
-
-    def check_link(self, name, argument: str) -> str:
-        if not isinstance(name, str) or name not in self.links:
-            raise ValueError(
-                f"{argument} {name!r} is not a link of {self.label}; links: {_names(self.links)}"
-            )
-        return name
-
-    def leaves_below(self, link: str) -> list[str]:
-        leaves, stack = [], [link]
-        while stack:
-            current = stack.pop()
-            children = [joint.child for joint in self.child_joints[current]]
-            stack += children
-            if not children:
-                leaves.append(current)
-        return leaves
-
-    def root(self) -> str:
-        roots = [link for link in self.links if link not in self.parent_joint]
-        if len(roots) != 1:
-            raise ValueError(
-                f"{self.label} has the root links {_names(roots)}; pass base_link= one of them"
-            )
-        return roots[0]
-
-    def path(self, base: str, tip: str) -> list[tuple[object, bool]]:
-        """Joints from ``base`` to ``tip``, each with ``True`` when walked parent to child."""
-        up, down = self.ancestors(base), self.ancestors(tip)
-        common = next((link for link in up if link in set(down)), None)
-        if common is None:
-            raise ValueError(
-                f"base_link {base!r} and tip_link {tip!r} are not connected in {self.label}"
-            )
-        backwards = [self.parent_joint[link] for link in up[: up.index(common)]]
-        forwards = [self.parent_joint[link] for link in reversed(down[: down.index(common)])]
-        return [(joint, False) for joint in backwards] + [(joint, True) for joint in forwards]
-
-
-def _combined(inertials: list[Inertial]) -> Inertial:
-    """One rigid body from several, all in one frame (parallel-axis theorem)."""
-    mass = sum(i.mass for i in inertials)
-    com = sum(i.mass * i.com for i in inertials) / mass if mass > 0 else np.zeros(3)
-    inertia = np.zeros((3, 3))
-    for body in inertials:
-        r = body.com - com
-        inertia += body.inertia + body.mass * ((r @ r) * np.eye(3) - np.outer(r, r))
-    return Inertial(mass, com, inertia)
-
-
-def _rigid_body(tree: _Tree, link: str, pose: np.ndarray) -> tuple[Inertial | None, bool]:
-    """Inertial (world frame at q = 0) of ``link`` and all links fixed to it below; any declared?"""
-    bodies, declared, stack = [], False, [(link, pose)]
-    while stack:
-        current, H = stack.pop()
-        inertial = tree.links[current].inertial
-        if inertial is not None:
-            declared = True
-            bodies.append(inertial.transformed(H))
-        stack += [(j.child, H @ j.origin) for j in tree.child_joints[current] if j.type == "fixed"]
-    return (_combined(bodies) if bodies else Inertial(0.0, np.zeros(3), np.zeros((3, 3)))), declared
-
-
-def _walk(tree: _Tree, base: str, tip: str):
-    """Movable joints on the path, their axes and child-link poses at q = 0, and the tip pose."""
-    joints, axes, poses, H = [], [], [], np.eye(4)
-    for joint, forwards in tree.path(base, tip):
-        where = f"{tree.label} line {joint.line}: joint {joint.name!r}"
-        if not forwards:
-            if joint.type != "fixed":
-                raise ValueError(
-                    f"{where} is {joint.type} and lies above base_link {base!r} on the way to tip_link {tip!r}; "
-                    "only fixed joints can be walked child to parent: choose a base_link above it"
-                )
-            H = H @ np.linalg.inv(joint.origin)
-            continue
-        if joint.type in ("floating", "planar"):
-            raise ValueError(
-                f"{where} is {joint.type}: a DH chain has only revolute, continuous, prismatic and fixed joints"
-            )
-        if joint.mimic is not None and joint.type in MOVABLE:
-            raise ValueError(
-                f"{where} mimics joint {joint.mimic!r}: a coupled joint cannot be a DH row"
-            )
-        H = H @ joint.origin
-        if joint.type in MOVABLE:
-            kind = "p" if joint.type == "prismatic" else "r"
-            joints.append(joint)
-            axes.append(JointAxis(H[:3, 3].copy(), H[:3, :3] @ joint.axis, kind))
-            poses.append(H.copy())
-    if not joints:
-        raise ValueError(
-            f"{tree.label} has no movable joint between base_link {base!r} and tip_link {tip!r}"
-        )
-    return joints, axes, poses, H
-
-
-# ---------------------------------------------------------------------- numbers for SymPy
-def _length(x: float, tiny: float = 1e-12):
-    return Integer(0) if abs(x) < tiny else Float(x)
-
-
-def _angle(x: float):
-    quarter = round(x / (np.pi / 2))
-    if abs(x - quarter * np.pi / 2) < 1e-12:
-        return pi if abs(quarter) == 2 else quarter * pi / 2
-    return Float(x)
-
-
-def _transform(H: np.ndarray):
-    if np.abs(H - np.eye(4)).max() < 1e-12:
-        return None
-    return Matrix(
-        4,
-        4,
-        lambda i, j: (
-            Integer(round(H[i, j])) if abs(H[i, j] - round(H[i, j])) < 1e-12 else Float(H[i, j])
-        ),
-    )
-
-
-def _dh_entries(row, q) -> tuple:
-    if row.joint_type == "r":
-        return (_length(row.a), _angle(row.alpha), _length(row.d0), q + _angle(row.theta0), "r")
-    return (_length(row.a), _angle(row.alpha), q + _length(row.d0), _angle(row.theta0), "p")
+    return urdf_conversion.robot_to_urdf(robot, path, parameters=parameters, name=name)
 
 
 def robot_from_urdf(
-    source,
+    source: str | bytes | os.PathLike,
     *,
     base_link: str | None = None,
     tip_link: str | None = None,
@@ -287,56 +81,36 @@ def robot_from_urdf(
 ) -> Robot:
     """The DH robot of the serial chain from ``base_link`` to ``tip_link`` of a URDF.
 
-    ``source`` is a URDF file path, URDF text, or the name of an example-robot-data arm (see
-    ``moro.robots.available()``; its own base and tip are the defaults). ``base_link`` defaults to
-    the root link, ``tip_link`` to the only leaf below ``base_link`` (a branching tree needs it).
-    ``convention`` is ``"standard"`` or ``"modified"``; axes closer than ``tolerance`` (sine of
-    the angle, metres) count as parallel or intersecting. See the module docstring.
-    """
-    from moro.adapters.urdf import parse_urdf
+    Parameters
+    ----------
+    source : str, bytes or os.PathLike
+        A URDF file path, URDF text, or the name of an example-robot-data arm (see
+        ``moro.robots.available()``; its own base and tip are the defaults).
+    base_link : str, optional
+        The link of frame {0}'s parent; defaults to the root link.
+    tip_link : str, optional
+        The tool link; defaults to the only leaf below ``base_link`` (a branching tree needs it).
+    convention : {"standard", "modified"}
+        The DH convention of the rows.
+    tolerance : float
+        Axes closer than this (sine of the angle, metres) count as parallel or intersecting.
 
-    if convention not in ("standard", "modified"):
-        raise ValueError(f"convention must be 'standard' or 'modified', got {convention!r}")
-    if not isinstance(tolerance, (int, float)) or not 0 < tolerance < 1e-2:
-        raise ValueError(f"tolerance must be a number in (0, 0.01), got {tolerance!r}")
-    document, label, default_base, default_tip = _read_source(source)
-    tree = _Tree(parse_urdf(document, label), label)
-    base = tree.check_link(
-        base_link if base_link is not None else default_base or tree.root(), "base_link"
-    )
-    if tip_link is None and default_tip is None:
-        leaves = tree.leaves_below(base)
-        if len(leaves) != 1:
-            raise ValueError(
-                f"{label} branches below {base!r}: pass tip_link= one of the tips {_names(leaves)}"
-            )
-        tip_link = leaves[0]
-    tip = tree.check_link(tip_link if tip_link is not None else default_tip, "tip_link")
-    joints, axes, poses, tip_pose = _walk(tree, base, tip)
-    fit = fit_dh(axes, tip_pose, convention, tolerance)
-    qs = [dynamicsymbols(f"q_{k}") for k in range(1, len(joints) + 1)]
-    robot = Robot(
-        *(_dh_entries(row, q) for row, q in zip(fit.rows, qs)),
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    ValueError
+        For a document, chain or argument that cannot give a DH robot (moro errors naming it).
+    TypeError
+        For a ``source`` that is not a path, text or name.
+    """
+    return urdf_conversion.robot_from_urdf(
+        source,
+        base_link=base_link,
+        tip_link=tip_link,
         convention=convention,
-        base=_transform(fit.base),
-        tool=_transform(fit.tool),
-        joint_names=[joint.name for joint in joints],
+        tolerance=tolerance,
+        robot_class=Robot,
     )
-    robot.joint_limits = [
-        (-pi, pi) if j.type == "continuous" else (j.lower, j.upper) for j in joints
-    ]
-    robot.continuous_joints = tuple(
-        k for k, j in enumerate(joints, start=1) if j.type == "continuous"
-    )
-    bodies = [_rigid_body(tree, joint.child, pose) for joint, pose in zip(joints, poses)]
-    if any(declared for _, declared in bodies):
-        in_dh_frames = [
-            body.transformed(np.linalg.inv(F)) for (body, _), F in zip(bodies, fit.frames[1:])
-        ]
-        robot.masses = [Float(body.mass) for body in in_dh_frames]
-        robot.cm_positions = [[_length(x) for x in body.com] for body in in_dh_frames]
-        robot.inertia_tensors = [
-            Matrix(3, 3, [_length(x, 1e-15) for x in body.inertia.ravel()]) for body in in_dh_frames
-        ]
-        robot.gravity = (0, 0, -9.81)
-    return robot
