@@ -1,0 +1,331 @@
+"""The checks module: what each check accepts, what it refuses and with which error."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from sympy import I, Matrix, Rational, Symbol, eye, nan, oo, pi, sqrt
+
+from moro._model import checks
+from moro.errors import (
+    InvalidIndexError,
+    InvalidTypeError,
+    InvalidValueError,
+    MoroError,
+)
+
+x = Symbol("x", real=True)
+
+
+# ---------------------------------------------------------------------- scalars
+@pytest.mark.parametrize(
+    ("value", "expected"),
+    [
+        (1, 1.0),
+        (2.5, 2.5),
+        (np.float32(0.5), 0.5),
+        (np.int64(3), 3.0),
+        (Rational(1, 2), 0.5),
+        (pi, math.pi),
+        (sqrt(2), math.sqrt(2)),
+    ],
+)
+def test_real_number_accepts_reals(value, expected):
+    assert checks.real_number(value, "tol") == pytest.approx(expected, rel=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("value", "error"),
+    [
+        (True, InvalidTypeError),
+        (np.bool_(False), InvalidTypeError),
+        ("1", InvalidTypeError),
+        (1j, InvalidTypeError),
+        (np.complex128(1), InvalidTypeError),
+        (I, InvalidTypeError),
+        (None, InvalidTypeError),
+        ([1.0], InvalidTypeError),
+        (x, InvalidTypeError),
+        (math.nan, InvalidValueError),
+        (math.inf, InvalidValueError),
+        (-oo, InvalidValueError),
+        (nan, InvalidTypeError),
+    ],
+)
+def test_real_number_refuses(value, error):
+    with pytest.raises(error, match="tol") as info:
+        checks.real_number(value, "tol")
+    assert info.value.argument == "tol"
+
+
+def test_wrong_type_can_be_a_value_error():
+    with pytest.raises(InvalidValueError, match="damping"):
+        checks.real_number("a", "damping", wrong_type=InvalidValueError)
+
+
+def test_non_finite_allowed_on_request():
+    assert checks.real_number(math.inf, "upper", finite=False) == math.inf
+
+
+@pytest.mark.parametrize(("value", "allow_zero"), [(0.0, False), (-1, True), (math.inf, True)])
+def test_positive_number_refuses(value, allow_zero):
+    with pytest.raises(InvalidValueError, match="> 0|>= 0"):
+        checks.positive_number(value, "tol", allow_zero=allow_zero)
+
+
+def test_positive_number_accepts():
+    assert checks.positive_number(0, "tol", allow_zero=True) == 0.0
+    assert checks.positive_number(1e-12, "tol") == 1e-12
+
+
+@pytest.mark.parametrize(
+    ("value", "error"),
+    [
+        (True, InvalidTypeError),
+        (2.0, InvalidTypeError),
+        (0, InvalidValueError),
+        (11, InvalidValueError),
+    ],
+)
+def test_integer_refuses(value, error):
+    with pytest.raises(error, match="samples.*from 1 to 10"):
+        checks.integer(value, "samples", minimum=1, maximum=10)
+
+
+def test_integer_accepts_numpy_integers():
+    assert checks.integer(np.int32(4), "samples", minimum=1) == 4
+
+
+@pytest.mark.parametrize("value", [0, 1, None, "True"])
+def test_flag_refuses_non_bools(value):
+    with pytest.raises(InvalidTypeError, match="progress.*bool"):
+        checks.flag(value, "progress")
+
+
+def test_flag_and_choice_accept():
+    assert checks.flag(np.bool_(True), "progress") is True
+    assert checks.choice(" LM ", "method", ("newton", "lm")) == "lm"
+
+
+def test_choice_refuses():
+    with pytest.raises(InvalidValueError, match="method.*'newton', 'lm'"):
+        checks.choice("ccd", "method", ("newton", "lm"))
+    with pytest.raises(InvalidTypeError, match="method"):
+        checks.choice(3, "method", ("newton", "lm"))
+
+
+def test_random_generator():
+    rng = np.random.default_rng(1)
+    assert checks.random_generator(rng) is rng
+    assert checks.random_generator(7).random() == np.random.default_rng(7).random()
+    with pytest.raises(InvalidValueError, match="random_state"):
+        checks.random_generator(True)
+    with pytest.raises(InvalidValueError, match="random_state.*>= 0"):
+        checks.random_generator(-1)
+    with pytest.raises(InvalidTypeError, match="random_state"):
+        checks.random_generator(1.5)
+
+
+def test_function():
+    assert checks.function(print, "tau", "tau(t, q, qd)") is print
+    with pytest.raises(InvalidTypeError, match=r"tau must be a callable tau\(t, q, qd\)"):
+        checks.function(3, "tau", "tau(t, q, qd)")
+
+
+@pytest.mark.parametrize("value", [1, 0.5, x, 2 * x + pi, Rational(1, 3)])
+def test_real_expression_accepts(value):
+    assert checks.real_expression(value, "a") == value
+
+
+@pytest.mark.parametrize(
+    ("value", "error"),
+    [
+        ("1", InvalidTypeError),
+        (True, InvalidTypeError),
+        (1 + 2j, InvalidValueError),
+        (I, InvalidValueError),
+        (nan, InvalidValueError),
+        (oo, InvalidValueError),
+        (float("nan"), InvalidValueError),
+        (Matrix([1, 2]), InvalidTypeError),
+    ],
+)
+def test_real_expression_refuses(value, error):
+    with pytest.raises(error, match="row 1 a"):
+        checks.real_expression(value, "row 1 a")
+
+
+# ---------------------------------------------------------------------- arrays and states
+def test_real_array_converts():
+    array = checks.real_array([1, 2, 3], "q")
+    assert array.dtype == np.float64 and array.tolist() == [1.0, 2.0, 3.0]
+    plain = np.zeros(3)
+    assert checks.real_array(plain, "q") is plain
+
+
+@pytest.mark.parametrize(
+    ("value", "error"),
+    [
+        (np.array([True, False]), InvalidTypeError),
+        (np.ma.array([1.0, 2.0], mask=[0, 1]), InvalidTypeError),
+        ([1, None], InvalidTypeError),
+        ("12", InvalidTypeError),
+        ([1, "a"], InvalidTypeError),
+        ([1j, 0], InvalidValueError),
+        ([np.nan, 0], InvalidValueError),
+        ([[1, 2], [3]], InvalidTypeError),
+        (np.array([1e308, np.inf, 0.0]), InvalidValueError),
+    ],
+)
+def test_real_array_refuses(value, error):
+    with pytest.raises(error, match="q"):
+        checks.real_array(value, "q")
+
+
+def test_is_finite_survives_an_overflowing_sum():
+    assert checks.is_finite(np.full(4, 1e308))
+    assert not checks.is_finite(np.array([1.0, np.inf]))
+    assert not checks.is_finite(np.full((100, 3), np.nan))
+
+
+def test_state_shapes():
+    assert checks.state([0, 0], "q", 2).shape == (2,)
+    assert checks.state(np.zeros((0, 2)), "q", 2).shape == (0, 2)
+    with pytest.raises(InvalidValueError, match=r"q has shape \(3,\), expected \(2,\) or \(N, 2\)"):
+        checks.state([0, 0, 0], "q", 2)
+    with pytest.raises(InvalidValueError, match=r"expected \(2,\) for"):
+        checks.state(np.zeros((3, 2)), "q", 2, batch=False)
+
+
+def test_states_must_share_a_shape():
+    q, qd = checks.states(2, q=[0, 0], qd=[1, 1])
+    assert q.shape == qd.shape == (2,)
+    with pytest.raises(InvalidValueError, match="q, qd must have the same shape"):
+        checks.states(2, q=[0, 0], qd=np.zeros((3, 2)))
+
+
+def test_is_plain_state():
+    assert checks.is_plain_state((3,), np.zeros(3), np.ones(3))
+    assert not checks.is_plain_state((3,), np.zeros(3, dtype=np.float32))
+    assert not checks.is_plain_state((3,), [0.0, 0.0, 0.0])
+
+
+def test_vector():
+    assert checks.vector([[1], [2], [3]], "target", 3).shape == (3,)
+    with pytest.raises(InvalidValueError, match="target must be 3 numbers"):
+        checks.vector([1, 2], "target", 3)
+
+
+def test_rotation_and_transform():
+    T = np.eye(4)
+    T[:3, 3] = [1, 2, 3]
+    assert checks.rigid_transform(T, "base") is not None
+    with pytest.raises(InvalidValueError, match="rotation matrix"):
+        checks.rotation_matrix(2 * np.eye(3), "R")
+    bad = T.copy()
+    bad[3, 0] = 1
+    with pytest.raises(InvalidValueError, match="last row"):
+        checks.rigid_transform(bad, "base")
+    bad = T.copy()
+    bad[0, 3] = np.nan
+    with pytest.raises(InvalidValueError, match="base"):
+        checks.rigid_transform(bad, "base")
+
+
+def test_index():
+    assert checks.index(2, 3, "joint") == 2
+    with pytest.raises(InvalidIndexError, match="joint index 4 out of range: expected 1 to 3"):
+        checks.index(4, 3, "joint")
+    with pytest.raises(InvalidTypeError, match="link index must be an integer"):
+        checks.index(1.0, 3, "link")
+
+
+# ---------------------------------------------------------------------- symbolic values
+def test_three_vector_and_transforms():
+    assert checks.three_vector((1, 2, x), "point").shape == (3, 1)
+    with pytest.raises(InvalidValueError, match="three components"):
+        checks.three_vector((1, 2), "point")
+    with pytest.raises(InvalidValueError, match=r"point\[2\]"):
+        checks.three_vector((1, 2, float("nan")), "point")
+    assert checks.symbolic_transform(None, "tool") == eye(4)
+    bad = Matrix(eye(4))
+    bad[0, 3] = oo
+    with pytest.raises(InvalidValueError, match="tool"):
+        checks.symbolic_transform(bad, "tool")
+    q = Symbol("q")
+    moving = Matrix(eye(4))
+    moving[0, 3] = q
+    with pytest.raises(InvalidValueError, match="must not depend on joint variables"):
+        checks.symbolic_transform(moving, "base", [q])
+
+
+def test_joint_limit_pairs():
+    assert checks.joint_limit_pairs([(-1, 1), (0, 2)], 2) == [(-1, 1), (0, 2)]
+    assert checks.joint_limit_pairs([(-oo, oo)], 1, allow_infinite=True) == [(-oo, oo)]
+    for limits, fragment in [
+        (5, "sequence of"),
+        ([(-1, 1)], "DOF is 2"),
+        ([(-1, 1), (2, 1)], "joint 2.*lower <= upper"),
+        ([(-1, 1), (0, np.nan)], "joint 2.*NaN"),
+        ([(-1, 1), (0, np.inf)], "joint 2.*infinite"),
+        ([(-1, 1), ("a", 1)], "joint 2.*numeric"),
+    ]:
+        with pytest.raises(InvalidValueError, match=fragment):
+            checks.joint_limit_pairs(limits, 2)
+
+
+def test_names():
+    assert checks.names(["a", "b"], 2, "joint_names") == ("a", "b")
+    with pytest.raises(InvalidTypeError, match="joint_names"):
+        checks.names("ab", 2, "joint_names")
+    with pytest.raises(InvalidValueError, match="distinct"):
+        checks.names(["a", "a"], 2, "joint_names")
+
+
+def test_parameter_mapping():
+    l1 = Symbol("l_1", real=True)
+    assert checks.parameter_mapping({l1: 2}, [l1]) == {l1: 2}
+    assert checks.parameter_mapping(None) == {}
+    with pytest.raises(InvalidValueError, match="other assumptions"):
+        checks.parameter_mapping({Symbol("l_1"): 1.0}, [l1])
+    with pytest.raises(InvalidTypeError, match="mapping"):
+        checks.parameter_mapping([(l1, 1)])
+    with pytest.raises(InvalidTypeError, match="keys must be SymPy symbols"):
+        checks.parameter_mapping({"l_1": 1.0})
+    for value in ("abc", np.array([1, 2]), float("nan"), 1e400, 1j):
+        with pytest.raises(MoroError, match=r"parameters\[l_1\]"):
+            checks.parameter_mapping({l1: value})
+
+
+# ---------------------------------------------------------------------- dynamic parameters
+def test_dynamic_parameters_accept_physical_and_symbolic_values():
+    assert checks.link_mass(2, 1) == 2
+    assert checks.link_mass(x, 1) == x
+    assert checks.inertia_tensor(np.diag([1, 2, 2.5]), 1).shape == (3, 3)
+    assert checks.inertia_tensor(Matrix(3, 3, lambda i, j: x if i == j else 0), 1).shape == (3, 3)
+    assert checks.inertia_tensor(np.zeros((3, 3)), 1).is_zero_matrix  # a point mass
+    assert checks.centre_of_mass((0, 0, x), 2).shape == (3, 1)
+    assert checks.gravity_vector((0, 0, -9.81)).shape == (3, 1)
+
+
+@pytest.mark.parametrize(
+    ("call", "fragment"),
+    [
+        (lambda: checks.link_mass(-1, 3), "mass of link 3.*>= 0"),
+        (lambda: checks.link_mass(float("nan"), 3), "mass of link 3"),
+        (
+            lambda: checks.inertia_tensor([[1, 0.5, 0], [0, 1, 0], [0, 0, 1]], 2),
+            "link 2.*symmetric",
+        ),
+        (lambda: checks.inertia_tensor(-np.eye(3), 2), "link 2.*positive semi-definite"),
+        (lambda: checks.inertia_tensor(np.diag([1, 1, 5]), 2), "link 2.*triangle inequality"),
+        (lambda: checks.inertia_tensor(np.eye(2), 2), "link 2.*3x3"),
+        (lambda: checks.centre_of_mass((0, 0, np.nan), 1), "centre of mass of link 1"),
+        (lambda: checks.gravity_vector((0, np.inf, 0)), "gravity"),
+    ],
+)
+def test_dynamic_parameters_refuse_unphysical_values(call, fragment):
+    with pytest.raises(InvalidValueError, match=fragment):
+        call()
