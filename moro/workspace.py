@@ -12,38 +12,27 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from moro._display.progress import ProgressBar
-from moro._model.checks import joint_limit_pairs
+from moro._model.checks import integer, joint_limit_pairs, real_array
 from moro._model.parameters import checked_parameters, missing_values_error
-from moro.core import Robot
-from moro.numeric import NumericRobot
+from moro._numeric.resolver import numeric_robot
+from moro.errors import InvalidValueError
+
+if TYPE_CHECKING:
+    from moro.core import Robot
+    from moro.numeric import NumericRobot
 
 __all__ = ["Workspace", "sample_workspace"]
 
 _CHUNK_SAMPLES = 10_000  # batch FK is fastest on chunks that stay in cache
 _MIN_EXECUTOR_CHUNKS = 8  # so that every worker of an executor gets work
-
-
-def _numeric_robot(robot, parameters=None):
-    """The :class:`~moro.numeric.NumericRobot` a numerical function evaluates ``robot`` with.
-
-    A ``moro.Robot`` gives ``robot.numeric(parameters)`` (which raises "no numerical value" for
-    unresolved geometry); a ``NumericRobot`` is used as it is and takes no ``parameters``.
-    """
-    if isinstance(robot, Robot):
-        return robot.numeric(parameters)
-    if isinstance(robot, NumericRobot):
-        if parameters:
-            raise ValueError(
-                "parameters only apply to a symbolic moro.Robot; a NumericRobot already holds "
-                f"numbers, got parameters={parameters!r}"
-            )
-        return robot
-    raise TypeError(f"robot must be a moro.Robot or a NumericRobot, got {type(robot).__name__}")
 
 
 @dataclass(eq=False)
@@ -60,37 +49,38 @@ class Workspace:
     joint_limits: tuple
     seed: int | None = None
 
-    def __post_init__(self):
-        self.points = np.array(self.points, dtype=float)
+    def __post_init__(self) -> None:
+        self.points = real_array(self.points, "points", wrong_type=InvalidValueError)
         self.configurations = np.array(self.configurations, dtype=float)
         if self.points.ndim != 2 or self.points.shape[1] != 3 or self.points.shape[0] < 1:
-            raise ValueError(f"points must have shape (N, 3) with N >= 1, got {self.points.shape}")
-        if not np.isfinite(self.points).all():
-            raise ValueError("points must be finite, got NaN or infinite coordinates")
+            raise InvalidValueError(
+                "points",
+                self.points.shape,
+                "shape (N, 3) with N >= 1",
+                f"points must have shape (N, 3) with N >= 1, got {self.points.shape}",
+            )
         n, dof = self.configurations.shape if self.configurations.ndim == 2 else (None, None)
         if n != self.points.shape[0]:
-            raise ValueError(
+            raise InvalidValueError(
+                "configurations",
+                self.configurations.shape,
+                f"shape (N, dof) with N = {self.points.shape[0]}",
                 f"configurations must have shape (N, dof) with the N = {self.points.shape[0]} rows "
-                f"of points, got {self.configurations.shape}"
+                f"of points, got {self.configurations.shape}",
             )
-        try:
-            limits = tuple((float(lower), float(upper)) for lower, upper in self.joint_limits)
-        except (TypeError, ValueError) as error:
-            raise ValueError(
-                f"joint_limits must be (lower, upper) pairs of numbers, got {self.joint_limits!r}"
-            ) from error
-        if len(limits) != dof:
-            raise ValueError(
-                f"joint_limits must hold one pair per joint ({dof}), got {len(limits)}"
-            )
+        pairs = joint_limit_pairs(self.joint_limits, dof, "joint_limits", allow_infinite=True)
+        limits = tuple((float(lower), float(upper)) for lower, upper in pairs)
         self.joint_limits = limits
         lower, upper = np.array(limits).T
         outside = ~((self.configurations >= lower) & (self.configurations <= upper)).all(axis=1)
         if outside.any():
             k = int(np.argmax(outside))
-            raise ValueError(
+            raise InvalidValueError(
+                "configurations",
+                self.configurations[k].tolist(),
+                f"inside the joint limits {limits}",
                 f"configuration {k} {self.configurations[k].tolist()} lies outside the joint "
-                f"limits {limits}"
+                f"limits {limits}",
             )
 
     @property
@@ -118,23 +108,19 @@ class Workspace:
         return f"Workspace(samples={self.samples}, dof={self.dof}, seed={self.seed})"
 
 
-def _checked_samples(samples) -> int:
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
-        raise ValueError(f"samples must be a positive integer, got {samples!r}")
-    return int(samples)
-
-
-def _checked_seed(seed):
-    if seed is None:
+# TODO(checks): move to moro._model.checks (a seed kept as given, unlike random_generator)
+def _seed(value, name: str = "seed") -> int | None:
+    """``None`` or an integer ``>= 0``; a bool is a ``ValueError`` that says so."""
+    if value is None:
         return None
-    if isinstance(seed, (bool, np.bool_)):
-        message = f"seed must be None or an integer, got the Boolean {seed!r}"
-        raise ValueError(message)
-    if not isinstance(seed, (int, np.integer)):
-        raise TypeError(f"seed must be None or an integer, got {type(seed).__name__} {seed!r}")
-    if seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed}")
-    return int(seed)
+    if isinstance(value, bool | np.bool_):
+        raise InvalidValueError(
+            name,
+            value,
+            "None or an integer >= 0",
+            f"{name} must be None or an integer, got the Boolean {value!r}",
+        )
+    return integer(value, name, minimum=0)
 
 
 def _override_pairs(joint_limits, parameters):
@@ -152,9 +138,12 @@ def _override_pairs(joint_limits, parameters):
         if isinstance(pair, np.ndarray):
             pair = tuple(pair.tolist())
         if pair is None or (isinstance(pair, (list, tuple)) and any(x is None for x in pair)):
-            raise ValueError(
+            raise InvalidValueError(
+                f"joint_limits[{k - 1}]",
+                pair,
+                "a (lower, upper) pair for every joint",
                 f"Partial joint-limit overrides are not supported: joint {k} has {pair!r}; give "
-                "(lower, upper) for every joint, or joint_limits=None for the robot's limits"
+                "(lower, upper) for every joint, or joint_limits=None for the robot's limits",
             )
         if isinstance(pair, (list, tuple)):
             pair = tuple(x.xreplace(values) if isinstance(x, Basic) else x for x in pair)
@@ -175,7 +164,12 @@ def _sampling_limits(joint_limits, numeric, parameters) -> tuple[np.ndarray, np.
     lower, upper = np.array([[float(lo), float(hi)] for lo, hi in pairs]).T
     for k, (lo, hi) in enumerate(zip(lower, upper), start=1):
         if not lo < hi:
-            raise ValueError(f"joint {k}: sampling needs lower < upper, got ({lo}, {hi})")
+            raise InvalidValueError(
+                f"joint {k}",
+                (lo, hi),
+                "lower < upper",
+                f"joint {k}: sampling needs lower < upper, got ({lo}, {hi})",
+            )
     return lower, upper
 
 
@@ -190,13 +184,13 @@ def _counted(part: np.ndarray, bar: ProgressBar) -> np.ndarray:
 
 
 def sample_workspace(
-    robot,
+    robot: Robot | NumericRobot,
     *,
     samples: int = 1000,
-    joint_limits=None,
-    parameters=None,
+    joint_limits: Sequence | np.ndarray | None = None,
+    parameters: Mapping | None = None,
     seed: int | None = None,
-    executor=None,
+    executor: Executor | None = None,
     progress: bool = False,
 ) -> Workspace:
     """Sample ``samples`` configurations uniformly in the joint limits and their tool positions.
@@ -207,10 +201,40 @@ def sample_workspace(
     ``executor`` (any ``concurrent.futures.Executor``) evaluates chunks of the samples, all drawn
     first in the calling process, on its workers: the result equals the serial one.
     ``progress=True`` shows a progress bar over the chunks (on standard error).
+
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+        The robot; a ``NumericRobot`` takes no ``parameters``.
+    samples : int
+        Number of configurations N, ``>= 1``.
+    joint_limits : sequence of (lower, upper), optional
+        ``dof`` pairs (rad or m) overriding the robot's limits; SymPy entries take ``parameters``.
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+    seed : int, optional
+        Seed of ``numpy.random.default_rng`` (``None``: fresh entropy).
+    executor : concurrent.futures.Executor, optional
+        Evaluates the chunks on its workers.
+    progress : bool
+        Show a progress bar on standard error.
+
+    Returns
+    -------
+    Workspace
+        ``points`` ``(N, 3)`` (m, world frame) and ``configurations`` ``(N, dof)``.
+
+    Raises
+    ------
+    ValueError
+        For bad ``samples``, ``seed``, limits (``lower < upper`` is needed), unresolved symbols
+        or a non-finite tool position (moro errors).
+    TypeError
+        For a ``robot`` that is neither kind, or a ``seed`` that is not an integer.
     """
-    samples = _checked_samples(samples)
-    seed = _checked_seed(seed)
-    numeric = _numeric_robot(robot, parameters)
+    samples = integer(samples, "samples", minimum=1, wrong_type=InvalidValueError)
+    seed = _seed(seed)
+    numeric = numeric_robot(robot, parameters)
     lower, upper = _sampling_limits(joint_limits, numeric, parameters)
     configurations = np.random.default_rng(seed).uniform(lower, upper, (samples, numeric.dof))
     chunks = math.ceil(samples / _CHUNK_SAMPLES)
@@ -230,8 +254,11 @@ def sample_workspace(
     bad = ~np.isfinite(points).all(axis=1)
     if bad.any():
         k = int(np.argmax(bad))
-        raise ValueError(
+        raise InvalidValueError(
+            "robot",
+            points[k].tolist(),
+            "finite tool positions",
             f"Workspace sample {k} gives a non-finite position {points[k].tolist()} at "
-            f"configuration {configurations[k].tolist()}"
+            f"configuration {configurations[k].tolist()}",
         )
     return Workspace(points, configurations, tuple(zip(lower.tolist(), upper.tolist())), seed)
