@@ -96,6 +96,7 @@ nav:
       - Forward Kinematics: theory/forward-kinematics.md
       - Differential Kinematics: theory/differential-kinematics.md
       - Dynamics: theory/dynamics.md
+  - Architecture: architecture.md
   - API Reference:
       - Overview: api/index.md
       - moro: api/moro.md
@@ -114,3 +115,4 @@ nav:
       - moro.urdf: api/urdf.md
       - moro.visualization: api/visualization.md
       - moro.cli: api/cli.md
+      - moro.errors: api/errors.md
