@@ -1,4 +1,4 @@
-"""Every script in examples/ runs as ``python examples/NAME.py --out FOLDER`` and writes its pictures."""
+"""Each script in examples/ runs as ``python examples/NAME.py --out DIR`` and writes pictures."""
 
 from __future__ import annotations
 
@@ -37,6 +37,7 @@ def test_quick_start_prints_the_seed_values(tmp_path):
         env={**os.environ, "MPLBACKEND": "Agg"},
     )
     assert "l₁⋅cos(q₁(t)) + l₂⋅cos(q₁(t) + q₂(t))" in result.stdout
-    # p = (cos(pi/4) + 0.8 cos(pi/12), sin(pi/4) + 0.8 sin(pi/12), 0): shared/spec/reference-robots.md
+    # p = (cos(pi/4) + 0.8 cos(pi/12), sin(pi/4) + 0.8 sin(pi/12), 0)
+    # (shared/spec/reference-robots.md)
     assert "1.47985" in result.stdout and "0.914162" in result.stdout
     assert {p.suffix for p in tmp_path.iterdir()} == {".png", ".html"}

@@ -40,7 +40,8 @@ PLANAR_SNIPPETS = [
     ("Jv = J[:3, :]\nJv", None),
     ("Jw = J[3:, :]\nJw", None),
     (
-        "from sympy import pi\n\nvalues = {\n    l1: 1.0,\n    l2: 0.8,\n    q1: pi / 4,\n    q2: -pi / 6,\n}",
+        "from sympy import pi\n\nvalues = {\n    l1: 1.0,\n    l2: 0.8,\n"
+        "    q1: pi / 4,\n    q2: -pi / 6,\n}",
         None,
     ),
     ("T_num = robot.T.subs(values).evalf()\nT_num", None),
@@ -48,7 +49,8 @@ PLANAR_SNIPPETS = [
     ("J_num = robot.J.subs(values).evalf()\nJ_num", None),
     (
         (
-            "another_configuration = {\n    l1: 1.0,\n    l2: 0.8,\n    q1: 0,\n    q2: pi / 2,\n}\n\n"
+            "another_configuration = {\n    l1: 1.0,\n    l2: 0.8,\n"
+            "    q1: 0,\n    q2: pi / 2,\n}\n\n"
             "robot.T.subs(another_configuration).evalf()"
         ),
         None,
@@ -59,7 +61,8 @@ PLANAR_SNIPPETS = [
     ('viz.plot(\n    values,\n    backend="threejs",\n)', VISUAL),
     (
         (
-            "viz.plot(\n    {\n        l1: 1.0,\n        l2: 0.8,\n        q1: pi / 2,\n        q2: -pi / 3,\n    },\n"
+            "viz.plot(\n    {\n        l1: 1.0,\n        l2: 0.8,\n"
+            "        q1: pi / 2,\n        q2: -pi / 3,\n    },\n"
             '    backend="threejs",\n)'
         ),
         VISUAL,
@@ -99,11 +102,12 @@ def collapsed(text: str) -> str:
 
 
 def run_snippets(snippets, namespace: dict, include_visual: bool = False) -> dict:
-    """Execute the snippets in order; map each snippet's code to the value of its last expression."""
+    """Execute the snippets in order; map each snippet's code to its last expression's value."""
     outputs = {}
     for code, kind in snippets:
         if kind == VISUAL and not include_visual:
-            continue  # visualization lands with the visualization issue: test_visualization_snippets
+            # visualization lands with the visualization issue: test_visualization_snippets
+            continue
         tree = ast.parse(code)
         last = tree.body.pop() if tree.body and isinstance(tree.body[-1], ast.Expr) else None
         exec(compile(tree, f"<snippet {code.splitlines()[0]!r}>", "exec"), namespace)  # noqa: S102
