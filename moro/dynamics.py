@@ -13,19 +13,30 @@ torques along a whole ``(N, dof)`` trajectory in one call.
 
 from __future__ import annotations
 
-import math
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from sympy.core.function import AppliedUndef
 
 from moro._display.time_series import TimeSampled
+from moro._model.checks import (
+    is_finite,
+    is_plain_state,
+    positive_number,
+    real_array,
+    real_number,
+    state,
+)
+from moro._numeric.resolver import numeric_robot
 from moro.abc import t as TIME
 from moro.core import Robot
-from moro.numeric import _as_state, _finite_vector
-from moro.workspace import _numeric_robot
+from moro.errors import InvalidTypeError, InvalidValueError
+
+if TYPE_CHECKING:
+    from moro.numeric import NumericRobot
 
 __all__ = [
     "DynamicsSolution",
@@ -35,9 +46,8 @@ __all__ = [
     "state_derivative",
 ]
 
-_FLOAT64 = np.dtype(np.float64)
-_PLAIN_NUMBERS = (float, int)  # a list of these converts directly (bool is not one of them)
 _TIME_DEPENDENT: weakref.WeakSet = weakref.WeakSet()  # robots whose joint variables are q_k(t)
+Torque = Sequence[float] | np.ndarray | Callable[[float, np.ndarray, np.ndarray], Any] | None
 
 
 # --------------------------------------------------------------------------- validation
@@ -48,76 +58,55 @@ def _dynamics_model(robot, parameters):
     if isinstance(robot, Robot) and robot not in _TIME_DEPENDENT:
         for k, variable in enumerate(robot.qs, start=1):
             if not (isinstance(variable, AppliedUndef) and variable.args == (TIME,)):
-                raise ValueError(
+                raise InvalidValueError(
+                    f"joint {k}",
+                    variable,
+                    f"a function of time such as q_{k}(t)",
                     f"joint {k}: the joint variable {variable} is not time-dependent; dynamics "
-                    f"needs functions of time such as moro.abc.q{k} = q_{k}(t)"
+                    f"needs functions of time such as moro.abc.q{k} = q_{k}(t)",
                 )
         _TIME_DEPENDENT.add(robot)  # the rows of a Robot never change
-    return _numeric_robot(robot, parameters)
+    return numeric_robot(robot, parameters)
 
 
-def _plain_vector(value, dof: int) -> np.ndarray | None:
-    """The fast path: a finite float64 ``(dof,)`` array or list/tuple of ``dof`` floats and ints."""
-    if type(value) is np.ndarray:
-        array = value if value.shape == (dof,) and value.dtype is _FLOAT64 else None
-    elif (
-        type(value) in (list, tuple)
-        and len(value) == dof
-        and all(type(x) in _PLAIN_NUMBERS for x in value)
-    ):
-        try:
-            array = np.array(value, dtype=float)
-        except OverflowError:  # a huge integer: the full check reports it
-            return None
-    else:
-        return None
-    return array if array is not None and _finite_vector(array) else None
-
-
-def _state_vector(value, name: str, dof: int) -> np.ndarray:
+# TODO(checks): move to moro._model.checks (exactly dof values; a scalar only when dof == 1)
+def _joint_vector(value, name: str, dof: int) -> np.ndarray:
     """``value`` as a float64 ``(dof,)`` array of finite reals (a scalar only when dof == 1).
 
     A ``(dof, 1)`` column or ``(1, dof)`` row (e.g. a SymPy Matrix of numbers) is flattened.
     """
-    array = _plain_vector(value, dof)
-    if array is not None:
-        return array
+    if is_plain_state((dof,), value) and is_finite(value):
+        return value
     if isinstance(value, str):
-        raise TypeError(f"{name} must be {dof} real numbers, got the string {value!r}")
-    try:
-        shape = np.shape(value)
-    except ValueError as error:  # ragged nesting
-        raise ValueError(f"{name} must be {dof} real numbers, got {value!r}") from error
-    if shape == ():
-        if dof != 1:
-            raise ValueError(
-                f"{name} is the scalar {value!r} for a {dof}-joint robot; broadcasting is not "
-                f"supported, give exactly {dof} values"
-            )
-        value = [value]
-    elif len(shape) == 2 and 1 in shape and math.prod(shape) == dof:
-        value = np.reshape(value, dof)
-    try:
-        array = _as_state(value, name, dof)
-    except OverflowError as error:
-        raise ValueError(f"{name} must be finite real numbers, got {value!r}") from error
-    if array.ndim != 1:
-        raise ValueError(
-            f"{name} has shape {array.shape}, expected ({dof},) for this {dof}-joint robot "
-            "(use inverse_dynamics_batch for (N, dof) trajectories)"
+        raise InvalidTypeError(
+            name,
+            value,
+            f"{dof} real numbers",
+            f"{name} must be {dof} real numbers, got the string {value!r}",
         )
-    return array
-
-
-def _finite_real(value, name: str) -> float:
-    """A finite real scalar (bool rejected)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(
-        value, (int, float, np.integer, np.floating)
-    ):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return float(value)
+    try:
+        array = real_array(value, name, wrong_type=InvalidValueError)
+    except OverflowError as error:  # an integer too large for a float
+        raise InvalidValueError(
+            name, value, "finite real numbers", f"{name} must be finite real numbers, got {value!r}"
+        ) from error
+    if array.ndim == 0 and dof != 1:
+        raise InvalidValueError(
+            name,
+            value,
+            f"{dof} values",
+            f"{name} is the scalar {value!r} for a {dof}-joint robot; broadcasting is not "
+            f"supported, give exactly {dof} values",
+        )
+    if array.size == dof and (array.ndim < 2 or (array.ndim == 2 and 1 in array.shape)):
+        return array.reshape(dof)
+    raise InvalidValueError(
+        name,
+        array.shape,
+        f"shape ({dof},)",
+        f"{name} has shape {array.shape}, expected ({dof},) for this {dof}-joint robot "
+        "(use inverse_dynamics_batch for (N, dof) trajectories)",
+    )
 
 
 def _torque_source(tau, dof: int) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
@@ -128,10 +117,10 @@ def _torque_source(tau, dof: int) -> Callable[[float, np.ndarray, np.ndarray], n
     if callable(tau):
 
         def controller(t, q, qd):
-            return _state_vector(tau(t, q, qd), "tau (returned by the callable)", dof)
+            return _joint_vector(tau(t, q, qd), "tau (returned by the callable)", dof)
 
         return controller
-    constant = _state_vector(tau, "tau", dof)
+    constant = _joint_vector(tau, "tau", dof)
     return lambda t, q, qd: constant
 
 
@@ -152,69 +141,173 @@ def _forward(numeric, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndar
     return qdd
 
 
-def inverse_dynamics(robot, q, qd, qdd, *, parameters=None) -> np.ndarray:
+def inverse_dynamics(
+    robot: Robot | NumericRobot,
+    q: Sequence[float] | np.ndarray,
+    qd: Sequence[float] | np.ndarray,
+    qdd: Sequence[float] | np.ndarray,
+    *,
+    parameters: Mapping | None = None,
+) -> np.ndarray:
     """Joint torques ``tau = M(q) qdd + C(q, qd) qd + G(q)``, shape ``(dof,)`` (N m or N).
 
-    ``q``, ``qd``, ``qdd``: ``dof`` joint positions (rad or m), velocities and accelerations.
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+        The robot, with its dynamic parameters set.
+    q, qd, qdd : array_like, shape (dof,)
+        Joint positions (rad or m), velocities and accelerations.
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols (not for a ``NumericRobot``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (dof,)
+
+    Raises
+    ------
+    ValueError
+        For a state of the wrong shape or with non-finite values, or unset dynamics.
+    TypeError
+        For a robot or a state of the wrong kind.
     """
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
     return numeric.rnea(
-        _state_vector(q, "q", dof), _state_vector(qd, "qd", dof), _state_vector(qdd, "qdd", dof)
+        _joint_vector(q, "q", dof), _joint_vector(qd, "qd", dof), _joint_vector(qdd, "qdd", dof)
     )
 
 
-def inverse_dynamics_batch(robot, q, qd, qdd, *, parameters=None) -> np.ndarray:
+def inverse_dynamics_batch(
+    robot: Robot | NumericRobot,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+    *,
+    parameters: Mapping | None = None,
+) -> np.ndarray:
     """Joint torques along a trajectory: ``(N, dof)`` arrays in, ``(N, dof)`` torques out.
 
     Row ``k`` equals ``inverse_dynamics(robot, q[k], qd[k], qdd[k])``; long trajectories run in
     parallel threads inside Pinocchio. Accepts e.g. ``traj.q, traj.qd, traj.qdd``.
+
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+    q, qd, qdd : array_like, shape (N, dof)
+        Joint positions (rad or m), velocities and accelerations, of identical shapes.
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, dof)
+
+    Raises
+    ------
+    ValueError
+        For arrays that are not ``(N, dof)`` of identical shapes, or non-finite values.
     """
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
-    arrays = [_as_state(value, name, dof) for name, value in (("q", q), ("qd", qd), ("qdd", qdd))]
+    arrays = [state(value, name, dof) for name, value in (("q", q), ("qd", qd), ("qdd", qdd))]
     for name, array in zip(("q", "qd", "qdd"), arrays):
         if array.ndim != 2 or array.shape != arrays[0].shape:
-            raise ValueError(
+            raise InvalidValueError(
+                name,
+                array.shape,
+                f"shape (N, {dof}) like q",
                 f"{name} has shape {array.shape}; q, qd and qdd must be (N, {dof}) arrays of "
-                "identical shapes"
+                "identical shapes",
             )
     return numeric.rnea(*arrays)
 
 
-def forward_dynamics(robot, q, qd, tau, *, parameters=None) -> np.ndarray:
+def forward_dynamics(
+    robot: Robot | NumericRobot,
+    q: Sequence[float] | np.ndarray,
+    qd: Sequence[float] | np.ndarray,
+    tau: Sequence[float] | np.ndarray,
+    *,
+    parameters: Mapping | None = None,
+) -> np.ndarray:
     """Joint accelerations ``qdd = M(q)^-1 (tau - C(q, qd) qd - G(q))``, shape ``(dof,)``.
 
-    A singular ``M(q)`` raises ``numpy.linalg.LinAlgError``.
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+    q, qd : array_like, shape (dof,)
+        Joint positions (rad or m) and velocities.
+    tau : array_like, shape (dof,)
+        Joint torques (N m) or forces (N).
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols.
+
+    Returns
+    -------
+    numpy.ndarray, shape (dof,)
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When ``M(q)`` is singular.
+    ValueError
+        For a state of the wrong shape or with non-finite values.
     """
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
     return _forward(
         numeric,
-        _state_vector(q, "q", dof),
-        _state_vector(qd, "qd", dof),
-        _state_vector(tau, "tau", dof),
+        _joint_vector(q, "q", dof),
+        _joint_vector(qd, "qd", dof),
+        _joint_vector(tau, "tau", dof),
     )
 
 
-def state_derivative(robot, t, state, tau=None, *, parameters=None) -> np.ndarray:
+def state_derivative(
+    robot: Robot | NumericRobot,
+    t: float,
+    state: Sequence[float] | np.ndarray,
+    tau: Torque = None,
+    *,
+    parameters: Mapping | None = None,
+) -> np.ndarray:
     """``d/dt [q, qd] = [qd, qdd]`` at time ``t`` (s), shape ``(2*dof,)``.
 
-    ``state`` is ``[q, qd]`` of shape ``(2*dof,)``; ``tau`` is ``None`` (zero torque), a
-    constant vector or a callable ``tau(t, q, qd)`` returning ``dof`` values.
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+    t : float
+        Time (s), passed to a callable ``tau``.
+    state : array_like, shape (2*dof,)
+        ``[q, qd]``.
+    tau : None, array_like of shape (dof,) or callable
+        Zero torque, a constant vector or ``tau(t, q, qd)`` returning ``dof`` values.
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2*dof,)
+
+    Raises
+    ------
+    ValueError
+        For a state that is not ``(2*dof,)`` finite values, a bad torque or a non-finite ``t``.
+    TypeError
+        For a ``t`` that is not a real number.
     """
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
-    t = _finite_real(t, "t")
-    try:
-        shape = None if isinstance(state, str) else np.shape(state)
-    except ValueError:  # ragged nesting
-        shape = None
-    if shape != (2 * dof,):
-        raise ValueError(
-            f"state must be a 1-D array of shape ({2 * dof},) ordered [q, qd], got {state!r}"
+    t = real_number(t, "t")
+    vector = real_array(state, "state", wrong_type=InvalidValueError)
+    if vector.shape != (2 * dof,):
+        raise InvalidValueError(
+            "state",
+            state,
+            f"shape ({2 * dof},)",
+            f"state must be a 1-D array of shape ({2 * dof},) ordered [q, qd], got {state!r}",
         )
-    vector = _as_state(state, "state", 2 * dof)
     q, qd = vector[:dof].copy(), vector[dof:].copy()
     return np.concatenate((qd, _forward(numeric, q, qd, _torque_source(tau, dof)(t, q, qd))))
 
@@ -239,25 +332,39 @@ class DynamicsSolution(TimeSampled):
     message: str
     method: str
 
-    def __post_init__(self):
-        self.t = np.array(self.t, dtype=float)
+    def __post_init__(self) -> None:
+        self.t = real_array(self.t, "t", wrong_type=InvalidValueError)
         if self.t.ndim != 1 or self.t.size < 1:
-            raise ValueError(
-                f"t must be a 1-D array with at least 1 sample, got shape {self.t.shape}"
+            raise InvalidValueError(
+                "t",
+                self.t.shape,
+                "a 1-D array with at least 1 sample",
+                f"t must be a 1-D array with at least 1 sample, got shape {self.t.shape}",
             )
-        if not (np.isfinite(self.t).all() and (np.diff(self.t) > 0).all()):
-            raise ValueError(f"t must be finite and strictly increasing, got {self.t.tolist()}")
+        if not (np.diff(self.t) > 0).all():
+            raise InvalidValueError(
+                "t",
+                self.t.tolist(),
+                "strictly increasing times",
+                f"t must be finite and strictly increasing, got {self.t.tolist()}",
+            )
         self.q, self.qd, self.qdd = (np.array(x, dtype=float) for x in (self.q, self.qd, self.qdd))
         shapes = {x.shape for x in (self.q, self.qd, self.qdd)}
         if len(shapes) != 1 or self.q.ndim != 2:
-            raise ValueError(
+            raise InvalidValueError(
+                "q, qd, qdd",
+                [x.shape for x in (self.q, self.qd, self.qdd)],
+                "(N, dof) arrays of identical shapes",
                 f"q, qd and qdd must be (N, dof) arrays of identical shapes, got "
-                f"{self.q.shape}, {self.qd.shape} and {self.qdd.shape}"
+                f"{self.q.shape}, {self.qd.shape} and {self.qdd.shape}",
             )
         if self.q.shape[0] != self.t.size:
-            raise ValueError(
+            raise InvalidValueError(
+                "q, qd, qdd",
+                self.q.shape[0],
+                f"{self.t.size} rows",
                 f"q, qd and qdd must have one row per time sample ({self.t.size}), "
-                f"got {self.q.shape[0]}"
+                f"got {self.q.shape[0]}",
             )
         self.success = bool(self.success)
         self.message = str(self.message)
@@ -276,106 +383,157 @@ class DynamicsSolution(TimeSampled):
 
 
 def _time_span(t_span) -> tuple[float, float]:
+    """``(t0, tf)``: two finite real numbers with ``tf > t0``."""
     try:
-        t0, tf = (float(x) for x in t_span)
+        first, last = t_span
     except (TypeError, ValueError) as error:
-        raise ValueError(f"t_span must be a pair (t0, tf) of numbers, got {t_span!r}") from error
-    if not (math.isfinite(t0) and math.isfinite(tf) and tf > t0):
-        raise ValueError(f"t_span must be finite with tf > t0, got {t_span!r}")
+        raise InvalidValueError(
+            "t_span",
+            t_span,
+            "a pair (t0, tf)",
+            f"t_span must be a pair (t0, tf) of numbers, got {t_span!r}",
+        ) from error
+    t0, tf = (real_number(x, "t_span", wrong_type=InvalidValueError) for x in (first, last))
+    if not tf > t0:
+        raise InvalidValueError(
+            "t_span", t_span, "tf > t0", f"t_span must be finite with tf > t0, got {t_span!r}"
+        )
     return t0, tf
 
 
 def _sample_times(t_eval, t0: float, tf: float) -> np.ndarray | None:
     if t_eval is None:
         return None
-    try:
-        times = np.array(t_eval, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"t_eval must be a 1-D array of times, got {t_eval!r}") from error
+    times = real_array(t_eval, "t_eval", wrong_type=InvalidValueError)
     if times.ndim != 1 or times.size < 1:
-        raise ValueError(f"t_eval must be a non-empty 1-D array, got shape {times.shape}")
+        raise InvalidValueError(
+            "t_eval",
+            times.shape,
+            "a non-empty 1-D array",
+            f"t_eval must be a non-empty 1-D array, got shape {times.shape}",
+        )
     if not (np.diff(times) > 0).all() or not (times[0] >= t0 and times[-1] <= tf):
-        raise ValueError(
+        raise InvalidValueError(
+            "t_eval",
+            times.tolist(),
+            f"strictly increasing times in [{t0}, {tf}]",
             f"t_eval must be strictly increasing and inside t_span [{t0}, {tf}], "
-            f"got {times.tolist()}"
+            f"got {times.tolist()}",
         )
     return times
 
 
+# TODO(checks): move to moro._model.checks (a non-empty, non-blank string)
+def _method_name(method) -> str:
+    if not isinstance(method, str) or not method.strip():
+        raise InvalidValueError(
+            "method",
+            method,
+            "the name of a SciPy solve_ivp method",
+            f"method must be the non-empty name of a SciPy solve_ivp method, got {method!r}",
+        )
+    return method
+
+
 def _solver_options(rtol, atol, max_step, dof: int) -> dict:
-    """The tolerances that were given, each ``> 0`` (``atol`` may be ``2*dof`` values)."""
+    """The tolerances that were given, each ``> 0`` (``atol`` may be ``2*dof`` values;
+    ``max_step`` may be infinite, SciPy's own default); passed on as given."""
     options = {}
-    for name, value in (("rtol", rtol), ("atol", atol), ("max_step", max_step)):
-        if value is None:
-            continue
-        try:
-            array = np.asarray(value, dtype=float) if not isinstance(value, (bool, str)) else None
-        except (TypeError, ValueError):
-            array = None
-        shapes = ((), (2 * dof,)) if name == "atol" else ((),)
-        may_be_infinite = name == "max_step"  # SciPy's own default is max_step=inf
-        if (
-            array is None
-            or array.shape not in shapes
-            or not ((array > 0) & (np.isfinite(array) | may_be_infinite)).all()
-        ):
-            raise ValueError(f"{name} must be a positive number, got {value!r}")
-        options[name] = value
+    if rtol is not None:
+        positive_number(rtol, "rtol", wrong_type=InvalidValueError)
+        options["rtol"] = rtol
+    if atol is not None:
+        array = real_array(atol, "atol", wrong_type=InvalidValueError)
+        if array.shape not in ((), (2 * dof,)) or not (array > 0).all():
+            raise InvalidValueError("atol", atol, f"a number > 0 or {2 * dof} numbers > 0")
+        options["atol"] = atol
+    if max_step is not None:
+        if not real_number(max_step, "max_step", finite=False, wrong_type=InvalidValueError) > 0:
+            raise InvalidValueError("max_step", max_step, "a real number > 0 (inf allowed)")
+        options["max_step"] = max_step
     return options
 
 
-def simulate(
-    robot,
-    t_span,
-    q0,
-    qd0=None,
-    *,
-    tau=None,
-    parameters=None,
-    t_eval=None,
-    method: str = "RK45",
-    rtol=None,
-    atol=None,
-    max_step=None,
-) -> DynamicsSolution:
-    """Integrate ``M qdd + C qd + G = tau`` from ``(q0, qd0)`` over ``t_span = (t0, tf)`` (s).
-
-    Uses ``scipy.integrate.solve_ivp`` on the state ``[q, qd]`` with ``method``; ``rtol``,
-    ``atol`` and ``max_step`` reach it only when given. ``qd0=None`` is rest; ``tau`` is ``None``,
-    a constant vector or ``tau(t, q, qd)``. Joint limits are not enforced. ``qdd`` is the model's
-    acceleration at every returned sample (a callable ``tau`` is evaluated there again). A failed
-    integration returns ``success=False`` with the history up to the failure (the initial state
-    when no ``t_eval`` time was reached).
-    """
+def _integrate(numeric, torque, t0: float, tf: float, y0: np.ndarray, method, times, options):
+    """``(t, y, result)`` of ``solve_ivp`` on ``[q, qd]``; ``y`` is ``(N, 2*dof)``, at least the
+    initial state (SciPy gives empty lists when no ``t_eval`` time was reached)."""
     from scipy.integrate import solve_ivp
 
-    numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
-    q0 = _state_vector(q0, "q0", dof)
-    qd0 = np.zeros(dof) if qd0 is None else _state_vector(qd0, "qd0", dof)
-    torque = _torque_source(tau, dof)
-    t0, tf = _time_span(t_span)
-    times = _sample_times(t_eval, t0, tf)
-    if not isinstance(method, str) or not method.strip():
-        raise ValueError(
-            f"method must be the non-empty name of a SciPy solve_ivp method, got {method!r}"
-        )
-    options = _solver_options(rtol, atol, max_step, dof)
-    _forward(
-        numeric, q0, qd0, np.zeros(dof)
-    )  # unset dynamics or a singular M fail before integrating
 
     def rhs(t, y):
         q, qd = y[:dof].copy(), y[dof:].copy()
         return np.concatenate((qd, _forward(numeric, q, qd, torque(t, q, qd))))
 
-    result = solve_ivp(
-        rhs, (t0, tf), np.concatenate((q0, qd0)), method=method, t_eval=times, **options
-    )
-    if len(result.t):  # SciPy gives empty lists when no t_eval time was reached
-        t, y = np.asarray(result.t, dtype=float), np.asarray(result.y, dtype=float).T
-    else:  # failed before the first t_eval time: keep the initial state
-        t, y = np.array([t0]), np.concatenate((q0, qd0))[None, :]
+    result = solve_ivp(rhs, (t0, tf), y0, method=method, t_eval=times, **options)
+    if len(result.t):
+        return np.asarray(result.t, dtype=float), np.asarray(result.y, dtype=float).T, result
+    return np.array([t0]), y0[None, :], result
+
+
+def simulate(
+    robot: Robot | NumericRobot,
+    t_span: tuple[float, float],
+    q0: Sequence[float] | np.ndarray,
+    qd0: Sequence[float] | np.ndarray | None = None,
+    *,
+    tau: Torque = None,
+    parameters: Mapping | None = None,
+    t_eval: Sequence[float] | np.ndarray | None = None,
+    method: str = "RK45",
+    rtol: float | None = None,
+    atol: float | np.ndarray | None = None,
+    max_step: float | None = None,
+) -> DynamicsSolution:
+    """Integrate ``M qdd + C qd + G = tau`` from ``(q0, qd0)`` over ``t_span = (t0, tf)`` (s).
+
+    Uses ``scipy.integrate.solve_ivp`` on the state ``[q, qd]`` with ``method``; ``rtol``,
+    ``atol`` and ``max_step`` reach it only when given. Joint limits are not enforced. ``qdd`` is
+    the model's acceleration at every returned sample (a callable ``tau`` is evaluated there
+    again). A failed integration returns ``success=False`` with the history up to the failure
+    (the initial state when no ``t_eval`` time was reached).
+
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+    t_span : (float, float)
+        Start and end times (s), ``tf > t0``.
+    q0, qd0 : array_like, shape (dof,)
+        Initial positions (rad or m) and velocities; ``qd0=None`` is rest.
+    tau : None, array_like of shape (dof,) or callable
+        Zero torque, a constant vector or ``tau(t, q, qd)``.
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols.
+    t_eval : array_like, optional
+        Strictly increasing sample times inside ``t_span``.
+    method : str
+        A ``solve_ivp`` method name.
+    rtol, atol, max_step : float, optional
+        Integrator settings, each ``> 0`` (``atol`` may be ``2*dof`` values).
+
+    Returns
+    -------
+    DynamicsSolution
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When ``M(q0)`` is singular.
+    ValueError
+        For a bad state, time span, sample times, method or setting.
+    """
+    numeric = _dynamics_model(robot, parameters)
+    dof = numeric.dof
+    q0 = _joint_vector(q0, "q0", dof)
+    qd0 = np.zeros(dof) if qd0 is None else _joint_vector(qd0, "qd0", dof)
+    torque = _torque_source(tau, dof)
+    t0, tf = _time_span(t_span)
+    times = _sample_times(t_eval, t0, tf)
+    method = _method_name(method)
+    options = _solver_options(rtol, atol, max_step, dof)
+    _forward(numeric, q0, qd0, np.zeros(dof))  # unset dynamics or a singular M fail first
+    y0 = np.concatenate((q0, qd0))
+    t, y, result = _integrate(numeric, torque, t0, tf, y0, method, times, options)
     q, qd = y[:, :dof].copy(), y[:, dof:].copy()
     qdd = np.array(
         [
