@@ -471,6 +471,15 @@ def _integrate(numeric, torque, t0: float, tf: float, y0: np.ndarray, method, ti
     return np.array([t0]), y0[None, :], result
 
 
+def _accelerations(numeric, torque, t: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """``(N, dof)`` model accelerations at the samples (a controller gets fresh copies)."""
+    qdd = [
+        _forward(numeric, q[k], qd[k], torque(float(t[k]), q[k].copy(), qd[k].copy()))
+        for k in range(t.size)
+    ]
+    return np.array(qdd).reshape(t.size, numeric.dof)
+
+
 def simulate(
     robot: Robot | NumericRobot,
     t_span: tuple[float, float],
@@ -487,29 +496,23 @@ def simulate(
 ) -> DynamicsSolution:
     """Integrate ``M qdd + C qd + G = tau`` from ``(q0, qd0)`` over ``t_span = (t0, tf)`` (s).
 
-    Uses ``scipy.integrate.solve_ivp`` on the state ``[q, qd]`` with ``method``; ``rtol``,
-    ``atol`` and ``max_step`` reach it only when given. Joint limits are not enforced. ``qdd`` is
-    the model's acceleration at every returned sample (a callable ``tau`` is evaluated there
-    again). A failed integration returns ``success=False`` with the history up to the failure
-    (the initial state when no ``t_eval`` time was reached).
+    ``scipy.integrate.solve_ivp`` on ``[q, qd]`` (``rtol``, ``atol``, ``max_step`` only when
+    given); joint limits are not enforced; ``qdd`` is the model's acceleration at every sample. A
+    failed integration returns ``success=False`` and the history so far (at least the start).
 
     Parameters
     ----------
     robot : Robot or NumericRobot
     t_span : (float, float)
-        Start and end times (s), ``tf > t0``.
+        ``(t0, tf)`` in s, ``tf > t0``.
     q0, qd0 : array_like, shape (dof,)
         Initial positions (rad or m) and velocities; ``qd0=None`` is rest.
-    tau : None, array_like of shape (dof,) or callable
-        Zero torque, a constant vector or ``tau(t, q, qd)``.
+    tau : None, array_like of shape (dof,) or callable ``tau(t, q, qd)``
     parameters : mapping, optional
-        Numbers for the robot's non-joint symbols.
     t_eval : array_like, optional
         Strictly increasing sample times inside ``t_span``.
-    method : str
-        A ``solve_ivp`` method name.
-    rtol, atol, max_step : float, optional
-        Integrator settings, each ``> 0`` (``atol`` may be ``2*dof`` values).
+    method, rtol, atol, max_step
+        The ``solve_ivp`` method and settings (each ``> 0``; ``atol`` may be ``2*dof`` values).
 
     Returns
     -------
@@ -535,12 +538,5 @@ def simulate(
     y0 = np.concatenate((q0, qd0))
     t, y, result = _integrate(numeric, torque, t0, tf, y0, method, times, options)
     q, qd = y[:, :dof].copy(), y[:, dof:].copy()
-    qdd = np.array(
-        [
-            _forward(numeric, q[k], qd[k], torque(float(t[k]), q[k].copy(), qd[k].copy()))
-            for k in range(t.size)
-        ]
-    )
-    return DynamicsSolution(
-        t, q, qd, qdd.reshape(t.size, dof), bool(result.success), str(result.message), method
-    )
+    qdd = _accelerations(numeric, torque, t, q, qd)
+    return DynamicsSolution(t, q, qd, qdd, bool(result.success), str(result.message), method)

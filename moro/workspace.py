@@ -183,60 +183,9 @@ def _counted(part: np.ndarray, bar: ProgressBar) -> np.ndarray:
     return part
 
 
-def sample_workspace(
-    robot: Robot | NumericRobot,
-    *,
-    samples: int = 1000,
-    joint_limits: Sequence | np.ndarray | None = None,
-    parameters: Mapping | None = None,
-    seed: int | None = None,
-    executor: Executor | None = None,
-    progress: bool = False,
-) -> Workspace:
-    """Sample ``samples`` configurations uniformly in the joint limits and their tool positions.
-
-    Configurations are exactly ``numpy.random.default_rng(seed).uniform(lower, upper,
-    (samples, dof))`` with the limits of ``joint_limits`` (``dof`` pairs, ``lower < upper``) or of
-    the robot; points are the tool-frame origins in the world frame (``robot.T[:3, 3]``).
-    ``executor`` (any ``concurrent.futures.Executor``) evaluates chunks of the samples, all drawn
-    first in the calling process, on its workers: the result equals the serial one.
-    ``progress=True`` shows a progress bar over the chunks (on standard error).
-
-    Parameters
-    ----------
-    robot : Robot or NumericRobot
-        The robot; a ``NumericRobot`` takes no ``parameters``.
-    samples : int
-        Number of configurations N, ``>= 1``.
-    joint_limits : sequence of (lower, upper), optional
-        ``dof`` pairs (rad or m) overriding the robot's limits; SymPy entries take ``parameters``.
-    parameters : mapping, optional
-        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
-    seed : int, optional
-        Seed of ``numpy.random.default_rng`` (``None``: fresh entropy).
-    executor : concurrent.futures.Executor, optional
-        Evaluates the chunks on its workers.
-    progress : bool
-        Show a progress bar on standard error.
-
-    Returns
-    -------
-    Workspace
-        ``points`` ``(N, 3)`` (m, world frame) and ``configurations`` ``(N, dof)``.
-
-    Raises
-    ------
-    ValueError
-        For bad ``samples``, ``seed``, limits (``lower < upper`` is needed), unresolved symbols
-        or a non-finite tool position (moro errors).
-    TypeError
-        For a ``robot`` that is neither kind, or a ``seed`` that is not an integer.
-    """
-    samples = integer(samples, "samples", minimum=1, wrong_type=InvalidValueError)
-    seed = _seed(seed)
-    numeric = numeric_robot(robot, parameters)
-    lower, upper = _sampling_limits(joint_limits, numeric, parameters)
-    configurations = np.random.default_rng(seed).uniform(lower, upper, (samples, numeric.dof))
+def _tool_points(numeric, configurations: np.ndarray, executor, progress: bool) -> np.ndarray:
+    """``(N, 3)`` tool positions, evaluated in chunks (on ``executor`` when given)."""
+    samples = len(configurations)
     chunks = math.ceil(samples / _CHUNK_SAMPLES)
     if executor is None:
         parts = map(
@@ -251,6 +200,58 @@ def sample_workspace(
         )
     with ProgressBar(chunks, f"sampling {samples} configurations", progress) as bar:
         points = np.concatenate([_counted(part, bar) for part in parts])
+    return points
+
+
+def sample_workspace(
+    robot: Robot | NumericRobot,
+    *,
+    samples: int = 1000,
+    joint_limits: Sequence | np.ndarray | None = None,
+    parameters: Mapping | None = None,
+    seed: int | None = None,
+    executor: Executor | None = None,
+    progress: bool = False,
+) -> Workspace:
+    """Sample ``samples`` configurations uniformly in the joint limits and their tool positions.
+
+    Configurations are exactly ``numpy.random.default_rng(seed).uniform(lower, upper,
+    (samples, dof))``; points are the tool-frame origins in the world frame (``robot.T[:3, 3]``).
+    An ``executor`` evaluates chunks of them (all drawn here first); the result is the serial one.
+
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+    samples : int
+        Number of configurations N, ``>= 1``.
+    joint_limits : sequence of (lower, upper), optional
+        ``dof`` pairs (rad or m) overriding the robot's limits; SymPy entries take ``parameters``.
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+    seed : int, optional
+        Seed of ``numpy.random.default_rng`` (``None``: fresh entropy).
+    executor : concurrent.futures.Executor, optional
+    progress : bool
+        Show a progress bar over the chunks, on standard error.
+
+    Returns
+    -------
+    Workspace
+        ``points`` ``(N, 3)`` (m, world frame) and ``configurations`` ``(N, dof)``.
+
+    Raises
+    ------
+    ValueError
+        For bad ``samples``, ``seed`` or limits (``lower < upper``), or unresolved symbols.
+    TypeError
+        For a ``robot`` of another kind, or a ``seed`` that is not an integer.
+    """
+    samples = integer(samples, "samples", minimum=1, wrong_type=InvalidValueError)
+    seed = _seed(seed)
+    numeric = numeric_robot(robot, parameters)
+    lower, upper = _sampling_limits(joint_limits, numeric, parameters)
+    configurations = np.random.default_rng(seed).uniform(lower, upper, (samples, numeric.dof))
+    points = _tool_points(numeric, configurations, executor, progress)
     bad = ~np.isfinite(points).all(axis=1)
     if bad.any():
         k = int(np.argmax(bad))
