@@ -1,7 +1,7 @@
 """The meshcat server of a live viewer, listening on 127.0.0.1 only.
 
 Run as ``python -m moro.adapters.meshcat_server`` by
-:class:`moro.visualization._meshcat.LiveMeshcatViewer`. meshcat's own server binds its web port
+:class:`moro.adapters.meshcat.LiveMeshcatViewer`. meshcat's own server binds its web port
 on every interface; this one binds both the ZeroMQ socket and the web port to the loopback
 address. It prints ``zmq_url=...`` and ``web_url=...`` and exits when its standard input
 closes, so it never outlives the Python process that started it.

@@ -30,6 +30,7 @@ from _chromium import (  # noqa: F401 (output_folder is a fixture)
     remote_references,
     screenshot,
 )
+from moro.adapters import meshcat as meshcat_adapter
 
 import moro.robots
 from moro import Robot
@@ -104,7 +105,7 @@ def test_primitives_sit_on_the_frames():
     robot = moro.robots.ur5()
     numeric, names = drawn_frames(robot, None)
     style = VisualizationStyle(frame_scale=0.2)
-    model = _meshcat.primitive_model(numeric, names, 1.5, style)
+    model = meshcat_adapter.geometry_model(_meshcat.primitives(numeric.chain, names, 1.5, style))
     data = model.createData()
     pin.forwardKinematics(numeric.model, numeric.data, np.array(UR5_A))
     pin.updateGeometryPlacements(numeric.model, numeric.data, model, data)
@@ -124,8 +125,10 @@ def test_primitives_sit_on_the_frames():
             np.testing.assert_allclose(T[:3, 2], frame.T[:3, axis], atol=1e-9)
     colors = {g.name: g.meshColor for g in model.geometryObjects}
     np.testing.assert_allclose(colors["joint1"], [1.0, 0x14 / 255, 0x93 / 255, 1.0])
-    plain = _meshcat.primitive_model(
-        numeric, names, 1.5, VisualizationStyle(show_frames=False, show_base=False)
+    plain = meshcat_adapter.geometry_model(
+        _meshcat.primitives(
+            numeric.chain, names, 1.5, VisualizationStyle(show_frames=False, show_base=False)
+        )
     )
     assert plain.ngeoms == len(model.geometryObjects) - 1 - 3 * len(scene.frames)
 

@@ -196,12 +196,19 @@ class RobotVisualizer:
         if live:
             if self._live is None or self._live.closed:
                 self._live = _meshcat.LiveMeshcatViewer()
+            self._live.clear()
             viewer = self._live.viewer
-            viewer["pinocchio"].delete()
         else:
             viewer, window = _meshcat.recording_viewer()
         scene = _meshcat.build_scene(
-            viewer, self.robot, numeric, frame_names, dimension, style, urdf, package_dirs
+            viewer,
+            self.robot.joint_names,
+            numeric,
+            frame_names,
+            dimension,
+            style,
+            urdf,
+            package_dirs,
         )
         qs = [q for q, _ in configurations]
         if animated:
