@@ -17,13 +17,15 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from sympy import Basic, Matrix, sympify
 
 from moro._ik.results import format_numbers
+from moro._model.checks import choice, is_finite, positive_number, real_number
 from moro._model.dh_rows import variable_candidates
 from moro._model.parameters import checked_parameters
 from moro._numeric.resolver import (
@@ -33,6 +35,7 @@ from moro._numeric.resolver import (
     numeric_model,
 )
 from moro.core import Robot
+from moro.errors import EngineError, InvalidTypeError, InvalidValueError, MoroError
 
 __all__ = [
     "VelocityIKSolution",
@@ -50,49 +53,75 @@ _COMPONENTS = ("vx", "vy", "vz", "wx", "wy", "wz")
 _PRESETS = {"linear": (0, 1, 2), "angular": (3, 4, 5), "twist": (0, 1, 2, 3, 4, 5)}
 _INTERFACE = "differential-kinematics"
 
+RobotLike = Any  # an object with J (6 x dof), qs and dof
+JointValues = Sequence | np.ndarray | Matrix
+Task = str | Sequence[str]
+
 MESSAGE_ACHIEVED = "Desired velocity achieved within tolerance."
 MESSAGE_ACHIEVED_LIMITED = (
     "Desired velocity achieved within tolerance after limiting joint velocities."
 )
 MESSAGE_NOT_ACHIEVED = "Desired velocity not achieved: the residual exceeds the tolerance."
-MESSAGE_NOT_ACHIEVED_LIMITED = "Desired velocity not achieved after limiting joint velocities: the residual exceeds the tolerance."
+MESSAGE_NOT_ACHIEVED_LIMITED = (
+    "Desired velocity not achieved after limiting joint velocities: the residual exceeds the "
+    "tolerance."
+)
 
 
 # ---------------------------------------------------------------------- arguments
+def _option(value, name: str, options: Sequence[str], message: str) -> str:
+    """:func:`~moro._model.checks.choice` with this module's own message (kept from before)."""
+    try:
+        return choice(value, name, options)
+    except MoroError as error:
+        raise type(error)(error.argument, error.value, error.expected, message) from None
+
+
 def _task_rows(task) -> tuple[int, ...]:
     """Row indices of ``task`` (a preset name or an ordered sequence of component names)."""
+    components = ", ".join(_COMPONENTS)
     if isinstance(task, str):
-        key = task.strip().lower()
-        if key not in _PRESETS:
-            raise ValueError(
-                f"Unknown task preset {task!r}: expected 'linear', 'angular' or 'twist', or a sequence of {', '.join(_COMPONENTS)}"
-            )
-        return _PRESETS[key]
+        preset = _option(
+            task,
+            "task",
+            tuple(_PRESETS),
+            f"Unknown task preset {task!r}: expected 'linear', 'angular' or 'twist', or a "
+            f"sequence of {components}",
+        )
+        return _PRESETS[preset]
     if not isinstance(task, Sequence):
-        raise TypeError(
-            f"task must be a preset name or a sequence of component names, got {type(task).__name__}"
+        raise InvalidTypeError(
+            "task",
+            task,
+            "a preset name or a sequence of component names",
+            "task must be a preset name or a sequence of component names, got "
+            f"{type(task).__name__}",
         )
     if len(task) == 0:
-        raise ValueError(
-            f"task must name at least one component of {', '.join(_COMPONENTS)}, got an empty sequence"
+        raise InvalidValueError(
+            "task",
+            task,
+            "at least one component",
+            f"task must name at least one component of {components}, got an empty sequence",
         )
     rows = []
     for component in task:
-        if not isinstance(component, str):
-            raise TypeError(
-                f"task components must be strings, got {component!r} ({type(component).__name__})"
+        key = _option(
+            component,
+            "task component",
+            _COMPONENTS,
+            f"Unknown task component {component!r}: task components must be strings, one of "
+            f"{components}",
+        )
+        if _COMPONENTS.index(key) in rows:
+            raise InvalidValueError(
+                "task",
+                task,
+                "distinct components",
+                f"task has a duplicate component {component!r}; each of {components} may "
+                "appear once",
             )
-        key = component.strip().lower()
-        if key not in _COMPONENTS:
-            raise ValueError(
-                f"Unknown task component {component!r}: expected one of {', '.join(_COMPONENTS)}"
-            )
-        index = _COMPONENTS.index(key)
-        if index in rows:
-            raise ValueError(
-                f"task has a duplicate component {component!r}; each of {', '.join(_COMPONENTS)} may appear once"
-            )
-        rows.append(index)
+        rows.append(_COMPONENTS.index(key))
     return tuple(rows)
 
 
@@ -105,49 +134,60 @@ def _checked_robot(robot) -> int:
     return check_dimensions(robot, with_pose=False)
 
 
+# TODO(checks): move to moro._model.checks (dof joint values, numbers or SymPy expressions)
 def _joint_entries(value, dof: int, name: str, what: str = "joint") -> list:
-    """``dof`` values, one per ``what`` (list, tuple, column, row or 1-D array), as SymPy objects."""
+    """``dof`` values, one per ``what`` (list, tuple, column, row, 1-D array), as SymPy objects."""
+    expected = f"a sequence of {dof} joint values"
     if (
         value is None
         or isinstance(value, (str, bytes, numbers.Number))
         or (isinstance(value, Basic) and not getattr(value, "is_Matrix", False))
     ):
-        raise TypeError(
-            f"{name} must be a sequence of {dof} joint values, got {type(value).__name__} {value!r}"
+        raise InvalidTypeError(
+            name,
+            value,
+            expected,
+            f"{name} must be {expected}, got {type(value).__name__} {value!r}",
         )
-    if getattr(value, "is_Matrix", False):
-        if 1 not in value.shape:
-            raise ValueError(
-                f"{name} must be a column or row of exactly {dof} components, got shape {value.shape}"
-            )
-        entries = list(value)
-    elif isinstance(value, np.ndarray):
-        if value.ndim == 0:
-            raise TypeError(f"{name} must be a sequence of {dof} joint values, got a 0-d array")
-        if value.ndim > 2 or (value.ndim == 2 and 1 not in value.shape):
-            raise ValueError(
-                f"{name} must be one-dimensional with exactly {dof} components, got shape {value.shape}"
-            )
-        entries = value.ravel().tolist()
-    else:
-        try:
-            entries = list(value)
-        except TypeError as error:
-            raise TypeError(
-                f"{name} must be a sequence of {dof} joint values, got {type(value).__name__}"
-            ) from error
+    shape = getattr(value, "shape", None)
+    if shape == ():
+        raise InvalidTypeError(name, value, expected, f"{name} must be {expected}, got a 0-d array")
+    if shape is not None and (len(shape) > 2 or (len(shape) == 2 and 1 not in shape)):
+        raise InvalidValueError(
+            name,
+            shape,
+            f"a column or row of {dof} components",
+            f"{name} must be a column or row of exactly {dof} components, got shape {shape}",
+        )
+    try:
+        entries = np.ravel(value).tolist() if isinstance(value, np.ndarray) else list(value)
+    except TypeError as error:
+        raise InvalidTypeError(
+            name, value, expected, f"{name} must be {expected}, got {type(value).__name__}"
+        ) from error
     if len(entries) != dof:
-        raise ValueError(
-            f"{name} must have exactly {dof} components (one per {what}), got {len(entries)}"
+        raise InvalidValueError(
+            name,
+            len(entries),
+            f"{dof} components",
+            f"{name} must have exactly {dof} components (one per {what}), got {len(entries)}",
         )
     for k, entry in enumerate(entries):
         if entry is None:
-            raise ValueError(f"{name}[{k}] is None; expected a number or a SymPy expression")
+            raise InvalidValueError(
+                f"{name}[{k}]",
+                entry,
+                "a number or a SymPy expression",
+                f"{name}[{k}] is None; expected a number or a SymPy expression",
+            )
     try:
         return [sympify(entry) for entry in entries]
     except Exception as error:  # SymPy raises several types for unconvertible input
-        raise ValueError(
-            f"{name} must hold numbers or SymPy expressions, got {entries!r}"
+        raise InvalidValueError(
+            name,
+            entries,
+            "numbers or SymPy expressions",
+            f"{name} must hold numbers or SymPy expressions, got {entries!r}",
         ) from error
 
 
@@ -155,38 +195,59 @@ def _joint_numbers(value, dof: int, name: str, values: dict, what: str = "joint"
     """``dof`` values as finite floats, ``parameters`` applied to symbolic entries."""
     numbers_out = []
     for k, entry in enumerate(_joint_entries(value, dof, name, what)):
+        where = f"{name}[{k}]"
         entry = entry.xreplace(values)
-        unresolved = variable_candidates(entry)
+        unresolved = ", ".join(sorted(map(str, variable_candidates(entry))))
         if unresolved:
-            raise ValueError(
-                f"{name}[{k}] = {entry} has unresolved symbols {', '.join(sorted(map(str, unresolved)))}"
+            raise InvalidValueError(
+                where, entry, "a number", f"{where} = {entry} has unresolved symbols {unresolved}"
             )
         number = complex(entry.evalf())
         if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
-            raise ValueError(f"{name}[{k}] must be real, got the complex value {number}")
-        if not math.isfinite(number.real):
-            raise ValueError(f"{name}[{k}] must be finite, got {number.real}")
-        numbers_out.append(number.real)
+            raise InvalidValueError(
+                where,
+                number,
+                "a real number",
+                f"{where} must be real, got the complex value {number}",
+            )
+        numbers_out.append(real_number(number.real, where))
     return np.array(numbers_out, dtype=float)
 
 
-def _positive_real(value, name: str) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise TypeError(
-            f"{name} must be a positive real number, got {value!r} ({type(value).__name__})"
-        )
-    number = float(value)
-    if not (math.isfinite(number) and number > 0):
-        raise ValueError(f"{name} must be a positive finite real number, got {value!r}")
-    return number
-
-
 # ---------------------------------------------------------------------- symbolic
-def task_jacobian(robot, q=None, *, task="twist", parameters=None) -> Matrix:
+def task_jacobian(
+    robot: Robot | RobotLike,
+    q: JointValues | None = None,
+    *,
+    task: Task = "twist",
+    parameters: Mapping | None = None,
+) -> Matrix:
     """The ``m x n`` task Jacobian (SymPy): rows of ``robot.J`` in task order.
 
     With ``q`` the joint values are substituted (exact values stay exact), then ``parameters``;
     symbols may remain.
+
+    Parameters
+    ----------
+    robot : Robot or robot-like
+        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    q : sequence, shape (dof,)
+        Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
+    task : str or sequence of str
+        ``"twist"``, ``"linear"``, ``"angular"`` or component names (``"vx"`` ... ``"wz"``).
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+
+    Returns
+    -------
+    Matrix, shape (m, dof)
+
+    Raises
+    ------
+    ValueError
+        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+    TypeError
+        For arguments of the wrong kind.
     """
     dof = _checked_robot(robot)
     rows = _task_rows(task)
@@ -197,10 +258,41 @@ def task_jacobian(robot, q=None, *, task="twist", parameters=None) -> Matrix:
     return J.xreplace(values) if values else J
 
 
-def cartesian_velocity(robot, q, qd, *, task="twist", parameters=None) -> Matrix:
+def cartesian_velocity(
+    robot: Robot | RobotLike,
+    q: JointValues,
+    qd: JointValues,
+    *,
+    task: Task = "twist",
+    parameters: Mapping | None = None,
+) -> Matrix:
     """The task velocity ``J_task(q) qd`` as an ``m x 1`` SymPy column (exact arithmetic kept).
 
     ``ValueError`` ("unresolved symbols") names any symbol still left after substitution.
+
+    Parameters
+    ----------
+    robot : Robot or robot-like
+        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    q : sequence, shape (dof,)
+        Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
+    task : str or sequence of str
+        ``"twist"``, ``"linear"``, ``"angular"`` or component names (``"vx"`` ... ``"wz"``).
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+    qd : sequence, shape (dof,)
+        Joint rates (rad/s or m/s).
+
+    Returns
+    -------
+    Matrix, shape (m, 1)
+
+    Raises
+    ------
+    ValueError
+        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+    TypeError
+        For arguments of the wrong kind.
     """
     dof = _checked_robot(robot)
     values = checked_parameters(parameters)
@@ -208,9 +300,13 @@ def cartesian_velocity(robot, q, qd, *, task="twist", parameters=None) -> Matrix
     velocity = J * Matrix(_joint_entries(qd, dof, "qd")).xreplace(values)
     unresolved = set().union(*(variable_candidates(x) for x in velocity))
     if unresolved:
-        raise ValueError(
-            f"cartesian_velocity has unresolved symbols {', '.join(sorted(map(str, unresolved)))}: give their values "
-            "in q, qd or parameters={symbol: value}"
+        names = ", ".join(sorted(map(str, unresolved)))
+        raise InvalidValueError(
+            "parameters",
+            names,
+            "a value for every symbol",
+            f"cartesian_velocity has unresolved symbols {names}: give their values in q, qd or "
+            "parameters={symbol: value}",
         )
     return velocity
 
@@ -226,21 +322,29 @@ def _numeric_task_jacobian(robot, q, task, parameters) -> np.ndarray:
     if hasattr(model, "resolve"):
         model.resolve(("J",))
     J = model.jacobian(q)[list(rows)]
-    if not np.isfinite(J).all():
-        raise ValueError(f"the Jacobian at q = {q.tolist()} is not finite: {J.tolist()}")
+    if not is_finite(J):
+        raise InvalidValueError(
+            "q",
+            q.tolist(),
+            "a configuration with a finite Jacobian",
+            f"the Jacobian at q = {q.tolist()} is not finite: {J.tolist()}",
+        )
     return J
 
 
-def _svd_values(J: np.ndarray) -> np.ndarray:
+def _svd(J: np.ndarray, compute_uv: bool = False):
+    """NumPy's reduced SVD of the task Jacobian; a failure is an :class:`EngineError`."""
     try:
-        return np.linalg.svd(J, compute_uv=False)
+        return np.linalg.svd(J, full_matrices=False, compute_uv=compute_uv)
     except np.linalg.LinAlgError as error:
-        raise RuntimeError(f"the SVD of the task Jacobian failed: {error}") from error
+        raise EngineError(
+            "J", J.tolist(), "a matrix with an SVD", f"the SVD of the task Jacobian failed: {error}"
+        ) from error
 
 
 def _threshold(sigma: np.ndarray, shape: tuple[int, int], tol) -> float:
     if tol is not None:
-        return _positive_real(tol, "tol")
+        return positive_number(tol, "tol")
     return max(shape) * np.finfo(float).eps * sigma[0] if sigma.size and sigma[0] > 0 else 0.0
 
 
@@ -248,41 +352,187 @@ def _rank(sigma: np.ndarray, shape, tol=None) -> int:
     return int(np.count_nonzero(sigma > _threshold(sigma, shape, tol)))
 
 
-def singular_values(robot, q, *, task="twist", parameters=None) -> Matrix:
-    """Singular values of the task Jacobian at ``q``, descending, as a SymPy column of floats."""
-    sigma = _svd_values(_numeric_task_jacobian(robot, q, task, parameters))
+def singular_values(
+    robot: Robot | RobotLike,
+    q: JointValues,
+    *,
+    task: Task = "twist",
+    parameters: Mapping | None = None,
+) -> Matrix:
+    """Singular values of the task Jacobian at ``q``, descending, as a SymPy column of floats.
+
+    Parameters
+    ----------
+    robot : Robot or robot-like
+        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    q : sequence, shape (dof,)
+        Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
+    task : str or sequence of str
+        ``"twist"``, ``"linear"``, ``"angular"`` or component names (``"vx"`` ... ``"wz"``).
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+
+    Returns
+    -------
+    Matrix, shape (min(m, n), 1)
+
+    Raises
+    ------
+    ValueError
+        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+    TypeError
+        For arguments of the wrong kind.
+    """
+    sigma = _svd(_numeric_task_jacobian(robot, q, task, parameters))
     return Matrix(sigma.tolist())
 
 
-def jacobian_rank(robot, q, *, task="twist", parameters=None, tol=None) -> int:
-    """Number of singular values above ``tol`` (absolute) or the default threshold."""
+def jacobian_rank(
+    robot: Robot | RobotLike,
+    q: JointValues,
+    *,
+    task: Task = "twist",
+    parameters: Mapping | None = None,
+    tol: float | None = None,
+) -> int:
+    """Number of singular values above ``tol`` (absolute) or the default threshold.
+
+    Parameters
+    ----------
+    robot : Robot or robot-like
+        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    q : sequence, shape (dof,)
+        Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
+    task : str or sequence of str
+        ``"twist"``, ``"linear"``, ``"angular"`` or component names (``"vx"`` ... ``"wz"``).
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+    tol : float, optional
+        Absolute threshold on the singular values, ``> 0``.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+    TypeError
+        For arguments of the wrong kind.
+    """
     J = _numeric_task_jacobian(robot, q, task, parameters)
-    return _rank(_svd_values(J), J.shape, tol)
+    return _rank(_svd(J), J.shape, tol)
 
 
-def condition_number(robot, q, *, task="twist", parameters=None) -> float:
-    """``sigma_max / sigma_min``; ``math.inf`` when the rank is below ``min(m, n)``."""
+def condition_number(
+    robot: Robot | RobotLike,
+    q: JointValues,
+    *,
+    task: Task = "twist",
+    parameters: Mapping | None = None,
+) -> float:
+    """``sigma_max / sigma_min``; ``math.inf`` when the rank is below ``min(m, n)``.
+
+    Parameters
+    ----------
+    robot : Robot or robot-like
+        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    q : sequence, shape (dof,)
+        Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
+    task : str or sequence of str
+        ``"twist"``, ``"linear"``, ``"angular"`` or component names (``"vx"`` ... ``"wz"``).
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+    TypeError
+        For arguments of the wrong kind.
+    """
     J = _numeric_task_jacobian(robot, q, task, parameters)
-    sigma = _svd_values(J)
+    sigma = _svd(J)
     if _rank(sigma, J.shape) < min(J.shape):
         return math.inf
     return float(sigma[0] / sigma[-1])
 
 
-def is_singular(robot, q, *, task="twist", parameters=None, tol=None) -> bool:
-    """``True`` when the rank (threshold as in :func:`jacobian_rank`) is below ``min(m, n)``."""
+def is_singular(
+    robot: Robot | RobotLike,
+    q: JointValues,
+    *,
+    task: Task = "twist",
+    parameters: Mapping | None = None,
+    tol: float | None = None,
+) -> bool:
+    """``True`` when the rank (threshold as in :func:`jacobian_rank`) is below ``min(m, n)``.
+
+    Parameters
+    ----------
+    robot : Robot or robot-like
+        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    q : sequence, shape (dof,)
+        Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
+    task : str or sequence of str
+        ``"twist"``, ``"linear"``, ``"angular"`` or component names (``"vx"`` ... ``"wz"``).
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+    tol : float, optional
+        Absolute threshold on the singular values, ``> 0``.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    ValueError
+        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+    TypeError
+        For arguments of the wrong kind.
+    """
     J = _numeric_task_jacobian(robot, q, task, parameters)
-    return _rank(_svd_values(J), J.shape, tol) < min(J.shape)
+    return _rank(_svd(J), J.shape, tol) < min(J.shape)
 
 
-def manipulability(robot, q, *, task, parameters=None) -> float:
+def manipulability(
+    robot: Robot | RobotLike, q: JointValues, *, task: Task, parameters: Mapping | None = None
+) -> float:
     """Yoshikawa manipulability ``sqrt(det(J J^T))``: the product of the singular values.
 
     Exactly ``0.0`` when the task has more rows than the robot has joints, or is rank-deficient.
+
+    Parameters
+    ----------
+    robot : Robot or robot-like
+        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    q : sequence, shape (dof,)
+        Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
+    task : str or sequence of str
+        ``"twist"``, ``"linear"``, ``"angular"`` or component names (``"vx"`` ... ``"wz"``).
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols, ``{symbol: value}``.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+    TypeError
+        For arguments of the wrong kind.
     """
     J = _numeric_task_jacobian(robot, q, task, parameters)
     m, n = J.shape
-    sigma = _svd_values(J)
+    sigma = _svd(J)
     if m > n or _rank(sigma, J.shape) < m:
         return 0.0
     return float(np.prod(sigma))
@@ -335,96 +585,95 @@ class VelocityIKSolution:
 
 
 def _velocity_limits(limits, dof: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(lower, upper)`` joint rates of ``dof`` entries ``v > 0`` (``[-v, v]``) or ``(lo, hi)``."""
     if limits is None:
         return None
     if isinstance(limits, (str, bytes)) or not isinstance(limits, (Sequence, np.ndarray)):
-        raise TypeError(
-            f"joint_velocity_limits must be None or a sequence of {dof} entries, got {type(limits).__name__}"
+        raise InvalidTypeError(
+            "joint_velocity_limits",
+            limits,
+            f"None or a sequence of {dof} entries",
+            f"joint_velocity_limits must be None or a sequence of {dof} entries, got "
+            f"{type(limits).__name__}",
         )
     if len(limits) != dof:
-        raise ValueError(
-            f"joint_velocity_limits must have exactly {dof} entries (one per joint), got {len(limits)}"
+        raise InvalidValueError(
+            "joint_velocity_limits",
+            len(limits),
+            f"{dof} entries",
+            f"joint_velocity_limits must have exactly {dof} entries (one per joint), "
+            f"got {len(limits)}",
         )
     lower, upper = np.empty(dof), np.empty(dof)
     for k, entry in enumerate(limits):
-        where = f"joint_velocity_limits[{k}]"
-        if isinstance(entry, (Sequence, np.ndarray)) and not isinstance(entry, str):
-            if len(entry) != 2:
-                raise ValueError(
-                    f"{where} must be a positive number v or a pair (lo, hi), got {entry!r}"
-                )
-            lo, hi = (_real_number(x, where) for x in entry)
-            if not lo < hi:
-                raise ValueError(f"{where} must satisfy lo < hi, got {entry!r}")
-        else:
-            v = _real_number(entry, where)
-            if not v > 0:
-                raise ValueError(f"{where} must be positive (meaning [-v, v]), got {entry!r}")
-            lo, hi = -v, v
-        lower[k], upper[k] = lo, hi
+        lower[k], upper[k] = _velocity_bounds(entry, f"joint_velocity_limits[{k}]")
     return lower, upper
 
 
-def _real_number(value, where: str) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{where} must hold real numbers, got {value!r} ({type(value).__name__})")
-    number = float(value)
-    if math.isnan(number):
-        raise ValueError(f"{where} must not be NaN")
-    return number
+def _velocity_bounds(entry, where: str) -> tuple[float, float]:
+    """``(lo, hi)`` of one entry: a number ``v > 0`` or a pair ``lo < hi`` (infinities allowed)."""
+    if isinstance(entry, (Sequence, np.ndarray)) and not isinstance(entry, str):
+        if len(entry) != 2:
+            raise InvalidValueError(
+                where,
+                entry,
+                "a positive number v or a pair (lo, hi)",
+                f"{where} must be a positive number v or a pair (lo, hi), got {entry!r}",
+            )
+        lo, hi = (real_number(x, where, finite=False) for x in entry)
+        if not lo < hi:
+            raise InvalidValueError(
+                where, entry, "lo < hi", f"{where} must satisfy lo < hi, got {entry!r}"
+            )
+        return lo, hi
+    v = real_number(entry, where, finite=False)
+    if not v > 0:
+        raise InvalidValueError(
+            where, entry, "v > 0", f"{where} must be positive (meaning [-v, v]), got {entry!r}"
+        )
+    return -v, v
 
 
 def _column(values: np.ndarray) -> Matrix:
     return Matrix(np.asarray(values, dtype=float).tolist())
 
 
-def solve_velocity_ik(
-    robot,
-    q,
-    velocity,
-    *,
-    task="twist",
-    method="pinv",
-    damping=None,
-    joint_velocity_limits=None,
-    parameters=None,
-    tol=1e-9,
-) -> VelocityIKSolution:
-    """Joint rates ``qd`` producing the task ``velocity`` at ``q``, from one SVD ``J = U S V^T``.
-
-    ``qd = V diag(gain) U^T v`` with ``gain = 1/sigma`` above the default rank threshold
-    (``"pinv"``) or ``sigma / (sigma^2 + damping^2)`` (``"dls"``); then clipped to
-    ``joint_velocity_limits``. ``success`` iff ``||v - J qd|| <= tol``.
-    """
-    if not isinstance(method, str):
-        raise TypeError(f"method must be a string, 'pinv' or 'dls', got {type(method).__name__}")
-    key = method.strip().lower()
-    if key not in ("pinv", "dls"):
-        raise ValueError(f"Unknown method {method!r}: expected 'pinv' or 'dls'")
+def _method_and_damping(method, damping) -> tuple[str, float]:
+    """``("pinv", 0.0)`` or ``("dls", damping)``: the method name and its damping, checked."""
+    key = _option(
+        method, "method", ("pinv", "dls"), f"Unknown method {method!r}: expected 'pinv' or 'dls'"
+    )
     if key == "dls" and damping is None:
-        raise ValueError("damping is required for method 'dls' (a positive real number)")
-    if key == "pinv" and damping is not None:
-        raise ValueError(
-            f"damping must be None for method 'pinv' (got {damping!r}); use method='dls' for damping"
+        raise InvalidValueError(
+            "damping",
+            damping,
+            "a positive real number for method 'dls'",
+            "damping is required for method 'dls' (a positive real number)",
         )
-    lam = _positive_real(damping, "damping") if key == "dls" else 0.0
-    tol = _positive_real(tol, "tol")
-    J = _numeric_task_jacobian(robot, q, task, parameters)
-    m, n = J.shape
-    desired = _joint_numbers(velocity, m, "velocity", checked_parameters(parameters), "task row")
-    limits = _velocity_limits(joint_velocity_limits, n)
-    try:
-        U, sigma, Vt = np.linalg.svd(J, full_matrices=False)
-    except np.linalg.LinAlgError as error:
-        raise RuntimeError(f"the SVD of the task Jacobian failed: {error}") from error
-    rank = _rank(sigma, J.shape)
+    if key == "pinv" and damping is not None:
+        raise InvalidValueError(
+            "damping",
+            damping,
+            "None for method 'pinv'",
+            f"damping must be None for method 'pinv' (got {damping!r}); use method='dls' for "
+            "damping",
+        )
+    return key, positive_number(damping, "damping") if key == "dls" else 0.0
+
+
+def _least_squares_rates(J: np.ndarray, desired: np.ndarray, key: str, lam: float):
+    """``(qd, sigma, rank)``: ``qd = V diag(gain) U^T v`` (pseudo-inverse or damped)."""
+    U, sigma, Vt = _svd(J, compute_uv=True)
     if key == "pinv":
         threshold = _threshold(sigma, J.shape, None)
         gain = np.divide(1.0, sigma, out=np.zeros_like(sigma), where=sigma > threshold)
     else:
         gain = sigma / (sigma**2 + lam**2)
-    unconstrained = Vt.T @ (gain * (U.T @ desired))
-    qd = unconstrained if limits is None else np.clip(unconstrained, *limits)
+    return Vt.T @ (gain * (U.T @ desired)), sigma, _rank(sigma, J.shape)
+
+
+def _velocity_solution(J, desired, qd, unconstrained, sigma, rank: int, key: str, tol: float):
+    """The :class:`VelocityIKSolution` of the rates ``qd`` (limited) and ``unconstrained``."""
     limited = bool(np.any(qd != unconstrained))
     achieved = J @ qd
     residual = desired - achieved
@@ -442,9 +691,60 @@ def solve_velocity_ik(
         residual=_column(residual),
         residual_norm=norm,
         rank=rank,
-        condition_number=math.inf if rank < min(m, n) else float(sigma[0] / sigma[-1]),
+        condition_number=math.inf if rank < min(J.shape) else float(sigma[0] / sigma[-1]),
         method=key,
         success=success,
         limited=limited,
         message=message,
     )
+
+
+def solve_velocity_ik(
+    robot: Robot | RobotLike,
+    q: JointValues,
+    velocity: JointValues,
+    *,
+    task: Task = "twist",
+    method: str = "pinv",
+    damping: float | None = None,
+    joint_velocity_limits: Sequence | np.ndarray | None = None,
+    parameters: Mapping | None = None,
+    tol: float = 1e-9,
+) -> VelocityIKSolution:
+    """Joint rates ``qd`` producing the task ``velocity`` at ``q``, from one SVD ``J = U S V^T``.
+
+    ``qd = V diag(gain) U^T v`` with ``gain = 1/sigma`` above the default rank threshold
+    (``"pinv"``) or ``sigma / (sigma^2 + damping^2)`` (``"dls"``); then clipped to
+    ``joint_velocity_limits``. ``success`` iff ``||v - J qd|| <= tol``.
+
+    Parameters
+    ----------
+    robot, q, task, parameters
+        As in :func:`singular_values`.
+    velocity : sequence, shape (m,)
+        The desired task velocity (m/s, rad/s), in task order.
+    method, damping : {"pinv", "dls"}, float or None
+        ``damping > 0`` is required by ``"dls"`` and refused by ``"pinv"``.
+    joint_velocity_limits : sequence of v or (lo, hi), optional
+        Per joint, ``[-v, v]`` or ``[lo, hi]`` (rad/s or m/s).
+    tol : float
+        Residual norm accepted as success, ``> 0``.
+
+    Returns
+    -------
+    VelocityIKSolution
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a bad method, damping, velocity, limits, ``tol`` or ``q``.
+    """
+    key, lam = _method_and_damping(method, damping)
+    tol = positive_number(tol, "tol")
+    J = _numeric_task_jacobian(robot, q, task, parameters)
+    m, n = J.shape
+    desired = _joint_numbers(velocity, m, "velocity", checked_parameters(parameters), "task row")
+    limits = _velocity_limits(joint_velocity_limits, n)
+    unconstrained, sigma, rank = _least_squares_rates(J, desired, key, lam)
+    qd = unconstrained if limits is None else np.clip(unconstrained, *limits)
+    return _velocity_solution(J, desired, qd, unconstrained, sigma, rank, key, tol)
