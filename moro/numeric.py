@@ -5,70 +5,72 @@ or ``(N, ...)``. Poses are 4x4 homogeneous matrices in the world frame; Jacobian
 with rows ``[vx, vy, vz, wx, wy, wz]`` in world axes (Pinocchio's ``LOCAL_WORLD_ALIGNED``) for
 the origin of the frame; joint positions in rad or m, torques in N m or N. ``model`` and
 ``data`` are the Pinocchio objects, for going further with Pinocchio itself.
+
+This module checks the arguments; every Pinocchio call is made by the engine
+:class:`moro.adapters.pinocchio.PinocchioEngine`, batch kinematics by
+:class:`moro._numeric.batch_kinematics.BatchKinematics` (NumPy).
 """
 
 from __future__ import annotations
 
-import math
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from moro._model import checks
+from moro._model.checks import is_finite, is_plain_state
 from moro._numeric.batch_kinematics import BatchKinematics
 from moro.chain import Chain
+from moro.errors import InvalidTypeError, InvalidValueError
 
 __all__ = ["NumericRobot"]
 
-_FLOAT64 = np.dtype(np.float64)
+PARALLEL_RNEA_BATCH = 64  # from this many rows on, rnea runs Pinocchio's parallel pool
+_DYNAMICS_ARGUMENTS = {
+    "inertials": "robot.masses, robot.cm_positions, robot.inertia_tensors",
+    "gravity": "robot.gravity",
+}
 
 
-def _plain_vectors(shape: tuple, *arrays) -> bool:
-    """True when every array is already a float64 ndarray of ``shape`` (the fast path)."""
-    for array in arrays:
-        if type(array) is not np.ndarray or array.shape != shape or array.dtype is not _FLOAT64:
-            return False
-    return True
+# TODO(checks): move to moro._model.checks (a frame of a chain by DH index or name)
+def frame_name(frame: Any, dof: int, names: Sequence[str], default: str) -> str:
+    """The chain frame ``frame`` designates: ``None`` (``default``), an index 0..dof or a name.
 
-
-def _finite_vector(array: np.ndarray) -> bool:
-    """True when a 1-D float array holds no NaN or inf (a float sum, cheaper than NumPy here).
-
-    A sum that overflows reports False; callers then run the exact check.
+    Raises
+    ------
+    InvalidValueError
+        For an unknown name or an index out of range.
+    InvalidTypeError
+        For another kind of object (a bool or a float included).
     """
-    return math.isfinite(sum(array.tolist()))
-
-
-def _as_state(value, name: str, dof: int) -> np.ndarray:
-    """``value`` as a float64 ``(dof,)`` or ``(N, dof)`` array of finite reals."""
-    if type(value) is np.ndarray and value.dtype == np.float64:
-        array = value
-    else:
-        if value is None or isinstance(value, str):
-            raise TypeError(f"{name} must be an array of real numbers, got {value!r}")
-        try:
-            array = np.asarray(value)
-        except Exception as error:
-            raise TypeError(
-                f"{name} must be an array of real numbers, got {type(value).__name__}"
-            ) from error
-        if np.iscomplexobj(array):
-            raise ValueError(f"{name} must be real, got complex values {array.tolist()}")
-        if array.dtype.kind not in "biuf":
-            if any(x is None or isinstance(x, str) for x in array.flat):
-                raise TypeError(f"{name} must be an array of real numbers, got {array.tolist()}")
-            try:
-                array = array.astype(float)
-            except (TypeError, ValueError) as error:
-                raise TypeError(
-                    f"{name} must be an array of real numbers, got {array.tolist()}"
-                ) from error
-        array = array.astype(float)
-    if array.shape[-1:] != (dof,) or array.ndim > 2:
-        raise ValueError(
-            f"{name} has shape {array.shape}, expected ({dof},) or (N, {dof}) for this {dof}-joint robot"
-        )
-    if not np.isfinite(array).all():
-        raise ValueError(f"{name} must be finite, got {array.tolist()}")
-    return array
+    if frame is None:
+        return default
+    if isinstance(frame, str):
+        if frame not in names:
+            raise InvalidValueError(
+                "frame",
+                frame,
+                f"one of {list(names)}",
+                f"frame {frame!r} is not a frame of this robot; expected one of {list(names)}",
+            )
+        return frame
+    if isinstance(frame, int | np.integer) and not isinstance(frame, bool):
+        if not 0 <= frame <= dof:
+            raise InvalidValueError(
+                "frame",
+                frame,
+                f"0 to {dof}",
+                f"frame index {frame} out of range: expected 0 to {dof}, or 'tool'",
+            )
+        return f"frame{int(frame)}"
+    raise InvalidTypeError(
+        "frame",
+        frame,
+        f"an index 0..{dof}, a frame name or None",
+        f"frame must be an index 0..{dof}, a frame name or None, got {type(frame).__name__}",
+    )
 
 
 class NumericRobot:
@@ -78,33 +80,46 @@ class NumericRobot:
     DH frame index ``0..dof``, by ``"tool"`` (the default) or by the name of a chain frame.
     Single-configuration calls share one Pinocchio ``data``: give each thread its own copy
     (``copy.deepcopy`` or pickling) when calling from several threads; batches are thread-safe.
+
+    Attributes
+    ----------
+    chain : Chain
+        The engine-neutral chain the robot was built from.
+    engine : moro.adapters.pinocchio.PinocchioEngine
+        The adapter that makes every Pinocchio call.
+    model, data : pinocchio.Model, pinocchio.Data
+        The Pinocchio model and the data of the single-configuration calls.
+    dof : int
+        Number of joints.
+    frame_names : list of str
+        The chain's frames: ``frame0``..``frame{dof}``, then the tool.
+    joint_limits : numpy.ndarray, shape (dof, 2)
+        Lower and upper joint limits (rad or m), read-only.
     """
 
-    def __init__(self, chain: Chain, dynamics_errors: dict | None = None):
-        from moro.adapters.pinocchio import build_model
+    def __init__(self, chain: Chain, dynamics_errors: dict | None = None) -> None:
+        from moro.adapters.pinocchio import PinocchioEngine
 
         self.chain = chain
         self._dynamics_errors = dict(dynamics_errors or {})
         self._dynamics_ready = not any(self._dynamics_errors.values())
-        self.model, self._frame_ids = build_model(chain)
-        self.data = self.model.createData()
-        self._tool_id = self._frame_ids[chain.tool_frame]
+        self.engine = engine = PinocchioEngine(chain)
+        self.model, self.data = engine.model, engine.data
+        self._frame_ids = engine.frame_ids
         self._batch = BatchKinematics(chain)
         self.dof = chain.dof
         self.frame_names = [frame.name for frame in chain.frames]
         self.joint_limits = np.array([[joint.lower, joint.upper] for joint in chain.joints])
         self.joint_limits.setflags(write=False)
-        self._pool = None
         self._shape = (self.dof,)
-        import pinocchio
+        # the engine's bound methods, looked up once for the per-call fast paths
+        self._tool_pose, self._tool_jacobian = engine.tool_pose, engine.tool_jacobian
+        self._rnea, self._aba = engine.rnea, engine.aba
 
-        self._pin = pinocchio
-        self._world_aligned = pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-    def __getstate__(self):
+    def __getstate__(self) -> dict:
         return {"chain": self.chain, "dynamics_errors": self._dynamics_errors}
 
-    def __setstate__(self, state):
+    def __setstate__(self, state: dict) -> None:
         self.__init__(state["chain"], state["dynamics_errors"])
 
     def __repr__(self) -> str:
@@ -126,157 +141,245 @@ class NumericRobot:
         title = f"NumericRobot: {self.dof} joints (Pinocchio), frames {', '.join(self.frame_names)}"
         return html_table(title, rows, header=("joint", "name", "type", "limits", "mass (kg)"))
 
-    # ------------------------------------------------------------------ frames
-    def _frame_name(self, frame) -> str:
-        if frame is None:
-            return self.chain.tool_frame
-        if isinstance(frame, str):
-            if frame not in self._frame_ids:
-                raise ValueError(
-                    f"frame {frame!r} is not a frame of this robot; expected one of {self.frame_names}"
-                )
-            return frame
-        if isinstance(frame, (int, np.integer)) and not isinstance(frame, bool):
-            if not 0 <= frame <= self.dof:
-                raise ValueError(
-                    f"frame index {frame} out of range: expected 0 to {self.dof}, or 'tool'"
-                )
-            return f"frame{int(frame)}"
-        raise TypeError(
-            f"frame must be an index 0..{self.dof}, a frame name or None, got {type(frame).__name__}"
-        )
+    # ------------------------------------------------------------------ kinematics
+    def _frame_name(self, frame: Any) -> str:
+        return frame_name(frame, self.dof, self.frame_names, self.chain.tool_frame)
 
-    def fk(self, q, frame=None) -> np.ndarray:
-        """Pose of ``frame`` (default the tool): ``(4, 4)``, or ``(N, 4, 4)`` for a batch."""
-        if frame is None and _plain_vectors(self._shape, q) and _finite_vector(q):
-            self._pin.forwardKinematics(self.model, self.data, q)
-            return self._pin.updateFramePlacement(self.model, self.data, self._tool_id).homogeneous
-        q = _as_state(q, "q", self.dof)
+    def fk(self, q: ArrayLike, frame: int | str | None = None) -> np.ndarray:
+        """World pose of ``frame`` (default the tool): ``(4, 4)``, or ``(N, 4, 4)`` for a batch.
+
+        Parameters
+        ----------
+        q : array_like, shape (dof,) or (N, dof)
+            Joint positions, rad (revolute) or m (prismatic).
+        frame : int, str or None
+            DH frame index ``0..dof``, a frame name, or ``None`` for the tool.
+
+        Returns
+        -------
+        numpy.ndarray, shape (4, 4) or (N, 4, 4)
+
+        Raises
+        ------
+        InvalidValueError
+            For a state of the wrong shape or not finite, or an unknown frame.
+        InvalidTypeError
+            For a state that is not an array of real numbers, or a frame of the wrong kind.
+        """
+        if frame is None and is_plain_state(self._shape, q) and is_finite(q):
+            return self._tool_pose(q)
+        q = checks.state(q, "q", self.dof)
         name = self._frame_name(frame)
         if q.ndim == 2:
             return self._batch.poses(q, [name])[:, 0]
-        self._pin.forwardKinematics(self.model, self.data, q)
-        return self._pin.updateFramePlacement(
-            self.model, self.data, self._frame_ids[name]
-        ).homogeneous
+        return self.engine.frame_pose(q, self._frame_ids[name])
 
-    def frames(self, q) -> np.ndarray:
-        """Poses of every chain frame in ``frame_names`` order ({0}..{n}, then the tool).
+    def frames(self, q: ArrayLike) -> np.ndarray:
+        """World poses of every chain frame in ``frame_names`` order ({0}..{n}, then the tool).
 
-        Shape ``(F, 4, 4)``, or ``(N, F, 4, 4)`` for a batch.
+        Parameters
+        ----------
+        q : array_like, shape (dof,) or (N, dof)
+            Joint positions, rad or m.
+
+        Returns
+        -------
+        numpy.ndarray, shape (F, 4, 4) or (N, F, 4, 4)
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            For a bad state (see :meth:`fk`).
         """
-        q = _as_state(q, "q", self.dof)
+        q = checks.state(q, "q", self.dof)
         poses = self._batch.poses(np.atleast_2d(q), self.frame_names)
         return poses if q.ndim == 2 else poses[0]
 
-    def jacobian(self, q, frame=None) -> np.ndarray:
-        """Geometric Jacobian of the origin of ``frame``: ``(6, dof)`` or ``(N, 6, dof)``."""
-        if frame is None and _plain_vectors(self._shape, q) and _finite_vector(q):
-            J = self._pin.computeFrameJacobian(
-                self.model, self.data, q, self._tool_id, self._world_aligned
-            )
-            return J if self.dof > 1 else J.reshape(6, 1)  # eigenpy returns (6,) for one column
-        q = _as_state(q, "q", self.dof)
+    def jacobian(self, q: ArrayLike, frame: int | str | None = None) -> np.ndarray:
+        """Geometric Jacobian of the origin of ``frame``, world axes: ``(6, dof)`` or
+        ``(N, 6, dof)``.
+
+        Rows ``[vx, vy, vz, wx, wy, wz]`` (Pinocchio's ``LOCAL_WORLD_ALIGNED``).
+
+        Parameters
+        ----------
+        q : array_like, shape (dof,) or (N, dof)
+            Joint positions, rad or m.
+        frame : int, str or None
+            DH frame index ``0..dof``, a frame name, or ``None`` for the tool.
+
+        Returns
+        -------
+        numpy.ndarray, shape (6, dof) or (N, 6, dof)
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            For a bad state or frame (see :meth:`fk`).
+        """
+        if frame is None and is_plain_state(self._shape, q) and is_finite(q):
+            return self._tool_jacobian(q)
+        q = checks.state(q, "q", self.dof)
         name = self._frame_name(frame)
         if q.ndim == 2:
             return self._batch.jacobian(q, name)
-        J = self._pin.computeFrameJacobian(
-            self.model, self.data, q, self._frame_ids[name], self._world_aligned
-        )
-        return J.reshape(6, self.dof)
+        return self.engine.jacobian(q, self._frame_ids[name])
 
     # ------------------------------------------------------------------ dynamics
     def _require_dynamics(self, *needs: str) -> None:
         for need in needs:
             reason = self._dynamics_errors.get(need)
             if reason is not None:
-                raise ValueError(reason)
+                argument = _DYNAMICS_ARGUMENTS.get(need, need)
+                raise InvalidValueError(argument, None, "numerical values", reason)
 
-    def _states(self, *named) -> list[np.ndarray]:
-        states = [_as_state(value, name, self.dof) for name, value in named]
-        shapes = {s.shape for s in states}
-        if len(shapes) > 1:
-            names = ", ".join(name for name, _ in named)
-            raise ValueError(f"{names} must have the same shape, got {[s.shape for s in states]}")
-        return states
-
-    def _per_configuration(self, function, *states) -> np.ndarray:
+    @staticmethod
+    def _per_configuration(method: Callable, *states: np.ndarray) -> np.ndarray:
+        """``method`` of the engine on one state, or stacked over the rows of a batch."""
         if states[0].ndim == 1:
-            return np.array(function(self.model, self.data, *states))
-        return np.array([function(self.model, self.data, *row) for row in zip(*states)])
+            return method(*states)
+        return np.array([method(*row) for row in zip(*states)])
 
-    def rnea(self, q, qd, qdd) -> np.ndarray:
-        """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``."""
-        if self._dynamics_ready and _plain_vectors(self._shape, q, qd, qdd):
+    def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
+        """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``.
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, shape (dof,) or (N, dof), one shape for all
+            Joint positions (rad or m), velocities (per s) and accelerations (per s^2).
+
+        Returns
+        -------
+        numpy.ndarray, shape (dof,) or (N, dof)
+            Joint torques (N m) or forces (N).
+
+        Raises
+        ------
+        InvalidValueError
+            For bad or mismatched states, or dynamic parameters without numerical values.
+        InvalidTypeError
+            For a state that is not an array of real numbers.
+        """
+        if self._dynamics_ready and is_plain_state(self._shape, q, qd, qdd):
             # A NaN or inf anywhere in the inputs reaches every torque it touches (0 * nan is
             # nan), so a finite result means finite inputs; otherwise the full check reports it.
-            tau = self._pin.rnea(self.model, self.data, q, qd, qdd).copy()
-            if _finite_vector(tau):
+            tau = self._rnea(q, qd, qdd)
+            if is_finite(tau):
                 return tau
         self._require_dynamics("inertials", "gravity")
-        q, qd, qdd = self._states(("q", q), ("qd", qd), ("qdd", qdd))
-        if q.ndim == 2 and q.shape[0] >= 64:
-            return self._rnea_in_parallel(q, qd, qdd)
-        return self._per_configuration(self._pin.rnea, q, qd, qdd)
+        q, qd, qdd = checks.states(self.dof, q=q, qd=qd, qdd=qdd)
+        if q.ndim == 2 and q.shape[0] >= PARALLEL_RNEA_BATCH:
+            return self.engine.rnea_in_parallel(q, qd, qdd)
+        return self._per_configuration(self._rnea, q, qd, qdd)
 
-    def _rnea_in_parallel(self, q, qd, qdd) -> np.ndarray:
-        import os
+    def aba(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> np.ndarray:
+        """Forward dynamics ``qdd = M(q)^-1 (tau - C qd - g)``: ``(dof,)`` or ``(N, dof)``.
 
-        threads = max(1, min(os.cpu_count() or 1, 8))
-        if self._pool is None or self._pool.size() != threads:
-            self._pool = self._pin.ModelPool(self.model, threads)
-        tau = np.empty((self.dof, q.shape[0]), order="F")
-        self._pin.rneaInParallel(
-            threads,
-            self._pool,
-            np.asfortranarray(q.T),
-            np.asfortranarray(qd.T),
-            np.asfortranarray(qdd.T),
-            tau,
-        )
-        return tau.T.copy()
+        Parameters
+        ----------
+        q, qd, tau : array_like, shape (dof,) or (N, dof), one shape for all
+            Joint positions (rad or m), velocities and torques (N m) or forces (N).
 
-    def aba(self, q, qd, tau) -> np.ndarray:
-        """Forward dynamics ``qdd = M(q)^-1 (tau - C qd - g)``: ``(dof,)`` or ``(N, dof)``."""
-        if self._dynamics_ready and _plain_vectors(self._shape, q, qd, tau):
-            qdd = self._pin.aba(self.model, self.data, q, qd, tau).copy()
-            if _finite_vector(qdd):
+        Returns
+        -------
+        numpy.ndarray, shape (dof,) or (N, dof)
+            Joint accelerations (rad/s^2 or m/s^2).
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            As :meth:`rnea`.
+        """
+        if self._dynamics_ready and is_plain_state(self._shape, q, qd, tau):
+            qdd = self._aba(q, qd, tau)
+            if is_finite(qdd):
                 return qdd
         self._require_dynamics("inertials", "gravity")
-        q, qd, tau = self._states(("q", q), ("qd", qd), ("tau", tau))
-        return self._per_configuration(self._pin.aba, q, qd, tau)
+        q, qd, tau = checks.states(self.dof, q=q, qd=qd, tau=tau)
+        return self._per_configuration(self._aba, q, qd, tau)
 
-    def mass_matrix(self, q) -> np.ndarray:
-        """Joint-space inertia matrix ``M(q)``, symmetric: ``(dof, dof)`` or ``(N, dof, dof)``."""
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+        """Joint-space inertia matrix ``M(q)``, symmetric: ``(dof, dof)`` or ``(N, dof, dof)``.
+
+        Parameters
+        ----------
+        q : array_like, shape (dof,) or (N, dof)
+            Joint positions, rad or m.
+
+        Returns
+        -------
+        numpy.ndarray, shape (dof, dof) or (N, dof, dof)
+            kg m^2 (revolute), kg (prismatic).
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            As :meth:`rnea`.
+        """
         self._require_dynamics("inertials")
-        (q,) = self._states(("q", q))
+        (q,) = checks.states(self.dof, q=q)
+        return self._per_configuration(self.engine.mass_matrix, q)
 
-        def crba(model, data, q_row):
-            M = self._pin.crba(model, data, q_row).reshape(self.dof, self.dof)
-            return np.triu(M) + np.triu(M, 1).T
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
+        """Coriolis matrix ``C(q, qd)`` with ``C qd`` the velocity-product torques (Pinocchio's):
+        ``(dof, dof)`` or ``(N, dof, dof)``.
 
-        return self._per_configuration(crba, q)
+        Parameters
+        ----------
+        q, qd : array_like, shape (dof,) or (N, dof), one shape for both
+            Joint positions (rad or m) and velocities.
 
-    def coriolis_matrix(self, q, qd) -> np.ndarray:
-        """Coriolis matrix ``C(q, qd)`` with ``C qd`` the velocity-product torques (Pinocchio's)."""
+        Returns
+        -------
+        numpy.ndarray, shape (dof, dof) or (N, dof, dof)
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            As :meth:`rnea`.
+        """
         self._require_dynamics("inertials")
-        q, qd = self._states(("q", q), ("qd", qd))
+        q, qd = checks.states(self.dof, q=q, qd=qd)
+        return self._per_configuration(self.engine.coriolis_matrix, q, qd)
 
-        def coriolis(model, data, q_row, qd_row):
-            return self._pin.computeCoriolisMatrix(model, data, q_row, qd_row).reshape(
-                self.dof, self.dof
-            )
+    def gravity(self, q: ArrayLike) -> np.ndarray:
+        """Generalized gravity torques ``g(q)``: ``(dof,)`` or ``(N, dof)`` (N m or N).
 
-        return self._per_configuration(coriolis, q, qd)
+        Parameters
+        ----------
+        q : array_like, shape (dof,) or (N, dof)
+            Joint positions, rad or m.
 
-    def gravity(self, q) -> np.ndarray:
-        """Generalized gravity torques ``g(q)``: ``(dof,)`` or ``(N, dof)``."""
+        Returns
+        -------
+        numpy.ndarray, shape (dof,) or (N, dof)
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            As :meth:`rnea`.
+        """
         self._require_dynamics("inertials", "gravity")
-        (q,) = self._states(("q", q))
-        return self._per_configuration(self._pin.computeGeneralizedGravity, q)
+        (q,) = checks.states(self.dof, q=q)
+        return self._per_configuration(self.engine.gravity, q)
 
-    def nle(self, q, qd) -> np.ndarray:
-        """Nonlinear effects ``C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``."""
+    def nle(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
+        """Nonlinear effects ``C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)`` (N m or N).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (dof,) or (N, dof), one shape for both
+            Joint positions (rad or m) and velocities.
+
+        Returns
+        -------
+        numpy.ndarray, shape (dof,) or (N, dof)
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            As :meth:`rnea`.
+        """
         self._require_dynamics("inertials", "gravity")
-        q, qd = self._states(("q", q), ("qd", qd))
-        return self._per_configuration(self._pin.nonLinearEffects, q, qd)
+        q, qd = checks.states(self.dof, q=q, qd=qd)
+        return self._per_configuration(self.engine.nle, q, qd)

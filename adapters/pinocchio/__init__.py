@@ -1,0 +1,13 @@
+"""The Pinocchio adapter: the one place moro builds Pinocchio models and calls Pinocchio.
+
+:func:`build_model` turns a :class:`~moro.chain.Chain` into a ``pinocchio.Model``;
+:class:`PinocchioEngine` holds model, data and frame ids and makes the kinematics and dynamics
+calls of the numeric robot; :class:`PoseErrorKernel` and :func:`rotation_log` are the kernels of
+pose inverse kinematics. Arrays in, arrays out; Pinocchio's exceptions become moro errors.
+"""
+
+from .engine import PinocchioEngine
+from .model import ENGINE_ERRORS, build_model
+from .pose_error import PoseErrorKernel, rotation_log
+
+__all__ = ["ENGINE_ERRORS", "PinocchioEngine", "PoseErrorKernel", "build_model", "rotation_log"]
