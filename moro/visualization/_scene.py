@@ -7,11 +7,16 @@ Poses are 4x4 homogeneous matrices in the world frame (frame {0} unless the robo
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from moro._model import checks
+from moro._numeric.resolver import numeric_robot
+from moro.errors import InvalidValueError, MissingParameterError
+from moro.visualization._checks import collection, instance, option
 
 __all__ = ["FrameData", "SceneData", "VisualizationStyle", "evaluate_robot"]
 
@@ -23,12 +28,11 @@ class FrameData:
     T: np.ndarray
 
     def __post_init__(self) -> None:
-        try:
-            matrix = np.array(self.T, dtype=float)
-        except (TypeError, ValueError) as error:
-            raise ValueError(f"T must be a 4x4 matrix of real numbers, got {self.T!r}") from error
+        matrix = np.array(checks.real_array(self.T, "T", wrong_type=InvalidValueError))
         if matrix.shape != (4, 4):
-            raise ValueError(f"T has shape {matrix.shape}, expected (4, 4)")
+            raise InvalidValueError(
+                "T", self.T, "a 4x4 matrix", f"T has shape {matrix.shape}, expected (4, 4)"
+            )
         self.T = matrix
 
     @property
@@ -90,25 +94,31 @@ class VisualizationStyle:
     trajectory_mode: str = "full"
 
     def __post_init__(self) -> None:
-        if self.trajectory_mode not in ("full", "trace"):
-            raise ValueError(
-                f"trajectory_mode must be 'full' or 'trace', got {self.trajectory_mode!r}"
-            )
-        for name in (
-            "frame_scale",
-            "joint_size",
-            "base_size",
-            "link_linewidth",
-            "trajectory_linewidth",
-        ):
-            value = getattr(self, name)
-            if value is not None and (
-                isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0
-            ):
-                raise ValueError(f"{name} must be a positive number, got {value!r}")
+        self.trajectory_mode = option(
+            self.trajectory_mode,
+            "trajectory_mode",
+            ("full", "trace"),
+            f"trajectory_mode must be 'full' or 'trace', got {self.trajectory_mode!r}",
+        )
+        for name in ("frame_scale", "joint_size", "base_size"):
+            if getattr(self, name) is not None:
+                checks.positive_number(getattr(self, name), name, wrong_type=InvalidValueError)
+        for name in ("link_linewidth", "trajectory_linewidth"):
+            checks.positive_number(getattr(self, name), name, wrong_type=InvalidValueError)
 
     def resolved(self, dimension: float) -> tuple[float, float, float]:
-        """``(frame_scale, joint_size, base_size)`` with ``None`` sizes derived from ``dimension``."""
+        """The drawn sizes in metres, ``None`` ones derived from the scene ``dimension``.
+
+        Parameters
+        ----------
+        dimension : float
+            Scene size (m), as :attr:`SceneData.dimension`.
+
+        Returns
+        -------
+        tuple of float
+            ``(frame_scale, joint_size, base_size)``.
+        """
         frame_scale = dimension / 5 if self.frame_scale is None else float(self.frame_scale)
         joint_size = (
             max(0.025 * dimension, 0.1) if self.joint_size is None else float(self.joint_size)
@@ -119,41 +129,27 @@ class VisualizationStyle:
         return frame_scale, joint_size, base_size
 
 
-def checked_style(style) -> VisualizationStyle:
+def checked_style(style: VisualizationStyle | None) -> VisualizationStyle:
     """``style`` or the default style; anything else is a ``TypeError``."""
     if style is None:
         return VisualizationStyle()
-    if not isinstance(style, VisualizationStyle):
-        raise TypeError(f"style must be a VisualizationStyle or None, got {type(style).__name__}")
-    return style
+    return instance(
+        style,
+        "style",
+        VisualizationStyle,
+        f"style must be a VisualizationStyle or None, got {type(style).__name__}",
+    )
 
 
 # ---------------------------------------------------------------------------- configurations
-def _real_number(value, what: str) -> float:
-    """``value`` (Python, NumPy or SymPy number) as a finite float."""
-    from sympy import Basic, sympify
+def _joint_value(value: Any, name: str) -> float:
+    """``value`` (Python, NumPy or SymPy number) as a finite float.
 
-    if isinstance(value, bool):
-        raise TypeError(f"{what} must be a real number, got the Boolean {value!r}")
-    if isinstance(value, Basic):
-        value = sympify(value)
-        if value.free_symbols:
-            raise ValueError(f"{what} must be a number, got the expression {value}")
-        number = complex(value.evalf())
-        if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
-            raise ValueError(f"{what} must be real, got the complex number {number}")
-        value = number.real
-    if isinstance(value, (complex, np.complexfloating)):
-        raise ValueError(f"{what} must be real, got the complex number {value}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError) as error:
-        raise TypeError(
-            f"{what} must be a real number, got {value!r} ({type(value).__name__})"
-        ) from error
-    if not math.isfinite(number):
-        raise ValueError(f"{what} must be finite, got {number}")
-    return number
+    A SymPy expression that still holds symbols, a complex or a non-finite number is a
+    ``ValueError``; a string, a bool or another object a ``TypeError``.
+    """
+    expression = checks.real_expression(value, name)
+    return checks.real_number(expression, name, wrong_type=InvalidValueError)
 
 
 def _flat(values):
@@ -165,99 +161,100 @@ def _flat(values):
     return values
 
 
-def _vector(values, dof: int, what: str) -> np.ndarray:
+def _vector(values: Any, dof: int, name: str) -> np.ndarray:
     """A 1-D configuration of ``dof`` real numbers (robot.dof entries, finite, real)."""
-    array = (
-        np.asarray(_flat(values), dtype=object) if not isinstance(values, np.ndarray) else values
-    )
+    array = values if type(values) is np.ndarray else np.asarray(_flat(values), dtype=object)
     if array.ndim != 1 or len(array) != dof:
-        raise ValueError(
-            f"{what} has shape {np.shape(array)}, expected robot.dof = {dof} joint values"
+        raise InvalidValueError(
+            name,
+            values,
+            f"robot.dof = {dof} joint values",
+            f"{name} has shape {np.shape(array)}, expected robot.dof = {dof} joint values",
         )
-    if array.dtype.kind in "biuf":
-        vector = array.astype(float)
-        if not np.isfinite(vector).all():
-            raise ValueError(f"{what} must be finite, got {vector.tolist()}")
-        return vector
-    if array.dtype.kind == "c":
-        raise ValueError(f"{what} must be real, got complex values {array.tolist()}")
-    return np.array([_real_number(v, f"{what}[{k}]") for k, v in enumerate(array)])
+    if array.dtype.kind in "biufc":
+        return checks.real_array(array, name)
+    return np.array([_joint_value(v, f"{name}[{k}]") for k, v in enumerate(array)])
 
 
-def split_values(robot, num_vals, parameters=None) -> tuple[np.ndarray, dict]:
+def split_values(robot, num_vals: Any, parameters: Any = None) -> tuple[np.ndarray, dict]:
     """``num_vals`` as joint values ``q (dof,)`` and the parameters for ``robot.numeric``.
 
     A mapping's keys that are joint variables (``robot.qs``) give ``q``; its other keys join
     ``parameters`` (the mapping wins on a clash). A vector is ``q`` itself, in ``robot.qs`` order.
     """
-    from moro._model.parameters import checked_parameters, missing_values_error
+    from moro._model.parameters import checked_parameters
 
     extra = checked_parameters(parameters)
-    qs = robot.qs
-    if isinstance(num_vals, Mapping):
+    joint_set = set(robot.qs)
+    if isinstance(num_vals, Mapping):  # the form of the input, not a check
         values = checked_parameters(num_vals)
-        q, missing = [], []
-        for symbol in qs:
-            value = values.get(symbol, extra.get(symbol))
-            if value is None:
-                missing.append(symbol)
-            else:
-                q.append(_real_number(value, f"num_vals[{symbol}]"))
+        missing = [symbol for symbol in robot.qs if values.get(symbol, extra.get(symbol)) is None]
         if missing:
-            raise missing_values_error(missing)
-        joint_set = set(qs)
+            raise MissingParameterError(missing)
+        q = [
+            _joint_value(values.get(symbol, extra.get(symbol)), f"num_vals[{symbol}]")
+            for symbol in robot.qs
+        ]
         merged = {k: v for k, v in extra.items() if k not in joint_set}
         merged.update({k: v for k, v in values.items() if k not in joint_set})
         return np.array(q, dtype=float), merged
-    if isinstance(num_vals, (str, bytes)) or not hasattr(num_vals, "__len__"):
-        raise TypeError(
-            f"num_vals must be a mapping {{symbol: value}} or a vector of robot.dof = {robot.dof} "
-            f"joint values, got {type(num_vals).__name__}"
-        )
-    joint_set = set(qs)
+    collection(
+        num_vals,
+        "num_vals",
+        f"num_vals must be a mapping {{symbol: value}} or a vector of robot.dof = {robot.dof} "
+        f"joint values, got {type(num_vals).__name__}",
+    )
     return _vector(num_vals, robot.dof, "num_vals"), {
         k: v for k, v in extra.items() if k not in joint_set
     }
 
 
-def configuration_list(robot, num_vals_list, parameters=None) -> list[tuple[np.ndarray, dict]]:
+def _configuration_source(num_vals_list: Any) -> Any:
+    """The configurations ``num_vals_list`` holds: itself, its ``.q`` or ``.qs``, as a list."""
+    source = num_vals_list
+    if type(source) not in (np.ndarray, list, tuple) and not isinstance(source, Mapping):
+        for attribute in ("q", "qs"):
+            if hasattr(source, attribute):
+                source = getattr(source, attribute)
+                break
+    collection(
+        source,
+        "num_vals_list",
+        "num_vals_list must be a sequence of configurations, a (N, dof) array or a result with "
+        f"a .q array, got {type(num_vals_list).__name__}",
+    )
+    if type(source) is np.ndarray:
+        return source
+    if callable(getattr(source, "tolist", None)):
+        return np.asarray(source.tolist())
+    return [item if isinstance(item, Mapping) else _flat(item) for item in source]
+
+
+def configuration_list(
+    robot, num_vals_list: Any, parameters: Any = None
+) -> list[tuple[np.ndarray, dict]]:
     """A sequence of configurations as ``[(q, parameters), ...]`` (at least one).
 
     Accepts mappings or vectors, a 2-D array ``(N, dof)``, or an object with a ``.q`` array
     ``(N, dof)`` (trajectories, simulations) or a ``.qs`` list of configurations (IK paths).
     """
-    source = num_vals_list
-    for attribute in ("q", "qs"):
-        if not isinstance(source, (Mapping, np.ndarray, list, tuple)) and hasattr(
-            source, attribute
-        ):
-            source = getattr(source, attribute)
-            break
-    if isinstance(source, (Mapping, str, bytes)):
-        raise TypeError(
-            "num_vals_list must be a sequence of configurations, a (N, dof) array or a result with "
-            f"a .q array, got {type(num_vals_list).__name__}"
+    source = _configuration_source(num_vals_list)
+    if len(source) == 0:
+        raise InvalidValueError(
+            "num_vals_list",
+            num_vals_list,
+            "at least one configuration",
+            "num_vals_list must hold at least one configuration, got an empty sequence",
         )
-    if callable(getattr(source, "tolist", None)) and not isinstance(source, np.ndarray):
-        source = np.asarray(source.tolist())
-    try:
-        count = len(source)
-    except TypeError:
-        raise TypeError(
-            f"num_vals_list must be a sequence of configurations, got {type(num_vals_list).__name__}"
-        ) from None
-    if count == 0:
-        raise ValueError(
-            "num_vals_list must hold at least one configuration, got an empty sequence"
-        )
-    if not isinstance(source, np.ndarray):
-        source = [item if isinstance(item, Mapping) else _flat(item) for item in source]
-    if isinstance(source, np.ndarray) or not any(isinstance(item, Mapping) for item in source):
-        array = np.asarray(source, dtype=object) if not isinstance(source, np.ndarray) else source
-        if array.ndim != 2 or array.shape[1] != robot.dof:
-            raise ValueError(
-                f"configurations have shape {array.shape}, expected (N, {robot.dof}) for this "
-                f"{robot.dof}-joint robot"
+    if type(source) is np.ndarray or not any(isinstance(item, Mapping) for item in source):
+        shape = (source if type(source) is np.ndarray else np.asarray(source, dtype=object)).shape
+        if len(shape) != 2 or shape[1] != robot.dof:
+            raise InvalidValueError(
+                "num_vals_list",
+                num_vals_list,
+                f"shape (N, {robot.dof})",
+                f"configurations have shape {shape}, expected (N, {robot.dof}) for this "
+                f"{robot.dof}-joint robot",
             )
     return [split_values(robot, item, parameters) for item in source]
 
@@ -289,19 +286,40 @@ def scene_from_poses(poses: np.ndarray) -> SceneData:
     return SceneData(joints, frames, scene_dimension(poses[:, :3, 3]))
 
 
-def evaluate_robot(robot, num_vals, *, parameters=None) -> SceneData:
-    """The frames of ``robot`` at ``num_vals`` (mapping ``{symbol: value}`` or joint vector).
+def evaluate_robot(robot, num_vals: Any, *, parameters: Any = None) -> SceneData:
+    """The frames of ``robot`` at ``num_vals``: 4x4 poses in the world frame, metres.
 
     ``frames`` are the base frame {0} and ``T_i0(i)`` for ``i = 1..dof`` (``dof + 1`` entries;
     one more, the tool, when the robot has a non-identity tool); ``joints`` are their origins.
     ``dimension = max(1.5 max |coordinate of a joint|, 1.0)``.
+
+    Parameters
+    ----------
+    robot : moro.Robot
+        The robot to draw.
+    num_vals : mapping or array_like, shape (dof,)
+        ``{symbol: value}`` (joint variables and, optionally, geometry symbols) or the joint
+        values in ``robot.qs`` order (rad for revolute joints, m for prismatic).
+    parameters : mapping, optional
+        Values of the other symbols of the robot (link lengths, ...).
+
+    Returns
+    -------
+    SceneData
+
+    Raises
+    ------
+    TypeError
+        When ``robot`` is not a ``moro.Robot`` or ``num_vals`` neither a mapping nor a vector.
+    ValueError
+        For a vector of the wrong length, non-finite or complex values, or symbols left
+        without a value (``MissingParameterError``).
     """
     from moro.core import Robot
 
-    if not isinstance(robot, Robot):
-        raise TypeError(f"Expected a Robot instance, got {type(robot).__name__}")
+    instance(robot, "robot", Robot, f"Expected a Robot instance, got {type(robot).__name__}")
     q, values = split_values(robot, num_vals, parameters)
-    numeric = robot.numeric(values)
+    numeric = numeric_robot(robot, values)
     return scene_from_poses(numeric.frames(q)[frame_indices(numeric)])
 
 
@@ -313,10 +331,10 @@ def evaluate_configurations(
 
     scenes: list = [None] * len(configurations)
     groups: dict = {}
-    for k, (q, values) in enumerate(configurations):
+    for k, (_, values) in enumerate(configurations):
         groups.setdefault(frozenset(checked_parameters(values).items()), []).append(k)
     for members in groups.values():
-        numeric = robot.numeric(configurations[members[0]][1])
+        numeric = numeric_robot(robot, configurations[members[0]][1])
         poses = numeric.frames(np.array([configurations[k][0] for k in members]))
         indices = frame_indices(numeric)
         for k, frame_poses in zip(members, poses):
@@ -330,11 +348,19 @@ def end_effector_path(scenes: list[SceneData]) -> np.ndarray:
 
 
 def check_topology(scenes: list[SceneData]) -> None:
-    """All scenes must have the same number of joints and frames."""
+    """All scenes must have the same number of joints and frames (and there is one at least)."""
     if not scenes:
-        raise ValueError("scene_data_list must hold at least one scene, got an empty list")
+        raise InvalidValueError(
+            "scene_data_list",
+            scenes,
+            "at least one scene",
+            "scene_data_list must hold at least one scene, got an empty list",
+        )
     counts = {(len(s.joints), len(s.frames)) for s in scenes}
     if len(counts) > 1:
-        raise ValueError(
-            f"all scenes must have the same topology, got (joints, frames) counts {sorted(counts)}"
+        raise InvalidValueError(
+            "scene_data_list",
+            sorted(counts),
+            "scenes of one topology",
+            f"all scenes must have the same topology, got (joints, frames) counts {sorted(counts)}",
         )
