@@ -15,8 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from moro._display.time_series import TimeSampled
+from moro._model.checks import choice, real_array, rigid_transform
+from moro.errors import InvalidTypeError, InvalidValueError
 
 __all__ = [
     "JointTrajectory",
@@ -34,46 +37,61 @@ _ROTATION_TOL = 1e-9
 # --------------------------------------------------------------------------- validation helpers
 
 
+# TODO(checks): move to moro._model.checks: real_array with this module's error classes (ragged
+# nesting is a ValueError, complex entries a TypeError) and a fresh copy
 def _as_float_array(value, name: str) -> np.ndarray:
-    """``value`` as a fresh finite ``float64`` array (TypeError for non-numeric input)."""
+    """``value`` as a fresh finite ``float64`` array (:func:`~moro._model.checks.real_array`)."""
     try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:  # ragged nested lists
-        raise ValueError(f"{name} must be a rectangular array of numbers, got {value!r}") from exc
-    if raw.dtype.kind in "biuf":
-        array = raw.astype(np.float64, copy=True)
-    elif raw.dtype.kind == "O":  # e.g. a SymPy matrix of numbers
-        try:
-            array = raw.astype(np.float64)
-        except (TypeError, ValueError) as exc:
-            raise TypeError(f"{name} must contain real numbers only, got {value!r}") from exc
-    else:
-        raise TypeError(f"{name} must contain real numbers, got {value!r} (dtype {raw.dtype})")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return array
+        array = real_array(value, name)
+    except InvalidTypeError as error:
+        if isinstance(error.__cause__, ValueError):  # NumPy refused a ragged nesting
+            raise InvalidValueError(
+                name,
+                value,
+                "a rectangular array of numbers",
+                f"{name} must be a rectangular array of numbers, got {value!r}",
+            ) from error
+        raise
+    except InvalidValueError as error:
+        if np.iscomplexobj(value):
+            raise InvalidTypeError(
+                name, value, "real numbers", f"{name} must contain real numbers, got {value!r}"
+            ) from error
+        raise
+    return array.copy() if array is value else array
 
 
 def _validate_times(t, name: str = "t") -> np.ndarray:
     """Sample times: 1-D, finite, at least two samples, strictly increasing (seconds)."""
     times = _as_float_array(t, name)
     if times.ndim != 1 or times.size < 2:
-        raise ValueError(
-            f"{name} must be a 1-D array with at least two samples, got shape {times.shape}"
+        raise InvalidValueError(
+            name,
+            times.shape,
+            "a 1-D array with at least two samples",
+            f"{name} must be a 1-D array with at least two samples, got shape {times.shape}",
         )
     if not np.all(np.diff(times) > 0):
-        raise ValueError(f"{name} must be strictly increasing, got {times!r}")
+        raise InvalidValueError(
+            name,
+            times.tolist(),
+            "strictly increasing times",
+            f"{name} must be strictly increasing, got {times!r}",
+        )
     return times
 
 
 def _normalize_method(method) -> str:
     """``method`` lower-cased and checked against the three supported profiles."""
-    if not isinstance(method, str):
-        raise TypeError(f"method must be a string, got {type(method).__name__} {method!r}")
-    key = method.lower()
-    if key not in _METHODS:
-        raise ValueError(f"method must be 'linear', 'cubic', or 'quintic', got {method!r}")
-    return key
+    try:
+        return choice(method, "method", _METHODS)
+    except InvalidValueError:
+        raise InvalidValueError(
+            "method",
+            method,
+            "'linear', 'cubic', or 'quintic'",
+            f"method must be 'linear', 'cubic', or 'quintic', got {method!r}",
+        ) from None
 
 
 def _check_boundary_support(method: str, velocities: dict, accelerations: dict) -> None:
@@ -81,14 +99,20 @@ def _check_boundary_support(method: str, velocities: dict, accelerations: dict) 
     given_v = [name for name, value in velocities.items() if value is not None]
     given_a = [name for name, value in accelerations.items() if value is not None]
     if method == "linear" and (given_v or given_a):
-        raise ValueError(
+        raise InvalidValueError(
+            ", ".join(given_v + given_a),
+            "given",
+            "None for method 'linear'",
             f"method 'linear' takes positions only, got {', '.join(given_v + given_a)}; "
-            "use 'cubic' or 'quintic' for boundary derivatives"
+            "use 'cubic' or 'quintic' for boundary derivatives",
         )
     if method == "cubic" and given_a:
-        raise ValueError(
+        raise InvalidValueError(
+            ", ".join(given_a),
+            "given",
+            "None for method 'cubic'",
             f"method 'cubic' does not support acceleration conditions, got {', '.join(given_a)}; "
-            "use 'quintic'"
+            "use 'quintic'",
         )
 
 
@@ -97,15 +121,25 @@ def _joint_endpoints(q0, qf) -> tuple[np.ndarray, np.ndarray]:
     ends = []
     for name, value in (("q0", q0), ("qf", qf)):
         array = _as_float_array(value, name)
+        expected = "a scalar or a 1-D vector of at least 1 DOF"
         if array.ndim > 1:
-            raise ValueError(f"{name} must be a scalar or a 1-D vector, got shape {array.shape}")
-        array = array.reshape(-1)
+            raise InvalidValueError(
+                name,
+                array.shape,
+                expected,
+                f"{name} must be a scalar or a 1-D vector, got shape {array.shape}",
+            )
         if array.size == 0:
-            raise ValueError(f"{name} must have at least 1 DOF, got an empty vector")
-        ends.append(array)
+            raise InvalidValueError(
+                name, array.shape, expected, f"{name} must have at least 1 DOF, got an empty vector"
+            )
+        ends.append(array.reshape(-1))
     if ends[0].size != ends[1].size:
-        raise ValueError(
-            f"q0 and qf must have the same number of values, got {ends[0].size} and {ends[1].size}"
+        raise InvalidValueError(
+            "qf",
+            ends[1].size,
+            f"{ends[0].size} values like q0",
+            f"q0 and qf must have the same number of values, got {ends[0].size} and {ends[1].size}",
         )
     return ends[0], ends[1]
 
@@ -116,13 +150,19 @@ def _joint_condition(value, name: str, dof: int) -> np.ndarray:
         return np.zeros(dof)
     array = _as_float_array(value, name)
     if array.ndim == 0 and dof > 1:
-        raise ValueError(
+        raise InvalidValueError(
+            name,
+            float(array),
+            f"{dof} values",
             f"{name} is the scalar {float(array)!r} for a {dof}-DOF trajectory; "
-            f"broadcasting is not supported, give {dof} values"
+            f"broadcasting is not supported, give {dof} values",
         )
     if array.ndim > 1 or array.size != dof:
-        raise ValueError(
-            f"{name} must have the same number of values as q0 ({dof}), got shape {array.shape}"
+        raise InvalidValueError(
+            name,
+            array.shape,
+            f"{dof} values",
+            f"{name} must have the same number of values as q0 ({dof}), got shape {array.shape}",
         )
     return array.reshape(dof)
 
@@ -133,27 +173,27 @@ def _cartesian_vector(value, name: str, *, default_zero: bool = False) -> np.nda
         return np.zeros(3)
     array = _as_float_array(value, name)
     if array.shape not in ((3,), (3, 1), (1, 3)):
-        raise ValueError(f"{name} must have exactly 3 values, got shape {array.shape}")
+        raise InvalidValueError(
+            name,
+            array.shape,
+            "3 values",
+            f"{name} must have exactly 3 values, got shape {array.shape}",
+        )
     return array.reshape(3)
 
 
 def _rigid_transform(T, name: str) -> np.ndarray:
-    """A 4x4 homogeneous rigid transform: orthonormal rotation, det +1, last row [0, 0, 0, 1]."""
+    """A 4x4 homogeneous rigid transform (:func:`~moro._model.checks.rigid_transform`)."""
     H = _as_float_array(T, name)
-    if H.shape != (4, 4):
-        raise ValueError(f"{name} must have shape (4, 4), got shape {H.shape}")
-    R = H[:3, :3]
-    if not np.allclose(R.T @ R, np.eye(3), rtol=0.0, atol=_ROTATION_TOL) or np.linalg.det(R) < 0:
-        raise ValueError(
-            f"{name} is not a homogeneous rigid transform: its rotation block {R.tolist()} "
-            "is not orthonormal with determinant +1"
-        )
-    if not np.allclose(H[3], [0.0, 0.0, 0.0, 1.0], rtol=0.0, atol=_ROTATION_TOL):
-        raise ValueError(
-            f"{name} is not a homogeneous rigid transform: last row {H[3].tolist()}, "
-            "expected [0, 0, 0, 1]"
-        )
-    return H
+    try:
+        return rigid_transform(H, name, _ROTATION_TOL)
+    except InvalidValueError as error:
+        raise InvalidValueError(
+            name,
+            error.value,
+            error.expected,
+            f"{name} is not a homogeneous rigid transform: {error}",
+        ) from error
 
 
 # --------------------------------------------------------------------------- time scaling
@@ -231,16 +271,29 @@ class JointTrajectory(TimeSampled):
         arrays = {name: _as_float_array(getattr(self, name), name) for name in ("q", "qd", "qdd")}
         shapes = {name: array.shape for name, array in arrays.items()}
         if len(set(shapes.values())) != 1:
-            raise ValueError(f"q, qd and qdd must have identical shapes, got {shapes}")
+            raise InvalidValueError(
+                "q, qd, qdd",
+                shapes,
+                "identical shapes",
+                f"q, qd and qdd must have identical shapes, got {shapes}",
+            )
         shape = shapes["q"]
+        expected = f"shape (N, dof) with N = {self.t.size} and dof >= 1"
         if len(shape) != 2:
-            raise ValueError(f"q must have shape (N, dof), got shape {shape}")
+            raise InvalidValueError(
+                "q", shape, expected, f"q must have shape (N, dof), got shape {shape}"
+            )
         if shape[0] != self.t.size:
-            raise ValueError(
-                f"q must have one row per time sample ({self.t.size}), got shape {shape}"
+            raise InvalidValueError(
+                "q",
+                shape,
+                expected,
+                f"q must have one row per time sample ({self.t.size}), got shape {shape}",
             )
         if shape[1] < 1:
-            raise ValueError(f"q must have at least 1 DOF, got shape {shape}")
+            raise InvalidValueError(
+                "q", shape, expected, f"q must have at least 1 DOF, got shape {shape}"
+            )
         self.q, self.qd, self.qdd = arrays["q"], arrays["qd"], arrays["qdd"]
 
     @property
@@ -259,7 +312,12 @@ def _cartesian_rows(value, name: str, samples: int) -> np.ndarray:
     """A ``(len(t), 3)`` float64 copy of ``value``."""
     array = _as_float_array(value, name)
     if array.shape != (samples, 3):
-        raise ValueError(f"{name} must have shape (len(t), 3) = ({samples}, 3), got {array.shape}")
+        raise InvalidValueError(
+            name,
+            array.shape,
+            f"shape ({samples}, 3)",
+            f"{name} must have shape (len(t), 3) = ({samples}, 3), got {array.shape}",
+        )
     return array
 
 
@@ -320,12 +378,20 @@ class PoseTrajectory(TimeSampled):
         )
         R = _as_float_array(self.R, "R")
         if R.shape != (n, 3, 3):
-            raise ValueError(f"R must have shape (len(t), 3, 3) = ({n}, 3, 3), got {R.shape}")
+            raise InvalidValueError(
+                "R",
+                R.shape,
+                f"shape ({n}, 3, 3)",
+                f"R must have shape (len(t), 3, 3) = ({n}, 3, 3), got {R.shape}",
+            )
         gram_error = np.abs(np.einsum("nji,njk->nik", R, R) - np.eye(3)).max()
         if gram_error > _ROTATION_TOL or np.any(np.linalg.det(R) < 0):
-            raise ValueError(
+            raise InvalidValueError(
+                "R",
+                gram_error,
+                "rotation matrices",
                 "R must hold rotation matrices (orthonormal, determinant +1), "
-                f"got a deviation of {gram_error:.3g} from orthonormality"
+                f"got a deviation of {gram_error:.3g} from orthonormality",
             )
         self.R = R
 
@@ -349,26 +415,42 @@ class PoseTrajectory(TimeSampled):
 
 
 def joint_trajectory(
-    q0,
-    qf,
-    t,
+    q0: ArrayLike,
+    qf: ArrayLike,
+    t: ArrayLike,
     *,
     method: str = "quintic",
-    qd0=None,
-    qdf=None,
-    qdd0=None,
-    qddf=None,
+    qd0: ArrayLike | None = None,
+    qdf: ArrayLike | None = None,
+    qdd0: ArrayLike | None = None,
+    qddf: ArrayLike | None = None,
 ) -> JointTrajectory:
-    """Joint-space trajectory from ``q0`` to ``qf`` sampled at the times ``t``.
+    """Joint-space trajectory from ``q0`` to ``qf`` sampled at the times ``t``, ``(N, dof)``.
 
-    q0, qf : scalar (1 DOF) or array_like of shape (dof,), joint units (rad or m).
-    t : array_like, shape (N,), seconds, strictly increasing, N >= 2; any time origin.
-    method : ``"linear"``, ``"cubic"`` or ``"quintic"`` (case-insensitive).
-    qd0, qdf, qdd0, qddf : boundary velocities (cubic, quintic) and accelerations (quintic),
-        shape (dof,); None means 0.
+    ``q``, ``qd``, ``qdd`` are the exact derivatives of the polynomial in
+    ``s = (t - t[0]) / (t[-1] - t[0])``.
 
-    Returns a ``JointTrajectory`` whose ``q``, ``qd``, ``qdd`` have shape (N, dof) and are the
-    exact derivatives of the polynomial in ``s = (t - t[0]) / (t[-1] - t[0])``.
+    Parameters
+    ----------
+    q0, qf : float or array_like, shape (dof,)
+        End positions, joint units (rad or m); a scalar is 1 DOF.
+    t : array_like, shape (N,)
+        Times (s), strictly increasing, N >= 2; any time origin.
+    method : {"linear", "cubic", "quintic"}
+        Case-insensitive.
+    qd0, qdf, qdd0, qddf : array_like, shape (dof,), optional
+        Boundary velocities (cubic, quintic) and accelerations (quintic); None means 0.
+
+    Returns
+    -------
+    JointTrajectory
+
+    Raises
+    ------
+    ValueError
+        For bad times, shapes, non-finite values, an unknown method or unsupported conditions.
+    TypeError
+        For non-numeric input or a method that is not a string.
     """
     method = _normalize_method(method)
     times = _validate_times(t)
@@ -384,26 +466,41 @@ def joint_trajectory(
 
 
 def position_trajectory(
-    p0,
-    pf,
-    t,
+    p0: ArrayLike,
+    pf: ArrayLike,
+    t: ArrayLike,
     *,
     method: str = "quintic",
-    v0=None,
-    vf=None,
-    a0=None,
-    af=None,
+    v0: ArrayLike | None = None,
+    vf: ArrayLike | None = None,
+    a0: ArrayLike | None = None,
+    af: ArrayLike | None = None,
 ) -> PositionTrajectory:
-    """Straight-line Cartesian trajectory of a point from ``p0`` to ``pf`` at the times ``t``.
+    """Straight-line trajectory of a point from ``p0`` to ``pf`` at the times ``t``, ``(N, 3)`` m.
 
-    p0, pf : 3-vectors (shape (3,), (3, 1) or (1, 3)), metres, in one frame.
-    t : array_like, shape (N,), seconds, strictly increasing, N >= 2; any time origin.
-    method : ``"linear"``, ``"cubic"`` or ``"quintic"`` (case-insensitive).
-    v0, vf, a0, af : boundary velocities (cubic, quintic) and accelerations (quintic), 3-vectors;
-        None means 0.
+    ``p`` can be given to ``moro.inverse_kinematics.solve_position_trajectory``.
 
-    Returns a ``PositionTrajectory`` with ``p``, ``v``, ``a`` of shape (N, 3); ``p`` can be given
-    to ``moro.inverse_kinematics.solve_position_trajectory``.
+    Parameters
+    ----------
+    p0, pf : array_like, shape (3,), (3, 1) or (1, 3)
+        End points (m), in one frame.
+    t : array_like, shape (N,)
+        Times (s), strictly increasing, N >= 2; any time origin.
+    method : {"linear", "cubic", "quintic"}
+        Case-insensitive.
+    v0, vf, a0, af : array_like, shape (3,), optional
+        Boundary velocities (cubic, quintic) and accelerations (quintic); None means 0.
+
+    Returns
+    -------
+    PositionTrajectory
+
+    Raises
+    ------
+    ValueError
+        For bad times, shapes, non-finite values, an unknown method or unsupported conditions.
+    TypeError
+        For non-numeric input or a method that is not a string.
     """
     method = _normalize_method(method)
     times = _validate_times(t)
@@ -417,18 +514,36 @@ def position_trajectory(
     return PositionTrajectory(t=times, p=p, v=v, a=a, method=method)
 
 
-def pose_trajectory(T0, Tf, t, *, method: str = "quintic") -> PoseTrajectory:
+def pose_trajectory(
+    T0: ArrayLike, Tf: ArrayLike, t: ArrayLike, *, method: str = "quintic"
+) -> PoseTrajectory:
     """Rigid-body trajectory from pose ``T0`` to ``Tf`` at the times ``t``, at rest at both ends.
-
-    T0, Tf : 4x4 homogeneous rigid transforms (NumPy array, nested lists or SymPy matrix of
-        numbers), poses of a body frame in the base frame, metres.
-    t : array_like, shape (N,), seconds, strictly increasing, N >= 2; any time origin.
-    method : ``"linear"``, ``"cubic"`` or ``"quintic"`` (case-insensitive).
 
     The origin follows ``position_trajectory(p0, pf, t, method=method)``. With the same scalar
     time scaling ``s(t)`` from 0 to 1 and ``w = log(R0^T Rf)`` (the shortest rotation, angle in
     ``[0, pi]``), ``R(t) = R0 exp(s(t) [w]x)``, ``omega = s'(t) R0 w`` and
     ``alpha = s''(t) R0 w``, both in the base frame (constant axis ``R0 w``).
+
+    Parameters
+    ----------
+    T0, Tf : array_like, shape (4, 4)
+        Homogeneous rigid transforms (NumPy array, nested lists or SymPy matrix of numbers):
+        poses of a body frame in the base frame, metres.
+    t : array_like, shape (N,)
+        Times (s), strictly increasing, N >= 2; any time origin.
+    method : {"linear", "cubic", "quintic"}
+        Case-insensitive.
+
+    Returns
+    -------
+    PoseTrajectory
+
+    Raises
+    ------
+    ValueError
+        For bad times, a transform outside SE(3) or an unknown method.
+    TypeError
+        For non-numeric input or a method that is not a string.
     """
     from scipy.spatial.transform import Rotation
 
