@@ -6,72 +6,125 @@ Rx(alpha)``; modified (Craig) DH: ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``, where row
 ``a`` and ``alpha`` of the previous link. ``base`` places frame {0} in the world frame and
 ``tool`` places the tool frame in {n}; both default to the identity, so the world frame is {0}.
 Every pose, axis and Jacobian of the robot is expressed in the world frame.
+
+The facade checks its arguments and delegates: kinematics to
+:class:`~moro._symbolic.robot_kinematics.RobotKinematics` (fixed once the robot is built),
+dynamics to :class:`~moro._symbolic.dynamics.SymbolicDynamics` and numbers to the numeric
+robot. Derived models (the dynamics and the numeric robots) live in one cache that is dropped
+whenever a dynamic parameter, the joint limits or the continuous joints are set.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections import OrderedDict
+from collections.abc import Callable, Iterable
+from typing import Any
 
-from sympy import ImmutableMatrix, Matrix, Symbol, eye, pi
+from sympy import Eq, Expr, ImmutableMatrix, Matrix, Symbol, pi
 
 from moro._display.robot_display import dh_table_html, dh_table_latex
-from moro._model.checks import check_index, homogeneous_transform, joint_limit_pairs, three_vector
+from moro._model import checks
+from moro._model.dh_geometry import CONVENTIONS
 from moro._model.dh_rows import DHRow, parse_rows
 from moro._model.dynamic_parameters import DynamicParameters
-from moro._symbolic import kinematics as kinematics
 from moro._symbolic.dynamics import SymbolicDynamics
+from moro._symbolic.rnea import InverseDynamicsExpression
+from moro._symbolic.robot_kinematics import RobotKinematics
 from moro.abc import t
+from moro.errors import InvalidTypeError, InvalidValueError
 
 __all__ = ["Robot"]
 
 NUMERIC_CACHE_SIZE = 32  # numeric models kept per robot, most recently used parameter sets
 
 
-class Robot(SymbolicDynamics):
-    """A serial robot manipulator with a symbolic (SymPy) kinematic model.
+def _frame_index(i: Any, dof: int) -> int:
+    """A frame index in ``0..dof``."""  # TODO(checks): move to moro._model.checks
+    i = checks.integer(i, "frame index")
+    if not 0 <= i <= dof:
+        raise InvalidValueError(
+            "frame index", i, f"between 0 and {dof}", f"frame index {i} must be between 0 and {dof}"
+        )
+    return i
+
+
+def _joint_index_set(values: Any, dof: int, name: str) -> tuple[int, ...]:
+    """Sorted distinct 1-based joint indices."""  # TODO(checks): move to moro._model.checks
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise InvalidTypeError(name, values, "a sequence of 1-based joint indices")
+    return tuple(sorted({checks.index(j, dof, "joint") for j in values}))
+
+
+class Robot:
+    """A serial robot manipulator with a symbolic (SymPy) kinematic and dynamic model.
 
     Parameters
     ----------
     *rows : tuple
         DH rows ``(a, alpha, d, theta)`` or ``(a, alpha, d, theta, joint_type)``, joint type
-        ``"r"`` (revolute, variable in ``theta``) or ``"p"`` (prismatic, variable in ``d``).
+        ``"r"`` (revolute, variable in ``theta``) or ``"p"`` (prismatic, variable in ``d``);
+        entries are finite real numbers or real SymPy expressions.
     convention : str
         ``"standard"`` (classic DH, default) or ``"modified"`` (Craig).
     base, tool : 4x4 matrix, optional
         Homogeneous transforms (SymPy or numeric): frame {0} in the world frame and the tool
         frame in {n}. Identity by default.
-    joint_names : list of str, optional
-        Names of the joints, default ``joint1 .. jointn``.
+    joint_names : sequence of str, optional
+        Distinct names of the joints, default ``joint1 .. jointn``.
+
+    Raises
+    ------
+    InvalidValueError, InvalidTypeError
+        For a bad row (naming the row and entry), convention, transform or joint names.
     """
 
-    def __init__(self, *rows, convention: str = "standard", base=None, tool=None, joint_names=None):
+    def __init__(
+        self,
+        *rows: Any,
+        convention: str = "standard",
+        base: Any = None,
+        tool: Any = None,
+        joint_names: Any = None,
+    ) -> None:
         self._rows: tuple[DHRow, ...] = tuple(parse_rows(rows))
-        if (
-            not isinstance(convention, str)
-            or convention.strip().lower() not in kinematics.CONVENTIONS
-        ):
-            raise ValueError(f"convention must be 'standard' or 'modified', got {convention!r}")
-        self._convention = convention.strip().lower()
+        self._convention = checks.choice(
+            convention, "convention", CONVENTIONS, wrong_type=InvalidValueError
+        )
         variables = {row.variable for row in self._rows}
-        self._base = homogeneous_transform(base, "base", variables)
-        self._tool = homogeneous_transform(tool, "tool", variables)
-        self._joint_names = self._checked_joint_names(joint_names)
-        self._joint_limits = None
+        self._kinematics = RobotKinematics(
+            self._rows,
+            self._convention,
+            checks.symbolic_transform(base, "base", variables),
+            checks.symbolic_transform(tool, "tool", variables),
+        )
+        if joint_names is None:
+            self._joint_names = tuple(f"joint{i}" for i in range(1, self.dof + 1))
+        else:
+            self._joint_names = checks.names(joint_names, self.dof, "joint_names")
+        self._joint_limits: tuple | None = None
         self._continuous_joints: tuple[int, ...] = ()
         self._qis_range = None
         self._parameters = DynamicParameters(self.dof)
-        self._cache: dict = {}  # kinematics: fixed once the robot is built
-        self._derived: dict = {}  # dynamics and numeric models: cleared when a parameter is set
+        self._derived: dict = {}  # the dynamics and the numeric models; see _invalidate
 
-    def _checked_joint_names(self, names) -> tuple[str, ...]:
-        if names is None:
-            return tuple(f"joint{i}" for i in range(1, self.dof + 1))
-        names = tuple(names)
-        if len(names) != self.dof or not all(isinstance(n, str) and n for n in names):
-            raise ValueError(f"joint_names must be {self.dof} non-empty strings, got {names!r}")
-        if len(set(names)) != len(names):
-            raise ValueError(f"joint_names must be distinct, got {names!r}")
-        return names
+    def _invalidate(self) -> None:
+        """Drop the derived models (a dynamic parameter, a limit or continuous joints changed)."""
+        self._derived.clear()
+
+    @property
+    def _dynamics(self) -> SymbolicDynamics:
+        if "dynamics" not in self._derived:
+            self._derived["dynamics"] = SymbolicDynamics(
+                self._kinematics, self._parameters, str(self)
+            )
+        return self._derived["dynamics"]
+
+    def _link(self, i: Any) -> int:
+        return checks.index(i, self.dof, "link")
+
+    def _joint(self, i: Any) -> int:
+        return checks.index(i, self.dof, "joint")
 
     # ------------------------------------------------------------------ structure
     @property
@@ -97,12 +150,12 @@ class Robot(SymbolicDynamics):
     @property
     def base(self) -> ImmutableMatrix:
         """4x4 pose of frame {0} in the world frame."""
-        return self._base
+        return self._kinematics.base
 
     @property
     def tool(self) -> ImmutableMatrix:
         """4x4 pose of the tool frame in frame {n}."""
-        return self._tool
+        return self._kinematics.tool
 
     @property
     def joint_names(self) -> list[str]:
@@ -115,15 +168,30 @@ class Robot(SymbolicDynamics):
         return self._rows
 
     def joint_type(self, i: int) -> str:
-        """Type ``"r"`` or ``"p"`` of joint ``i`` (1-based)."""
-        return self._rows[check_index(i, self.dof, "joint") - 1].joint_type
+        """Type ``"r"`` or ``"p"`` of joint ``i``.
 
-    def q(self, i: int):
-        """Joint variable of joint ``i`` (1-based)."""
-        return self._rows[check_index(i, self.dof, "joint") - 1].variable
+        Parameters
+        ----------
+        i : int
+            Joint index, 1 to dof.
 
-    def q_dot(self, i: int):
-        """Time derivative of joint variable ``i`` (1-based)."""
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        """
+        return self._rows[self._joint(i) - 1].joint_type
+
+    def q(self, i: int) -> Expr:
+        """Joint variable of joint ``i`` (1 to dof); raises like :meth:`joint_type`."""
+        return self._rows[self._joint(i) - 1].variable
+
+    def q_dot(self, i: int) -> Expr:
+        """Time derivative ``q(i).diff(t)`` of joint variable ``i``; raises as :meth:`q`."""
         return self.q(i).diff(t)
 
     @property
@@ -133,113 +201,142 @@ class Robot(SymbolicDynamics):
 
     @property
     def dh_table(self) -> Matrix:
-        """``(dof+1) x 5`` Matrix: header ``i, a_i, alpha_i, d_i, theta_i``, then one row per joint."""
+        """``(dof+1) x 5`` Matrix: header ``i, a_i, alpha_i, d_i, theta_i``, a row per joint."""
         header = [Symbol(name) for name in ("i", "a_i", "alpha_i", "d_i", "theta_i")]
         return Matrix([header] + [[k, *row.entries] for k, row in enumerate(self._rows, start=1)])
 
     @property
     def Ts(self) -> list[Matrix]:
         """Per-row 4x4 transforms ``T_i^{i-1}`` (fresh copies)."""
-        if "Ts" not in self._cache:
-            self._cache["Ts"] = tuple(
-                kinematics.homogeneous(
-                    *kinematics.chain_kinematics([row], self._convention).frames[-1]
-                )
-                for row in self._rows
-            )
-        return [Matrix(T) for T in self._cache["Ts"]]
+        return [Matrix(T) for T in self._kinematics.row_transforms]
 
     # ------------------------------------------------------------------ kinematics
-    @property
-    def _chain(self) -> kinematics.ChainKinematics:
-        if "chain" not in self._cache:
-            tool = None if self._tool == eye(4) else self._tool
-            self._cache["chain"] = kinematics.chain_kinematics(
-                self._rows, self._convention, self._base, tool
-            )
-        return self._cache["chain"]
-
-    def _frame_index(self, i: int) -> int:
-        if isinstance(i, bool) or not isinstance(i, int):
-            raise TypeError(f"frame index must be an integer, got {type(i).__name__}")
-        if not 0 <= i <= self.dof:
-            raise ValueError(f"frame index {i} must be between 0 and {self.dof}")
-        return i
-
     def T_i0(self, i: int) -> ImmutableMatrix:
-        """4x4 pose of frame {i} (0..dof) in the world frame; ``T_i0(0)`` is ``base``."""
-        key = ("T_i0", self._frame_index(i))
-        if key not in self._cache:
-            self._cache[key] = kinematics.homogeneous(*self._chain.frames[i])
-        return self._cache[key]
+        """4x4 pose of frame {i} in the world frame; ``T_i0(0)`` is ``base``.
+
+        Parameters
+        ----------
+        i : int
+            Frame index, 0 to dof.
+
+        Returns
+        -------
+        ImmutableMatrix, shape (4, 4)
+
+        Raises
+        ------
+        InvalidTypeError
+            When ``i`` is not an integer.
+        InvalidValueError
+            When ``i`` is outside ``0..dof``.
+        """
+        return self._kinematics.frame_pose(_frame_index(i, self.dof))
 
     @property
     def T(self) -> ImmutableMatrix:
         """4x4 pose of the tool frame in the world frame (``T_i0(dof)`` without a tool)."""
-        if "T" not in self._cache:
-            self._cache["T"] = kinematics.homogeneous(*self._chain.tool)
-        return self._cache["T"]
+        return self._kinematics.tool_pose
 
     def T_ij(self, i: int, j: int) -> Matrix:
-        """4x4 pose of frame {i} expressed in frame {j} (both 0..dof)."""
-        i, j = self._frame_index(i), self._frame_index(j)
-        if i == j:
-            return eye(4)
-        if i < j:
-            pose = kinematics.inverse_chain_pose(self._rows[i:j], self._convention)
-        else:
-            pose = kinematics.chain_kinematics(self._rows[j:i], self._convention).frames[-1]
-        return Matrix(kinematics.homogeneous(*pose))
+        """4x4 pose of frame {i} expressed in frame {j}.
+
+        Parameters
+        ----------
+        i, j : int
+            Frame indices, 0 to dof.
+
+        Returns
+        -------
+        Matrix, shape (4, 4)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidValueError
+            As :meth:`T_i0`.
+        """
+        return self._kinematics.relative_pose(_frame_index(i, self.dof), _frame_index(j, self.dof))
 
     def R_i0(self, i: int) -> Matrix:
-        """3x3 orientation of frame {i} in the world frame."""
+        """3x3 orientation of frame {i} (0 to dof) in the world frame; raises as :meth:`T_i0`."""
         return Matrix(self.T_i0(i)[:3, :3])
 
     def z(self, i: int) -> Matrix:
-        """3x1 z-axis of frame {i} in the world frame."""
+        """3x1 z-axis of frame {i} (0 to dof) in the world frame; raises as :meth:`T_i0`."""
         return Matrix(self.T_i0(i)[:3, 2])
 
     def r_o(self, i: int) -> Matrix:
-        """3x1 origin of frame {i} in the world frame."""
+        """3x1 origin of frame {i} (0 to dof) in the world frame; raises as :meth:`T_i0`."""
         return Matrix(self.T_i0(i)[:3, 3])
 
     def joint_axis(self, j: int) -> Matrix:
-        """3x1 unit axis of joint ``j`` (1-based) in the world frame (``z(j-1)`` in standard DH)."""
-        return Matrix(self._chain.joint_axes[check_index(j, self.dof, "joint") - 1])
+        """3x1 unit axis of joint ``j`` (1 to dof) in the world frame (``z(j-1)`` in standard DH).
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``j``.
+        """
+        return self._kinematics.joint_axis(self._joint(j))
 
     def joint_origin(self, j: int) -> Matrix:
-        """3x1 point on the axis of joint ``j`` (``r_o(j-1)`` in standard DH), world frame."""
-        return Matrix(self._chain.joint_points[check_index(j, self.dof, "joint") - 1])
+        """3x1 point on the axis of joint ``j`` (``r_o(j-1)`` in standard DH), world frame.
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``j``.
+        """
+        return self._kinematics.joint_origin(self._joint(j))
 
     @property
     def J(self) -> ImmutableMatrix:
-        """6xn geometric Jacobian of the tool point, rows ``[vx, vy, vz, wx, wy, wz]``, world axes."""
-        if "J" not in self._cache:
-            self._cache["J"] = ImmutableMatrix(self._point_jacobian(self._chain.tool[1], self.dof))
-        return self._cache["J"]
+        """6xn geometric Jacobian of the tool point, rows ``[vx, vy, vz, wx, wy, wz]``, world."""
+        return self._kinematics.tool_jacobian
 
-    def J_point(self, point, i: int) -> Matrix:
-        """6xn Jacobian of ``point`` (a 3-vector in frame {i}) rigidly attached to link ``i``.
+    def J_point(self, point: Any, i: int) -> Matrix:
+        """6xn Jacobian of ``point`` rigidly attached to link ``i``, rows ``[v; w]``, world axes.
 
-        Columns ``j > i`` are zero; rows ``[v; w]`` in world axes.
+        Parameters
+        ----------
+        point : 3-vector
+            The point in frame {i}.
+        i : int
+            Link index, 1 to dof; columns ``j > i`` are zero.
+
+        Returns
+        -------
+        Matrix, shape (6, dof)
+
+        Raises
+        ------
+        InvalidValueError
+            When ``point`` does not have three finite real components.
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
         """
-        i = check_index(i, self.dof, "link")
-        point = three_vector(point, "point")
-        rotation, origin = self._chain.frames[i]
-        return self._point_jacobian((origin + rotation * point).applyfunc(kinematics.expand_mul), i)
-
-    def _point_jacobian(self, position: Matrix, columns: int) -> Matrix:
-        return kinematics.point_jacobian(
-            position, self._chain.joint_axes, self.joint_types, self.qs, columns
-        )
+        i = self._link(i)
+        return self._kinematics.link_point_jacobian(checks.three_vector(point, "point"), i)
 
     # ------------------------------------------------------------------ numeric model
-    def numeric(self, parameters=None):
+    def numeric(self, parameters: Any = None) -> Any:
         """The Pinocchio-backed :class:`~moro.numeric.NumericRobot` under ``parameters``.
 
-        ``parameters`` maps the non-joint symbols (lengths, masses, ``g``) to numbers; values of
-        joint variables in it are ignored. The result is cached for the last
-        ``NUMERIC_CACHE_SIZE`` parameter sets, until a dynamic parameter or a limit is set.
+        Parameters
+        ----------
+        parameters : mapping, optional
+            Non-joint symbols (lengths, masses, ``g``) to numbers; joint variables are ignored.
+
+        Returns
+        -------
+        NumericRobot
+            Cached for the last ``NUMERIC_CACHE_SIZE`` parameter sets, until a dynamic
+            parameter or a limit is set.
+
+        Raises
+        ------
+        InvalidTypeError, InvalidValueError
+            For a bad ``parameters`` mapping; ``MissingParameterError`` (a ``ValueError``)
+            when the geometry keeps a symbol without a value.
         """
         from moro._model.parameters import checked_parameters
 
@@ -260,15 +357,60 @@ class Robot(SymbolicDynamics):
                 models.popitem(last=False)
         return models[key]
 
-    def to_urdf(self, path=None, *, parameters=None, name=None) -> str:
-        """URDF text of this robot, also written to ``path`` if given (see :mod:`moro.urdf`)."""
+    def to_urdf(self, path: Any = None, *, parameters: Any = None, name: str | None = None) -> str:
+        """URDF text of this robot, also written to ``path`` if given (see :mod:`moro.urdf`).
+
+        Parameters
+        ----------
+        path : str or path-like, optional
+            File to write (atomically).
+        parameters : mapping, optional
+            Values of the non-joint symbols.
+        name : str, optional
+            The URDF robot name.
+
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        ValueError
+            When a symbol is left without a value or an argument is invalid.
+        """
         from moro.urdf import robot_to_urdf
 
         return robot_to_urdf(self, path, parameters=parameters, name=name)
 
     @classmethod
-    def from_urdf(cls, source, *, base_link=None, tip_link=None, convention="standard") -> Robot:
-        """The DH robot of a URDF serial chain: path, URDF text or arm name (see :mod:`moro.urdf`)."""
+    def from_urdf(
+        cls,
+        source: Any,
+        *,
+        base_link: str | None = None,
+        tip_link: str | None = None,
+        convention: str = "standard",
+    ) -> Robot:
+        """The DH robot of a URDF serial chain: path, URDF text or arm name (see :mod:`moro.urdf`).
+
+        Parameters
+        ----------
+        source : str or path-like
+            A URDF file, URDF text or an example-robot-data arm name.
+        base_link, tip_link : str, optional
+            The ends of the chain (by default the root and the single tip).
+        convention : str
+            ``"standard"`` or ``"modified"`` DH for the fitted rows.
+
+        Returns
+        -------
+        Robot
+
+        Raises
+        ------
+        ValueError
+            When the source is not a serial chain that DH rows can describe.
+        """
         from moro.urdf import robot_from_urdf
 
         return robot_from_urdf(
@@ -278,31 +420,43 @@ class Robot(SymbolicDynamics):
     # ------------------------------------------------------------------ limits
     @property
     def joint_limits(self) -> list[tuple]:
-        """``(lower, upper)`` per joint; default ``(-pi, pi)`` revolute, ``(0, 1000)`` prismatic."""
+        """``(lower, upper)`` per joint; default ``(-pi, pi)`` revolute, ``(0, 1000)`` prismatic.
+
+        Setting takes ``dof`` pairs of finite real numbers with ``lower <= upper`` (the objects
+        are kept as given) and raises ``InvalidValueError`` naming the joint otherwise.
+        """
         if self._joint_limits is None:
             return [(-pi, pi) if kind == "r" else (0, 1000) for kind in self.joint_types]
         return list(self._joint_limits)
 
     @joint_limits.setter
-    def joint_limits(self, limits) -> None:
-        self._joint_limits = tuple(joint_limit_pairs(limits, self.dof))
-        self._derived.clear()
+    def joint_limits(self, limits: Any) -> None:
+        self._joint_limits = tuple(checks.joint_limit_pairs(limits, self.dof))
+        self._invalidate()
 
     @property
     def continuous_joints(self) -> tuple[int, ...]:
-        """1-based indices of unbounded revolute joints (their numeric limits are +-inf)."""
+        """1-based indices of unbounded revolute joints (their numeric limits are +-inf).
+
+        Setting takes an iterable of revolute joint indices; anything else raises a moro error
+        naming ``continuous_joints`` or the joint.
+        """
         return self._continuous_joints
 
     @continuous_joints.setter
-    def continuous_joints(self, joints) -> None:
-        joints = tuple(sorted(set(joints)))
+    def continuous_joints(self, joints: Any) -> None:
+        joints = _joint_index_set(joints, self.dof, "continuous_joints")
         for j in joints:
             if self.joint_type(j) != "r":
-                raise ValueError(
-                    f"continuous_joints: joint {j} is prismatic; only revolute joints can be unbounded"
+                raise InvalidValueError(
+                    "continuous_joints",
+                    j,
+                    "revolute joints",
+                    f"continuous_joints: joint {j} is prismatic; only revolute joints can be "
+                    "unbounded",
                 )
         self._continuous_joints = joints
-        self._derived.clear()
+        self._invalidate()
 
     @property
     def has_custom_joint_limits(self) -> bool:
@@ -310,26 +464,29 @@ class Robot(SymbolicDynamics):
         return self._joint_limits is not None
 
     @property
-    def qis_range(self):
-        """A user value stored as is (kept for compatibility)."""
+    def qis_range(self) -> Any:
+        """A user value stored as is (kept for compatibility); ``ValueError`` until set."""
         if self._qis_range is None:
-            raise ValueError("qis_range has not been set")
+            raise InvalidValueError("qis_range", None, "a value", "qis_range has not been set")
         return self._qis_range
 
     @qis_range.setter
-    def qis_range(self, value) -> None:
+    def qis_range(self, value: Any) -> None:
         self._qis_range = value
 
     # ------------------------------------------------------------------ dynamic parameters
     @property
     def masses(self) -> list:
-        """Link masses (kg); setting ``None`` generates real symbols ``m_1 .. m_n``."""
+        """Link masses (kg), a new list; setting ``None`` generates real symbols ``m_1 .. m_n``.
+
+        Setting checks each mass (finite, real, ``>= 0`` when numeric) and the count.
+        """
         return self._parameters.masses
 
     @masses.setter
-    def masses(self, masses) -> None:
+    def masses(self, masses: Any) -> None:
         self._parameters.set_masses(masses)
-        self._derived.clear()
+        self._invalidate()
 
     @property
     def cm_positions(self) -> list[Matrix]:
@@ -337,19 +494,23 @@ class Robot(SymbolicDynamics):
         return self._parameters.cm_positions
 
     @cm_positions.setter
-    def cm_positions(self, positions) -> None:
+    def cm_positions(self, positions: Any) -> None:
         self._parameters.set_cm_positions(positions)
-        self._derived.clear()
+        self._invalidate()
 
     @property
     def inertia_tensors(self) -> list[Matrix]:
-        """3x3 inertia of each link about its centre of mass, axes of {i}; ``None`` generates symbols."""
+        """3x3 inertia of each link about its CoM, axes of {i}; ``None`` generates symbols.
+
+        Setting checks each tensor: 3x3, symmetric, and for numbers positive semi-definite
+        with the triangle inequality; errors name the link.
+        """
         return self._parameters.inertia_tensors
 
     @inertia_tensors.setter
-    def inertia_tensors(self, tensors) -> None:
+    def inertia_tensors(self, tensors: Any) -> None:
         self._parameters.set_inertia_tensors(tensors)
-        self._derived.clear()
+        self._invalidate()
 
     @property
     def gravity(self) -> Matrix:
@@ -357,18 +518,267 @@ class Robot(SymbolicDynamics):
         return self._parameters.gravity
 
     @gravity.setter
-    def gravity(self, gravity) -> None:
+    def gravity(self, gravity: Any) -> None:
         self._parameters.set_gravity(gravity)
-        self._derived.clear()
+        self._invalidate()
 
     def model_summary(self) -> str:
-        """Six lines: the robot, then whether each dynamic input is set, assumed or default."""
+        """Six lines: the robot, then whether each dynamic input is set, assumed or default.
+
+        Returns
+        -------
+        str
+        """
         statuses = {"joint_limits": "custom" if self.has_custom_joint_limits else "default"}
         statuses.update(self._parameters.sources)
         order = ("joint_limits", "masses", "inertia_tensors", "cm_positions", "gravity")
         lines = [f"Model summary | {self} | DOF = {self.dof}"]
         lines += [f"  {name:<17}: {statuses[name]}" for name in order]
         return "\n".join(lines)
+
+    # ------------------------------------------------------------------ link dynamics
+    def m(self, i: int) -> Expr:
+        """Mass of link ``i`` (kg).
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof (the same for every link method below).
+
+        Returns
+        -------
+        Expr
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter the result needs is not defined.
+        """
+        return self.masses[self._link(i) - 1]
+
+    def I_cm(self, i: int) -> Matrix:
+        """3x3 inertia of link ``i`` about its CoM, axes of {i} (a copy); raises as :meth:`m`."""
+        return self.inertia_tensors[self._link(i) - 1]
+
+    def I_cm0(self, i: int) -> Matrix:
+        """3x3 inertia of link ``i`` about its CoM in world axes, ``R I Rᵀ``; as :meth:`m`."""
+        return self._dynamics.I_cm0(self._link(i))
+
+    def r_cm(self, i: int) -> Matrix:
+        """3x1 centre of mass of link ``i`` in the world frame; raises as :meth:`m`."""
+        return self._dynamics.r_cm(self._link(i))
+
+    def J_cm_i(self, i: int) -> Matrix:
+        """6xn geometric Jacobian of the CoM of link ``i``, rows ``[v; w]``; raises as :meth:`m`."""
+        return self._dynamics.J_cm_i(self._link(i))
+
+    def Jv_cm_i(self, i: int) -> Matrix:
+        """3xn linear-velocity rows of :meth:`J_cm_i`; raises as :meth:`m`."""
+        return self.J_cm_i(i)[:3, :]
+
+    def Jw_cm_i(self, i: int) -> Matrix:
+        """3xn angular-velocity rows of :meth:`J_cm_i`; raises as :meth:`m`."""
+        return self.J_cm_i(i)[3:, :]
+
+    def v_cm(self, i: int) -> Matrix:
+        """3x1 velocity ``d r_cm(i)/dt`` of the CoM of link ``i``, world axes; as :meth:`m`."""
+        return self._dynamics.v_cm(self._link(i))
+
+    def w(self, i: int) -> Matrix:
+        """3x1 angular velocity of link ``i``, world axes: ``Σ q̇_k z_k``, revolute ``k <= i``."""
+        return self._dynamics.w(self._link(i))
+
+    def w_rel0(self, i: int) -> Matrix:
+        """3x1 angular velocity of link ``i`` relative to link ``i-1``, world (0: prismatic)."""
+        return self._dynamics.w_rel0(self._link(i))
+
+    def link_kinetic_energy(self, i: int) -> Matrix:
+        """1x1 kinetic energy of link ``i``, ``½ m vᵀv + ½ ωᵀ R I Rᵀ ω``; raises as :meth:`m`."""
+        return self._dynamics.link_kinetic_energy(self._link(i))
+
+    def link_potential_energy(self, i: int) -> Matrix:
+        """1x1 potential energy of link ``i``, ``−m_i gᵀ r_cm(i)``; raises as :meth:`m`."""
+        return self._dynamics.link_potential_energy(self._link(i))
+
+    # ------------------------------------------------------------------ robot dynamics
+    def kinetic_energy(self) -> Matrix:
+        """1x1 kinetic energy ``½ q̇ᵀ M(q) q̇``; ``InvalidValueError`` if a parameter is unset."""
+        return self._dynamics.kinetic_energy()
+
+    def potential_energy(self) -> Matrix:
+        """1x1 total potential energy; ``InvalidValueError`` if a parameter is unset."""
+        return self._dynamics.potential_energy()
+
+    def lagrangian(self) -> Expr:
+        """Scalar Lagrangian ``L = K − P``; ``InvalidValueError`` if a parameter is unset."""
+        return self._dynamics.lagrangian()
+
+    def inertia_matrix(self, progress: bool = False) -> ImmutableMatrix:
+        """nxn symmetric joint-space inertia ``M(q) = Σ m_i Jv_iᵀ Jv_i + Jw_iᵀ R_i I_i R_iᵀ Jw_i``.
+
+        Parameters
+        ----------
+        progress : bool
+            Show a progress bar (on standard error) while it is derived.
+
+        Returns
+        -------
+        ImmutableMatrix, shape (dof, dof)
+
+        Raises
+        ------
+        InvalidValueError
+            When masses, centres of mass or inertia tensors are not defined.
+        """
+        return self._dynamics.inertia_matrix(progress)
+
+    def christoffel_symbols(self, i: int, j: int, k: int, M: Any = None) -> Expr:
+        """Christoffel symbol ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``.
+
+        Parameters
+        ----------
+        i, j, k : int
+            Joint indices, 1 to dof.
+        M : matrix, optional
+            A dof x dof inertia matrix, by default :meth:`inertia_matrix`.
+
+        Returns
+        -------
+        Expr
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a bad index.
+        InvalidValueError
+            When ``M`` has the wrong shape.
+        """
+        i, j, k = (self._joint(x) for x in (i, j, k))
+        return self._dynamics.christoffel_symbols(i, j, k, M)
+
+    def coriolis_matrix(self, progress: bool = False) -> Matrix:
+        """nxn Coriolis and centrifugal matrix ``C_ij = Σ_k c_ijk q̇_k`` (Christoffel symbols of M).
+
+        Parameters
+        ----------
+        progress : bool
+            Show a progress bar (on standard error) while it is derived.
+
+        Returns
+        -------
+        Matrix, shape (dof, dof)
+
+        Raises
+        ------
+        InvalidValueError
+            When masses, centres of mass or inertia tensors are not defined.
+        """
+        return self._dynamics.coriolis_matrix(progress)
+
+    def gravity_vector(self) -> Matrix:
+        """nx1 gravity torques ``G = ∂P/∂q`` (``P`` the potential energy).
+
+        Returns
+        -------
+        Matrix, shape (dof, 1)
+
+        Raises
+        ------
+        InvalidValueError
+            When masses, centres of mass or gravity are not defined.
+        """
+        return self._dynamics.gravity_vector()
+
+    def euler_lagrange_equations(self) -> list[Eq]:
+        """The n equations ``Eq(d/dt ∂L/∂q̇_i − ∂L/∂q_i, tau_i)``, from :meth:`lagrangian`.
+
+        Returns
+        -------
+        list of Eq
+
+        Raises
+        ------
+        InvalidValueError
+            When a dynamic parameter is not defined.
+        """
+        return self._dynamics.euler_lagrange_equations()
+
+    def dynamic_model(self, progress: bool = False) -> Eq:
+        """``Eq(M q̈ + C q̇ + G, τ)``: an unevaluated ``MatAdd`` left side, ``[tau_1..tau_n]`` right.
+
+        Parameters
+        ----------
+        progress : bool
+            Show a progress bar (on standard error) while M, C and G are derived.
+
+        Returns
+        -------
+        Eq
+
+        Raises
+        ------
+        InvalidValueError
+            When a dynamic parameter is not defined.
+        """
+        return self._dynamics.dynamic_model(progress)
+
+    def dynamic_model_matrix_form(self) -> Eq:
+        """Deprecated alias of :meth:`dynamic_model` (warns ``DeprecationWarning``).
+
+        Returns
+        -------
+        Eq
+        """
+        warnings.warn(
+            "dynamic_model_matrix_form() is deprecated; use dynamic_model()",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self._dynamics.dynamic_model()
+
+    def inverse_dynamics_expression(self) -> InverseDynamicsExpression:
+        """``τ(q, q̇, q̈)`` by a symbolic recursive Newton-Euler pass, as ``(subexpressions, tau)``.
+
+        Like the output of ``sympy.cse``: ``subexpressions`` are ``(symbol, expression)`` pairs in
+        evaluation order and ``tau`` the nx1 column of joint torques (forces for prismatic joints)
+        in terms of them; ``.substituted()`` gives the full expressions. Equal to
+        ``M q̈ + C q̇ + G``, but it takes seconds, not minutes, for a symbolic 6R.
+
+        Returns
+        -------
+        InverseDynamicsExpression
+
+        Raises
+        ------
+        InvalidValueError
+            When a dynamic parameter is not defined.
+        """
+        return self._dynamics.inverse_dynamics_expression()
+
+    def inverse_dynamics_function(self, parameters: Any = None) -> Callable:
+        """NumPy ``tau(q, qd, qdd)`` (arrays ``(n,)`` or ``(N, n)``) from the symbolic RNEA.
+
+        Parameters
+        ----------
+        parameters : mapping, optional
+            The remaining symbols (lengths, masses, ``g``, ...) to numbers.
+
+        Returns
+        -------
+        callable
+            Cached per parameter set until a dynamic parameter changes.
+
+        Raises
+        ------
+        InvalidTypeError, InvalidValueError
+            For a bad ``parameters`` mapping or an unset dynamic parameter; symbols left without
+            a value raise ``ValueError`` ("no numerical value") naming them.
+        """
+        from moro._model.parameters import checked_parameters
+
+        return self._dynamics.inverse_dynamics_function(checked_parameters(parameters))
 
     # ------------------------------------------------------------------ display
     def __str__(self) -> str:

@@ -20,22 +20,19 @@ from sympy import (
     Expr,
     Float,
     Matrix,
-    Pow,
     S,
     SympifyError,
     atan2,
     cos,
-    expand,
-    expand_trig,
     eye,
-    fraction,
     pi,
     simplify,
     sin,
     sqrt,
     sympify,
-    together,
 )
+
+from moro._symbolic.zero_test import all_true, zero_state
 
 __all__ = [
     "axa2quat", "axa2rot", "dh", "eul2rot", "htm2rot", "htm2tra", "htmrot", "htmtra", "invhtm",
@@ -128,52 +125,6 @@ def _euler_sequence(seq) -> str:
     return seq.lower()
 
 
-# --- deciding zero: numbers within tol, symbols by proof ---------------------------------------
-
-
-def _is_sin_power(expr) -> bool:
-    return expr.is_Pow and isinstance(expr.base, sin) and expr.exp.is_Integer and expr.exp >= 2
-
-
-def _lower_sin_power(expr) -> Expr:
-    return (1 - cos(expr.base.args[0]) ** 2) * expr.base ** (expr.exp - 2)
-
-
-def _trig_normal_form(expr) -> Expr:
-    """Numerator of ``expr`` as a polynomial in sines and cosines with no ``sin**2`` left.
-
-    ``sin(x)**2 -> 1 - cos(x)**2`` reduces a trigonometric polynomial to a unique normal form,
-    so an identity such as ``cos(q)**2 + sin(q)**2 - 1`` becomes exactly 0 (fast, unlike
-    ``simplify`` on large expressions).
-    """
-    reduced = expand(fraction(together(expand_trig(expr)))[0])
-    while any(_is_sin_power(p) for p in reduced.atoms(Pow)):
-        reduced = expand(reduced.replace(_is_sin_power, _lower_sin_power))
-    return reduced
-
-
-def _zero_state(expr, tol: float) -> bool | None:
-    """True if ``expr`` is zero (``|expr| <= tol`` for numbers), False if not, None if unknown."""
-    expr = sympify(expr)
-    if expr.is_number:
-        try:
-            return abs(complex(expr)) <= tol
-        except (TypeError, ValueError):  # zoo and other non-finite values
-            return False
-    return _trig_normal_form(expr).is_zero
-
-
-def _all_true(states) -> bool | None:
-    """Tri-state AND: False as soon as one is False, else None if one is None, else True."""
-    result: bool | None = True
-    for state in states:
-        if state is False:
-            return False
-        if state is None:
-            result = None
-    return result
-
-
 def _has_nonreal(M: Matrix) -> bool:
     return any(entry.is_extended_real is False for entry in M)
 
@@ -187,7 +138,7 @@ def _rotation_state(R: Matrix, tol: float) -> bool | None:
     gram = R.T * R - eye(3)
     upper = (gram[i, j] for i in range(3) for j in range(i, 3))
     determinant = R.det(method="berkowitz") - 1
-    return _all_true(_zero_state(e, tol) for e in (*upper, determinant))
+    return all_true(zero_state(e, tol) for e in (*upper, determinant))
 
 
 def _rotation(R, tol: float, name: str = "R") -> Matrix:
@@ -218,7 +169,7 @@ def _argmax(values) -> int:
 
 
 def _finish(expr, floating: bool) -> Expr:
-    """An output entry: evaluated for float input, simplified if a small exact number, else as is."""
+    """An output entry: evaluated for float input, simplified if small and exact, else as is."""
     expr = sympify(expr)
     if floating:
         return expr.evalf()
@@ -370,10 +321,10 @@ def is_homogeneous_transform(T: MatrixLike, *, tol: float = 1e-9) -> bool | None
     if T.shape != (4, 4) or _has_nonreal(T):
         return False
     last_row = (T[3, 0], T[3, 1], T[3, 2], T[3, 3] - 1)
-    row_state = _all_true(_zero_state(e, tol) for e in last_row)
+    row_state = all_true(zero_state(e, tol) for e in last_row)
     if row_state is False:
         return False
-    return _all_true((row_state, _rotation_state(T[:3, :3], tol)))
+    return all_true((row_state, _rotation_state(T[:3, :3], tol)))
 
 
 # --- Euler angles ------------------------------------------------------------------------------
@@ -407,7 +358,7 @@ def _cross_index(a: int, b: int) -> tuple[int, int]:
 def _singular_sign(value, tol: float) -> int:
     """``+1`` or ``-1`` if ``value`` is (within tol, or provably) ``+-1``, else 0."""
     for sign in (1, -1):
-        if _zero_state(value - sign, tol) is True:
+        if zero_state(value - sign, tol) is True:
             return sign
     return 0
 
@@ -566,7 +517,7 @@ def quat2axa(q: MatrixLike, deg: bool = False, *, tol: float = 1e-9) -> tuple[Ma
 
 
 def quat2rot(q: MatrixLike, *, tol: float = 1e-9) -> Matrix:
-    """Rotation of a quaternion ``[w, x, y, z]``: ``I + 2 (w V + V^2) / |q|^2``, ``V = skew(x,y,z)``.
+    """Rotation of a quaternion ``[w, x, y, z]``: ``I + 2 (w V + V^2) / |q|^2``, ``V = skew(x..z)``.
 
     ``q`` is normalised (through ``|q|^2``), so ``q`` and ``-q`` give the same matrix.
     """
@@ -596,7 +547,7 @@ def rot2quat(R: MatrixLike, tol: float = 1e-9) -> Matrix:
 
 
 def rotvec2rot(phi: MatrixLike) -> Matrix:
-    """Exponential map ``I + (sin t / t) K + ((1 - cos t) / t^2) K^2`` of ``phi``, ``K = skew(phi)``.
+    """Exponential map ``I + (sin t / t) K + ((1 - cos t) / t^2) K^2``, ``K = skew(phi)``.
 
     ``t = |phi|``. The zero vector gives exactly ``eye(3)``; float input with ``t < 1e-4`` uses
     the Taylor series of both coefficients (no division by the vanishing angle).
@@ -641,7 +592,7 @@ def vex(S: MatrixLike, *, tol: float = 1e-9) -> Matrix:
     """
     tol = _tol(tol)
     S_ = _square(S, 3, "S")
-    state = _all_true(_zero_state(e, tol) for e in (S_ + S_.T))
+    state = all_true(zero_state(e, tol) for e in (S_ + S_.T))
     if state is False:
         raise ValueError(
             f"S must be skew-symmetric (S + S^T = 0 within tol={tol}), got {S_.tolist()}"

@@ -16,7 +16,8 @@ import sympy
 from sympy import Basic, Matrix, MatrixBase, eye, pi, sympify
 
 from moro._model.checks import three_vector
-from moro.transformations import _zero_state, is_homogeneous_transform, is_rotation_matrix
+from moro._symbolic.zero_test import zero_state
+from moro.transformations import is_homogeneous_transform, is_rotation_matrix
 
 __all__ = [
     "deg2rad", "is_SE3", "is_SO3", "is_position_vector", "ishtm", "isorthonormal", "isrot",
@@ -88,7 +89,7 @@ def isorthonormal(R: Any) -> bool:
     """
     M = Matrix(R)
     gram = M.T * M - eye(M.cols)
-    return all(_zero_state(e, _ORTHONORMAL_TOL) is True for e in gram)
+    return all(zero_state(e, _ORTHONORMAL_TOL) is True for e in gram)
 
 
 def vector_in_hcoords(v: Any) -> Matrix:

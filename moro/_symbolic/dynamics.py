@@ -1,22 +1,24 @@
-"""Symbolic dynamics of a serial robot: CoM kinematics, energies, ``M``, ``C``, ``G``, equations of motion.
+"""Symbolic dynamics of a serial robot: CoM kinematics, energies, ``M``, ``C``, ``G``, equations.
 
-:class:`SymbolicDynamics` is a mixin of :class:`moro.core.Robot`. Conventions: the centre of mass
-of link ``i`` is given in frame {i}, its inertia tensor about the centre of mass with axes of {i},
-gravity as the acceleration vector in frame {0}; vectors and Jacobians are expressed in the world
-frame, which is frame {0} unless the robot has a ``base`` (then, like ``robot.numeric()``, gravity is
-taken in world axes). The model is ``τ = M(q) q̈ + C(q, q̇) q̇ + G(q)``.
+:class:`SymbolicDynamics` is owned by :class:`moro.core.Robot`, which delegates to it and drops it
+when a dynamic parameter changes. Conventions: the centre of mass of link ``i`` is given in frame
+{i}, its inertia tensor about the centre of mass with axes of {i}, gravity as the acceleration
+vector in frame {0}; vectors and Jacobians are expressed in the world frame, which is frame {0}
+unless the robot has a ``base`` (then, like ``robot.numeric()``, gravity is taken in world axes).
+The model is ``τ = M(q) q̈ + C(q, q̇) q̇ + G(q)``.
 
 ``M`` and ``C`` are built in canonical product-to-sum trigonometric form (``cos(2*q2 + q3)``
 rather than products of cosines, see :mod:`moro._symbolic.trig_polynomial`), which is reduced by
 construction: no ``sin² + cos²`` pairs remain and no ``simplify`` runs. Potential energies and
 ``G`` keep the product form of the forward kinematics, which is already reduced. Exact input stays
-exact, floats stay floats. Results are cached until a dynamic parameter or limit is set.
+exact, floats stay floats. Indices are taken as valid (the facade checks them).
 """
 
 from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from typing import Any
 
 from sympy import (
     Eq,
@@ -32,13 +34,15 @@ from sympy import (
 )
 
 from moro._display.progress import ProgressBar
-from moro._model.checks import check_index
+from moro._model.dynamic_parameters import DynamicParameters
 from moro._symbolic.kinematics import sum_of_products_derivative
 from moro._symbolic.lagrangian import InertiaTerms, JointSymbols, joint_symbols
 from moro._symbolic.rnea import InverseDynamicsExpression, inverse_dynamics_program, numpy_function
+from moro._symbolic.robot_kinematics import RobotKinematics
 from moro.abc import t
+from moro.errors import InvalidValueError
 
-_CACHE = "symbolic_dynamics"
+WARNING_STACK_LEVEL = 4  # warnings point at the caller of the Robot method that delegated here
 
 
 def tau_symbols(n: int) -> list[Symbol]:
@@ -47,36 +51,55 @@ def tau_symbols(n: int) -> list[Symbol]:
 
 
 class SymbolicDynamics:
-    """Symbolic dynamics methods for a serial robot (mixin of :class:`moro.core.Robot`).
+    """The symbolic dynamics of one robot under one set of dynamic parameters.
 
-    The host class provides ``dof``, ``qs``, ``joint_types``, ``q_dot(i)``, ``dh_rows``,
-    ``convention``, ``base``, ``R_i0(i)``, ``r_o(i)``, ``joint_axis(j)``, ``J_point(point, i)``,
-    the dynamic parameters ``masses``, ``cm_positions``, ``inertia_tensors``, ``gravity``, and a
-    dict ``_derived`` that it clears whenever a parameter changes.
+    Parameters
+    ----------
+    kinematics : RobotKinematics
+        The robot's rows, convention, base and its frame poses and Jacobians.
+    parameters : DynamicParameters
+        Masses, centres of mass, inertia tensors and gravity, read when a result needs them
+        (an unset one raises its "not defined" error then).
+    label : str
+        The robot's name for progress bars (``"Robot RR"``).
+
+    Every result is computed once and kept: the owner builds a new object when a parameter
+    changes.
     """
 
+    def __init__(
+        self, kinematics: RobotKinematics, parameters: DynamicParameters, label: str
+    ) -> None:
+        self._kinematics = kinematics
+        self._parameters = parameters
+        self._label = label
+        self._results: dict = {}
+        self._progress_bar: ProgressBar | None = None
+        rows = kinematics.rows
+        self._rows = rows
+        self._dof = len(rows)
+        self._qs = [row.variable for row in rows]
+        self._rates = [q.diff(t) for q in self._qs]
+
     # ------------------------------------------------------------------ internals
-    def _cached(self, name: str, build: Callable):
-        key = (_CACHE, name)
-        if key not in self._derived:
-            self._derived[key] = build()
-        return self._derived[key]
+    def _cached(self, name: Any, build: Callable):
+        if name not in self._results:
+            self._results[name] = build()
+        return self._results[name]
 
     @property
     def _symbols(self) -> JointSymbols:
-        def build():
-            rates = self._rates()
-            return joint_symbols(self.dh_rows, self.qs, rates, [rate.diff(t) for rate in rates])
-
-        return self._cached("symbols", build)
-
-    def _rates(self) -> list:
-        return [self.q_dot(i) for i in range(1, self.dof + 1)]
+        return self._cached(
+            "symbols",
+            lambda: joint_symbols(
+                self._rows, self._qs, self._rates, [rate.diff(t) for rate in self._rates]
+            ),
+        )
 
     def _to_dummies(self) -> dict:
         """``q_i(t)``, ``q̇_i`` -> the plain dummies used for differentiation."""
         symbols, mapping = self._symbols, {}
-        for k, (q, rate) in enumerate(zip(self.qs, self._rates())):
+        for k, (q, rate) in enumerate(zip(self._qs, self._rates)):
             if rate != 0:
                 mapping[rate.diff(t)] = symbols.qdd[k]
                 mapping[rate] = symbols.qd[k]
@@ -91,120 +114,104 @@ class SymbolicDynamics:
         return self._symbols.algebra.to_sympy(poly)
 
     def _reduced(self, expression: Expr) -> Expr:
-        """``expression`` (a polynomial in cos/sin of the joint angles) in canonical reduced form."""
+        """``expression`` (polynomial in cos/sin of the joint angles) in canonical reduced form."""
         algebra = self._symbols.algebra
         return self._poly_to_sympy(algebra.convert(expression.xreplace(self._to_dummies())))
 
-    def _warn_if_static(self, method: str) -> None:
-        static = [str(q) for q, rate in zip(self.qs, self._rates()) if rate == 0]
+    def warn_if_static(self, method: str) -> None:
+        """Warn that the rates of joint variables that are not functions of ``t`` are taken as 0."""
+        static = [str(q) for q, rate in zip(self._qs, self._rates) if rate == 0]
         if static:
             warnings.warn(
                 f"{method}: the joint variables {', '.join(static)} are not time-dependent (not "
-                "functions of t), so their rates are taken as 0; use time-dependent joint variables "
-                "such as moro.abc.q1 or sympy.physics.vector.dynamicsymbols",
+                "functions of t), so their rates are taken as 0; use time-dependent joint "
+                "variables such as moro.abc.q1 or sympy.physics.vector.dynamicsymbols",
                 UserWarning,
-                stacklevel=3,
+                stacklevel=WARNING_STACK_LEVEL,
             )
-
-    def _link(self, i: int) -> int:
-        return check_index(i, self.dof, "link")
 
     @property
     def _inertia_terms(self) -> InertiaTerms:
+        parameters = self._parameters
         return self._cached(
             "inertia_terms",
             lambda: InertiaTerms(
-                self.dh_rows,
-                self.convention,
+                self._rows,
+                self._kinematics.convention,
                 self._symbols,
-                self.masses,
-                self.cm_positions,
-                self.inertia_tensors,
+                parameters.masses,
+                parameters.cm_positions,
+                parameters.inertia_tensors,
                 on_link=self._progress_step,
             ),
         )
 
     def _progress_step(self) -> None:
         """One step of the progress bar of the running derivation, if one was asked for."""
-        bar = getattr(self, "_progress_bar", None)
-        if bar is not None:
-            bar.update()
+        if self._progress_bar is not None:
+            self._progress_bar.update()
 
     def _with_progress(self, progress: bool, label: str, build: Callable):
         """Run ``build()`` under a progress bar of ``2 dof + 1`` steps (M by link, C by row, G)."""
-        with ProgressBar(2 * self.dof + 1, f"{label} of {self}", progress) as bar:
+        with ProgressBar(2 * self._dof + 1, f"{label} of {self._label}", progress) as bar:
             self._progress_bar = bar
             try:
                 return build()
             finally:
                 self._progress_bar = None
 
-    # ------------------------------------------------------------------ link parameters and CoM kinematics
-    def m(self, i: int):
-        """Mass of link ``i`` (1-based)."""
-        return self.masses[self._link(i) - 1]
-
-    def I_cm(self, i: int) -> Matrix:
-        """3x3 inertia tensor of link ``i`` about its centre of mass, axes of frame {i} (a copy)."""
-        return self.inertia_tensors[self._link(i) - 1]
-
+    # ------------------------------------------------------------------ link CoM kinematics
     def I_cm0(self, i: int) -> Matrix:
         """3x3 inertia tensor of link ``i`` about its centre of mass in world axes, ``R I Rᵀ``."""
-        R, inertia = self.R_i0(self._link(i)), self.I_cm(i)
+        R = Matrix(self._kinematics.frame_pose(i)[:3, :3])
+        inertia = self._parameters.inertia_tensors[i - 1]
         return (R * inertia * R.T).applyfunc(self._reduced)
 
     def r_cm(self, i: int) -> Matrix:
         """3x1 position of the centre of mass of link ``i`` in the world frame."""
-        cm = self.cm_positions[self._link(i) - 1]
-        return (self.r_o(i) + self.R_i0(i) * cm).applyfunc(expand_mul)
+        cm = self._parameters.cm_positions[i - 1]
+        pose = Matrix(self._kinematics.frame_pose(i))
+        return (pose[:3, 3] + pose[:3, :3] * cm).applyfunc(expand_mul)
 
     def J_cm_i(self, i: int) -> Matrix:
-        """6xn geometric Jacobian of the centre of mass of link ``i`` (rows ``[v; w]``, world axes)."""
-        cm = self.cm_positions[self._link(i) - 1]
-        return Matrix(self._cached(("J_cm", i), lambda: ImmutableMatrix(self.J_point(cm, i))))
-
-    def Jv_cm_i(self, i: int) -> Matrix:
-        """3xn linear-velocity rows of :meth:`J_cm_i`."""
-        return self.J_cm_i(i)[:3, :]
-
-    def Jw_cm_i(self, i: int) -> Matrix:
-        """3xn angular-velocity rows of :meth:`J_cm_i`."""
-        return self.J_cm_i(i)[3:, :]
+        """6xn geometric Jacobian of the centre of mass of link ``i`` (rows ``[v; w]``, world)."""
+        cm = self._parameters.cm_positions[i - 1]
+        jacobian = self._cached(
+            ("J_cm", i),
+            lambda: ImmutableMatrix(self._kinematics.link_point_jacobian(cm, i)),
+        )
+        return Matrix(jacobian)
 
     def v_cm(self, i: int) -> Matrix:
         """3x1 velocity ``d r_cm(i)/dt`` of the centre of mass of link ``i``, world axes."""
-        self._link(i)
-        self._warn_if_static("v_cm")
-        return (self.Jv_cm_i(i) * Matrix(self._rates())).applyfunc(expand_mul)
+        self.warn_if_static("v_cm")
+        return (self.J_cm_i(i)[:3, :] * Matrix(self._rates)).applyfunc(expand_mul)
 
     def w(self, i: int) -> Matrix:
-        """3x1 angular velocity of link ``i`` in world axes: ``Σ q̇_k z_k`` over revolute ``k <= i``."""
-        self._link(i)
-        self._warn_if_static("w")
+        """3x1 angular velocity of link ``i``, world axes: ``Σ q̇_k z_k``, revolute ``k <= i``."""
+        self.warn_if_static("w")
         return sum((self._joint_angular_velocity(k) for k in range(1, i + 1)), Matrix([0, 0, 0]))
 
     def w_rel0(self, i: int) -> Matrix:
-        """3x1 angular velocity of link ``i`` relative to link ``i-1``, world axes (0 if prismatic)."""
-        self._link(i)
-        self._warn_if_static("w_rel0")
+        """3x1 angular velocity of link ``i`` relative to link ``i-1``, world (0: prismatic)."""
+        self.warn_if_static("w_rel0")
         return self._joint_angular_velocity(i)
 
     def _joint_angular_velocity(self, k: int) -> Matrix:
-        if self.joint_types[k - 1] == "p":
+        if self._rows[k - 1].joint_type == "p":
             return Matrix([0, 0, 0])
-        return (self.q_dot(k) * self.joint_axis(k)).applyfunc(expand_mul)
+        return (self._rates[k - 1] * self._kinematics.joint_axis(k)).applyfunc(expand_mul)
 
     # ------------------------------------------------------------------ energies
     def link_kinetic_energy(self, i: int) -> Matrix:
         """1x1 kinetic energy of link ``i``: ``½ m vᵀv + ½ ωᵀ R I Rᵀ ω`` (= ``½ q̇ᵀ M_i q̇``)."""
-        self._link(i)
-        self._warn_if_static("link_kinetic_energy")
+        self.warn_if_static("link_kinetic_energy")
         terms = self._inertia_terms
         return Matrix([self._poly_to_sympy(terms.kinetic_energy(terms.link_terms[i - 1]))])
 
     def kinetic_energy(self) -> Matrix:
         """1x1 total kinetic energy ``½ q̇ᵀ M(q) q̇``."""
-        self._warn_if_static("kinetic_energy")
+        self.warn_if_static("kinetic_energy")
         return Matrix([self._kinetic_energy()])
 
     def _kinetic_energy(self) -> Expr:
@@ -212,11 +219,12 @@ class SymbolicDynamics:
         return self._cached("K", lambda: self._poly_to_sympy(terms.kinetic_energy(terms.inertia)))
 
     def link_potential_energy(self, i: int) -> Matrix:
-        """1x1 potential energy of link ``i``: ``−m_i gᵀ r_cm(i)`` (``g`` the gravity acceleration)."""
-        return Matrix([self._link_potential_energy(self._link(i))])
+        """1x1 potential energy of link ``i``: ``−m_i gᵀ r_cm(i)`` (``g`` the gravity)."""
+        return Matrix([self._link_potential_energy(i)])
 
     def _link_potential_energy(self, i: int) -> Expr:
-        return expand_mul(-self.m(i) * (self.gravity.T * self.r_cm(i))[0])
+        mass = self._parameters.masses[i - 1]
+        return expand_mul(-mass * (self._parameters.gravity.T * self.r_cm(i))[0])
 
     def potential_energy(self) -> Matrix:
         """1x1 total potential energy, the sum over the links."""
@@ -226,21 +234,18 @@ class SymbolicDynamics:
         return self._cached(
             "P",
             lambda: sum(
-                (self._link_potential_energy(i) for i in range(1, self.dof + 1)), Rational(0)
+                (self._link_potential_energy(i) for i in range(1, self._dof + 1)), Rational(0)
             ),
         )
 
     def lagrangian(self) -> Expr:
         """Scalar Lagrangian ``L = K − P``."""
-        self._warn_if_static("lagrangian")
+        self.warn_if_static("lagrangian")
         return self._kinetic_energy() - self._potential_energy()
 
     # ------------------------------------------------------------------ equations of motion
     def inertia_matrix(self, progress: bool = False) -> ImmutableMatrix:
-        """nxn symmetric joint-space inertia matrix ``M(q) = Σ m_i Jv_iᵀ Jv_i + Jw_iᵀ R_i I_i R_iᵀ Jw_i``.
-
-        ``progress=True`` shows a progress bar (on standard error) while it is derived.
-        """
+        """nxn symmetric joint-space inertia matrix ``M(q)``, optionally under a progress bar."""
         if progress:
             return self._with_progress(True, "inertia matrix", self.inertia_matrix)
         terms = self._inertia_terms
@@ -251,12 +256,14 @@ class SymbolicDynamics:
             ),
         )
 
-    def christoffel_symbols(self, i: int, j: int, k: int, M=None) -> Expr:
-        """``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)`` (1-based), ``M`` by default the robot's."""
-        i, j, k = (check_index(x, self.dof, "joint") for x in (i, j, k))
+    def christoffel_symbols(self, i: int, j: int, k: int, M: Any = None) -> Expr:
+        """``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)`` (1-based), ``M`` by default ours."""
         M = self.inertia_matrix() if M is None else Matrix(M)
-        if M.shape != (self.dof, self.dof):
-            raise ValueError(f"M must be a {self.dof}x{self.dof} matrix, got shape {M.shape}")
+        if M.shape != (self._dof, self._dof):
+            expected = f"a {self._dof}x{self._dof} matrix"
+            raise InvalidValueError(
+                "M", M.shape, expected, f"M must be {expected}, got shape {M.shape}"
+            )
         to_dummies, q = self._to_dummies(), self._symbols.q
 
         def partial(r, c, variable):
@@ -266,11 +273,8 @@ class SymbolicDynamics:
         return value.xreplace(self._from_dummies())
 
     def coriolis_matrix(self, progress: bool = False) -> Matrix:
-        """nxn Coriolis and centrifugal matrix ``C_ij = Σ_k c_ijk q̇_k`` (Christoffel symbols of ``M``).
-
-        ``progress=True`` shows a progress bar (on standard error) while it is derived.
-        """
-        self._warn_if_static("coriolis_matrix")
+        """nxn Coriolis and centrifugal matrix ``C_ij = Σ_k c_ijk q̇_k``."""
+        self.warn_if_static("coriolis_matrix")
         return Matrix(self._with_progress(progress, "Coriolis matrix", self._coriolis_matrix))
 
     def _coriolis_matrix(self) -> ImmutableMatrix:
@@ -302,8 +306,8 @@ class SymbolicDynamics:
         return self._cached("G", build)
 
     def euler_lagrange_equations(self) -> list[Eq]:
-        """The n equations ``Eq(d/dt ∂L/∂q̇_i − ∂L/∂q_i, tau_i)``, derived from :meth:`lagrangian`."""
-        self._warn_if_static("euler_lagrange_equations")
+        """The n equations ``Eq(d/dt ∂L/∂q̇_i − ∂L/∂q_i, tau_i)``, from :meth:`lagrangian`."""
+        self.warn_if_static("euler_lagrange_equations")
         symbols, to_dummies, back = self._symbols, self._to_dummies(), self._from_dummies()
         L = expand_mul((self._kinetic_energy() - self._potential_energy()).xreplace(to_dummies))
 
@@ -311,101 +315,74 @@ class SymbolicDynamics:
             return sum_of_products_derivative(expression, variable)
 
         equations = []
-        for i, tau in enumerate(tau_symbols(self.dof)):
+        for i, tau in enumerate(tau_symbols(self._dof)):
             momentum = expand_mul(d(L, symbols.qd[i]))
             rate_of_momentum = sum(
                 d(momentum, symbols.q[k]) * symbols.qd[k]
                 + d(momentum, symbols.qd[k]) * symbols.qdd[k]
-                for k in range(self.dof)
+                for k in range(self._dof)
             )
             left = expand_mul(rate_of_momentum - d(L, symbols.q[i]))
             equations.append(Eq(left.xreplace(back), tau))
         return equations
 
     def dynamic_model(self, progress: bool = False) -> Eq:
-        """``Eq(M q̈ + C q̇ + G, τ)`` with an unevaluated ``MatAdd`` left side and ``[tau_1..tau_n]``.
-
-        ``progress=True`` shows a progress bar (on standard error) while M, C and G are derived.
-        """
-        self._warn_if_static("dynamic_model")
+        """``Eq(M q̈ + C q̇ + G, τ)``, an unevaluated ``MatAdd`` left side and ``[tau_1..tau_n]``."""
+        self.warn_if_static("dynamic_model")
         if progress:
             self._with_progress(
                 True, "dynamic model", lambda: (self._coriolis_matrix(), self._gravity_vector())
             )
-        rates = self._rates()
-        qd = ImmutableMatrix(rates)
-        qdd = ImmutableMatrix([rate.diff(t) for rate in rates])
+        qd = ImmutableMatrix(self._rates)
+        qdd = ImmutableMatrix([rate.diff(t) for rate in self._rates])
         lhs = MatAdd(
             MatMul(self.inertia_matrix(), qdd),
             MatMul(self._coriolis_matrix(), qd),
             self._gravity_vector(),
         )
-        return Eq(lhs, ImmutableMatrix(tau_symbols(self.dof)), evaluate=False)
+        return Eq(lhs, ImmutableMatrix(tau_symbols(self._dof)), evaluate=False)
 
-    def dynamic_model_matrix_form(self) -> Eq:
-        """Deprecated alias of :meth:`dynamic_model`."""
-        warnings.warn(
-            "dynamic_model_matrix_form() is deprecated; use dynamic_model()",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return self.dynamic_model()
-
-    # ------------------------------------------------------------------ recursive Newton-Euler route
+    # ------------------------------------------------------------------ recursive Newton-Euler
     def _inverse_dynamics_program(self) -> InverseDynamicsExpression:
         def build():
-            symbols = self._symbols
+            symbols, parameters = self._symbols, self._parameters
+            masses, gravity = parameters.masses, parameters.gravity
+            cm_positions, inertias = parameters.cm_positions, parameters.inertia_tensors
             used = set().union(
-                *(x.free_symbols for x in [*self.masses, *self.gravity]),
-                *(M.free_symbols for M in [*self.cm_positions, *self.inertia_tensors]),
-                *(
-                    row.a.free_symbols
-                    | row.alpha.free_symbols
-                    | row.d.free_symbols
-                    | row.theta.free_symbols
-                    for row in self.dh_rows
-                ),
+                *(x.free_symbols for x in [*masses, *gravity]),
+                *(M.free_symbols for M in [*cm_positions, *inertias]),
+                *(entry.free_symbols for row in self._rows for entry in row.entries),
             )
             return inverse_dynamics_program(
-                self.dh_rows,
-                self.convention,
+                self._rows,
+                self._kinematics.convention,
                 symbols.q,
                 symbols.qd,
                 symbols.qdd,
-                self.masses,
-                self.cm_positions,
-                self.inertia_tensors,
-                Matrix(self.base[:3, :3]).T * self.gravity,
+                masses,
+                cm_positions,
+                inertias,
+                Matrix(self._kinematics.base[:3, :3]).T * gravity,
                 numbered_symbols("x", exclude=used),
             )
 
         return self._cached("rnea", build)
 
     def inverse_dynamics_expression(self) -> InverseDynamicsExpression:
-        """``τ(q, q̇, q̈)`` by a symbolic recursive Newton-Euler pass, as ``(subexpressions, tau)``.
-
-        Like the output of ``sympy.cse``: ``subexpressions`` are ``(symbol, expression)`` pairs in
-        evaluation order and ``tau`` the nx1 column of joint torques (forces for prismatic joints)
-        in terms of them; ``.substituted()`` gives the full expressions. Equal to
-        ``M q̈ + C q̇ + G``, but it takes seconds, not minutes, for a symbolic 6R.
-        """
-        self._warn_if_static("inverse_dynamics_expression")
+        """``τ(q, q̇, q̈)`` by a symbolic recursive Newton-Euler pass, ``(subexpressions, tau)``."""
+        self.warn_if_static("inverse_dynamics_expression")
         program, back = self._inverse_dynamics_program(), self._from_dummies()
         lines = tuple(
             (symbol, expression.xreplace(back)) for symbol, expression in program.subexpressions
         )
         return InverseDynamicsExpression(lines, program.tau.xreplace(back))
 
-    def inverse_dynamics_function(self, parameters=None) -> Callable:
-        """NumPy function ``tau(q, qd, qdd)`` (arrays ``(n,)`` or ``(N, n)``) from the symbolic RNEA.
+    def inverse_dynamics_function(self, values: dict) -> Callable:
+        """NumPy ``tau(q, qd, qdd)`` from the symbolic RNEA with the checked ``values`` mapping.
 
-        ``parameters`` maps the remaining symbols (lengths, masses, ``g``, ...) to numbers; symbols
-        left without a value raise ``ValueError`` ("no numerical value") naming them. Cached per
-        parameter set until a dynamic parameter changes.
+        Symbols left without a value raise the "no numerical value" error naming them.
         """
-        from moro._model.parameters import checked_parameters, missing_values_error
-
-        values = checked_parameters(parameters)
+        from moro._model.parameters import missing_values_error
 
         def build():
             program, symbols = self._inverse_dynamics_program(), self._symbols

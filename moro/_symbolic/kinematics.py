@@ -14,20 +14,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sympy import Add, ImmutableMatrix, Matrix, Mul, cos, expand_mul, eye, sin, zeros
+from sympy import Add, Expr, ImmutableMatrix, Matrix, Mul, cos, expand_mul, eye, sin, zeros
 
+from moro._model import dh_geometry
+from moro._model.dh_geometry import Motion
 from moro._model.dh_rows import DHRow
 
-STANDARD = "standard"
-MODIFIED = "modified"
-CONVENTIONS = (STANDARD, MODIFIED)
-
 _AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+FRAME = None  # marker in a motion sequence: a DH frame is reached here
 
 
-def elementary_rotation(axis: str, angle) -> Matrix:
-    """3x3 active rotation by ``angle`` about the coordinate axis ``axis``."""
-    c, s = cos(angle), sin(angle)
+def elementary_rotation(axis: str, angle: Expr, cos_sin: tuple | None = None) -> Matrix:
+    """3x3 active rotation by ``angle`` about the coordinate axis ``"x"`` or ``"z"``.
+
+    ``cos_sin`` replaces ``(cos(angle), sin(angle))`` when given (e.g. by symbols).
+    """
+    c, s = (cos(angle), sin(angle)) if cos_sin is None else cos_sin
     if axis == "x":
         return Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
     return Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
@@ -38,22 +40,15 @@ def _expanded(matrix: Matrix) -> Matrix:
     return matrix.applyfunc(expand_mul)
 
 
-def row_motions(row: DHRow, convention: str) -> list[tuple]:
-    """Elementary motions ``(kind, value)`` of one DH row; the joint's motion is prefixed ``"joint"``."""
-    rotation_z = ("Rz", row.theta)
-    translation_z = ("Tz", row.d)
-    joint = rotation_z if row.joint_type == "r" else translation_z
-    if convention == STANDARD:
-        motions = [rotation_z, translation_z, ("Tx", row.a), ("Rx", row.alpha)]
-    else:
-        motions = [("Rx", row.alpha), ("Tx", row.a), rotation_z, translation_z]
-    return [("joint",) + m if m is joint else m for m in motions]
+def row_motions(row: DHRow, convention: str) -> tuple[Motion, ...]:
+    """The four elementary motions of ``row`` in composition order (see ``dh_geometry``)."""
+    return dh_geometry.row_motions(row.a, row.alpha, row.d, row.theta, row.joint_type, convention)
 
 
-def inverse_motions(rows, convention: str) -> list[tuple]:
+def inverse_motions(rows, convention: str) -> list[Motion]:
     """Motions of the inverse of the rows' product: reversed order, negated values."""
-    motions = [m[-2:] for row in rows for m in row_motions(row, convention)]
-    return [(kind, -value) for kind, value in reversed(motions)]
+    motions = [m for row in rows for m in row_motions(row, convention)]
+    return [Motion(m.kind, -m.value) for m in reversed(motions)]
 
 
 class _RotationAccumulator:
@@ -111,22 +106,20 @@ class ChainKinematics:
 def _walk(motions, base: Matrix):
     """Follow ``motions`` from the pose ``base`` and return the poses visited.
 
-    ``motions`` holds ``(kind, value)`` pairs, ``("joint", kind, value)`` for joint motions and
-    ``("frame",)`` markers; returns (frame poses at the markers, joint axes, joint points, the
-    final rotation accumulator and position).
+    ``motions`` holds :class:`Motion` values and :data:`FRAME` markers; returns (frame poses at
+    the markers, joint axes, joint points, the final rotation accumulator and position).
     """
     rotation = _RotationAccumulator(base[:3, :3])
     position = Matrix(base[:3, 3])
     frames, joint_axes, joint_points = [], [], []
     for motion in motions:
-        if motion[0] == "frame":
+        if motion is FRAME:
             frames.append((rotation.matrix, position))
             continue
-        if motion[0] == "joint":
+        if motion.joint:
             joint_axes.append(rotation.matrix[:, 2])
             joint_points.append(position)
-            motion = motion[1:]
-        kind, value = motion
+        kind, value = motion.kind, motion.value
         if kind[0] == "R":
             rotation.rotate(kind[1], value)
         elif not value.is_zero:
@@ -139,9 +132,9 @@ def chain_kinematics(
     rows, convention: str, base: Matrix | None = None, tool: Matrix | None = None
 ) -> ChainKinematics:
     """Forward kinematics of ``rows`` after the 4x4 ``base``, ending with the 4x4 ``tool``."""
-    motions = [("frame",)]
+    motions: list = [FRAME]
     for row in rows:
-        motions += row_motions(row, convention) + [("frame",)]
+        motions += [*row_motions(row, convention), FRAME]
     base = eye(4) if base is None else Matrix(base)
     frames, joint_axes, joint_points, rotation, position = _walk(motions, base)
     if tool is not None:

@@ -3,28 +3,23 @@
 Each link's contribution ``M_i = m_i Jvᵀ Jv + Jwᵀ I_i Jw`` is built from the CoM Jacobian of link
 ``i`` expressed in the link's own frame {i}: there the axis and a point of joint ``k`` depend only
 on ``q_{k+1} .. q_i``, so the expressions stay small, and every product is reduced at once by
-:mod:`moro._symbolic.trig_polynomial` (no ``simplify``). ``C`` comes from the Christoffel symbols of ``M``,
-differentiated term by term. Joint variables are plain ``Dummy`` symbols here; the caller maps them
-back to ``q_i(t)`` and ``q̇_i``.
+:mod:`moro._symbolic.trig_polynomial` (no ``simplify``). ``C`` comes from the Christoffel symbols
+of ``M``, differentiated term by term. Joint variables are plain ``Dummy`` symbols here; the
+caller maps them back to ``q_i(t)`` and ``q̇_i``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sympy import Dummy, Expr, Matrix, cos, expand_mul, sin
+from sympy import Dummy, Expr, Matrix, expand_mul, eye, zeros
 
+from moro._model import dh_geometry
+from moro._model.dh_geometry import Motion
 from moro._model.dh_rows import DHRow
-from moro._symbolic import kinematics as kinematics
-from moro._symbolic.trig_polynomial import (
-    HALF,
-    TrigAlgebra,
-    TrigPoly,
-    cross,
-    dot,
-    matrix_vector,
-    transpose_vector,
-)
+from moro._symbolic import kinematics
+from moro._symbolic.trig_polynomial import HALF, TrigAlgebra, TrigPoly
+from moro._symbolic.vector_algebra import cross, dot, matrix_vector, transpose_vector
 
 
 @dataclass(frozen=True)
@@ -46,31 +41,55 @@ class LinkGeometry:
 def link_geometry(
     row: DHRow, convention: str, variable: Expr, cos_theta=None, sin_theta=None
 ) -> LinkGeometry:
-    """:class:`LinkGeometry` of ``row`` (standard or modified DH) with ``variable`` as joint variable.
+    """:class:`LinkGeometry` of ``row`` (standard or modified DH), ``variable`` its joint variable.
 
+    Built from the row's elementary motions (:func:`moro._model.dh_geometry.row_motions`): the
+    joint axis is the z axis of the frame reached before the joint's ``Rz``/``Tz`` pair; its
+    point is the origin of {i-1} when no translation comes before the pair (standard DH), else
+    the end of the pair, which is still on the axis (the origin of {i} in modified DH).
     ``cos_theta``/``sin_theta`` replace ``cos(theta)``/``sin(theta)`` when given (e.g. by symbols).
     """
     substitution = {row.variable: variable}
     theta, d = row.theta.xreplace(substitution), row.d.xreplace(substitution)
-    c = cos(theta) if cos_theta is None else cos_theta
-    s = sin(theta) if sin_theta is None else sin_theta
-    a, ca, sa = row.a, cos(row.alpha), sin(row.alpha)
-    Rz = Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-    Rx = kinematics.elementary_rotation("x", row.alpha)
-    if convention == kinematics.STANDARD:
-        rotation = Rz * Rx
-        position = Matrix([a * c, a * s, d])
-        offset = Matrix([a, d * sa, d * ca])
-        axis = Matrix([0, sa, ca])
-        axis_point = -offset
-    else:
-        rotation = Rx * Rz
-        position = Matrix([a, -d * sa, d * ca])
-        offset = Matrix([a * c, -a * s, d])
-        axis, axis_point = Matrix([0, 0, 1]), Matrix([0, 0, 0])
+    motions = dh_geometry.row_motions(row.a, row.alpha, d, theta, row.joint_type, convention)
+    before, from_joint = dh_geometry.split_at_joint(motions)
+    moved = any(motion.kind in _TRANSLATION_AXIS for motion in before)
+    trig = None if cos_theta is None else (cos_theta, sin_theta)
+    rotation, position = eye(3), zeros(3, 1)
+    for motion in motions:
+        if motion.kind in _TRANSLATION_AXIS:
+            position = position + rotation[:, _TRANSLATION_AXIS[motion.kind]] * motion.value
+        else:
+            rotation = rotation * _elementary_rotation(motion, trig)
+    axis = _displacement(from_joint, trig, Matrix([0, 0, 1]))[1]
+    offset = _displacement(motions, trig)[0]
+    axis_point = -_displacement(from_joint[2:] if moved else from_joint, trig)[0]
     return LinkGeometry(
         *(m.applyfunc(expand_mul) for m in (rotation, position, offset, axis, axis_point))
     )
+
+
+_TRANSLATION_AXIS = {dh_geometry.TRANSLATION_X: 0, dh_geometry.TRANSLATION_Z: 2}
+
+
+def _elementary_rotation(motion: Motion, trig: tuple | None) -> Matrix:
+    """The 3x3 rotation of an ``Rx``/``Rz`` motion; ``trig`` is ``(cos, sin)`` of an ``Rz``."""
+    cos_sin = trig if motion.kind == dh_geometry.ROTATION_Z else None
+    return kinematics.elementary_rotation(motion.kind[1], motion.value, cos_sin)
+
+
+def _displacement(motions, trig, vector: Matrix | None = None) -> tuple[Matrix, Matrix | None]:
+    """``(Rᵀ p, Rᵀ vector)`` for the pose ``(R, p)`` that ``motions`` compose to.
+
+    Each translation is rotated back by the rotations after it only, so no ``cos² + sin²`` appears.
+    """
+    after, offset = eye(3), zeros(3, 1)
+    for motion in reversed(motions):
+        if motion.kind in _TRANSLATION_AXIS:
+            offset = offset + after.T[:, _TRANSLATION_AXIS[motion.kind]] * motion.value
+        else:
+            after = _elementary_rotation(motion, trig) * after
+    return offset, None if vector is None else after.T * vector
 
 
 @dataclass(frozen=True)
@@ -156,7 +175,7 @@ class InertiaTerms:
         ]
 
     def _link_inertia(self, frame_axes, mass: TrigPoly, cm: list, inertia: list, n: int) -> list:
-        """``m Jvᵀ Jv + Jwᵀ I Jw`` for the CoM Jacobian with the columns ``frame_axes`` (frame {i})."""
+        """``m Jvᵀ Jv + Jwᵀ I Jw`` for the CoM Jacobian of columns ``frame_axes`` (frame {i})."""
         zero = self.algebra.constant(0)
         linear, angular = [], []
         for (u, s), kind in zip(frame_axes, self.joint_types):

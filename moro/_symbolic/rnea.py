@@ -18,6 +18,15 @@ from typing import NamedTuple
 from sympy import Expr, ImmutableMatrix, Matrix, Symbol, cos, lambdify, sin, sympify
 
 from moro._symbolic.lagrangian import link_geometry
+from moro._symbolic.vector_algebra import (
+    add,
+    cross,
+    dot,
+    matrix_vector,
+    negated,
+    scale,
+    transpose_vector,
+)
 
 
 class InverseDynamicsExpression(NamedTuple):
@@ -63,28 +72,25 @@ class _Program:
         return [self.assign(x) for x in values]
 
 
-def _cross(a, b) -> list:
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def _dot(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _add(*vectors) -> list:
-    return [sum(components) for components in zip(*vectors)]
-
-
-def _scale(factor, vector) -> list:
-    return [factor * x for x in vector]
-
-
 def _rotate(R: Matrix, v) -> list:
-    return [_dot(R.row(r), v) for r in range(3)]
+    return matrix_vector(R.tolist(), v)
 
 
 def _rotate_back(R: Matrix, v) -> list:
-    return [_dot(R.col(c), v) for c in range(3)]
+    return transpose_vector(R.tolist(), v)
+
+
+class _LinkState(NamedTuple):
+    """What the inward pass needs of link ``i`` (frame {i}): its pose in {i-1}, joint axis and
+    point, centre of mass, and the net force and moment (about the CoM) of its motion."""
+
+    rotation: Matrix
+    position: Matrix
+    axis: list
+    axis_point: list
+    cm: list
+    force: list
+    moment: list
 
 
 def inverse_dynamics_program(
@@ -97,58 +103,69 @@ def inverse_dynamics_program(
     joint axis (revolute) or the force along it (prismatic).
     """
     program = _Program(names)
-    w, wd, acc = [0, 0, 0], [0, 0, 0], [-x for x in gravity]
+    motion = ([0, 0, 0], [0, 0, 0], negated(gravity))  # w, dw/dt, origin acceleration in {i}
     links = []
     for i, row in enumerate(rows):
-        theta = row.theta.xreplace({row.variable: q[i]})
-        trig = (
-            (program.assign(cos(theta)), program.assign(sin(theta)))
-            if row.joint_type == "r"
-            else (None, None)
-        )
-        geometry = link_geometry(row, convention, q[i], *trig)
-        R, u, s = geometry.rotation, list(geometry.axis), list(geometry.axis_point)
-        r = program.vector(geometry.offset)
-        w_parent = program.vector(_rotate_back(R, w))
-        wd_parent = program.vector(_rotate_back(R, wd))
-        acc_locked = _add(
-            _rotate_back(R, acc), _cross(wd_parent, r), _cross(w_parent, _cross(w_parent, r))
-        )
-        if row.joint_type == "r":
-            w = program.vector(_add(w_parent, _scale(qd[i], u)))
-            wd = _add(wd_parent, _scale(qdd[i], u), _cross(w_parent, _scale(qd[i], u)))
-            lever = program.vector(_cross(u, [-x for x in s]))
-            v_rel = program.vector(_scale(qd[i], lever))
-            a_rel = _add(_scale(qdd[i], lever), _scale(qd[i], _cross(u, v_rel)))
-        else:
-            w, wd = w_parent, wd_parent
-            v_rel = _scale(qd[i], u)
-            a_rel = _scale(qdd[i], u)
-        wd = program.vector(wd)
-        acc = program.vector(_add(acc_locked, _scale(2, _cross(w_parent, v_rel)), a_rel))
-        cm, inertia = list(cm_positions[i]), inertias[i]
-        acc_cm = program.vector(_add(acc, _cross(wd, cm), _cross(w, _cross(w, cm))))
-        force = program.vector(_scale(masses[i], acc_cm))
-        inertia_w = program.vector(_rotate(inertia, w))
-        moment = program.vector(_add(_rotate(inertia, wd), _cross(w, inertia_w)))
-        links.append((R, geometry.position, u, s, cm, force, moment))
-    tau = [0] * len(rows)
-    f_child = n_child = [0, 0, 0]
-    child_position = [0, 0, 0]
-    for i in reversed(range(len(rows))):
-        R, position, u, s, cm, force, moment = links[i]
-        f = program.vector(_add(force, f_child))
-        n = program.vector(
-            _add(moment, n_child, _cross(cm, force), _cross(child_position, f_child))
-        )
-        tau[i] = (
-            _dot(u, _add(n, [-x for x in _cross(s, f)]))
-            if rows[i].joint_type == "r"
-            else _dot(u, f)
-        )
-        f_child, n_child = program.vector(_rotate(R, f)), program.vector(_rotate(R, n))
-        child_position = list(position)
+        link, motion = _outward_step(
+            program, row, convention, (q[i], qd[i], qdd[i]), motion, masses[i],
+            list(cm_positions[i]), inertias[i],
+        )  # fmt: skip
+        links.append(link)
+    tau = _inward_pass(program, rows, links)
     return InverseDynamicsExpression(tuple(program.lines), ImmutableMatrix(tau))
+
+
+def _outward_step(program, row, convention, joint, parent, mass, cm, inertia):
+    """Velocities and accelerations of link ``i`` from those of link ``i-1`` (in {i-1}), and the
+    force and moment its motion needs; returns ``(_LinkState, (w, wd, acc))`` in {i}."""
+    (q, qd, qdd), (w, wd, acc) = joint, parent
+    theta = row.theta.xreplace({row.variable: q})
+    revolute = row.joint_type == "r"
+    trig = (program.assign(cos(theta)), program.assign(sin(theta))) if revolute else (None, None)
+    geometry = link_geometry(row, convention, q, *trig)
+    R, u, s = geometry.rotation, list(geometry.axis), list(geometry.axis_point)
+    r = program.vector(geometry.offset)
+    w_parent = program.vector(_rotate_back(R, w))
+    wd_parent = program.vector(_rotate_back(R, wd))
+    acc_locked = add(_rotate_back(R, acc), cross(wd_parent, r), cross(w_parent, cross(w_parent, r)))
+    if revolute:
+        w = program.vector(add(w_parent, scale(qd, u)))
+        wd = add(wd_parent, scale(qdd, u), cross(w_parent, scale(qd, u)))
+        lever = program.vector(cross(u, negated(s)))
+        v_rel = program.vector(scale(qd, lever))
+        a_rel = add(scale(qdd, lever), scale(qd, cross(u, v_rel)))
+    else:
+        w, wd = w_parent, wd_parent
+        v_rel, a_rel = scale(qd, u), scale(qdd, u)
+    wd = program.vector(wd)
+    acc = program.vector(add(acc_locked, scale(2, cross(w_parent, v_rel)), a_rel))
+    acc_cm = program.vector(add(acc, cross(wd, cm), cross(w, cross(w, cm))))
+    force = program.vector(scale(mass, acc_cm))
+    inertia_w = program.vector(_rotate(inertia, w))
+    moment = program.vector(add(_rotate(inertia, wd), cross(w, inertia_w)))
+    return _LinkState(R, geometry.position, u, s, cm, force, moment), (w, wd, acc)
+
+
+def _inward_pass(program, rows, links: list[_LinkState]) -> list:
+    """Joint torques from the tip inwards: each link passes its force and moment to its parent."""
+    tau = [0] * len(rows)
+    f_child = n_child = child_position = [0, 0, 0]
+    for i in reversed(range(len(rows))):
+        link = links[i]
+        f = program.vector(add(link.force, f_child))
+        n = program.vector(
+            add(link.moment, n_child, cross(link.cm, link.force), cross(child_position, f_child))
+        )
+        if rows[i].joint_type == "r":
+            tau[i] = dot(link.axis, add(n, negated(cross(link.axis_point, f))))
+        else:
+            tau[i] = dot(link.axis, f)
+        f_child, n_child = (
+            program.vector(_rotate(link.rotation, f)),
+            program.vector(_rotate(link.rotation, n)),
+        )
+        child_position = list(link.position)
+    return tau
 
 
 def numpy_function(expression: InverseDynamicsExpression, q, qd, qdd) -> Callable:

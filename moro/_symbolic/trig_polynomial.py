@@ -62,7 +62,7 @@ class Inexact(Fraction):
 
 
 def python_number(value: Expr):
-    """A SymPy number as ``int``/``Fraction``/:class:`Inexact`; ``None`` for ``pi``, ``sqrt(2)``, ...
+    """A SymPy number as ``int``/``Fraction``/:class:`Inexact`; ``None`` for ``pi``, ``sqrt(2)``..
 
     Floats of non-default precision are left to SymPy (``None``) so that no digit is lost.
     """
@@ -187,7 +187,7 @@ class TrigAlgebra:
         return TrigPoly(self, {(0, self._monomial(((self.atom_id(atom), 1),))): 1})
 
     def convert(self, expression) -> TrigPoly:
-        """A SymPy expression (polynomial in atoms, cos and sin of linear angle forms) as a polynomial."""
+        """A SymPy expression (polynomial in atoms, cos and sin of linear angle forms) as a poly."""
         if isinstance(expression, (int, float)):
             expression = Integer(expression) if isinstance(expression, int) else Float(expression)
         if expression in self._conversions:
@@ -225,7 +225,8 @@ class TrigAlgebra:
         index = {a: k for k, a in enumerate(self.angles)}
         if not all(term in index and c.is_Integer for term, c in coefficients.items()):
             raise ValueError(
-                f"cannot represent {expression}: its argument is not an integer combination of angles"
+                f"cannot represent {expression}: its argument is not an integer combination of "
+                "angles"
             )
         freq = [0] * len(self.angles)
         for term, c in coefficients.items():
@@ -253,7 +254,7 @@ class TrigAlgebra:
         return self._monomial_exprs[m]
 
     def to_sympy(self, poly: TrigPoly) -> Expr:
-        """The polynomial as an expanded SymPy sum (one term per monomial and harmonic), ``output`` applied."""
+        """The polynomial as an SymPy sum (a term per monomial and harmonic), ``output`` used."""
         return Add(
             *(
                 Mul(sympy_number(c), self._monomial_expr(m), self._harmonic_expr(h))
@@ -347,24 +348,3 @@ class TrigPoly:
                 key = (h, algebra._monomial(tuple(sorted(powers.items()))))
                 terms[key] = terms.get(key, 0) + c * power
         return TrigPoly(algebra, {k: c for k, c in terms.items() if c})
-
-
-# ----------------------------------------------------------------- 3-vectors of polynomials
-def dot(a, b):
-    """Dot product of two 3-sequences."""
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def cross(a, b) -> list:
-    """Cross product of two 3-sequences."""
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def matrix_vector(R, v) -> list:
-    """``R v`` for a 3x3 nested list ``R``."""
-    return [dot(row, v) for row in R]
-
-
-def transpose_vector(R, v) -> list:
-    """``Rᵀ v`` for a 3x3 nested list ``R``."""
-    return [R[0][k] * v[0] + R[1][k] * v[1] + R[2][k] * v[2] for k in range(3)]
