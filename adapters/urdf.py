@@ -2,7 +2,9 @@
 
 Reading never resolves entities, never loads a DTD or anything from the network, and refuses a
 document that declares entities or names an external DTD (that is how external-entity reads
-and entity-expansion bombs work); malformed XML becomes a ``ValueError`` naming the line.
+and entity-expansion bombs work); malformed XML becomes an
+:class:`~moro.errors.InvalidValueError` naming the document and the line, and any other refusal
+of lxml or yourdfpy an :class:`~moro.errors.EngineError`.
 Origins follow the URDF rule ``H = T(xyz) Rz(yaw) Ry(pitch) Rx(roll)``; an ``<inertial>`` is
 returned in its link frame (centre of mass, inertia about it with the link axes). Units: metres,
 radians, kilograms.
@@ -24,6 +26,7 @@ from lxml import etree
 
 from moro._numeric.batch_kinematics import rotation_taking_z_to
 from moro.chain import DEFAULT_EFFORT_LIMIT, DEFAULT_VELOCITY_LIMIT, PRISMATIC, Chain, Inertial
+from moro.errors import EngineError, InvalidValueError
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 
@@ -66,9 +69,13 @@ class UrdfTree:
 
 # ---------------------------------------------------------------------- reading
 def _refuse_entities(names, source: str) -> None:
-    raise ValueError(
-        f"{source} declares the XML entities {sorted(set(names))} in its DOCTYPE; entity declarations "
-        "are refused (they can read local files or expand into an entity-expansion bomb)"
+    raise InvalidValueError(
+        source,
+        sorted(set(names)),
+        "a document without entity declarations",
+        f"{source} declares the XML entities {sorted(set(names))} in its DOCTYPE; entity "
+        "declarations "
+        "are refused (they can read local files or expand into an entity-expansion bomb)",
     )
 
 
@@ -83,21 +90,34 @@ def _safe_root(document: bytes, source: str):
     try:
         root = etree.fromstring(document, parser)
     except etree.XMLSyntaxError as error:
-        raise ValueError(
-            f"{source} is not well-formed XML: line {error.lineno}: {error.msg}"
+        raise InvalidValueError(
+            source,
+            f"line {error.lineno}",
+            "well-formed XML",
+            f"{source} is not well-formed XML: line {error.lineno}: {error.msg}",
         ) from None
+    except etree.LxmlError as error:  # any other refusal of the parser (size limits, encoding)
+        raise EngineError(
+            source, type(error).__name__, "a document lxml can parse", f"{source}: lxml: {error}"
+        ) from error
     info = root.getroottree().docinfo
     dtd = info.internalDTD
     entities = sorted(entity.name for entity in dtd.iterentities()) if dtd is not None else []
     if entities:  # declarations the byte scan cannot see (a UTF-16 document, say)
         _refuse_entities(entities, source)
     if info.system_url or info.public_id:
-        raise ValueError(
-            f"{source} names the external DTD {info.system_url or info.public_id!r}; it is refused"
+        raise InvalidValueError(
+            source,
+            info.system_url or info.public_id,
+            "no external DTD",
+            f"{source} names the external DTD {info.system_url or info.public_id!r}; it is refused",
         )
     if root.tag != "robot":
-        raise ValueError(
-            f"{source} must have a <robot> root element, got <{root.tag}> (line {root.sourceline})"
+        raise InvalidValueError(
+            source,
+            root.tag,
+            "a <robot> root element",
+            f"{source} must have a <robot> root element, got <{root.tag}> (line {root.sourceline})",
         )
     return root
 
@@ -107,16 +127,27 @@ def _floats(element, attribute: str, count: int, default: str | None, source: st
     text = element.get(attribute, default)
     where = f"{source} line {element.sourceline}"
     if text is None:
-        raise ValueError(f"{where}: <{element.tag}> needs the attribute {attribute!r}")
+        raise InvalidValueError(
+            source,
+            element.tag,
+            f"the attribute {attribute!r}",
+            f"{where}: <{element.tag}> needs the attribute {attribute!r}",
+        )
     try:
         values = np.array([float(x) for x in text.split()], dtype=float)
     except ValueError:
-        raise ValueError(
-            f"{where}: <{element.tag} {attribute}={text!r}> must hold {count} numbers"
+        raise InvalidValueError(
+            source,
+            text,
+            f"{count} numbers",
+            f"{where}: <{element.tag} {attribute}={text!r}> must hold {count} numbers",
         ) from None
     if values.shape != (count,) or not np.isfinite(values).all():
-        raise ValueError(
-            f"{where}: <{element.tag} {attribute}={text!r}> must hold {count} finite numbers"
+        raise InvalidValueError(
+            source,
+            text,
+            f"{count} finite numbers",
+            f"{where}: <{element.tag} {attribute}={text!r}> must hold {count} finite numbers",
         )
     return values
 
@@ -165,8 +196,12 @@ def _inertial(link, source: str) -> Inertial | None:
         else 0.0
     )
     if mass < 0:
-        raise ValueError(
-            f"{source} line {mass_element.sourceline}: link {link.get('name')!r} has the negative mass {mass}"
+        raise InvalidValueError(
+            source,
+            mass,
+            "a mass >= 0",
+            f"{source} line {mass_element.sourceline}: link {link.get('name')!r} has the "
+            f"negative mass {mass}",
         )
     tensor = element.find("inertia")
     names = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
@@ -181,15 +216,20 @@ def _inertial(link, source: str) -> Inertial | None:
 def _named(element, what: str, source: str) -> str:
     name = element.get("name")
     if not name:
-        raise ValueError(f"{source} line {element.sourceline}: a <{what}> has no name")
+        raise InvalidValueError(
+            source, what, "a name", f"{source} line {element.sourceline}: a <{what}> has no name"
+        )
     return name
 
 
 def _joint_link(joint, role: str, name: str, source: str) -> str:
     element = joint.find(role)
     if element is None or not element.get("link"):
-        raise ValueError(
-            f'{source} line {joint.sourceline}: joint {name!r} needs <{role} link="..."/>'
+        raise InvalidValueError(
+            source,
+            name,
+            f"a <{role} link=...> element",
+            f'{source} line {joint.sourceline}: joint {name!r} needs <{role} link="..."/>',
         )
     return element.get("link")
 
@@ -199,7 +239,12 @@ def _joint(element, source: str) -> UrdfJoint:
     kind = element.get("type")
     where = f"{source} line {element.sourceline}: joint {name!r}"
     if kind not in JOINT_TYPES:
-        raise ValueError(f"{where} has the type {kind!r}; expected one of {', '.join(JOINT_TYPES)}")
+        raise InvalidValueError(
+            source,
+            kind,
+            f"one of {', '.join(JOINT_TYPES)}",
+            f"{where} has the type {kind!r}; expected one of {', '.join(JOINT_TYPES)}",
+        )
     axis_element = element.find("axis")
     axis = (
         _floats(axis_element, "xyz", 3, "1 0 0", source)
@@ -209,8 +254,11 @@ def _joint(element, source: str) -> UrdfJoint:
     if kind in ("revolute", "continuous", "prismatic"):
         norm = np.linalg.norm(axis)
         if norm < 1e-12:
-            raise ValueError(
-                f"{where} has the zero axis {axis.tolist()}; expected a nonzero direction"
+            raise InvalidValueError(
+                source,
+                axis.tolist(),
+                "a nonzero axis",
+                f"{where} has the zero axis {axis.tolist()}; expected a nonzero direction",
             )
         axis = axis / norm
     limit = element.find("limit")
@@ -221,17 +269,24 @@ def _joint(element, source: str) -> UrdfJoint:
         effort = float(_floats(limit, "effort", 1, str(DEFAULT_EFFORT_LIMIT), source)[0])
     if kind in ("revolute", "prismatic"):
         if limit is None:
-            raise ValueError(
-                f"{where} is {kind} but has no <limit lower=... upper=...>; URDF requires one"
+            raise InvalidValueError(
+                source,
+                name,
+                "a <limit> element",
+                f"{where} is {kind} but has no <limit lower=... upper=...>; URDF requires one",
             )
         lower, upper = (float(_floats(limit, key, 1, "0", source)[0]) for key in ("lower", "upper"))
         if lower > upper:
-            raise ValueError(
-                f"{where} has the limits lower={lower} > upper={upper}; expected lower <= upper"
+            raise InvalidValueError(
+                source,
+                (lower, upper),
+                "lower <= upper",
+                f"{where} has the limits lower={lower} > upper={upper}; expected lower <= upper",
             )
     mimic = element.find("mimic")
     return UrdfJoint(
-        name, kind, _joint_link(element, "parent", name, source), _joint_link(element, "child", name, source),
+        name, kind,
+        _joint_link(element, "parent", name, source), _joint_link(element, "child", name, source),
         _origin(element, source), axis, lower, upper, velocity, effort,
         mimic.get("joint") if mimic is not None else None, element.sourceline,
     )  # fmt: skip
@@ -249,16 +304,24 @@ def parse_urdf(document: bytes | str, source: str = "URDF") -> UrdfTree:
     for element in root.iterchildren("link"):
         name = _named(element, "link", source)
         if name in links:
-            raise ValueError(
-                f"{source} line {element.sourceline}: link {name!r} is defined twice (first at line {links[name].line})"
+            raise InvalidValueError(
+                source,
+                name,
+                "distinct link names",
+                f"{source} line {element.sourceline}: link {name!r} is defined twice (first at "
+                f"line {links[name].line})",
             )
         links[name] = UrdfLink(name, _inertial(element, source), element.sourceline)
     joints, seen = [], {}
     for element in root.iterchildren("joint"):
         joint = _joint(element, source)
         if joint.name in seen:
-            raise ValueError(
-                f"{source} line {joint.line}: joint {joint.name!r} is defined twice (first at line {seen[joint.name]})"
+            raise InvalidValueError(
+                source,
+                joint.name,
+                "distinct joint names",
+                f"{source} line {joint.line}: joint {joint.name!r} is defined twice (first at "
+                f"line {seen[joint.name]})",
             )
         seen[joint.name] = joint.line
         joints.append(joint)
@@ -278,7 +341,7 @@ def _unique(name: str, taken: set[str]) -> str:
 
 
 def _segment_shapes(end: np.ndarray, radius: float, is_joint_link: bool):
-    """(origin, geometry, colour) of a cylinder from the link origin to ``end``, and a joint sphere."""
+    """(origin, geometry, colour) of a cylinder from the link origin to ``end``, a joint sphere."""
     import yourdfpy
 
     shapes = []
@@ -335,16 +398,23 @@ def _joint_type(joint) -> str:
     bounded = math.isfinite(joint.lower) and math.isfinite(joint.upper)
     if joint.kind == PRISMATIC:
         if not bounded:
-            raise ValueError(
-                f"joint {joint.name!r} is prismatic with infinite limits; URDF needs finite ones"
+            raise InvalidValueError(
+                f"joint {joint.name!r}",
+                (joint.lower, joint.upper),
+                "finite limits",
+                f"joint {joint.name!r} is prismatic with infinite limits; URDF needs finite ones",
             )
         return "prismatic"
     if bounded:
         return "revolute"
     if math.isinf(joint.lower) and math.isinf(joint.upper):
         return "continuous"
-    raise ValueError(
-        f"joint {joint.name!r} has the half-open limits ({joint.lower}, {joint.upper}); URDF cannot write them"
+    raise InvalidValueError(
+        f"joint {joint.name!r}",
+        (joint.lower, joint.upper),
+        "finite or infinite limits on both sides",
+        f"joint {joint.name!r} has the half-open limits ({joint.lower}, {joint.upper}); URDF "
+        "cannot write them",
     )
 
 
@@ -358,8 +428,42 @@ def _set_origin(element, H: np.ndarray) -> None:
     element.set("rpy", _numbers(matrix_rpy(H[:3, :3])))
 
 
+def _joints(chain: Chain, link_names: list[str], tool: np.ndarray) -> list:
+    """The yourdfpy joints of ``chain`` between ``link_names``, and the fixed joint to the tool."""
+    import yourdfpy
+
+    joints = []
+    for k, joint in enumerate(chain.joints):
+        kind = _joint_type(joint)
+        limit = yourdfpy.Limit(effort=float(joint.effort), velocity=float(joint.velocity))
+        if kind != "continuous":
+            limit.lower, limit.upper = float(joint.lower), float(joint.upper)
+        joints.append(
+            yourdfpy.Joint(
+                name=joint.name,
+                type=kind,
+                parent=link_names[k],
+                child=link_names[k + 1],
+                origin=np.asarray(joint.placement, float),
+                axis=np.asarray(joint.axis, float),
+                limit=limit,
+            )
+        )
+    joints.append(
+        yourdfpy.Joint(
+            name="tool0_joint",
+            type="fixed",
+            parent=link_names[-2],
+            child=link_names[-1],
+            origin=tool,
+            axis=np.array([0.0, 0.0, 1.0]),
+        )
+    )
+    return joints
+
+
 def chain_to_urdf(chain: Chain, name: str) -> bytes:
-    """URDF text (UTF-8, with XML declaration) of ``chain`` named ``name``; see the module docstring.
+    """URDF text (UTF-8, with XML declaration) of ``chain`` named ``name`` (module docstring).
 
     Link ``k`` (1-based) is the frame of joint ``k`` in the chain, so its inertial is the
     chain's. Velocity and effort limits are the chain's; a revolute joint with infinite limits
@@ -391,27 +495,25 @@ def chain_to_urdf(chain: Chain, name: str) -> bytes:
             )
         )
     links.append(_link(link_names[-1], None, [], origins))
-    joints = []
-    for k, joint in enumerate(chain.joints):
-        kind = _joint_type(joint)
-        limit = yourdfpy.Limit(effort=float(joint.effort), velocity=float(joint.velocity))
-        if kind != "continuous":
-            limit.lower, limit.upper = float(joint.lower), float(joint.upper)
-        joints.append(yourdfpy.Joint(
-            name=joint.name, type=kind, parent=link_names[k], child=link_names[k + 1],
-            origin=np.asarray(joint.placement, float), axis=np.asarray(joint.axis, float), limit=limit,
-        ))  # fmt: skip
-    joints.append(yourdfpy.Joint(
-        name="tool0_joint", type="fixed", parent=link_names[-2], child=link_names[-1], origin=frames[-1],
-        axis=np.array([0.0, 0.0, 1.0]),
-    ))  # fmt: skip
+    joints = _joints(chain, link_names, frames[-1])
     robot = yourdfpy.Robot(name=name, links=links, joints=joints)
-    tree = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml()
+    try:
+        tree = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml()
+    except Exception as error:  # yourdfpy raises assorted types for a document it cannot write
+        raise EngineError(
+            "chain",
+            name,
+            "a chain yourdfpy can write",
+            f"yourdfpy could not write {name!r}: {error}",
+        ) from error
     origins += [np.asarray(j.origin, float) for j in joints]
     elements = tree.getroot().findall("link//origin") + tree.getroot().findall("joint/origin")
     if len(elements) != len(origins):
-        raise RuntimeError(
-            f"yourdfpy wrote {len(elements)} <origin> elements, expected {len(origins)}"
+        raise EngineError(
+            "chain",
+            len(elements),
+            f"{len(origins)} <origin> elements",
+            f"yourdfpy wrote {len(elements)} <origin> elements, expected {len(origins)}",
         )
     for element, H in zip(elements, origins):
         _set_origin(element, H)
