@@ -7,8 +7,13 @@ The axes box is cubic, ``±dimension`` on x, y and z (metres). Works headless (A
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 import numpy as np
 
+from moro.errors import InvalidTypeError, InvalidValueError
+from moro.visualization._checks import instance
 from moro.visualization._scene import (
     SceneData,
     VisualizationStyle,
@@ -32,22 +37,45 @@ def _marker_area(size: float, dimension: float, ax) -> float:
     return diameter**2
 
 
-def _check_scene(scene_data) -> SceneData:
-    if not isinstance(scene_data, SceneData):
-        raise TypeError(f"scene_data must be a SceneData, got {type(scene_data).__name__}")
-    return scene_data
-
-
 class MatplotlibBackend:
     """Static methods drawing :class:`SceneData` with Matplotlib (see the module docstring)."""
 
     @staticmethod
-    def render(scene_data: SceneData, ax=None, figsize=(10, 8), view_init=(30, 30), style=None):
-        """Draw ``scene_data``; returns ``(fig, ax)`` (``ax.figure`` when ``ax`` is given).
+    def render(
+        scene_data: SceneData,
+        ax: Any = None,
+        figsize: tuple[float, float] = (10, 8),
+        view_init: tuple[float, float] = (30, 30),
+        style: VisualizationStyle | None = None,
+    ) -> tuple[Any, Any]:
+        """Draw ``scene_data`` on 3-D axes, cube ``±dimension`` (world frame, metres).
 
-        ``view_init`` is ``(elevation, azimuth)`` in degrees.
+        Parameters
+        ----------
+        scene_data : SceneData
+            The scene, from :func:`evaluate_robot`.
+        ax : mpl_toolkits.mplot3d.Axes3D, optional
+            Axes to draw on; a new figure of ``figsize`` (inches) when ``None``.
+        figsize : tuple of float
+            Size of the new figure, inches.
+        view_init : tuple of float
+            ``(elevation, azimuth)`` in degrees.
+        style : VisualizationStyle, optional
+            Drawing options (the default style when ``None``).
+
+        Returns
+        -------
+        tuple
+            ``(fig, ax)``; ``fig`` is ``ax.figure`` when ``ax`` is given.
+
+        Raises
+        ------
+        TypeError
+            For a ``scene_data`` that is not a ``SceneData`` or a ``style`` of the wrong kind.
+        ValueError
+            For 2-D axes.
         """
-        scene = _check_scene(scene_data)
+        scene = instance(scene_data, "scene_data", SceneData)
         style = checked_style(style)
         if ax is None:
             import matplotlib.pyplot as plt
@@ -55,7 +83,12 @@ class MatplotlibBackend:
             fig = plt.figure(figsize=figsize)
             ax = fig.add_subplot(projection="3d")
         elif getattr(ax, "name", None) != "3d":
-            raise ValueError(f"ax must be a 3-D Axes (projection='3d'), got {type(ax).__name__}")
+            raise InvalidValueError(
+                "ax",
+                ax,
+                "a 3-D Axes",
+                f"ax must be a 3-D Axes (projection='3d'), got {type(ax).__name__}",
+            )
         fig = ax.figure
         _draw_scene(ax, scene, style)
         _set_box(ax, scene.dimension, style)
@@ -63,45 +96,80 @@ class MatplotlibBackend:
         return fig, ax
 
     @staticmethod
-    def animate(scene_data_list, interval=100, figsize=(10, 8), style=None, **kwargs):
-        """A ``FuncAnimation`` with one frame per scene, ``interval`` ms apart.
+    def animate(
+        scene_data_list: Iterable[SceneData],
+        interval: float = 100,
+        figsize: tuple[float, float] = (10, 8),
+        style: VisualizationStyle | None = None,
+        **kwargs: Any,
+    ) -> Any:
+        """A ``FuncAnimation`` with one frame per scene, ``interval`` ms apart (metres, world).
 
-        Every frame clears the axes and renders its scene (``kwargs`` go to :meth:`render`);
-        limits are fixed and cover all scenes. With ``style.show_trajectory`` one more line
-        traces the end-effector: the whole path (``"full"``) or the path so far (``"trace"``).
+        Every frame clears the axes and renders its scene; limits are fixed and cover all
+        scenes. With ``style.show_trajectory`` one more line traces the end-effector: the whole
+        path (``"full"``) or the path so far (``"trace"``).
+
+        Parameters
+        ----------
+        scene_data_list : iterable of SceneData
+            The frames, all of one topology (joints and frames counts).
+        interval : float
+            Milliseconds between frames.
+        figsize : tuple of float
+            Figure size, inches.
+        style : VisualizationStyle, optional
+            Drawing options (the default style when ``None``).
+        **kwargs
+            Passed to :meth:`render` (``view_init``); ``ax`` is not accepted.
+
+        Returns
+        -------
+        matplotlib.animation.FuncAnimation
+
+        Raises
+        ------
+        TypeError
+            For an entry that is not a ``SceneData``, or ``ax`` in ``kwargs``.
+        ValueError
+            For no scenes or scenes of different topologies.
         """
         import matplotlib.pyplot as plt
         from matplotlib.animation import FuncAnimation
 
-        scenes = [_check_scene(s) for s in list(scene_data_list)]
-        if not scenes:
-            raise ValueError("scene_data_list must hold at least one scene, got an empty list")
+        scenes = [instance(s, "scene_data", SceneData) for s in scene_data_list]
         check_topology(scenes)
         style = checked_style(style)
         if "ax" in kwargs:
-            raise TypeError("animate() draws on its own figure; ax is not accepted")
-        path = end_effector_path(scenes)  # the last joints, already inside every scene's dimension
+            raise InvalidTypeError(
+                "ax", kwargs["ax"], "no ax", "animate() draws on its own figure; ax is not accepted"
+            )
         dimension = max(s.dimension for s in scenes)
         fixed = [SceneData(s.joints, s.frames, dimension) for s in scenes]
         fig = plt.figure(figsize=figsize)
-        ax = fig.add_subplot(projection="3d")
-
-        def draw(index: int):
-            ax.clear()
-            MatplotlibBackend.render(fixed[index], ax=ax, style=style, **kwargs)
-            if style.show_trajectory:
-                shown = path if style.trajectory_mode == "full" else path[: index + 1]
-                ax.plot(
-                    shown[:, 0],
-                    shown[:, 1],
-                    shown[:, 2],
-                    color=style.trajectory_color,
-                    linewidth=style.trajectory_linewidth,
-                )
-            return ax.lines
-
+        draw = _frame_drawer(fig.add_subplot(projection="3d"), fixed, style, kwargs)
         draw(0)
         return FuncAnimation(fig, draw, frames=len(fixed), interval=interval, blit=False)
+
+
+def _frame_drawer(ax, scenes: list[SceneData], style: VisualizationStyle, options: dict):
+    """The function drawing frame ``index`` of ``scenes`` on ``ax`` (and the trajectory)."""
+    path = end_effector_path(scenes)  # the last joints, already inside every scene's dimension
+
+    def draw(index: int) -> list:
+        ax.clear()
+        MatplotlibBackend.render(scenes[index], ax=ax, style=style, **options)
+        if style.show_trajectory:
+            shown = path if style.trajectory_mode == "full" else path[: index + 1]
+            ax.plot(
+                shown[:, 0],
+                shown[:, 1],
+                shown[:, 2],
+                color=style.trajectory_color,
+                linewidth=style.trajectory_linewidth,
+            )
+        return ax.lines
+
+    return draw
 
 
 def _draw_scene(ax, scene: SceneData, style: VisualizationStyle) -> None:

@@ -12,12 +12,23 @@ from __future__ import annotations
 import html
 import json
 import secrets
+from collections.abc import Iterable
 from functools import cache
 from importlib import resources
+from typing import Any
 
 import numpy as np
 
-from moro.visualization._scene import SceneData, check_topology, checked_style, end_effector_path
+from moro._model import checks
+from moro.errors import InvalidValueError
+from moro.visualization._checks import instance, option
+from moro.visualization._scene import (
+    SceneData,
+    VisualizationStyle,
+    check_topology,
+    checked_style,
+    end_effector_path,
+)
 
 __all__ = ["ThreeJSBackend", "page"]
 
@@ -93,49 +104,12 @@ def _scene_data(scenes, style, width, height, interval, autoplay, camera, animat
     }
 
 
-def _check_size(value, name: str) -> int:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, (int, np.integer))
-        or not 16 <= value <= 8192
-    ):
-        raise ValueError(f"{name} must be an integer number of pixels in 16..8192, got {value!r}")
-    return int(value)
-
-
-def page(
-    scenes: list[SceneData],
-    *,
-    animated: bool,
-    width=800,
-    height=600,
-    style=None,
-    interval=100,
-    autoplay=True,
-    camera="orthographic",
-    title="moro robot",
-) -> str:
-    """The HTML document showing ``scenes``: a still (one scene) or an animation with a player."""
-    for scene in scenes:
-        if not isinstance(scene, SceneData):
-            raise TypeError(f"scene_data must be a SceneData, got {type(scene).__name__}")
-    check_topology(scenes)
-    style = checked_style(style)
-    width, height = _check_size(width, "width"), _check_size(height, "height")
-    if camera not in ("orthographic", "perspective"):
-        raise ValueError(f"camera must be 'orthographic' or 'perspective', got {camera!r}")
-    if isinstance(interval, bool) or not isinstance(interval, (int, float)) or not interval > 0:
-        raise ValueError(f"interval must be a positive number of milliseconds, got {interval!r}")
-    uid = secrets.token_hex(6)
-    if not animated and len(scenes) != 1:
-        raise ValueError(f"a still page shows exactly one scene, got {len(scenes)}")
-    data = _scene_data(scenes, style, width, height, interval, autoplay, camera, animated)
-    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
-    ident = f"moro-{uid}"
+def _toolbar(ident: str, camera: str) -> str:
+    """The view buttons and the camera selector, ``camera`` selected."""
     selected = {
         kind: " selected" if kind == camera else "" for kind in ("orthographic", "perspective")
     }
-    controls = (
+    return (
         f'<button type="button" id="{ident}-front">Front</button>'
         f'<button type="button" id="{ident}-top">Top</button>'
         f'<button type="button" id="{ident}-isometric">Isometric</button>'
@@ -144,20 +118,33 @@ def page(
         f'<option value="orthographic"{selected["orthographic"]}>Orthographic</option>'
         f'<option value="perspective"{selected["perspective"]}>Perspective</option></select>'
     )
-    player = ""
-    if animated:
-        player = (
-            f'<div class="moro-player"><button type="button" id="{ident}-play">Play</button>'
-            f'<input type="range" id="{ident}-slider" min="0" max="{len(scenes) - 1}" step="1" value="0" '
-            f'style="width:{max(width - 160, 60)}px">'
-            f'<span id="{ident}-label">1 / {len(scenes)}</span></div>'
-        )
-    viewer = f'(function (THREE, uid) {{\n{_asset("threejs_viewer.js")}\n}})(window.{_LIBRARY_GLOBAL}, "{uid}");'
+
+
+def _player(ident: str, count: int, width: int) -> str:
+    """Play/Pause, a slider over the ``count`` frames and a ``k / count`` label."""
+    return (
+        f'<div class="moro-player"><button type="button" id="{ident}-play">Play</button>'
+        f'<input type="range" id="{ident}-slider" min="0" max="{count - 1}" step="1" '
+        f'value="0" style="width:{max(width - 160, 60)}px">'
+        f'<span id="{ident}-label">1 / {count}</span></div>'
+    )
+
+
+def _document(uid: str, data: dict, title: str, animated: bool) -> str:
+    """The page of the scene ``data``: toolbar, canvas, player (``animated``), scripts, data."""
+    ident, width, height = f"moro-{uid}", data["width"], data["height"]
+    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    player = _player(ident, len(data["scenes"]), width) if animated else ""
+    viewer = (
+        f"(function (THREE, uid) {{\n{_asset('threejs_viewer.js')}\n}})"
+        f'(window.{_LIBRARY_GLOBAL}, "{uid}");'
+    )
+    box = f"width:{width}px;font:13px sans-serif"
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title></head>
 <body style="margin:0">
-<div id="{ident}" class="moro-viewer" data-status="loading" style="width:{width}px;font:13px sans-serif">
-<div class="moro-toolbar" style="padding:4px 0">{controls}</div>
+<div id="{ident}" class="moro-viewer" data-status="loading" style="{box}">
+<div class="moro-toolbar" style="padding:4px 0">{_toolbar(ident, data["camera"])}</div>
 <div id="{ident}-canvas" style="width:{width}px;height:{height}px"></div>
 {player}
 </div>
@@ -168,7 +155,46 @@ def page(
 """
 
 
-def _html(document: str):
+def page(
+    scenes: list[SceneData],
+    *,
+    animated: bool,
+    width: int = 800,
+    height: int = 600,
+    style: VisualizationStyle | None = None,
+    interval: float = 100,
+    autoplay: bool = True,
+    camera: str = "orthographic",
+    title: str = "moro robot",
+) -> str:
+    """The HTML document showing ``scenes``: a still (one scene) or an animation with a player."""
+    for scene in scenes:
+        instance(scene, "scene_data", SceneData)
+    check_topology(scenes)
+    style = checked_style(style)
+    width = checks.integer(width, "width", minimum=16, maximum=8192, wrong_type=InvalidValueError)
+    height = checks.integer(
+        height, "height", minimum=16, maximum=8192, wrong_type=InvalidValueError
+    )
+    camera = option(
+        camera,
+        "camera",
+        ("orthographic", "perspective"),
+        f"camera must be 'orthographic' or 'perspective', got {camera!r}",
+    )
+    checks.positive_number(interval, "interval", wrong_type=InvalidValueError)
+    if not animated and len(scenes) != 1:
+        raise InvalidValueError(
+            "scene_data",
+            scenes,
+            "one scene",
+            f"a still page shows exactly one scene, got {len(scenes)}",
+        )
+    data = _scene_data(scenes, style, width, height, interval, autoplay, camera, animated)
+    return _document(secrets.token_hex(6), data, title, animated)
+
+
+def _html(document: str) -> Any:
     from IPython.display import HTML
 
     return HTML(document)
@@ -178,21 +204,81 @@ class ThreeJSBackend:
     """Static methods returning ``IPython.display.HTML`` pages (see the module docstring)."""
 
     @staticmethod
-    def render(scene_data: SceneData, width=800, height=600, style=None, **options):
-        """A page showing one scene; ``options``: ``camera`` (``"orthographic"``), ``title``."""
+    def render(
+        scene_data: SceneData,
+        width: int = 800,
+        height: int = 600,
+        style: VisualizationStyle | None = None,
+        **options: Any,
+    ) -> Any:
+        """A page showing one scene (world frame, z up, metres), ``width`` x ``height`` px.
+
+        Parameters
+        ----------
+        scene_data : SceneData
+            The scene, from :func:`evaluate_robot`.
+        width, height : int
+            Canvas size in pixels, 16..8192.
+        style : VisualizationStyle, optional
+            Drawing options (the default style when ``None``).
+        **options
+            ``camera`` (``"orthographic"`` or ``"perspective"``), ``title``.
+
+        Returns
+        -------
+        IPython.display.HTML
+            The self-contained page (``.data`` is the HTML text).
+
+        Raises
+        ------
+        TypeError
+            For a ``scene_data`` that is not a ``SceneData``, or an unknown option.
+        ValueError
+            For a size, camera or style out of range.
+        """
         return _html(
             page([scene_data], animated=False, width=width, height=height, style=style, **options)
         )
 
     @staticmethod
-    def animate(scene_data_list, width=800, height=600, style=None, **options):
-        """A page animating the scenes with Play/Pause and a slider ``0..N-1``.
+    def animate(
+        scene_data_list: Iterable[SceneData],
+        width: int = 800,
+        height: int = 600,
+        style: VisualizationStyle | None = None,
+        **options: Any,
+    ) -> Any:
+        """A page animating the scenes (world frame, metres) with Play/Pause and a slider.
 
-        ``options``: ``interval`` (ms between frames, 100), ``autoplay`` (True), ``camera``, ``title``.
+        Parameters
+        ----------
+        scene_data_list : iterable of SceneData
+            The frames of the animation, all of one topology (joints and frames counts).
+        width, height : int
+            Canvas size in pixels, 16..8192.
+        style : VisualizationStyle, optional
+            Drawing options; ``show_trajectory`` adds the end-effector path.
+        **options
+            ``interval`` (ms between frames, 100), ``autoplay`` (True), ``camera``, ``title``.
+
+        Returns
+        -------
+        IPython.display.HTML
+
+        Raises
+        ------
+        TypeError
+            For an entry that is not a ``SceneData``, or an unknown option.
+        ValueError
+            For no scenes, scenes of different topologies, or options out of range.
         """
-        scenes = list(scene_data_list)
-        if not scenes:
-            raise ValueError("scene_data_list must hold at least one scene, got an empty list")
         return _html(
-            page(scenes, animated=True, width=width, height=height, style=style, **options)
+            page(
+                list(scene_data_list),
+                animated=True,
+                width=width,
+                height=height,
+                style=style,
+                **options,
+            )
         )
