@@ -10,6 +10,7 @@ round), so there is no import cycle. The conventions are stated in :mod:`moro.ur
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -18,7 +19,9 @@ from sympy import Float, Integer, Matrix, pi
 from sympy.physics.vector import dynamicsymbols
 
 from moro._io.dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
+from moro._model.checks import choice, positive_number
 from moro.chain import Inertial
+from moro.errors import InvalidTypeError, InvalidValueError, UnsupportedRobotError
 
 RobotT = TypeVar("RobotT")
 
@@ -26,30 +29,55 @@ MOVABLE = ("revolute", "continuous", "prismatic")
 
 
 # ---------------------------------------------------------------------- export
+# TODO(checks): move to moro._model.checks (a file path to write, in an existing directory)
 def _output_path(path) -> Path:
     if not isinstance(path, (str, os.PathLike)):
-        raise TypeError(f"path must be a file path (str or os.PathLike), got {type(path).__name__}")
+        raise InvalidTypeError(
+            "path",
+            path,
+            "a file path (str or os.PathLike)",
+            f"path must be a file path (str or os.PathLike), got {type(path).__name__}",
+        )
     target = Path(path)
     if target.is_dir():
-        raise ValueError(f"path {str(path)!r} is a directory; expected a file path")
+        raise InvalidValueError(
+            "path",
+            str(path),
+            "a file path",
+            f"path {str(path)!r} is a directory; expected a file path",
+        )
     if not target.parent.is_dir():
-        raise ValueError(f"path {str(path)!r}: the directory {str(target.parent)!r} does not exist")
+        raise InvalidValueError(
+            "path",
+            str(path),
+            "a file in an existing directory",
+            f"path {str(path)!r}: the directory {str(target.parent)!r} does not exist",
+        )
     return target
 
 
-def robot_to_urdf(robot: Any, path=None, *, parameters=None, name: str | None = None) -> str:
-    """URDF text of ``robot`` (see the module docstring); written to ``path`` when it is given.
+# TODO(checks): move to moro._model.checks (a non-empty, non-blank string)
+def _robot_name(name) -> str:
+    if not isinstance(name, str) or not name.strip():
+        raise InvalidValueError(
+            "name", name, "a non-empty string", f"name must be a non-empty string, got {name!r}"
+        )
+    return name
 
-    ``parameters`` maps the robot's non-joint symbols to numbers; ``name`` is the URDF robot
-    name (default ``"moro_robot"``).
-    """
+
+def robot_to_urdf(
+    robot: Any,
+    path: str | os.PathLike | None = None,
+    *,
+    parameters: Mapping | None = None,
+    name: str | None = None,
+) -> str:
+    """URDF text of ``robot`` (any robot :func:`~moro._model.robot_chain.robot_chain` takes);
+    written to ``path`` when it is given. ``name`` defaults to ``"moro_robot"``."""
     from moro._model.robot_chain import robot_chain
     from moro.adapters.urdf import chain_to_urdf
 
-    if name is None:
-        name = "moro_robot"
-    if not isinstance(name, str) or not name.strip():
-        raise ValueError(f"name must be a non-empty string, got {name!r}")
+    name = _robot_name("moro_robot" if name is None else name)
     target = _output_path(path) if path is not None else None
     chain, _ = robot_chain(robot, parameters)
     document = chain_to_urdf(chain, name)
@@ -68,8 +96,11 @@ def _read_source(source) -> tuple[bytes, str, str | None, str | None]:
     if isinstance(source, str) and source.lstrip().startswith("<"):
         return source.encode("utf-8"), "URDF text", None, None
     if not isinstance(source, (str, os.PathLike)):
-        raise TypeError(
-            f"source must be a path, URDF text or a robot name, got {type(source).__name__}"
+        raise InvalidTypeError(
+            "source",
+            source,
+            "a path, URDF text or a robot name",
+            f"source must be a path, URDF text or a robot name, got {type(source).__name__}",
         )
     path = Path(source)
     if path.is_file():
@@ -82,9 +113,12 @@ def _read_source(source) -> tuple[bytes, str, str | None, str | None]:
             entry.base_link,
             entry.tip_link,
         )
-    raise ValueError(
-        f"source {str(source)!r} is not a URDF file, URDF text (starting with '<') or the name of an "
-        f"example-robot-data arm ({', '.join(erd.ROBOTS)})"
+    raise InvalidValueError(
+        "source",
+        str(source),
+        "a URDF file, URDF text or an example-robot-data arm",
+        f"source {str(source)!r} is not a URDF file, URDF text (starting with '<') or the name of "
+        f"an example-robot-data arm ({', '.join(erd.ROBOTS)})",
     )
 
 
@@ -104,15 +138,22 @@ class _Tree:
         for joint in tree.joints:
             for role, link in (("parent", joint.parent), ("child", joint.child)):
                 if link not in self.links:
-                    raise ValueError(
-                        f"{label} line {joint.line}: joint {joint.name!r} names the {role} link {link!r}, "
-                        "which is not a <link> of the URDF (missing link)"
+                    raise InvalidValueError(
+                        label,
+                        link,
+                        "a <link> of the URDF",
+                        f"{label} line {joint.line}: joint {joint.name!r} names the {role} link "
+                        f"{link!r}, which is not a <link> of the URDF (missing link)",
                     )
             if joint.child in self.parent_joint:
                 first = self.parent_joint[joint.child].name
-                raise ValueError(
-                    f"{label} line {joint.line}: link {joint.child!r} is the child of both joint {first!r} and "
-                    f"joint {joint.name!r}; a URDF must be a tree (it has a cycle or a closed loop)"
+                raise InvalidValueError(
+                    label,
+                    joint.child,
+                    "a tree: one parent joint per link",
+                    f"{label} line {joint.line}: link {joint.child!r} is the child of both joint "
+                    f"{first!r} and joint {joint.name!r}; a URDF must be a tree (it has a cycle or "
+                    "a closed loop)",
                 )
             self.parent_joint[joint.child] = joint
             self.child_joints[joint.parent].append(joint)
@@ -126,8 +167,12 @@ class _Tree:
             parent = self.parent_joint[chain[-1]].parent
             if parent in seen:
                 loop = chain[chain.index(parent) :]
-                raise ValueError(
-                    f"{self.label}: the joints form a cycle through the links {loop}; a URDF must be a tree"
+                raise InvalidValueError(
+                    self.label,
+                    loop,
+                    "a tree",
+                    f"{self.label}: the joints form a cycle through the links {loop}; a URDF must "
+                    "be a tree",
                 )
             chain.append(parent)
             seen.add(parent)
@@ -135,8 +180,11 @@ class _Tree:
 
     def check_link(self, name, argument: str) -> str:
         if not isinstance(name, str) or name not in self.links:
-            raise ValueError(
-                f"{argument} {name!r} is not a link of {self.label}; links: {_names(self.links)}"
+            raise InvalidValueError(
+                argument,
+                name,
+                f"a link of {self.label}",
+                f"{argument} {name!r} is not a link of {self.label}; links: {_names(self.links)}",
             )
         return name
 
@@ -153,8 +201,11 @@ class _Tree:
     def root(self) -> str:
         roots = [link for link in self.links if link not in self.parent_joint]
         if len(roots) != 1:
-            raise ValueError(
-                f"{self.label} has the root links {_names(roots)}; pass base_link= one of them"
+            raise InvalidValueError(
+                "base_link",
+                None,
+                "one of the root links",
+                f"{self.label} has the root links {_names(roots)}; pass base_link= one of them",
             )
         return roots[0]
 
@@ -163,8 +214,11 @@ class _Tree:
         up, down = self.ancestors(base), self.ancestors(tip)
         common = next((link for link in up if link in set(down)), None)
         if common is None:
-            raise ValueError(
-                f"base_link {base!r} and tip_link {tip!r} are not connected in {self.label}"
+            raise InvalidValueError(
+                "tip_link",
+                tip,
+                f"a link connected to base_link {base!r}",
+                f"base_link {base!r} and tip_link {tip!r} are not connected in {self.label}",
             )
         backwards = [self.parent_joint[link] for link in up[: up.index(common)]]
         forwards = [self.parent_joint[link] for link in reversed(down[: down.index(common)])]
@@ -202,19 +256,30 @@ def _walk(tree: _Tree, base: str, tip: str):
         where = f"{tree.label} line {joint.line}: joint {joint.name!r}"
         if not forwards:
             if joint.type != "fixed":
-                raise ValueError(
-                    f"{where} is {joint.type} and lies above base_link {base!r} on the way to tip_link {tip!r}; "
-                    "only fixed joints can be walked child to parent: choose a base_link above it"
+                raise UnsupportedRobotError(
+                    "base_link",
+                    base,
+                    "a base_link above every movable joint of the chain",
+                    f"{where} is {joint.type} and lies above base_link {base!r} on the way to "
+                    f"tip_link {tip!r}; only fixed joints can be walked child to parent: choose a "
+                    "base_link above it",
                 )
             H = H @ np.linalg.inv(joint.origin)
             continue
         if joint.type in ("floating", "planar"):
-            raise ValueError(
-                f"{where} is {joint.type}: a DH chain has only revolute, continuous, prismatic and fixed joints"
+            raise UnsupportedRobotError(
+                tree.label,
+                joint.type,
+                "revolute, continuous, prismatic or fixed joints",
+                f"{where} is {joint.type}: a DH chain has only revolute, continuous, prismatic and "
+                "fixed joints",
             )
         if joint.mimic is not None and joint.type in MOVABLE:
-            raise ValueError(
-                f"{where} mimics joint {joint.mimic!r}: a coupled joint cannot be a DH row"
+            raise UnsupportedRobotError(
+                tree.label,
+                joint.name,
+                "independent joints",
+                f"{where} mimics joint {joint.mimic!r}: a coupled joint cannot be a DH row",
             )
         H = H @ joint.origin
         if joint.type in MOVABLE:
@@ -223,8 +288,11 @@ def _walk(tree: _Tree, base: str, tip: str):
             axes.append(JointAxis(H[:3, 3].copy(), H[:3, :3] @ joint.axis, kind))
             poses.append(H.copy())
     if not joints:
-        raise ValueError(
-            f"{tree.label} has no movable joint between base_link {base!r} and tip_link {tip!r}"
+        raise InvalidValueError(
+            "tip_link",
+            tip,
+            f"a link beyond a movable joint below {base!r}",
+            f"{tree.label} has no movable joint between base_link {base!r} and tip_link {tip!r}",
         )
     return joints, axes, poses, H
 
@@ -259,8 +327,42 @@ def _dh_entries(row, q) -> tuple:
     return (_length(row.a), _angle(row.alpha), q + _length(row.d0), _angle(row.theta0), "p")
 
 
+def _chain_ends(tree: _Tree, base_link, tip_link, defaults: tuple) -> tuple[str, str]:
+    """``(base, tip)``: the given links, else the source's defaults, else the root and its leaf."""
+    default_base, default_tip = defaults
+    base = tree.check_link(
+        base_link if base_link is not None else default_base or tree.root(), "base_link"
+    )
+    if tip_link is None and default_tip is None:
+        leaves = tree.leaves_below(base)
+        if len(leaves) != 1:
+            raise InvalidValueError(
+                "tip_link",
+                None,
+                "one of the tips",
+                f"{tree.label} branches below {base!r}: pass tip_link= one of the tips "
+                f"{_names(leaves)}",
+            )
+        tip_link = leaves[0]
+    return base, tree.check_link(tip_link if tip_link is not None else default_tip, "tip_link")
+
+
+def _set_inertials(robot, tree: _Tree, joints, poses, frames) -> None:
+    """Masses, centres of mass and inertias in the DH frames, when the URDF declares any."""
+    bodies = [_rigid_body(tree, joint.child, pose) for joint, pose in zip(joints, poses)]
+    if not any(declared for _, declared in bodies):
+        return
+    in_dh_frames = [body.transformed(np.linalg.inv(F)) for (body, _), F in zip(bodies, frames)]
+    robot.masses = [Float(body.mass) for body in in_dh_frames]
+    robot.cm_positions = [[_length(x) for x in body.com] for body in in_dh_frames]
+    robot.inertia_tensors = [
+        Matrix(3, 3, [_length(x, 1e-15) for x in body.inertia.ravel()]) for body in in_dh_frames
+    ]
+    robot.gravity = (0, 0, -9.81)
+
+
 def robot_from_urdf(
-    source,
+    source: str | bytes | os.PathLike,
     *,
     base_link: str | None = None,
     tip_link: str | None = None,
@@ -268,33 +370,32 @@ def robot_from_urdf(
     tolerance: float = DEFAULT_TOLERANCE,
     robot_class: type[RobotT],
 ) -> RobotT:
-    """The DH robot of the serial chain from ``base_link`` to ``tip_link`` of a URDF.
+    """The DH robot (a ``robot_class``) of the serial chain from ``base_link`` to ``tip_link``.
 
-    ``source`` is a URDF file path, URDF text, or the name of an example-robot-data arm (see
-    ``moro.robots.available()``; its own base and tip are the defaults). ``base_link`` defaults to
-    the root link, ``tip_link`` to the only leaf below ``base_link`` (a branching tree needs it).
-    ``convention`` is ``"standard"`` or ``"modified"``; axes closer than ``tolerance`` (sine of
-    the angle, metres) count as parallel or intersecting. See the module docstring.
+    ``source`` is a URDF file path, URDF text or the name of an example-robot-data arm (its own
+    base and tip are the defaults); see :func:`moro.urdf.robot_from_urdf`.
     """
     from moro.adapters.urdf import parse_urdf
 
-    if convention not in ("standard", "modified"):
-        raise ValueError(f"convention must be 'standard' or 'modified', got {convention!r}")
-    if not isinstance(tolerance, (int, float)) or not 0 < tolerance < 1e-2:
-        raise ValueError(f"tolerance must be a number in (0, 0.01), got {tolerance!r}")
-    document, label, default_base, default_tip = _read_source(source)
+    try:
+        convention = choice(convention, "convention", ("standard", "modified"))
+    except (InvalidTypeError, InvalidValueError):
+        raise InvalidValueError(
+            "convention",
+            convention,
+            "'standard' or 'modified'",
+            f"convention must be 'standard' or 'modified', got {convention!r}",
+        ) from None
+    if not positive_number(tolerance, "tolerance", wrong_type=InvalidValueError) < 1e-2:
+        raise InvalidValueError(
+            "tolerance",
+            tolerance,
+            "a number in (0, 0.01)",
+            f"tolerance must be a number in (0, 0.01), got {tolerance!r}",
+        )
+    document, label, *defaults = _read_source(source)
     tree = _Tree(parse_urdf(document, label), label)
-    base = tree.check_link(
-        base_link if base_link is not None else default_base or tree.root(), "base_link"
-    )
-    if tip_link is None and default_tip is None:
-        leaves = tree.leaves_below(base)
-        if len(leaves) != 1:
-            raise ValueError(
-                f"{label} branches below {base!r}: pass tip_link= one of the tips {_names(leaves)}"
-            )
-        tip_link = leaves[0]
-    tip = tree.check_link(tip_link if tip_link is not None else default_tip, "tip_link")
+    base, tip = _chain_ends(tree, base_link, tip_link, defaults)
     joints, axes, poses, tip_pose = _walk(tree, base, tip)
     fit = fit_dh(axes, tip_pose, convention, tolerance)
     qs = [dynamicsymbols(f"q_{k}") for k in range(1, len(joints) + 1)]
@@ -311,15 +412,5 @@ def robot_from_urdf(
     robot.continuous_joints = tuple(
         k for k, j in enumerate(joints, start=1) if j.type == "continuous"
     )
-    bodies = [_rigid_body(tree, joint.child, pose) for joint, pose in zip(joints, poses)]
-    if any(declared for _, declared in bodies):
-        in_dh_frames = [
-            body.transformed(np.linalg.inv(F)) for (body, _), F in zip(bodies, fit.frames[1:])
-        ]
-        robot.masses = [Float(body.mass) for body in in_dh_frames]
-        robot.cm_positions = [[_length(x) for x in body.com] for body in in_dh_frames]
-        robot.inertia_tensors = [
-            Matrix(3, 3, [_length(x, 1e-15) for x in body.inertia.ravel()]) for body in in_dh_frames
-        ]
-        robot.gravity = (0, 0, -9.81)
+    _set_inertials(robot, tree, joints, poses, fit.frames[1:])
     return robot
