@@ -54,7 +54,7 @@ class JointAxis:
 
 @dataclass(frozen=True)
 class DHFit:
-    """Numeric DH rows, ``base`` ({0} in the world), ``tool`` (tip in {n}), frames {0..n} at q = 0."""
+    """Numeric DH rows, ``base`` ({0} in the world), ``tool`` (tip in {n}), frames {0..n}, q = 0."""
 
     rows: list[NumericDHRow]
     base: np.ndarray

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path, PurePosixPath
 
+from moro.errors import InvalidValueError
+
 DISTRIBUTION = "example-robot-data"
 ROBOTS_FOLDER = "share/example-robot-data/robots/"
 
@@ -142,7 +144,7 @@ ROBOTS: dict[str, ExampleRobot] = {
 
 @cache
 def robots_directory() -> Path:
-    """The installed ``.../share/example-robot-data/robots`` directory (from the package metadata)."""
+    """The installed ``.../share/example-robot-data/robots`` directory (package metadata)."""
     from importlib.metadata import PackageNotFoundError, distribution
 
     try:
@@ -160,15 +162,18 @@ def robots_directory() -> Path:
 
 
 def package_directory() -> Path:
-    """The ``share`` directory to pass as ``package_dirs`` for ``package://example-robot-data/...`` meshes."""
+    """The ``share`` directory, ``package_dirs`` of ``package://example-robot-data/...`` meshes."""
     return robots_directory().parents[1]
 
 
 def example_robot(name: str) -> ExampleRobot:
     """The catalogue entry ``name``; ``ValueError`` listing the names when it is unknown."""
-    if not isinstance(name, str) or name not in ROBOTS:
-        raise ValueError(
-            f"{name!r} is not an example-robot-data arm; expected one of {', '.join(ROBOTS)}"
+    if not isinstance(name, str) or name not in ROBOTS:  # exact names (choice() ignores case)
+        raise InvalidValueError(
+            "name",
+            name,
+            f"one of {', '.join(ROBOTS)}",
+            f"{name!r} is not an example-robot-data arm; expected one of {', '.join(ROBOTS)}",
         )
     return ROBOTS[name]
 
@@ -178,6 +183,7 @@ def urdf_path(name: str) -> Path:
     path = robots_directory() / example_robot(name).file
     if not path.is_file():
         raise ImportError(
-            f"the {DISTRIBUTION} file {example_robot(name).file!r} is missing from {robots_directory()}"
+            f"the {DISTRIBUTION} file {example_robot(name).file!r} is missing from "
+            f"{robots_directory()}"
         )
     return path
