@@ -21,6 +21,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from moro._model.dh_geometry import (
+    ROTATION_X,
+    ROTATION_Z,
+    TRANSLATION_X,
+    TRANSLATION_Z,
+    Motion,
+    row_motions,
+    split_at_joint,
+)
+from moro.errors import InvalidValueError
+
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
 DEFAULT_VELOCITY_LIMIT = 10.0  # rad/s or m/s, used when a robot states none
@@ -116,12 +127,51 @@ class NumericDHRow:
     joint_type: str  # "r" or "p"
 
 
-def _row_pre_post(row: NumericDHRow, convention: str) -> tuple[np.ndarray, np.ndarray]:
-    """Constant transforms before and after the joint motion of one row."""
-    joint_side = rot_z(row.theta0) @ translation(z=row.d0)
-    if convention == "standard":
-        return np.eye(4), joint_side @ translation(x=row.a) @ rot_x(row.alpha)
-    return rot_x(row.alpha) @ translation(x=row.a), joint_side
+def motion_matrix(kind: str, value: float) -> np.ndarray:
+    """4x4 matrix of one elementary DH motion: ``"Rx"``/``"Rz"`` by ``value`` rad, ``"Tx"``/``"Tz"``
+    by ``value`` m (the kinds of :mod:`moro._model.dh_geometry`)."""
+    if kind == ROTATION_X:
+        return rot_x(value)
+    if kind == ROTATION_Z:
+        return rot_z(value)
+    if kind == TRANSLATION_X:
+        return translation(x=value)
+    if kind == TRANSLATION_Z:
+        return translation(z=value)
+    raise InvalidValueError("kind", kind, "one of 'Rx', 'Rz', 'Tx', 'Tz'")
+
+
+def _composed(motions: tuple[Motion, ...]) -> np.ndarray:
+    """The product, left to right, of the matrices of ``motions`` (identity when empty)."""
+    H = np.eye(4)
+    for motion in motions:
+        H = H @ motion_matrix(motion.kind, motion.value)
+    return H
+
+
+def row_pre_post(row: NumericDHRow, convention: str) -> tuple[np.ndarray, np.ndarray]:
+    """Constant 4x4 transforms before and after the joint motion of one row.
+
+    Parameters
+    ----------
+    row : NumericDHRow
+        The row, with the constant parts ``d0``/``theta0`` of its ``d``/``theta``.
+    convention : str
+        ``"standard"`` or ``"modified"``.
+
+    Returns
+    -------
+    pre, post : numpy.ndarray, shape (4, 4)
+        ``T_i^{i-1} = pre @ joint_motion(q) @ post`` with ``q`` the joint variable's part of the
+        row: standard DH ``pre = I``, ``post = Rz(theta0) Tz(d0) Tx(a) Rx(alpha)``; modified DH
+        ``pre = Rx(alpha) Tx(a)``, ``post = Rz(theta0) Tz(d0)``.
+    """
+    motions = row_motions(row.a, row.alpha, row.d0, row.theta0, row.joint_type, convention)
+    before_joint, from_joint = split_at_joint(motions)
+    return _composed(before_joint), _composed(from_joint)
+
+
+_row_pre_post = row_pre_post  # TODO: drop once moro/_io/dh_from_axes.py imports row_pre_post
 
 
 def dh_chain(
@@ -139,7 +189,7 @@ def dh_chain(
     joints, frames = [], [Frame("frame0", 0, base)]
     previous_post = base
     for i, row in enumerate(rows):
-        pre, post = _row_pre_post(row, convention)
+        pre, post = row_pre_post(row, convention)
         inertial = inertials[i].transformed(post) if inertials is not None else None
         kind = REVOLUTE if row.joint_type == "r" else PRISMATIC
         lower, upper = limits[i]

@@ -1,16 +1,16 @@
 """A symbolic ``Robot`` resolved into an engine-neutral :class:`~moro.chain.Chain`.
 
 Geometry (DH rows, base, tool, limits) must resolve to numbers: symbols left without a value
-raise ``ValueError`` ("no numerical value"). Dynamic parameters are optional: when some are
-unset or unresolved, the chain has no inertials (or no gravity) and the reason is returned, so
-that kinematics still works and dynamics can raise it later.
+raise :class:`~moro.errors.MissingParameterError` ("no numerical value"). Dynamic parameters
+are optional: when some are unset or unresolved, the chain has no inertials (or no gravity) and
+the reason is returned, so that kinematics still works and dynamics can raise it later.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from moro._model.parameters import NumericSubstitution, missing_values_error
+from moro._model.parameters import NumericSubstitution
 from moro.chain import Chain, Inertial, NumericDHRow, dh_chain
 
 
@@ -40,7 +40,7 @@ def _inertials(
         for k, (m, c, I) in enumerate(zip(masses, coms, tensors), start=1)
     ]
     if dynamics.missing:
-        return None, str(missing_values_error(dynamics.missing))
+        return None, str(dynamics.missing_error())
     return inertials, None
 
 
@@ -52,7 +52,7 @@ def _gravity(robot, substitution: NumericSubstitution) -> tuple[np.ndarray, str 
     dynamics = NumericSubstitution(substitution.values)
     vector = dynamics.array(gravity).ravel()
     if dynamics.missing:
-        return np.zeros(3), str(missing_values_error(dynamics.missing))
+        return np.zeros(3), str(dynamics.missing_error())
     return vector, None
 
 
