@@ -28,12 +28,27 @@ attempt runs, from ``q0``. With ``restarts=k`` up to ``k`` more follow while non
 converged attempt, else the one with the lowest error, with its message. Random guesses are
 uniform within the limits, drawn from ``numpy.random.default_rng(random_state)`` (a passed
 ``Generator`` is used directly); an unbounded revolute joint is drawn in [-pi, pi].
+
+Options shared by the solvers (an invalid one raises ``ValueError``, a wrong type included):
+
+- ``method``: ``"lm"`` (Levenberg-Marquardt, the default), ``"newton"`` or ``"ccd"`` (cyclic
+  coordinate descent, position only);
+- ``max_iter``: iterations per attempt, ``None`` for 100 (500 for CCD);
+- ``damping``, ``damping_scale``: the LM damping ``lambda`` of the first step, multiplied by
+  ``damping_scale`` (``0 < damping_scale < 1``) after an accepted step, divided after a
+  rejected one;
+- ``step_tol``, ``error_change_tol``, ``stagnation_iterations``: stop as stagnated when for that
+  many iterations in a row the joint update stays ``<= step_tol`` (when ``step_tol > 0``) or the
+  error drops by ``<= error_change_tol``;
+- ``joint_limits``: see above; ``parameters``: ``{symbol: value}`` for the robot's symbols other
+  than the joint variables; ``random_state`` and ``restarts``: see above.
 """
 
 from __future__ import annotations
 
+import functools
 import math
-import numbers
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -50,23 +65,31 @@ from moro._ik.results import (  # noqa: F401  (the message constants are public 
     MSG_STAGNATED_STEP,
     MSG_TRAJECTORY_CONVERGED,
     MSG_TRAJECTORY_FAILED,
-    POSE_METHODS,
-    POSITION_METHODS,
     IKSolution,
     IKTrajectorySolution,
     PoseIKSolution,
     PoseIKTrajectorySolution,
     se3_array,
 )
+from moro._ik.settings import IKSettings, pose_settings, position_settings
 from moro._ik.solvers import (
     Attempt,
     JointBox,
-    Settings,
+    Kernel,
     cyclic_coordinate_descent,
     levenberg_marquardt,
     newton,
 )
+from moro._model.checks import joint_limit_pairs, vector
 from moro._numeric.resolver import numeric_model
+from moro.errors import InvalidValueError, UnsupportedRobotError
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
+
+    from numpy.typing import ArrayLike
+
+    from moro.core import Robot
 
 __all__ = [
     "IKSolution",
@@ -80,147 +103,62 @@ __all__ = [
 ]
 
 
-# ---------------------------------------------------------------------- option checks
-def _real(value, name: str) -> float:
-    if type(value) is float:
-        return value
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        # The contract makes every option error a ValueError, wrong types included.
-        raise ValueError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
-    return float(value)
-
-
-def _positive(value, name: str) -> float:
-    number = _real(value, name)
-    if not (math.isfinite(number) and number > 0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-    return number
-
-
-def _non_negative(value, name: str) -> float:
-    number = _real(value, name)
-    if not (math.isfinite(number) and number >= 0):
-        raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
-    return number
-
-
-def _integer(value, name: str, minimum: int) -> int:
-    if type(value) is int and value >= minimum:
-        return value
-    if (
-        isinstance(value, (bool, np.bool_))
-        or not isinstance(value, numbers.Integral)
-        or value < minimum
-    ):
-        raise ValueError(f"{name} must be an int >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _position_method(method) -> str:
-    key = method.strip().lower() if isinstance(method, str) else None
-    if key not in POSITION_METHODS:
-        raise ValueError(f"Unknown method {method!r}: expected 'newton', 'lm', or 'ccd'")
-    return key
-
-
-def _pose_method(method) -> str:
-    key = method.strip().lower() if isinstance(method, str) else None
-    if key == "ccd":
-        raise ValueError("CCD is position-only: solve_pose_ik takes method 'lm' or 'newton'")
-    if key not in POSE_METHODS:
-        raise ValueError(f"Unknown method {method!r}: solve_pose_ik takes 'lm' or 'newton'")
-    return key
-
-
-def _settings(
-    method,
-    max_iter,
-    damping,
-    damping_scale,
-    step_tol,
-    error_change_tol,
-    stagnation_iterations,
-    stagnated,
-) -> Settings:
-    scale = _real(damping_scale, "damping_scale")
-    if not 0 < scale < 1:
-        raise ValueError(f"damping_scale must satisfy 0 < damping_scale < 1, got {damping_scale!r}")
-    return Settings(
-        max_iter=(500 if method == "ccd" else 100)
-        if max_iter is None
-        else _integer(max_iter, "max_iter", 1),
-        damping=_positive(damping, "damping"),
-        damping_scale=scale,
-        step_tol=_non_negative(step_tol, "step_tol"),
-        error_change_tol=_non_negative(error_change_tol, "error_change_tol"),
-        stagnation_iterations=_integer(stagnation_iterations, "stagnation_iterations", 1),
-        stagnation_message=stagnated,
-    )
-
-
 # ---------------------------------------------------------------------- inputs
-def _vector(value, name: str, size: int, what: str) -> np.ndarray:
+def _vector(value: Any, name: str, size: int, what: str) -> np.ndarray:
+    """``value`` as a float ``(size,)`` array; the message also says ``what`` is expected."""
     try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be {what} of real numbers, got {value!r}") from error
-    if array.size != size or array.ndim > 2 or (array.ndim == 2 and 1 not in array.shape):
-        raise ValueError(f"{name} must be {what}, got shape {array.shape}")
-    array = array.reshape(size)
-    if not math.isfinite(array.sum()) and not np.isfinite(array).all():  # the sum may overflow
-        raise ValueError(f"{name} must be finite: {what}, got {array.tolist()}")
-    return array
+        return vector(value, name, size, wrong_type=InvalidValueError)
+    except InvalidValueError as error:
+        raise InvalidValueError(name, value, what, f"{error}; expected {what}") from None
 
 
-def _target_position(value, name: str = "target_position") -> np.ndarray:
+def _target_position(value: Any, name: str = "target_position") -> np.ndarray:
     return _vector(value, name, 3, "a 3-element vector (x, y, z) in metres")
 
 
-def _initial_guess(q0, dof: int) -> np.ndarray:
+def _initial_guess(q0: Any, dof: int) -> np.ndarray:
     return _vector(
-        q0, "q0", dof, f"{dof} finite joint values (one per joint of this {dof}-joint robot)"
+        q0, "q0", dof, f"{dof} finite joint values, one per joint of this {dof}-joint robot"
     )
 
 
-def _limit_pair(pair, k: int, name: str) -> tuple[float, float]:
-    entry = f"{name}[{k}]"
-    if not isinstance(pair, (list, tuple, np.ndarray)) or len(pair) != 2:
-        raise ValueError(f"{entry} must be a (lower, upper) pair, got {pair!r}")
+def _limit_pair(pair: Any, entry: str) -> tuple[float, float]:
+    """One ``(lower, upper)`` pair, ``lower <= upper``; infinite bounds allowed on their side."""
     try:
-        lower, upper = float(pair[0]), float(pair[1])
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{entry} must hold two numbers, got {pair!r}") from error
-    if math.isnan(lower) or math.isnan(upper) or lower == math.inf or upper == -math.inf:
-        raise ValueError(f"{entry} must be numbers with lower < inf and upper > -inf, got {pair!r}")
-    if lower > upper:
-        raise ValueError(f"{entry} must satisfy lower <= upper, got {pair!r}")
+        ((lower, upper),) = joint_limit_pairs([pair], 1, entry, allow_infinite=True)
+    except InvalidValueError as error:  # named "joint 1: ..." by the check: name the entry
+        message = f"{entry}: {str(error).partition(': ')[2]}"
+        raise InvalidValueError(entry, pair, error.expected, message) from None
+    lower, upper = float(lower), float(upper)
+    if lower == math.inf or upper == -math.inf:
+        expected = "numbers with lower < inf and upper > -inf"
+        raise InvalidValueError(entry, pair, expected, f"{entry} must be {expected}, got {pair!r}")
     return lower, upper
 
 
-def _joint_box(joint_limits, model) -> JointBox:
+def _joint_box(joint_limits: Any, model) -> JointBox:
     """The limits as a :class:`JointBox`; the robot's own limits are checked once per model."""
     if joint_limits is None and model.default_box is not None:
         return model.default_box
     name = "robot.joint_limits" if joint_limits is None else "joint_limits"
     pairs = model.joint_limits if joint_limits is None else joint_limits
+    expected = f"one (lower, upper) pair per joint ({model.dof})"
     try:
         pairs = list(pairs)
-    except TypeError as error:
-        raise ValueError(
-            f"{name} must be a sequence of (lower, upper) pairs, got {pairs!r}"
-        ) from error
+    except TypeError:
+        message = f"{name} must be a sequence of (lower, upper) pairs, got {pairs!r}"
+        raise InvalidValueError(name, pairs, expected, message) from None
     if len(pairs) != model.dof:
-        raise ValueError(
-            f"{name} must have one (lower, upper) pair per joint ({model.dof}), got {len(pairs)}"
-        )
-    bounds = np.array([_limit_pair(pair, k, name) for k, pair in enumerate(pairs)], dtype=float)
+        message = f"{name} must have {expected}, got {len(pairs)}"
+        raise InvalidValueError(name, pairs, expected, message)
+    bounds = np.array([_limit_pair(pair, f"{name}[{k}]") for k, pair in enumerate(pairs)])
     box = JointBox(bounds[:, 0].copy(), bounds[:, 1].copy(), model.joint_types)
     if joint_limits is None:
         model.default_box = box
     return box
 
 
-def _model(robot, parameters, ccd: bool = False):
+def _model(robot, parameters: Any, ccd: bool = False):
     model = numeric_model(robot, parameters)
     names = ("T", "J", "frames") if ccd else ("T", "J")
     if hasattr(model, "resolve"):
@@ -228,74 +166,97 @@ def _model(robot, parameters, ccd: bool = False):
     if ccd:
         for i, kind in enumerate(model.joint_types, start=1):
             if kind not in ("r", "p"):
-                raise ValueError(
+                message = (
                     f"Unsupported joint type {kind!r} of joint {i}: CCD handles 'r' and 'p' joints"
                 )
+                raise UnsupportedRobotError(f"joint {i}", kind, "an 'r' or 'p' joint", message)
     return model
 
 
-def _start(q0, box: JointBox, guesses: Guesses, dof: int) -> np.ndarray:
+def _start(q0: Any, box: JointBox, guesses: Guesses, dof: int) -> np.ndarray:
     return guesses.draw(box) if q0 is None else box.project(_initial_guess(q0, dof))
 
 
 # ---------------------------------------------------------------------- solvers
 def solve_position_ik(
-    robot,
-    target_position,
-    q0=None,
-    joint_limits=None,
-    tol=1e-6,
-    max_iter=None,
-    method="lm",
-    damping=1.0,
-    damping_scale=0.5,
+    robot: Robot,
+    target_position: ArrayLike,
+    q0: ArrayLike | None = None,
+    joint_limits: Sequence[tuple[float, float]] | None = None,
+    tol: float = 1e-6,
+    max_iter: int | None = None,
+    method: str = "lm",
+    damping: float = 1.0,
+    damping_scale: float = 0.5,
     *,
-    parameters=None,
-    random_state=None,
-    step_tol=1e-12,
-    error_change_tol=1e-12,
-    stagnation_iterations=5,
-    restarts=0,
+    parameters: Mapping | None = None,
+    random_state: int | np.random.Generator | None = None,
+    step_tol: float = 1e-12,
+    error_change_tol: float = 1e-12,
+    stagnation_iterations: int = 5,
+    restarts: int = 0,
 ) -> IKSolution:
     """Joint values placing the tool origin at ``target_position`` (world frame, m).
 
-    ``method`` is ``"lm"`` (Levenberg-Marquardt, default), ``"newton"`` or ``"ccd"`` (cyclic
-    coordinate descent); convergence is ``||target - p(q)|| < tol``. ``q0=None`` draws a random
-    guess within the limits; ``restarts=k`` retries by the policy of the module docstring.
-    Returns an :class:`IKSolution`; it never raises for non-convergence.
+    Converged when ``||target - p(q)|| < tol``; never raises for non-convergence.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot, or a robot-like object with ``T``, ``J``, ``z(i)``, ``r_o(i)``.
+    target_position : array_like, shape (3,)
+        Target of the tool origin in the world frame, m.
+    q0 : array_like, shape (dof,), optional
+        Initial guess (rad or m), brought into the limits; ``None`` draws one at random.
+    tol : float
+        Position tolerance, m.
+    method, max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations
+        Algorithm, iteration limit, LM damping and stagnation rules (see the module docstring).
+    joint_limits, parameters, random_state, restarts
+        Limits, symbol values, seed of the random guesses and retries (module docstring).
+
+    Returns
+    -------
+    IKSolution
+
+    Raises
+    ------
+    ValueError
+        For an invalid target, guess, limit or option; ``TypeError`` for a wrong ``random_state``.
     """
-    method = _position_method(method)
-    settings = _settings(
-        method,
-        max_iter,
-        damping,
-        damping_scale,
-        step_tol,
-        error_change_tol,
-        stagnation_iterations,
-        MSG_STAGNATED_ERROR,
+    loop = (max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations)
+    settings = position_settings(method, tol, loop, restarts)
+    return _solve_position(
+        robot, target_position, q0, joint_limits, parameters, random_state, settings
     )
-    tol = _positive(tol, "tol")
-    restarts = _integer(restarts, "restarts", 0)
+
+
+def _solve_position(
+    robot, target_position, q0, joint_limits, parameters, random_state, settings: IKSettings
+) -> IKSolution:
     guesses = Guesses(random_state)
     target = _target_position(target_position)
-    model = _model(robot, parameters, ccd=method == "ccd")
+    model = _model(robot, parameters, ccd=settings.method == "ccd")
     box = _joint_box(joint_limits, model)
     q = _start(q0, box, guesses, model.dof)
+    kernel, polish = _position_kernels(model, settings.method)
+    task = model.position_task(target, settings.tolerances[0])
+    attempt = solve_with_restarts(kernel, polish, task, q, box, settings, guesses)
+    return _position_solution(model, target, attempt, settings.method)
+
+
+def _position_kernels(model, method: str) -> tuple[Kernel, Kernel | None]:
+    """The kernel of ``method`` and the one that polishes its restarts (none for CCD)."""
     if method == "ccd":
+        return functools.partial(cyclic_coordinate_descent, model), None
+    return (levenberg_marquardt if method == "lm" else newton), newton
 
-        def kernel(task, q, box, settings, give_up):
-            return cyclic_coordinate_descent(model, task, q, box, settings, give_up)
 
-        polish = None
-    else:
-        kernel, polish = levenberg_marquardt if method == "lm" else newton, newton
-    attempt = solve_with_restarts(
-        kernel, polish, model.position_task(target, tol), q, box, settings, restarts, guesses
-    )
+def _position_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> IKSolution:
+    """The result at ``attempt.q``, its residual recomputed there (``None`` if not finite)."""
     residual = (target - model.position(attempt.q)).tolist()
     error = math.hypot(*residual)
-    finite = math.isfinite(error)
+    finite = error < math.inf  # False for NaN too
     return IKSolution.from_solver(
         q=attempt.q.tolist(),
         converged=attempt.converged,
@@ -308,71 +269,83 @@ def solve_position_ik(
 
 
 def solve_pose_ik(
-    robot,
-    target,
-    q0=None,
+    robot: Robot,
+    target: ArrayLike,
+    q0: ArrayLike | None = None,
     *,
-    method="lm",
-    position_weight=1.0,
-    orientation_weight=1.0,
-    position_tol=1e-6,
-    orientation_tol=1e-6,
-    joint_limits=None,
-    parameters=None,
-    max_iter=None,
-    damping=1.0,
-    damping_scale=0.5,
-    random_state=None,
-    step_tol=1e-12,
-    error_change_tol=1e-12,
-    stagnation_iterations=5,
-    restarts=0,
+    method: str = "lm",
+    position_weight: float = 1.0,
+    orientation_weight: float = 1.0,
+    position_tol: float = 1e-6,
+    orientation_tol: float = 1e-6,
+    joint_limits: Sequence[tuple[float, float]] | None = None,
+    parameters: Mapping | None = None,
+    max_iter: int | None = None,
+    damping: float = 1.0,
+    damping_scale: float = 0.5,
+    random_state: int | np.random.Generator | None = None,
+    step_tol: float = 1e-12,
+    error_change_tol: float = 1e-12,
+    stagnation_iterations: int = 5,
+    restarts: int = 0,
 ) -> PoseIKSolution:
     """Joint values placing the tool frame at the 4x4 pose ``target`` (world frame).
 
     Newton or LM on ``r = [wp e_p; wo e_o]`` with ``e_p = p_t - p`` and ``e_o`` the rotation
     vector of ``R_t R^T`` (world axes); converged when ``||e_p|| <= position_tol`` and
-    ``||e_o|| <= orientation_tol`` (weights change the steps, not this test). ``restarts=k``
-    retries by the policy of the module docstring.
+    ``||e_o|| <= orientation_tol`` (weights change the steps, not this test).
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot, or a robot-like object with ``T`` and ``J``.
+    target : array_like, shape (4, 4)
+        Target pose of the tool in the world frame, a numeric transform in SE(3) (m).
+    q0 : array_like, shape (dof,), optional
+        Initial guess (rad or m), brought into the limits; ``None`` draws one at random.
+    position_weight, orientation_weight, position_tol, orientation_tol : float
+        Weights ``wp``, ``wo`` of the residual rows; tolerances in m and rad.
+    method, max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations
+        ``"lm"`` or ``"newton"``, iteration limit, LM damping, stagnation (module docstring).
+    joint_limits, parameters, random_state, restarts
+        Limits, symbol values, seed of the random guesses and retries (module docstring).
+
+    Returns
+    -------
+    PoseIKSolution
+
+    Raises
+    ------
+    ValueError
+        For an invalid target, guess, limit or option; ``TypeError`` for a wrong ``random_state``.
     """
-    method = _pose_method(method)
-    settings = _settings(
-        method,
-        max_iter,
-        damping,
-        damping_scale,
-        step_tol,
-        error_change_tol,
-        stagnation_iterations,
-        MSG_STAGNATED_POSE_ERROR,
-    )
-    weights = (
-        _positive(position_weight, "position_weight"),
-        _positive(orientation_weight, "orientation_weight"),
-    )
-    tolerances = (
-        _positive(position_tol, "position_tol"),
-        _positive(orientation_tol, "orientation_tol"),
-    )
-    restarts = _integer(restarts, "restarts", 0)
+    weights, tolerances = (position_weight, orientation_weight), (position_tol, orientation_tol)
+    loop = (max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations)
+    settings = pose_settings(method, weights, tolerances, loop, restarts)
+    return _solve_pose(robot, target, q0, joint_limits, parameters, random_state, settings)
+
+
+def _solve_pose(
+    robot, target, q0, joint_limits, parameters, random_state, settings: IKSettings
+) -> PoseIKSolution:
     guesses = Guesses(random_state)
     target = se3_array(target, "target")
     model = _model(robot, parameters)
     box = _joint_box(joint_limits, model)
     q = _start(q0, box, guesses, model.dof)
-    kernel = levenberg_marquardt if method == "lm" else newton
-    task = model.pose_task(target, weights, tolerances)
-    attempt = solve_with_restarts(kernel, newton, task, q, box, settings, restarts, guesses)
-    return _pose_solution(model, target, attempt, method)
+    kernel = levenberg_marquardt if settings.method == "lm" else newton
+    task = model.pose_task(target, settings.weights, settings.tolerances)
+    attempt = solve_with_restarts(kernel, newton, task, q, box, settings, guesses)
+    return _pose_solution(model, target, attempt, settings.method)
 
 
 def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> PoseIKSolution:
     """The result at ``attempt.q``: residuals and achieved pose recomputed there."""
-    import pinocchio as pin
+    from moro.adapters.pinocchio import rotation_log
 
     achieved = model.pose(attempt.q)
     position_residual = (target[:3, 3] - achieved[:3, 3]).tolist()
-    orientation_residual = pin.log3(target[:3, :3] @ achieved[:3, :3].T).tolist()
+    orientation_residual = rotation_log(target[:3, :3] @ achieved[:3, :3].T).tolist()
     position_error = math.hypot(*position_residual)
     orientation_error = math.hypot(*orientation_residual)
     fields = {
@@ -386,38 +359,41 @@ def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> 
         "orientation_residual": orientation_residual,
         "message": attempt.message,
     }
-    if not math.isfinite(position_error + orientation_error):  # let the checks report it
+    if not position_error + orientation_error < math.inf:  # NaN too: let the checks report it
         return PoseIKSolution(**fields, target_pose=target, achieved_pose=achieved)
     return PoseIKSolution.from_solver(**fields, _target_pose=target, _achieved_pose=achieved)
 
 
 # ---------------------------------------------------------------------- trajectories
-def _position_rows(target_positions) -> list[np.ndarray]:
+# TODO(checks): move to moro._model.checks (the entries of a sized sequence that is not a string)
+def _entries(value: Any, name: str, expected: str) -> list:
+    """The entries of ``value``: the rows of a SymPy matrix (a column's entries one by one)."""
+    if isinstance(value, str | bytes) or not hasattr(value, "__len__"):
+        raise InvalidValueError(name, value, expected, f"{name} must be {expected}, got {value!r}")
+    if getattr(value, "is_Matrix", False) and value.shape[1] != 1:
+        return [value.row(k) for k in range(value.shape[0])]
+    return list(value)
+
+
+def _position_rows(target_positions: Any) -> list[np.ndarray]:
     name = "target_positions"
-    if isinstance(target_positions, str) or not hasattr(target_positions, "__len__"):
-        raise ValueError(
-            f"{name} must be an (m, 3) array or a sequence of 3-element vectors, got {target_positions!r}"
-        )
-    shape = getattr(target_positions, "shape", None)
-    if shape is not None and len(shape) == 2 and getattr(target_positions, "is_Matrix", False):
-        if shape[1] == 1:
-            rows = list(target_positions)
-        else:
-            rows = [target_positions.row(k) for k in range(shape[0])]
-    else:
-        rows = list(target_positions)
+    expected = "an (m, 3) array or a sequence of 3-element vectors"
+    rows = _entries(target_positions, name, expected)
     if rows and all(np.ndim(row) == 0 for row in rows):
-        raise ValueError(
-            f"{name} must be a sequence of 3-element targets (an (m, 3) array), not a single 3-element "
-            f"vector; got {target_positions!r}; for one target use solve_position_ik"
+        message = (
+            f"{name} must be a sequence of 3-element targets (an (m, 3) array), not a single "
+            f"3-element vector; got {target_positions!r}; for one target use solve_position_ik"
         )
+        raise InvalidValueError(name, target_positions, expected, message)
     if not rows:
-        raise ValueError(f"{name} must hold at least one target, got none")
+        message = f"{name} must hold at least one target, got none"
+        raise InvalidValueError(name, target_positions, expected, message)
     return [_target_position(row, f"{name}[{k}]") for k, row in enumerate(rows)]
 
 
-def _pose_rows(target_poses) -> list[np.ndarray]:
+def _pose_rows(target_poses: Any) -> list[np.ndarray]:
     name = "target_poses"
+    expected = "a sequence of 4x4 poses (an (m, 4, 4) array)"
     try:
         single = (
             getattr(target_poses, "is_Matrix", False)
@@ -426,16 +402,29 @@ def _pose_rows(target_poses) -> list[np.ndarray]:
     except (TypeError, ValueError):  # ragged or symbolic: checked pose by pose below
         single = False
     if single:
-        raise ValueError(
-            f"{name} must be a sequence of 4x4 poses (an (m, 4, 4) array), not a single 4x4 pose"
-        )
+        message = f"{name} must be {expected}, not a single 4x4 pose"
+        raise InvalidValueError(name, target_poses, expected, message)
     try:
         rows = list(target_poses)
-    except TypeError as error:
-        raise ValueError(f"{name} must be a sequence of 4x4 poses, got {target_poses!r}") from error
+    except TypeError:
+        message = f"{name} must be {expected}, got {target_poses!r}"
+        raise InvalidValueError(name, target_poses, expected, message) from None
     if not rows:
-        raise ValueError(f"{name} must hold at least one pose, got none")
+        message = f"{name} must hold at least one pose, got none"
+        raise InvalidValueError(name, target_poses, expected, message)
     return [se3_array(row, f"{name}[{k}]") for k, row in enumerate(rows)]
+
+
+_NOT_FORWARDED = ("robot", "target_positions", "target_poses", "q0", "progress")
+
+
+def _point_options(arguments: dict[str, Any]) -> dict[str, Any]:
+    """The options of a trajectory call (its ``locals()`` on entry) passed on to each point's
+    solve: every option as given, by keyword, ``restarts`` only when non-zero."""
+    options = {name: value for name, value in arguments.items() if name not in _NOT_FORWARDED}
+    if options["restarts"] == 0:
+        del options["restarts"]
+    return options
 
 
 def _solve_sequence(solve, robot, target_keyword, targets, q0, result_class, options, progress):
@@ -447,9 +436,8 @@ def _solve_sequence(solve, robot, target_keyword, targets, q0, result_class, opt
     from moro._display.progress import ProgressBar
 
     if q0 is None:
-        raise ValueError(
-            "q0 is required: the initial guess of the first target (one value per joint)"
-        )
+        message = "q0 is required: the initial guess of the first target (one value per joint)"
+        raise InvalidValueError("q0", q0, "one value per joint", message)
     solutions, seed = [], q0
     with ProgressBar(len(targets), f"IK over {len(targets)} targets", progress) as bar:
         for k, target in enumerate(targets):
@@ -464,46 +452,55 @@ def _solve_sequence(solve, robot, target_keyword, targets, q0, result_class, opt
 
 
 def solve_position_trajectory(
-    robot,
-    target_positions,
-    q0,
+    robot: Robot,
+    target_positions: ArrayLike,
+    q0: ArrayLike,
     *,
-    parameters=None,
-    method="lm",
-    joint_limits=None,
-    tol=1e-6,
-    max_iter=None,
-    damping=1.0,
-    damping_scale=0.5,
-    random_state=None,
-    step_tol=1e-12,
-    error_change_tol=1e-12,
-    stagnation_iterations=5,
-    restarts=0,
+    parameters: Mapping | None = None,
+    method: str = "lm",
+    joint_limits: Sequence[tuple[float, float]] | None = None,
+    tol: float = 1e-6,
+    max_iter: int | None = None,
+    damping: float = 1.0,
+    damping_scale: float = 0.5,
+    random_state: int | np.random.Generator | None = None,
+    step_tol: float = 1e-12,
+    error_change_tol: float = 1e-12,
+    stagnation_iterations: int = 5,
+    restarts: int = 0,
     progress: bool = False,
 ) -> IKTrajectorySolution:
     """Solve ``target_positions`` ((m, 3), world frame, m) in order, each seeded by the last.
 
     Point 0 starts from ``q0``; each point calls this module's ``solve_position_ik`` (looked
     up at call time) with every option by keyword (``restarts`` only when non-zero).
-    ``progress=True`` shows a progress bar on standard error, one step per target.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot, as for :func:`solve_position_ik`.
+    target_positions : array_like, shape (m, 3)
+        Targets of the tool origin in the world frame, m; ``m >= 1``.
+    q0 : array_like, shape (dof,)
+        Initial guess of the first target (rad or m).
+    progress : bool
+        Show a progress bar on standard error, one step per target.
+    parameters, method, joint_limits, tol, max_iter, damping, damping_scale, random_state, \
+step_tol, error_change_tol, stagnation_iterations, restarts
+        Passed on to :func:`solve_position_ik`.
+
+    Returns
+    -------
+    IKTrajectorySolution
+        Solving stops at the first target that does not converge (the last entry).
+
+    Raises
+    ------
+    ValueError
+        For invalid targets, a missing ``q0`` or an option :func:`solve_position_ik` refuses.
     """
+    options = _point_options(locals())
     targets = _position_rows(target_positions)
-    options = {
-        "parameters": parameters,
-        "method": method,
-        "joint_limits": joint_limits,
-        "tol": tol,
-        "max_iter": max_iter,
-        "damping": damping,
-        "damping_scale": damping_scale,
-        "random_state": random_state,
-        "step_tol": step_tol,
-        "error_change_tol": error_change_tol,
-        "stagnation_iterations": stagnation_iterations,
-    }
-    if restarts != 0:
-        options["restarts"] = restarts
     return _solve_sequence(
         solve_position_ik,
         robot,
@@ -517,51 +514,58 @@ def solve_position_trajectory(
 
 
 def solve_pose_trajectory(
-    robot,
-    target_poses,
-    q0,
+    robot: Robot,
+    target_poses: ArrayLike,
+    q0: ArrayLike,
     *,
-    method="lm",
-    position_weight=1.0,
-    orientation_weight=1.0,
-    position_tol=1e-6,
-    orientation_tol=1e-6,
-    joint_limits=None,
-    parameters=None,
-    max_iter=None,
-    damping=1.0,
-    damping_scale=0.5,
-    random_state=None,
-    step_tol=1e-12,
-    error_change_tol=1e-12,
-    stagnation_iterations=5,
-    restarts=0,
+    method: str = "lm",
+    position_weight: float = 1.0,
+    orientation_weight: float = 1.0,
+    position_tol: float = 1e-6,
+    orientation_tol: float = 1e-6,
+    joint_limits: Sequence[tuple[float, float]] | None = None,
+    parameters: Mapping | None = None,
+    max_iter: int | None = None,
+    damping: float = 1.0,
+    damping_scale: float = 0.5,
+    random_state: int | np.random.Generator | None = None,
+    step_tol: float = 1e-12,
+    error_change_tol: float = 1e-12,
+    stagnation_iterations: int = 5,
+    restarts: int = 0,
     progress: bool = False,
 ) -> PoseIKTrajectorySolution:
     """Solve the 4x4 ``target_poses`` (world frame) in order, each seeded by the last solution.
 
-    Like :func:`solve_position_trajectory`, calling this module's ``solve_pose_ik``;
-    ``progress=True`` shows a progress bar on standard error, one step per pose.
+    Like :func:`solve_position_trajectory`, calling this module's ``solve_pose_ik``.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot, as for :func:`solve_pose_ik`.
+    target_poses : array_like, shape (m, 4, 4)
+        Target poses of the tool in the world frame (SE(3), m); ``m >= 1``.
+    q0 : array_like, shape (dof,)
+        Initial guess of the first pose (rad or m).
+    progress : bool
+        Show a progress bar on standard error, one step per pose.
+    method, position_weight, orientation_weight, position_tol, orientation_tol, joint_limits, \
+parameters, max_iter, damping, damping_scale, random_state, step_tol, error_change_tol, \
+stagnation_iterations, restarts
+        Passed on to :func:`solve_pose_ik`.
+
+    Returns
+    -------
+    PoseIKTrajectorySolution
+        Solving stops at the first pose that does not converge (the last entry).
+
+    Raises
+    ------
+    ValueError
+        For invalid poses, a missing ``q0`` or an option :func:`solve_pose_ik` refuses.
     """
+    options = _point_options(locals())
     targets = _pose_rows(target_poses)
-    options = {
-        "method": method,
-        "position_weight": position_weight,
-        "orientation_weight": orientation_weight,
-        "position_tol": position_tol,
-        "orientation_tol": orientation_tol,
-        "joint_limits": joint_limits,
-        "parameters": parameters,
-        "max_iter": max_iter,
-        "damping": damping,
-        "damping_scale": damping_scale,
-        "random_state": random_state,
-        "step_tol": step_tol,
-        "error_change_tol": error_change_tol,
-        "stagnation_iterations": stagnation_iterations,
-    }
-    if restarts != 0:
-        options["restarts"] = restarts
     return _solve_sequence(
         solve_pose_ik, robot, "target", targets, q0, PoseIKTrajectorySolution, options, progress
     )

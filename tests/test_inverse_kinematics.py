@@ -918,10 +918,11 @@ def test_restarts_help_and_zero_restarts_is_the_plain_solve(monkeypatch):
 
 
 def test_attempts_before_a_restart_give_up_early():
+    from moro._ik.settings import pose_settings
     from moro._ik.solvers import GIVE_UP_FACTOR, GIVE_UP_ITERATIONS, GIVE_UP_WINDOW, _StopRules
-    from moro.inverse_kinematics import _settings
 
-    settings = _settings("lm", None, 1.0, 0.5, 0.0, 1e-12, 5, ik.MSG_STAGNATED_POSE_ERROR)
+    settings = pose_settings("lm", (1.0, 1.0), (1e-6, 1e-6), (None, 1.0, 0.5, 0.0, 1e-12, 5), 0)
+    assert settings.stagnation_message == ik.MSG_STAGNATED_POSE_ERROR
     assert (GIVE_UP_WINDOW, GIVE_UP_FACTOR, GIVE_UP_ITERATIONS) == (4, 1.5, 40)
 
     def stops(errors, give_up=True):

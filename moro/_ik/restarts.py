@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
+from typing import Any
 
 import numpy as np
 
-from moro._ik.solvers import Attempt, JointBox, Settings
+from moro._ik.settings import IKSettings, random_state
+from moro._ik.solvers import Attempt, JointBox, Kernel, Task
+from moro._model.checks import random_generator
 
 POLISH_BELOW = 1e-2  # an attempt ending below this error (not converged) is polished
 POLISH_ITERATIONS = 10
@@ -26,21 +28,12 @@ RESTART_DAMPING = 0.1  # restart attempts and probes of LM start at damping * RE
 class Guesses:
     """Random initial guesses from ``numpy.random.default_rng(random_state)``, made on first use."""
 
-    def __init__(self, random_state):
-        if isinstance(random_state, (bool, np.bool_)):
-            message = f"random_state must be None, an int or a numpy.random.Generator, got {random_state!r}"
-            raise ValueError(message)
-        if random_state is not None and not isinstance(
-            random_state, (numbers.Integral, np.random.Generator)
-        ):
-            raise TypeError(
-                f"random_state must be None, an int or a numpy.random.Generator, got {type(random_state).__name__}"
-            )
-        self._state, self._rng = random_state, None
+    def __init__(self, seed: Any) -> None:
+        self._state, self._rng = random_state(seed), None
 
     def _generator(self) -> np.random.Generator:
         if self._rng is None:
-            self._rng = np.random.default_rng(self._state)
+            self._rng = random_generator(self._state)
         return self._rng
 
     def draw(self, box: JointBox) -> np.ndarray:
@@ -48,11 +41,11 @@ class Guesses:
         return box.sample(self._generator())
 
     def draw_many(self, box: JointBox, count: int) -> np.ndarray:
-        """``count`` guesses, ``(count, dof)``: the same numbers as ``count`` calls of :meth:`draw`."""
+        """``count`` guesses, ``(count, dof)``: the numbers of ``count`` calls of :meth:`draw`."""
         return box.sample_many(self._generator(), count)
 
 
-def _closest(task, guesses: np.ndarray, count: int) -> list[np.ndarray]:
+def _closest(task: Task, guesses: np.ndarray, count: int) -> list[np.ndarray]:
     """The ``count`` guesses whose tool position is nearest to the task's target position."""
     distances = task.position_distances(guesses)
     order = np.argsort(np.where(np.isfinite(distances), distances, np.inf), kind="stable")
@@ -62,14 +55,18 @@ def _closest(task, guesses: np.ndarray, count: int) -> list[np.ndarray]:
 class _Run:
     """One solve with restarts: the best attempt so far and the iterations spent."""
 
-    def __init__(self, kernel, task, box: JointBox, settings: Settings):
+    def __init__(self, kernel: Kernel, task: Task, box: JointBox, settings: IKSettings) -> None:
         self.kernel, self.task, self.box = kernel, task, box
         self.settings = settings
-        self.restart_settings = settings._replace(damping=settings.damping * RESTART_DAMPING)
+        self.restart_settings = dataclasses.replace(
+            settings, damping=settings.damping * RESTART_DAMPING
+        )
         self.best: Attempt | None = None
         self.total = 0
 
-    def attempt(self, kernel, q, settings: Settings, give_up: bool) -> Attempt | None:
+    def attempt(
+        self, kernel: Kernel, q: np.ndarray, settings: IKSettings, give_up: bool
+    ) -> Attempt | None:
         """Run ``kernel`` from ``q``; ``None`` when the model is not finite at ``q``."""
         try:
             attempt = kernel(self.task, q, self.box, settings, give_up)
@@ -83,8 +80,8 @@ class _Run:
 
     def probe_seed(self, guesses: Guesses) -> np.ndarray | None:
         """Where the best of the probes ended (``None`` if a probe converged or none ran)."""
-        settings = self.restart_settings._replace(
-            max_iter=min(PROBE_ITERATIONS, self.settings.max_iter)
+        settings = dataclasses.replace(
+            self.restart_settings, max_iter=min(PROBE_ITERATIONS, self.settings.max_iter)
         )
         seed, error = None, math.inf
         for guess in _closest(self.task, guesses.draw_many(self.box, PROBE_GUESSES), PROBES):
@@ -99,21 +96,21 @@ class _Run:
 
 
 def solve_with_restarts(
-    kernel,
-    polish,
-    task,
+    kernel: Kernel,
+    polish: Kernel | None,
+    task: Task,
     q: np.ndarray,
     box: JointBox,
-    settings: Settings,
-    restarts: int,
+    settings: IKSettings,
     guesses: Guesses,
 ) -> Attempt:
-    """The first attempt from ``q``, then up to ``restarts`` more by the policy of this module.
+    """The first attempt from ``q``, then up to ``settings.restarts`` more by this module's policy.
 
     ``polish`` is the Newton kernel for LM and Newton solves, ``None`` for CCD. Overflow and
     invalid operations are reported through the result's message, so NumPy's warnings are
     silenced. ``ValueError`` only if the model is not finite at ``q``.
     """
+    restarts = settings.restarts
     with np.errstate(all="ignore"):
         first = kernel(task, q, box, settings, restarts > 0)
         if restarts == 0 or first.converged:
@@ -121,7 +118,9 @@ def solve_with_restarts(
         run = _Run(kernel, task, box, settings)
         run.best, run.total = first, first.iterations
         last, polishes = first, 0  # last: the latest attempt that was not a polish
-        polish_settings = settings._replace(max_iter=min(POLISH_ITERATIONS, settings.max_iter))
+        polish_settings = dataclasses.replace(
+            settings, max_iter=min(POLISH_ITERATIONS, settings.max_iter)
+        )
         for restart in range(1, restarts + 1):
             give_up = restart < restarts
             if (

@@ -10,8 +10,9 @@ non-finite evaluation at the initial guess.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -24,22 +25,22 @@ from moro._ik.results import (
     MSG_NUMERICAL_UPDATE,
     MSG_STAGNATED_STEP,
 )
+from moro._ik.settings import IKSettings
+from moro._model.checks import is_finite
+from moro.errors import InvalidValueError
 
 TWO_PI = 2.0 * math.pi
 _INF = math.inf
 _SAMPLING_SPAN = {"r": TWO_PI, "p": 2.0}  # width of the random-guess interval of an unbounded joint
 
 
-class Settings(NamedTuple):
-    """Validated solver options (see ``solve_position_ik``)."""
+class Task(Protocol):
+    """What the kernels ask of a task (:mod:`moro._ik.tasks`): the residual, its norm and the
+    convergence test at ``q``, then the Jacobian of the residual at the ``q`` last evaluated."""
 
-    max_iter: int
-    damping: float
-    damping_scale: float
-    step_tol: float
-    error_change_tol: float
-    stagnation_iterations: int
-    stagnation_message: str
+    def evaluate(self, q: np.ndarray) -> tuple[np.ndarray, float, bool]: ...
+
+    def jacobian(self) -> np.ndarray: ...
 
 
 @dataclass
@@ -51,6 +52,9 @@ class Attempt:
     iterations: int
     message: str
     error: float
+
+
+Kernel = Callable[[Task, np.ndarray, "JointBox", IKSettings, bool], Attempt]
 
 
 def _wrapped(value: float, lower: float, upper: float) -> float | None:
@@ -69,7 +73,7 @@ class JointBox:
     one fits (the representative nearest to the value); anything still outside is clipped.
     """
 
-    def __init__(self, lower: np.ndarray, upper: np.ndarray, joint_types: list[str]):
+    def __init__(self, lower: np.ndarray, upper: np.ndarray, joint_types: list[str]) -> None:
         self.lower, self.upper = lower, upper
         revolute = np.array([kind == "r" for kind in joint_types], dtype=bool)
         self.revolute = revolute
@@ -154,7 +158,7 @@ class _StopRules:
         "steps",
     )
 
-    def __init__(self, settings: Settings, lm: bool, give_up: bool, start_error: float):
+    def __init__(self, settings: IKSettings, lm: bool, give_up: bool, start_error: float) -> None:
         self.lm, self.give_up = lm, give_up
         self.step_tol, self.error_change_tol = settings.step_tol, settings.error_change_tol
         self.stagnation_iterations, self.max_iter = (
@@ -194,18 +198,21 @@ class _StopRules:
         return None
 
 
-def _initial(task, q: np.ndarray, needs_jacobian: bool = True):
-    """Residual, error, convergence and Jacobian at the initial guess (``ValueError`` if not finite)."""
+def _initial(task: Task, q: np.ndarray, needs_jacobian: bool = True) -> tuple:
+    """Residual, error, convergence and Jacobian at the initial guess.
+
+    Raises :class:`~moro.errors.InvalidValueError` when they are not finite there.
+    """
     r, error, converged = task.evaluate(q)
     if not math.isfinite(error):
-        raise ValueError(
-            f"the forward kinematics at the initial guess q0 = {q.tolist()} is not finite"
-        )
+        message = f"the forward kinematics at the initial guess q0 = {q.tolist()} is not finite"
+        raise InvalidValueError("q0", q.tolist(), "a guess with finite kinematics", message)
     if converged or not needs_jacobian:
         return r, error, converged, None
     J = task.jacobian()
-    if not math.isfinite(J.sum()) and not np.isfinite(J).all():  # the sum may overflow
-        raise ValueError(f"the Jacobian at the initial guess q0 = {q.tolist()} is not finite")
+    if not is_finite(J):
+        message = f"the Jacobian at the initial guess q0 = {q.tolist()} is not finite"
+        raise InvalidValueError("q0", q.tolist(), "a guess with a finite Jacobian", message)
     return r, error, converged, J
 
 
@@ -240,7 +247,7 @@ def _bad_gradient_message(J: np.ndarray, JtJ: np.ndarray, g: np.ndarray) -> str 
 
 
 def levenberg_marquardt(
-    task, q: np.ndarray, box: JointBox, settings: Settings, give_up: bool = False
+    task: Task, q: np.ndarray, box: JointBox, settings: IKSettings, give_up: bool = False
 ) -> Attempt:
     """LM: ``dq = (J^T J + lambda^2 I)^-1 J^T r``; accept iff the error strictly drops.
 
@@ -298,7 +305,7 @@ def levenberg_marquardt(
 
 
 def newton(
-    task, q: np.ndarray, box: JointBox, settings: Settings, give_up: bool = False
+    task: Task, q: np.ndarray, box: JointBox, settings: IKSettings, give_up: bool = False
 ) -> Attempt:
     """Newton-Raphson: ``dq = solve(J, r)`` for square ``J`` (pinv if singular), else ``pinv(J) r``.
 
@@ -352,7 +359,12 @@ def _rotation_towards(axis, origin, p, target) -> float | None:
 
 
 def cyclic_coordinate_descent(
-    model, task, q: np.ndarray, box: JointBox, settings: Settings, give_up: bool = False
+    model: Any,
+    task: Task,
+    q: np.ndarray,
+    box: JointBox,
+    settings: IKSettings,
+    give_up: bool = False,
 ) -> Attempt:
     """CCD: one iteration sweeps joints n..1, each update wrapped/clipped at once.
 

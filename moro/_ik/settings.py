@@ -1,0 +1,185 @@
+"""The options shared by the inverse-kinematics entry points, checked once into IKSettings.
+
+Tolerances are in m (position) and rad (orientation); weights are dimensionless factors of the
+residual rows; iteration counts are ints. Every option error is a ``ValueError``
+(:class:`~moro.errors.InvalidValueError`), wrong types included, as the IK contract requires.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from moro._ik.results import (
+    MSG_STAGNATED_ERROR,
+    MSG_STAGNATED_POSE_ERROR,
+    POSE_METHODS,
+    POSITION_METHODS,
+)
+from moro._model.checks import choice, integer, positive_number, real_number
+from moro.errors import InvalidTypeError, InvalidValueError
+
+DEFAULT_MAX_ITER = {"newton": 100, "lm": 100, "ccd": 500}  # max_iter=None
+
+
+@dataclass(frozen=True)
+class IKSettings:
+    """Validated options of one solve: method, iteration limit, damping, stopping rules.
+
+    ``tolerances`` is ``(tol,)`` (m) for a position solve and ``(position_tol,
+    orientation_tol)`` (m, rad) for a pose solve; ``weights`` is ``None`` or ``(position_weight,
+    orientation_weight)``. ``stagnation_message`` is the message constant of a stalled error.
+    """
+
+    method: str
+    max_iter: int
+    damping: float
+    damping_scale: float
+    step_tol: float
+    error_change_tol: float
+    stagnation_iterations: int
+    tolerances: tuple[float, ...]
+    weights: tuple[float, float] | None
+    stagnation_message: str
+    restarts: int
+
+
+def position_settings(method: Any, tol: Any, loop: tuple, restarts: Any) -> IKSettings:
+    """The options of ``solve_position_ik`` checked into settings.
+
+    ``loop`` is ``(max_iter, damping, damping_scale, step_tol, error_change_tol,
+    stagnation_iterations)``, the options of the iteration loop every solve shares.
+
+    Raises
+    ------
+    InvalidValueError
+        Naming the first option that is of the wrong type or out of range.
+    """
+    method = _position_method(method)
+    return IKSettings(
+        method,
+        *_loop_options(method, *loop),
+        tolerances=(_positive(tol, "tol"),),
+        weights=None,
+        stagnation_message=MSG_STAGNATED_ERROR,
+        restarts=_count(restarts, "restarts", 0),
+    )
+
+
+def pose_settings(
+    method: Any, weights: tuple, tolerances: tuple, loop: tuple, restarts: Any
+) -> IKSettings:
+    """The options of ``solve_pose_ik`` checked into settings.
+
+    ``weights`` is ``(position_weight, orientation_weight)``, ``tolerances`` is
+    ``(position_tol, orientation_tol)``, ``loop`` as for :func:`position_settings`.
+
+    Raises
+    ------
+    InvalidValueError
+        Naming the first option that is of the wrong type or out of range.
+    """
+    method = _pose_method(method)
+    (position_weight, orientation_weight), (position_tol, orientation_tol) = weights, tolerances
+    return IKSettings(
+        method,
+        *_loop_options(method, *loop),
+        weights=(
+            _positive(position_weight, "position_weight"),
+            _positive(orientation_weight, "orientation_weight"),
+        ),
+        tolerances=(
+            _positive(position_tol, "position_tol"),
+            _positive(orientation_tol, "orientation_tol"),
+        ),
+        stagnation_message=MSG_STAGNATED_POSE_ERROR,
+        restarts=_count(restarts, "restarts", 0),
+    )
+
+
+def _loop_options(
+    method: str,
+    max_iter: Any,
+    damping: Any,
+    damping_scale: Any,
+    step_tol: Any,
+    error_change_tol: Any,
+    stagnation_iterations: Any,
+) -> tuple[int, float, float, float, float, int]:
+    """The damping and stopping options shared by position and pose solves, checked, in the
+    order of the :class:`IKSettings` fields from ``max_iter`` to ``stagnation_iterations``."""
+    scale = _fraction(damping_scale, "damping_scale")
+    return (
+        DEFAULT_MAX_ITER[method] if max_iter is None else _count(max_iter, "max_iter", 1),
+        _positive(damping, "damping"),
+        scale,
+        _positive(step_tol, "step_tol", allow_zero=True),
+        _positive(error_change_tol, "error_change_tol", allow_zero=True),
+        _count(stagnation_iterations, "stagnation_iterations", 1),
+    )
+
+
+def _positive(value: Any, name: str, allow_zero: bool = False) -> float:
+    return positive_number(value, name, allow_zero=allow_zero, wrong_type=InvalidValueError)
+
+
+def _count(value: Any, name: str, minimum: int) -> int:
+    return integer(value, name, minimum=minimum, wrong_type=InvalidValueError)
+
+
+# TODO(checks): move to moro._model.checks (a real number in an open interval)
+def _fraction(value: Any, name: str) -> float:
+    """``value`` as a float with ``0 < value < 1``."""
+    number = real_number(value, name, finite=False, wrong_type=InvalidValueError)
+    if not 0 < number < 1:
+        message = f"{name} must satisfy 0 < {name} < 1, got {value!r}"
+        raise InvalidValueError(name, value, f"a number with 0 < {name} < 1", message)
+    return number
+
+
+def _position_method(method: Any) -> str:
+    """``"newton"``, ``"lm"`` or ``"ccd"`` (any case, stripped)."""
+    try:
+        return choice(method, "method", POSITION_METHODS, wrong_type=InvalidValueError)
+    except InvalidValueError as error:
+        message = f"Unknown method {method!r}: expected 'newton', 'lm', or 'ccd'"
+        raise InvalidValueError("method", method, error.expected, message) from None
+
+
+def _pose_method(method: Any) -> str:
+    """``"newton"`` or ``"lm"``; ``"ccd"`` is refused as position-only."""
+    try:
+        key = choice(method, "method", POSITION_METHODS, wrong_type=InvalidValueError)
+    except InvalidValueError:
+        key = None
+    if key == "ccd":
+        message = "CCD is position-only: solve_pose_ik takes method 'lm' or 'newton'"
+        raise InvalidValueError("method", method, "'lm' or 'newton'", message)
+    if key not in POSE_METHODS:
+        message = f"Unknown method {method!r}: solve_pose_ik takes 'lm' or 'newton'"
+        raise InvalidValueError("method", method, "'lm' or 'newton'", message)
+    return key
+
+
+# TODO(checks): move to moro._model.checks (random_generator's check without the generator)
+def random_state(value: Any, name: str = "random_state") -> Any:
+    """``value`` when it is ``None``, an integer or a ``numpy.random.Generator``.
+
+    Raises
+    ------
+    InvalidValueError
+        For a bool.
+    InvalidTypeError
+        For any other kind of object.
+    """
+    expected = "None, an int or a numpy.random.Generator"
+    if value is None or isinstance(value, np.random.Generator):
+        return value
+    if isinstance(value, bool | np.bool_):
+        raise InvalidValueError(name, value, expected)
+    if not isinstance(value, numbers.Integral):
+        raise InvalidTypeError(name, value, expected)
+    return value
