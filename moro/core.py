@@ -53,7 +53,7 @@ def _joint_index_set(values: Any, dof: int, name: str) -> tuple[int, ...]:
     """Sorted distinct 1-based joint indices."""  # TODO(checks): move to moro._model.checks
     if isinstance(values, str | bytes) or not isinstance(values, Iterable):
         raise InvalidTypeError(name, values, "a sequence of 1-based joint indices")
-    return tuple(sorted({checks.index(j, dof, "joint") for j in values}))
+    return tuple(sorted({checks.index(j, dof, f"{name}: joint") for j in values}))
 
 
 class Robot:

@@ -9,10 +9,13 @@ of time such as ``q_1(t)``) with coefficient 1, plus a constant offset ``c`` fre
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
-from sympy import Basic, Expr, Symbol, nan, oo, sympify, zoo
+from sympy import Basic, Expr, Symbol
 from sympy.core.function import AppliedUndef
-from sympy.core.sympify import SympifyError
+
+from moro._model import checks
+from moro.errors import InvalidTypeError, InvalidValueError
 
 JOINT_TYPES = ("r", "p")
 DH_ENTRY_NAMES = ("a", "alpha", "d", "theta")
@@ -45,31 +48,29 @@ class DHRow:
         return getattr(self, self.variable_entry_name) - self.variable
 
 
-def normalise_joint_type(value) -> str:
+def normalise_joint_type(value: Any) -> str:
     """``str(value).strip().lower()``, which must be ``"r"`` or ``"p"``."""
     joint_type = str(value).strip().lower()
     if joint_type not in JOINT_TYPES:
-        raise ValueError(
-            f"Invalid joint type {str(value)!r}: expected 'r' (revolute) or 'p' (prismatic)"
+        raise InvalidValueError(
+            "joint_type",
+            value,
+            "'r' (revolute) or 'p' (prismatic)",
+            f"Invalid joint type {str(value)!r}: expected 'r' (revolute) or 'p' (prismatic)",
         )
     return joint_type
 
 
-def to_expression(value, what: str) -> Expr:
-    """``value`` as a scalar SymPy expression; ``what`` names it in the error message."""
-    if isinstance(value, str):
-        raise TypeError(f"{what} must be a number or a SymPy expression, got the string {value!r}")
+def dh_entry(value: Any, what: str) -> Expr:
+    """``value`` as a finite real scalar expression (:func:`moro._model.checks.real_expression`);
+    a wrong kind of object is named with its type (``NoneType``, ``list``)."""
     try:
-        expression = sympify(value, strict=True)
-    except (SympifyError, TypeError) as error:
-        raise TypeError(
-            f"{what} must be a number or a SymPy expression, got {type(value).__name__}"
-        ) from error
-    if not isinstance(expression, Expr) or getattr(expression, "is_Matrix", False):
-        raise TypeError(f"{what} must be a scalar expression, got {type(value).__name__}")
-    if expression.has(nan, oo, -oo, zoo) or (expression.is_Float and not expression.is_finite):
-        raise ValueError(f"{what} must be finite, got {expression}")
-    return expression
+        return checks.real_expression(value, what)
+    except InvalidTypeError as error:
+        # TODO(checks): move to moro._model.checks (real_expression could name the type itself)
+        raise InvalidTypeError(
+            what, value, error.expected, f"{error} ({type(value).__name__})"
+        ) from None
 
 
 def variable_candidates(expression: Basic) -> set[Expr]:
@@ -85,12 +86,17 @@ def variable_candidates(expression: Basic) -> set[Expr]:
 
 
 def _joint_variable(entry: Expr, row_number: int, entry_name: str, joint_type: str) -> Expr:
-    """The joint variable ``v`` of ``entry = v + c``; raises ``ValueError`` otherwise."""
+    """The joint variable ``v`` of ``entry = v + c``; raises ``InvalidValueError`` otherwise."""
     kind = "revolute" if joint_type == "r" else "prismatic"
     where = f"row {row_number}: the {entry_name} entry of a {kind} joint"
+
+    def refused(message: str) -> InvalidValueError:
+        expected = "a joint variable plus a constant offset"
+        return InvalidValueError(f"row {row_number}: {entry_name}", entry, expected, message)
+
     candidates = variable_candidates(entry)
     if not candidates:
-        raise ValueError(
+        raise refused(
             f"{where} must hold a joint variable (a Symbol or a function of t), got {entry}"
         )
     unit = [v for v in candidates if entry.diff(v) == 1]
@@ -99,40 +105,51 @@ def _joint_variable(entry: Expr, row_number: int, entry_name: str, joint_type: s
             (v,) = candidates
             slope = entry.diff(v)
             if slope.has(v):
-                raise ValueError(
-                    f"{where} uses its joint variable {v} non-linearly in {entry}; expected {v} + constant"
+                raise refused(
+                    f"{where} uses its joint variable {v} non-linearly in {entry}; "
+                    f"expected {v} + constant"
                 )
-            raise ValueError(
-                f"{where} has its joint variable {v} with coefficient {slope}; expected coefficient 1"
+            raise refused(
+                f"{where} has its joint variable {v} with coefficient {slope}; "
+                "expected coefficient 1"
             )
         names = ", ".join(sorted(str(v) for v in candidates))
-        raise ValueError(
+        raise refused(
             f"{where} is ambiguous: {entry} holds {names}; expected one joint variable plus a "
             "constant offset free of symbols"
         )
     (variable,) = unit
     offset = entry - variable
     if offset.free_symbols or offset.atoms(AppliedUndef):
-        raise ValueError(
-            f"{where} has the joint variable {variable} with the offset {offset}; the offset must be "
-            "a constant free of symbols (put symbolic geometry in the other entries)"
+        raise refused(
+            f"{where} has the joint variable {variable} with the offset {offset}; the offset must "
+            "be a constant free of symbols (put symbolic geometry in the other entries)"
         )
     return variable
 
 
-def parse_row(row, row_number: int) -> DHRow:
+def parse_row(row: Any, row_number: int) -> DHRow:
     """Validate one DH row (``row_number`` is 1-based) and return its :class:`DHRow`."""
-    if not isinstance(row, (list, tuple)):
-        raise ValueError(f"row {row_number} must be a list or tuple, got {type(row).__name__}")
+    where = f"row {row_number}"
+    # TODO(checks): move to moro._model.checks (a list or tuple of a given length)
+    if not isinstance(row, list | tuple):
+        raise InvalidValueError(
+            where,
+            row,
+            "a list or tuple",
+            f"{where} must be a list or tuple, got {type(row).__name__}",
+        )
     if len(row) not in (4, 5):
-        raise ValueError(
-            f"row {row_number} must have exactly 4 or 5 entries (a, alpha, d, theta[, joint_type]), "
-            f"got {len(row)}"
+        raise InvalidValueError(
+            where,
+            row,
+            "exactly 4 or 5 entries",
+            f"{where} must have exactly 4 or 5 entries (a, alpha, d, theta[, joint_type]), "
+            f"got {len(row)}",
         )
     joint_type = normalise_joint_type(row[4]) if len(row) == 5 else "r"
     a, alpha, d, theta = (
-        to_expression(value, f"row {row_number}: {name}")
-        for value, name in zip(row[:4], DH_ENTRY_NAMES)
+        dh_entry(value, f"row {row_number}: {name}") for value, name in zip(row[:4], DH_ENTRY_NAMES)
     )
     entry_name = "theta" if joint_type == "r" else "d"
     variable = _joint_variable(
@@ -141,18 +158,24 @@ def parse_row(row, row_number: int) -> DHRow:
     return DHRow(a, alpha, d, theta, joint_type, variable)
 
 
-def parse_rows(rows) -> list[DHRow]:
+def parse_rows(rows: Any) -> list[DHRow]:
     """Validate all rows: each has one joint variable, used nowhere else in the table."""
     if len(rows) == 0:
-        raise ValueError(
-            "Robot needs at least one DH parameter row (a, alpha, d, theta[, joint_type])"
+        raise InvalidValueError(
+            "rows",
+            rows,
+            "at least one row",
+            "Robot needs at least one DH parameter row (a, alpha, d, theta[, joint_type])",
         )
     parsed = [parse_row(row, k) for k, row in enumerate(rows, start=1)]
     owner = {}
     for k, row in enumerate(parsed, start=1):
         if row.variable in owner:
-            raise ValueError(
-                f"joint variable {row.variable} is used by rows {owner[row.variable]} and {k}"
+            raise InvalidValueError(
+                f"row {k}",
+                row.variable,
+                "a joint variable of its own",
+                f"joint variable {row.variable} is used by rows {owner[row.variable]} and {k}",
             )
         owner[row.variable] = k
     for k, row in enumerate(parsed, start=1):
@@ -160,8 +183,11 @@ def parse_rows(rows) -> list[DHRow]:
             if name == row.variable_entry_name:
                 continue
             for variable in variable_candidates(entry) & owner.keys():
-                raise ValueError(
+                raise InvalidValueError(
+                    f"row {k}: {name}",
+                    entry,
+                    "no joint variable",
                     f"row {k}: the {name} entry uses {variable}, the joint variable of row "
-                    f"{owner[variable]}; geometry entries must not depend on joint variables"
+                    f"{owner[variable]}; geometry entries must not depend on joint variables",
                 )
     return parsed

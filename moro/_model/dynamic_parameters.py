@@ -8,11 +8,13 @@ Generated symbols are ``real=True`` (``m_i`` equals ``moro.abc.m<i>``).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from sympy import ImmutableMatrix, Matrix, Symbol, diag
 
-from moro._model.checks import three_vector
-from moro._model.dh_rows import to_expression
+from moro._model import checks
+from moro.errors import InvalidTypeError, InvalidValueError
 
 EXPLICIT = "explicit"
 NOT_SET = "NOT SET"
@@ -28,14 +30,28 @@ def generated_inertia(i: int) -> ImmutableMatrix:
     return ImmutableMatrix(diag(*(Symbol(f"I_{{{a}_{i}{a}_{i}}}", real=True) for a in "xyz")))
 
 
-def _sequence(values, name: str) -> list:
-    """``values`` as a list, or a ``TypeError`` naming ``name`` when it is not a sequence."""
+def _per_link(values: Any, name: str, dof: int, count: str) -> list:
+    """``values`` as a list of ``dof`` entries; ``count`` names them in the length error."""
+    # TODO(checks): move to moro._model.checks (a sequence of one entry per link)
     if isinstance(values, str) or not hasattr(values, "__iter__"):
-        raise TypeError(f"{name} must be a sequence with one entry per link, got {values!r}")
-    return list(values)
+        raise InvalidTypeError(
+            name,
+            values,
+            "a sequence with one entry per link",
+            f"{name} must be a sequence with one entry per link, got {values!r}",
+        )
+    values = list(values)
+    if len(values) != dof:
+        raise InvalidValueError(
+            name,
+            len(values),
+            f"{dof} entries",
+            f"Number of {count} must equal the DOF ({dof}), got {len(values)}",
+        )
+    return values
 
 
-def _shape(value) -> str:
+def _shape(value: Any) -> str:
     """The NumPy shape of ``value`` for an error message (``"ragged"`` when it has none)."""
     try:
         return str(np.shape(value))
@@ -43,10 +59,41 @@ def _shape(value) -> str:
         return "ragged"
 
 
-class DynamicParameters:
-    """Validated storage of the dynamic parameters, with where each one came from."""
+def _inertia_tensor(tensor: Any, link: int) -> ImmutableMatrix:
+    """:func:`moro._model.checks.inertia_tensor`, with two departures the contract needs.
 
-    def __init__(self, dof: int):
+    A value that is no matrix at all is refused as a ``ValueError`` giving its shape, and the
+    triangle inequality of the principal moments is not enforced: planar models
+    (``diag(0, 0, Izz)``) and published data (Puma 560 links 1 and 3, Armstrong et al. 1986)
+    violate it and must keep working. Symmetry and positive semi-definiteness are enforced.
+    """
+    # TODO(checks): move to moro._model.checks (shape message; a switch for the triangle test)
+    try:
+        return checks.inertia_tensor(tensor, link)
+    except InvalidTypeError as error:
+        raise InvalidValueError(
+            error.argument,
+            tensor,
+            "a 3x3 matrix",
+            f"inertia tensor of link {link} must be a 3x3 matrix, got shape {_shape(tensor)}: "
+            f"{tensor!r}",
+        ) from error
+    except InvalidValueError as error:
+        if "triangle inequality" not in error.expected:
+            raise
+        return ImmutableMatrix(Matrix(tensor))
+
+
+class DynamicParameters:
+    """Checked storage of the dynamic parameters, with where each one came from.
+
+    Parameters
+    ----------
+    dof : int
+        Number of links.
+    """
+
+    def __init__(self, dof: int) -> None:
         self.dof = dof
         self._masses: tuple | None = None
         self._cm_positions: tuple | None = None
@@ -62,94 +109,93 @@ class DynamicParameters:
     # masses
     @property
     def masses(self) -> list:
+        """Link masses (kg), a new list; ``InvalidValueError`` while not set."""
         if self._masses is None:
-            raise ValueError(
-                "masses are not defined: set robot.masses (a sequence of numbers or symbols, or None)"
+            raise InvalidValueError(
+                "masses",
+                None,
+                "set",
+                "masses are not defined: set robot.masses (a sequence of numbers or symbols, or "
+                "None)",
             )
         return list(self._masses)
 
-    def set_masses(self, masses) -> None:
+    def set_masses(self, masses: Any) -> None:
+        """``dof`` masses (finite, real, ``>= 0`` when numeric), or ``None`` for ``m_1 .. m_n``."""
         if masses is None:
-            self._masses, self.sources["masses"] = (
-                tuple(generated_masses(self.dof)),
-                "assumed (symbolic m_i)",
-            )
+            self._masses = tuple(generated_masses(self.dof))
+            self.sources["masses"] = "assumed (symbolic m_i)"
             return
-        values = [
-            to_expression(m, f"mass of link {k}")
-            for k, m in enumerate(_sequence(masses, "masses"), start=1)
-        ]
-        if len(values) != self.dof:
-            raise ValueError(f"Number of masses must equal the DOF ({self.dof}), got {len(values)}")
-        self._masses, self.sources["masses"] = tuple(values), EXPLICIT
+        values = _per_link(masses, "masses", self.dof, "masses")
+        self._masses = tuple(checks.link_mass(m, k) for k, m in enumerate(values, start=1))
+        self.sources["masses"] = EXPLICIT
 
     # centres of mass
     @property
     def cm_positions(self) -> list[Matrix]:
+        """Centre of mass of each link, 3x1 in frame {i} (fresh copies)."""
         if self._cm_positions is None:
-            raise ValueError("Center of mass positions are not defined: set robot.cm_positions")
+            raise InvalidValueError(
+                "cm_positions",
+                None,
+                "set",
+                "Center of mass positions are not defined: set robot.cm_positions",
+            )
         return [Matrix(p) for p in self._cm_positions]
 
-    def set_cm_positions(self, positions) -> None:
-        positions = _sequence(positions, "cm_positions")
-        if len(positions) != self.dof:
-            raise ValueError(
-                f"Number of center of mass positions must equal the DOF ({self.dof}), got {len(positions)}"
-            )
+    def set_cm_positions(self, positions: Any) -> None:
+        """``dof`` 3-vectors, the centre of mass of link ``i`` in frame {i}."""
+        positions = _per_link(positions, "cm_positions", self.dof, "center of mass positions")
         self._cm_positions = tuple(
-            ImmutableMatrix(three_vector(p, f"center of mass of link {k}"))
-            for k, p in enumerate(positions, start=1)
+            checks.centre_of_mass(p, k) for k, p in enumerate(positions, start=1)
         )
         self.sources["cm_positions"] = EXPLICIT
 
     # inertia tensors
     @property
     def inertia_tensors(self) -> list[Matrix]:
+        """3x3 inertia of each link about its centre of mass, axes of {i} (fresh copies)."""
         if self._inertias is None:
-            raise ValueError(
-                "Inertia tensors are not defined: set robot.inertia_tensors (3x3 matrices, or None)"
+            raise InvalidValueError(
+                "inertia_tensors",
+                None,
+                "set",
+                "Inertia tensors are not defined: set robot.inertia_tensors (3x3 matrices, or "
+                "None)",
             )
         return [Matrix(I) for I in self._inertias]
 
-    def set_inertia_tensors(self, tensors) -> None:
+    def set_inertia_tensors(self, tensors: Any) -> None:
+        """``dof`` symmetric 3x3 tensors (numeric ones PSD, triangle inequality), or ``None``."""
         if tensors is None:
             self._inertias = tuple(generated_inertia(i) for i in range(1, self.dof + 1))
             self.sources["inertia_tensors"] = "assumed (diagonal symbolic)"
             return
-        tensors = _sequence(tensors, "inertia_tensors")
-        if len(tensors) != self.dof:
-            raise ValueError(
-                f"Number of inertia tensors must equal the DOF ({self.dof}), got {len(tensors)}"
-            )
-        checked = []
-        for k, tensor in enumerate(tensors, start=1):
-            try:
-                I = Matrix(tensor)
-            except Exception as error:
-                raise ValueError(
-                    f"inertia tensor of link {k} must be a 3x3 matrix, got shape {_shape(tensor)}: {tensor!r}"
-                ) from error
-            if I.shape != (3, 3):
-                raise ValueError(
-                    f"inertia tensor of link {k} must be a 3x3 matrix, got shape {I.shape}"
-                )
-            checked.append(ImmutableMatrix(I))
-        self._inertias, self.sources["inertia_tensors"] = tuple(checked), EXPLICIT
+        tensors = _per_link(tensors, "inertia_tensors", self.dof, "inertia tensors")
+        self._inertias = tuple(
+            _inertia_tensor(tensor, k) for k, tensor in enumerate(tensors, start=1)
+        )
+        self.sources["inertia_tensors"] = EXPLICIT
 
     # gravity
     @property
     def gravity(self) -> Matrix:
+        """3x1 gravitational acceleration in the world frame (a copy)."""
         if self._gravity is None:
-            raise ValueError(
-                "Gravity acceleration is not defined: set robot.gravity, e.g. (0, 0, -9.81)"
+            raise InvalidValueError(
+                "gravity",
+                None,
+                "set",
+                "Gravity acceleration is not defined: set robot.gravity, e.g. (0, 0, -9.81)",
             )
         return Matrix(self._gravity)
 
-    def set_gravity(self, gravity) -> None:
+    def set_gravity(self, gravity: Any) -> None:
+        """A 3-vector of finite real components (m/s^2)."""
         try:
-            vector = three_vector(gravity, "Gravity acceleration")
-        except ValueError as error:
-            raise ValueError(
-                f"Gravity acceleration must have three components, got {gravity!r}"
+            vector = checks.gravity_vector(gravity)
+        except InvalidValueError as error:
+            raise InvalidValueError(
+                error.argument, gravity, error.expected, f"Gravity acceleration: {error}"
             ) from error
-        self._gravity, self.sources["gravity"] = ImmutableMatrix(vector), EXPLICIT
+        self._gravity, self.sources["gravity"] = vector, EXPLICIT
