@@ -20,11 +20,13 @@ import html
 import itertools
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from moro._numeric.resolver import numeric_robot
 from moro.adapters.meshcat import (
     LiveMeshcatViewer,
     MeshcatScene,
@@ -36,15 +38,23 @@ from moro.adapters.meshcat import (
     urdf_models,
 )
 from moro.errors import InvalidValueError
-from moro.visualization._scene import VisualizationStyle
+from moro.visualization._scene import (
+    VisualizationStyle,
+    checked_style,
+    evaluate_configurations,
+    frame_indices,
+)
 
 __all__ = [
     "LiveMeshcatViewer",
     "MeshcatPage",
+    "RobotDrawing",
     "build_scene",
     "link_segments",
+    "play",
     "primitives",
     "recording_viewer",
+    "robot_drawing",
     "static_page",
     "urdf_file",
 ]
@@ -192,31 +202,84 @@ def urdf_file(urdf: Any) -> str:
     return os.path.abspath(path)
 
 
-def build_scene(
-    viewer: Any,
-    joint_names: Sequence[str],
-    numeric,
-    frame_names: Sequence[str],
-    dimension: float,
-    style: VisualizationStyle,
-    urdf: Any = None,
-    package_dirs: Sequence[Any] | None = None,
-) -> MeshcatScene:
-    """The meshcat scene of a robot: primitives on ``numeric``'s model, or ``urdf``'s meshes.
+@dataclass(frozen=True)
+class RobotDrawing:
+    """What to draw of a robot: its numeric model, the drawn frames, the scene size (m), the
+    joint configurations ``qs`` (each ``(dof,)``) and the style."""
 
-    ``joint_names`` match the robot's joints with the URDF model's; ``package_dirs`` are the
-    folders in which ``package://`` mesh paths of the URDF resolve (by default every folder above
-    the URDF file). The camera sits at ``0.85 dimension (1, -1, 0.8)`` (world frame, m).
+    joint_names: Sequence[str]
+    numeric: Any
+    frame_names: list[str]
+    dimension: float
+    qs: list[np.ndarray]
+    style: VisualizationStyle
+
+
+def robot_drawing(
+    robot, configurations: list[tuple[np.ndarray, dict]], style: VisualizationStyle | None
+) -> RobotDrawing:
+    """The drawing of ``robot`` at ``configurations`` (``(q, parameters)`` pairs), all of one
+    parameter set (a meshcat scene has one geometry)."""
+    from moro._model.parameters import checked_parameters
+
+    style = checked_style(style)
+    keys = {frozenset(checked_parameters(values).items()) for _, values in configurations}
+    if len(keys) > 1:
+        raise InvalidValueError(
+            "num_vals_list",
+            configurations,
+            "one set of geometry parameters",
+            "a meshcat animation needs one set of geometry parameters for every configuration",
+        )
+    scenes = evaluate_configurations(robot, configurations)
+    numeric = numeric_robot(robot, configurations[0][1])
+    frame_names = [numeric.frame_names[i] for i in frame_indices(numeric)]
+    dimension = max(scene.dimension for scene in scenes)
+    qs = [q for q, _ in configurations]
+    return RobotDrawing(robot.joint_names, numeric, frame_names, dimension, qs, style)
+
+
+def build_scene(
+    viewer: Any, drawing: RobotDrawing, urdf: Any = None, package_dirs: Sequence[Any] | None = None
+) -> MeshcatScene:
+    """The meshcat scene of a drawing: primitives on its numeric model, or ``urdf``'s meshes.
+
+    ``package_dirs`` are the folders in which ``package://`` mesh paths of the URDF resolve (by
+    default every folder above the URDF file); URDF joints match the robot's by name. The camera
+    sits at ``0.85 dimension (1, -1, 0.8)`` (world frame, m).
     """
-    camera = 0.85 * dimension * np.array([1.0, -1.0, 0.8])
+    camera = 0.85 * drawing.dimension * np.array([1.0, -1.0, 0.8])
     if urdf is None:
-        shapes = primitives(numeric.chain, frame_names, dimension, style)
+        numeric = drawing.numeric
+        shapes = primitives(numeric.chain, drawing.frame_names, drawing.dimension, drawing.style)
         return MeshcatScene(viewer, numeric.model, geometry_model(shapes), None, camera)
     path = urdf_file(urdf)
     if package_dirs is None:  # package://NAME/... resolves in a folder above the file
         package_dirs = Path(path).parents
     model, visual = urdf_models(path, tuple(os.fspath(d) for d in package_dirs))
-    return MeshcatScene(viewer, model, visual, urdf_configuration_map(model, joint_names), camera)
+    configuration = urdf_configuration_map(model, drawing.joint_names)
+    return MeshcatScene(viewer, model, visual, configuration, camera)
+
+
+def play(
+    viewer: Any,
+    drawing: RobotDrawing,
+    *,
+    animated: bool,
+    urdf: Any = None,
+    package_dirs: Sequence[Any] | None = None,
+    interval: float = 100,
+    autoplay: bool = True,
+    repetitions: int = 1,
+) -> MeshcatScene:
+    """Draw ``drawing`` in ``viewer``: its first configuration, or (``animated``) a meshcat
+    animation of all of them, ``interval`` ms apart, played ``repetitions`` times."""
+    scene = build_scene(viewer, drawing, urdf, package_dirs)
+    if animated:
+        scene.animate(drawing.qs, fps=1000.0 / interval, play=autoplay, repetitions=repetitions)
+    else:
+        scene.show(drawing.qs[0])
+    return scene
 
 
 # ---------------------------------------------------------------------------- static page

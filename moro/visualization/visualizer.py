@@ -7,17 +7,19 @@ the other symbols. Frames come from the numeric robot, in the world frame, metre
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from moro.errors import InvalidValueError
+from moro.visualization._checks import instance, option
 from moro.visualization._scene import (
-    checked_style,
     configuration_list,
     evaluate_configurations,
     evaluate_robot,
-    frame_indices,
     split_values,
 )
 
@@ -25,18 +27,19 @@ __all__ = ["RobotVisualizer"]
 
 BACKENDS = ("matplotlib", "threejs", "meshcat")
 _PICTURE_SUFFIXES = (".png", ".svg", ".pdf", ".jpg", ".jpeg")
+_SUFFIXES = (*_PICTURE_SUFFIXES, ".gif", ".html")
 
 
-def _backend_name(backend) -> str:
-    name = backend.strip().lower() if isinstance(backend, str) else backend
-    if name not in BACKENDS:
-        raise ValueError(
-            f"Unknown backend {backend!r}: expected 'matplotlib', 'threejs' or 'meshcat'"
-        )
-    return name
+def _backend_name(backend: Any) -> str:
+    return option(
+        backend,
+        "backend",
+        BACKENDS,
+        f"Unknown backend {backend!r}: expected 'matplotlib', 'threejs' or 'meshcat'",
+    )
 
 
-def _is_sequence_of_configurations(values) -> bool:
+def _is_sequence_of_configurations(values: Any) -> bool:
     """True for animation input (many configurations), False for one configuration."""
     if isinstance(values, Mapping):
         return False
@@ -54,26 +57,58 @@ class RobotVisualizer:
     SVG, PDF), an animated GIF or an HTML page to a file. The meshcat backend takes
     ``live=True`` for a viewer served on 127.0.0.1 (closed by :meth:`close`), and ``urdf=path``
     to draw a URDF file's meshes instead of primitives.
+
+    Parameters
+    ----------
+    robot : moro.Robot
+        The robot to draw; poses come from its numeric model (world frame, metres).
+
+    Raises
+    ------
+    TypeError
+        When ``robot`` is not a ``moro.Robot``.
     """
 
-    def __init__(self, robot):
+    def __init__(self, robot: Any) -> None:
         from moro.core import Robot
 
-        if not isinstance(robot, Robot):
-            raise TypeError(f"Expected a Robot instance, got {type(robot).__name__}")
-        self.robot = robot
+        message = f"Expected a Robot instance, got {type(robot).__name__}"
+        self.robot = instance(robot, "robot", Robot, message)
         self._live = None
 
     def __repr__(self) -> str:
         return f"RobotVisualizer({self.robot})"
 
     # ------------------------------------------------------------------ drawing
-    def plot(self, num_vals, backend="matplotlib", *, parameters=None, **kwargs):
-        """Draw one configuration.
+    def plot(
+        self, num_vals: Any, backend: str = "matplotlib", *, parameters: Any = None, **kwargs: Any
+    ) -> Any:
+        """Draw one configuration (world frame, z up, metres).
 
-        Returns ``(fig, ax)`` for ``"matplotlib"`` (``kwargs`` go to ``MatplotlibBackend.render``),
-        an ``IPython.display.HTML`` page for ``"threejs"`` (``ThreeJSBackend.render``), and for
-        ``"meshcat"`` a ``MeshcatPage`` (static, offline) or, with ``live=True``, the live viewer.
+        Parameters
+        ----------
+        num_vals : mapping or array_like, shape (dof,)
+            ``{symbol: value}`` or the joint values in ``robot.qs`` order (rad or m).
+        backend : str
+            ``"matplotlib"``, ``"threejs"`` or ``"meshcat"`` (case-insensitive).
+        parameters : mapping, optional
+            Values of the robot's other symbols (link lengths, ...).
+        **kwargs
+            Options of ``MatplotlibBackend.render``, ``ThreeJSBackend.render`` or, for meshcat,
+            ``live``, ``style``, ``urdf``, ``package_dirs``, ``width``, ``height``, ``title``.
+
+        Returns
+        -------
+        object
+            ``(fig, ax)`` (matplotlib), an ``IPython.display.HTML`` page (threejs), a
+            ``MeshcatPage`` (static, offline) or, with ``live=True``, the live viewer.
+
+        Raises
+        ------
+        TypeError
+            For a wrong kind of configuration or an unknown option.
+        ValueError
+            For an unknown backend or configuration values that are not finite and real.
         """
         from moro.visualization._matplotlib import MatplotlibBackend
         from moro.visualization._threejs import ThreeJSBackend
@@ -88,13 +123,41 @@ class RobotVisualizer:
             return MatplotlibBackend.render(scene, **kwargs)
         return ThreeJSBackend.render(scene, **kwargs)
 
-    def animate(self, num_vals_list, backend="matplotlib", *, parameters=None, **kwargs):
-        """Animate a sequence of configurations.
+    def animate(
+        self,
+        num_vals_list: Any,
+        backend: str = "matplotlib",
+        *,
+        parameters: Any = None,
+        **kwargs: Any,
+    ) -> Any:
+        """Animate a sequence of configurations (world frame, z up, metres).
 
-        ``num_vals_list``: mappings or vectors, a ``(N, dof)`` array, or a result object with a
-        ``.q`` array (joint trajectories, simulations) or a ``.qs`` list (IK paths). Returns a
-        ``FuncAnimation`` (matplotlib), an ``IPython.display.HTML`` page (threejs) or a meshcat
-        page or live viewer playing a meshcat animation.
+        Parameters
+        ----------
+        num_vals_list : sequence, array_like of shape (N, dof), or result
+            Mappings or vectors, an ``(N, dof)`` array, or a result object with a ``.q`` array
+            (joint trajectories, simulations) or a ``.qs`` list (IK paths).
+        backend : str
+            ``"matplotlib"``, ``"threejs"`` or ``"meshcat"`` (case-insensitive).
+        parameters : mapping, optional
+            Values of the robot's other symbols.
+        **kwargs
+            Options of the backend's ``animate`` (``interval`` in ms, ``style``, ...); meshcat
+            also takes ``live``, ``urdf``, ``autoplay`` and ``repetitions``.
+
+        Returns
+        -------
+        object
+            A ``FuncAnimation`` (matplotlib), an ``IPython.display.HTML`` page (threejs), or a
+            meshcat page or live viewer playing a meshcat animation.
+
+        Raises
+        ------
+        TypeError
+            For a wrong kind of sequence or an unknown option.
+        ValueError
+            For an empty sequence, configurations of the wrong shape or unknown backend.
         """
         from moro.visualization._matplotlib import MatplotlibBackend
         from moro.visualization._threejs import ThreeJSBackend
@@ -108,120 +171,154 @@ class RobotVisualizer:
             return MatplotlibBackend.animate(scenes, **kwargs)
         return ThreeJSBackend.animate(scenes, **kwargs)
 
-    def save(self, path, num_vals, backend=None, *, parameters=None, **kwargs) -> str:
+    def save(
+        self,
+        path: str | os.PathLike,
+        num_vals: Any,
+        backend: str | None = None,
+        *,
+        parameters: Any = None,
+        **kwargs: Any,
+    ) -> str:
         """Write a picture, animation or page of ``num_vals`` to ``path``; returns the path.
 
-        The suffix chooses the output: ``.png``/``.svg``/``.pdf``/``.jpg`` a Matplotlib picture
-        of one configuration (``dpi`` in ``kwargs``), ``.gif`` a Matplotlib animation,
-        ``.html`` a three.js page (or a meshcat page with ``backend="meshcat"``). ``num_vals``
-        is one configuration or, for ``.gif`` and ``.html``, a sequence (see :meth:`animate`).
-        """
-        import matplotlib.pyplot as plt
+        Parameters
+        ----------
+        path : str or path-like
+            The suffix chooses the output: ``.png``/``.svg``/``.pdf``/``.jpg`` a Matplotlib
+            picture of one configuration (``dpi`` in ``kwargs``), ``.gif`` a Matplotlib
+            animation, ``.html`` a three.js page (or a meshcat page with ``backend="meshcat"``).
+        num_vals : configuration or sequence
+            One configuration or, for ``.gif`` and ``.html``, a sequence (see :meth:`animate`).
+        backend : str, optional
+            ``"threejs"`` (default for ``.html``) or ``"meshcat"``; pictures are Matplotlib's.
+        parameters : mapping, optional
+            Values of the robot's other symbols.
+        **kwargs
+            Options of :meth:`plot` or :meth:`animate`.
 
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        ValueError
+            For an unknown suffix, a backend that cannot write it, a sequence as a picture.
+        """
         target = Path(path)
         suffix = target.suffix.lower()
         animated = _is_sequence_of_configurations(num_vals)
         name = None if backend is None else _backend_name(backend)
-        if suffix in _PICTURE_SUFFIXES + (".gif",):
-            if name not in (None, "matplotlib"):
-                raise ValueError(
-                    f"a {suffix} file is drawn with Matplotlib, got backend={backend!r}"
-                )
-            if suffix == ".gif":
-                from matplotlib.animation import PillowWriter
-
-                interval = kwargs.get("interval", 100)
-                animation = self.animate(
-                    num_vals if animated else [num_vals], parameters=parameters, **kwargs
-                )
-                animation.save(target, writer=PillowWriter(fps=1000.0 / interval))
-                plt.close(animation._fig)
-                return str(target)
-            if animated:
-                raise ValueError(
-                    f"a {suffix} picture shows one configuration; save a sequence as .gif or .html"
-                )
-            dpi = kwargs.pop("dpi", 100)
-            fig, _ = self.plot(num_vals, "matplotlib", parameters=parameters, **kwargs)
-            fig.savefig(target, dpi=dpi)
-            plt.close(fig)
-            return str(target)
+        options = {"parameters": parameters, **kwargs}
         if suffix in (".html", ".htm"):
-            name = name or "threejs"
-            if name == "matplotlib":
-                raise ValueError(
-                    "an .html page is drawn with 'threejs' or 'meshcat', got backend='matplotlib'"
-                )
-            if kwargs.get("live"):
-                raise ValueError("save() writes a static page; live=True is not accepted")
-            draw = self.animate if animated else self.plot
-            result = draw(num_vals, name, parameters=parameters, **kwargs)
-            document = result.html if name == "meshcat" else result.data
-            target.write_text(document, encoding="utf-8")
-            return str(target)
-        raise ValueError(
-            f"path must end in one of {', '.join(_PICTURE_SUFFIXES + ('.gif', '.html'))}, got {str(path)!r}"
+            return self._save_page(target, num_vals, name or "threejs", animated, options)
+        if suffix in (*_PICTURE_SUFFIXES, ".gif"):
+            return self._save_matplotlib(target, name, num_vals, animated, options)
+        raise InvalidValueError(
+            "path",
+            path,
+            f"a path ending in one of {', '.join(_SUFFIXES)}",
+            f"path must end in one of {', '.join(_SUFFIXES)}, got {str(path)!r}",
         )
+
+    def _save_matplotlib(
+        self, target: Path, name: str | None, num_vals: Any, animated: bool, options: dict
+    ) -> str:
+        """A picture of one configuration, or an animated GIF (``target.suffix``)."""
+        suffix = target.suffix.lower()
+        if name not in (None, "matplotlib"):
+            raise InvalidValueError(
+                "backend",
+                name,
+                "'matplotlib'",
+                f"a {suffix} file is drawn with Matplotlib, got backend={name!r}",
+            )
+        if suffix == ".gif":
+            return self._save_gif(target, num_vals if animated else [num_vals], options)
+        if animated:
+            raise InvalidValueError(
+                "num_vals",
+                num_vals,
+                "one configuration",
+                f"a {suffix} picture shows one configuration; save a sequence as .gif or .html",
+            )
+        return self._save_picture(target, num_vals, options)
+
+    def _save_gif(self, target: Path, sequence: Any, options: dict) -> str:
+        import matplotlib.pyplot as plt
+        from matplotlib.animation import PillowWriter
+
+        animation = self.animate(sequence, **options)
+        animation.save(target, writer=PillowWriter(fps=1000.0 / options.get("interval", 100)))
+        plt.close(animation._fig)
+        return str(target)
+
+    def _save_picture(self, target: Path, num_vals: Any, options: dict) -> str:
+        import matplotlib.pyplot as plt
+
+        dpi = options.pop("dpi", 100)
+        fig, _ = self.plot(num_vals, "matplotlib", **options)
+        fig.savefig(target, dpi=dpi)
+        plt.close(fig)
+        return str(target)
+
+    def _save_page(self, target: Path, num_vals: Any, name: str, animated: bool, options: dict):
+        if name == "matplotlib":
+            raise InvalidValueError(
+                "backend",
+                name,
+                "'threejs' or 'meshcat'",
+                "an .html page is drawn with 'threejs' or 'meshcat', got backend='matplotlib'",
+            )
+        if options.get("live"):
+            raise InvalidValueError(
+                "live", True, "False", "save() writes a static page; live=True is not accepted"
+            )
+        draw = self.animate if animated else self.plot
+        result = draw(num_vals, name, **options)
+        document = result.html if name == "meshcat" else result.data
+        target.write_text(document, encoding="utf-8")
+        return str(target)
 
     # ------------------------------------------------------------------ meshcat
     def _meshcat(
         self,
-        configurations,
+        configurations: list,
         *,
         animated: bool,
-        live=False,
-        style=None,
-        urdf=None,
-        package_dirs=None,
-        width=800,
-        height=600,
-        interval=100,
-        autoplay=True,
-        repetitions=1,
-        title="moro robot",
+        live: bool = False,
+        style: Any = None,
+        width: int = 800,
+        height: int = 600,
+        title: str = "moro robot",
+        **scene_options: Any,
     ):
-        from moro._model.parameters import checked_parameters
+        """A meshcat page, or the live viewer, showing ``configurations``; ``scene_options``
+        are those of :func:`moro.visualization._meshcat.play` (``urdf``, ``interval``, ...)."""
         from moro.visualization import _meshcat
 
-        style = checked_style(style)
-        keys = {frozenset(checked_parameters(values).items()) for _, values in configurations}
-        if len(keys) > 1:
-            raise ValueError(
-                "a meshcat animation needs one set of geometry parameters for every configuration"
-            )
-        scenes = evaluate_configurations(self.robot, configurations)
-        numeric = self.robot.numeric(configurations[0][1])
-        frame_names = [numeric.frame_names[i] for i in frame_indices(numeric)]
-        dimension = max(scene.dimension for scene in scenes)
+        drawing = _meshcat.robot_drawing(self.robot, configurations, style)
         if live:
             if self._live is None or self._live.closed:
                 self._live = _meshcat.LiveMeshcatViewer()
             self._live.clear()
-            viewer = self._live.viewer
-        else:
-            viewer, window = _meshcat.recording_viewer()
-        scene = _meshcat.build_scene(
-            viewer,
-            self.robot.joint_names,
-            numeric,
-            frame_names,
-            dimension,
-            style,
-            urdf,
-            package_dirs,
-        )
-        qs = [q for q, _ in configurations]
-        if animated:
-            scene.animate(qs, fps=1000.0 / interval, play=autoplay, repetitions=repetitions)
-        else:
-            scene.show(qs[0])
-        if live:
-            self._live.scene = scene
+            self._live.scene = _meshcat.play(
+                self._live.viewer, drawing, animated=animated, **scene_options
+            )
             return self._live
+        viewer, window = _meshcat.recording_viewer()
+        _meshcat.play(viewer, drawing, animated=animated, **scene_options)
         return _meshcat.static_page(window.commands, width=width, height=height, title=title)
 
     def close(self) -> None:
-        """Close the live meshcat viewer, if one was started."""
+        """Close the live meshcat viewer, if one was started.
+
+        Raises
+        ------
+        moro.errors.EngineError
+            When the server's ports are still open 5 s after it ended.
+        """
         if self._live is not None:
             self._live.close()
             self._live = None
