@@ -378,7 +378,7 @@ class Robot:
         ValueError
             When a symbol is left without a value or an argument is invalid.
         """
-        from moro.urdf import robot_to_urdf
+        from moro._io.urdf_conversion import robot_to_urdf
 
         return robot_to_urdf(self, path, parameters=parameters, name=name)
 
@@ -411,10 +411,10 @@ class Robot:
         ValueError
             When the source is not a serial chain that DH rows can describe.
         """
-        from moro.urdf import robot_from_urdf
+        from moro._io.urdf_conversion import robot_from_urdf
 
         return robot_from_urdf(
-            source, base_link=base_link, tip_link=tip_link, convention=convention
+            source, base_link=base_link, tip_link=tip_link, convention=convention, robot_class=cls
         )
 
     # ------------------------------------------------------------------ limits

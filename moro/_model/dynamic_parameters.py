@@ -65,9 +65,11 @@ def _inertia_tensor(tensor: Any, link: int) -> ImmutableMatrix:
     A value that is no matrix at all is refused as a ``ValueError`` giving its shape, and the
     triangle inequality of the principal moments is not enforced: planar models
     (``diag(0, 0, Izz)``) and published data (Puma 560 links 1 and 3, Armstrong et al. 1986)
-    violate it and must keep working. Symmetry and positive semi-definiteness are enforced.
+    violate it and must keep working. Symmetry (to 1e-9 for numbers) and positive
+    semi-definiteness are enforced.
     """
-    # TODO(checks): move to moro._model.checks (shape message; a switch for the triangle test)
+    # TODO(checks): move to moro._model.checks (shape message, numeric symmetry within a
+    # tolerance, a switch for the triangle test)
     try:
         return checks.inertia_tensor(tensor, link)
     except InvalidTypeError as error:
@@ -79,9 +81,21 @@ def _inertia_tensor(tensor: Any, link: int) -> ImmutableMatrix:
             f"{tensor!r}",
         ) from error
     except InvalidValueError as error:
-        if "triangle inequality" not in error.expected:
-            raise
-        return ImmutableMatrix(Matrix(tensor))
+        if "triangle inequality" in error.expected:
+            return ImmutableMatrix(Matrix(tensor))
+        if error.expected == "a symmetric matrix" and _nearly_symmetric(Matrix(tensor)):
+            _inertia_tensor((Matrix(tensor) + Matrix(tensor).T) / 2, link)  # the other checks
+            return ImmutableMatrix(Matrix(tensor))
+        raise
+
+
+def _nearly_symmetric(tensor: Matrix, tol: float = 1e-9) -> bool:
+    """A numeric tensor symmetric to ``tol`` relative to its largest entry (float round-off of
+    a rotated tensor, as a URDF import gives; the checks module wants exact symmetry)."""
+    if tensor.free_symbols:
+        return False
+    array = np.array(tensor.evalf().tolist(), dtype=float)
+    return bool(np.abs(array - array.T).max() <= tol * max(1.0, np.abs(array).max()))
 
 
 class DynamicParameters:
