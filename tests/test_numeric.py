@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from sympy import Matrix, Symbol, lambdify, pi
 
 from moro import Robot
+from moro.errors import InvalidTypeError, InvalidValueError, MissingParameterError
 from moro.transformations import dh
 
 SETTINGS = settings(
@@ -319,6 +320,34 @@ def test_bad_frames(frame, error, fragment):
     assert fragment in str(info.value)
     with pytest.raises(error):
         numeric.jacobian(np.zeros(2), frame=frame)
+
+
+def test_bad_input_raises_moro_errors_that_carry_their_facts():
+    numeric = _planar().numeric()
+    with pytest.raises(InvalidValueError) as info:
+        numeric.fk([np.nan, 0.0])
+    assert info.value.argument == "q"
+    with pytest.raises(InvalidTypeError) as info:
+        numeric.rnea(np.zeros(2), None, np.zeros(2))
+    assert info.value.argument == "qd"
+    with pytest.raises(InvalidValueError) as info:
+        numeric.fk(np.zeros(2), frame=3)
+    assert (info.value.argument, info.value.value) == ("frame", 3)
+    with pytest.raises(InvalidTypeError):
+        numeric.jacobian(np.zeros(2), frame=1.0)
+    with pytest.raises(InvalidValueError, match="masses are not defined"):
+        _planar(dynamics=False).numeric().mass_matrix([0.0, 0.0])
+
+
+def test_missing_parameters_and_a_symbol_with_other_assumptions():
+    l1, q1 = Symbol("l1", real=True), Symbol("q1")
+    robot = Robot((l1, 0, 0, q1))
+    with pytest.raises(MissingParameterError, match="no numerical value for l1") as info:
+        robot.numeric()
+    assert info.value.symbols == (l1,)
+    with pytest.raises(InvalidValueError, match="other assumptions"):
+        robot.numeric({Symbol("l1"): 1.0})  # named like the robot's l1, but not real
+    np.testing.assert_allclose(robot.numeric({l1: 2.0}).fk([0.0])[:3, 3], [2.0, 0, 0])
 
 
 def test_unresolved_symbols_are_listed_sorted():

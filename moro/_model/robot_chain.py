@@ -8,6 +8,9 @@ the reason is returned, so that kinematics still works and dynamics can raise it
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
 from moro._model.parameters import NumericSubstitution
@@ -56,7 +59,9 @@ def _gravity(robot, substitution: NumericSubstitution) -> tuple[np.ndarray, str 
     return vector, None
 
 
-def robot_chain(robot, parameters=None) -> tuple[Chain, dict[str, str | None]]:
+def robot_chain(
+    robot: Any, parameters: Mapping | None = None
+) -> tuple[Chain, dict[str, str | None]]:
     """The chain of ``robot`` under ``parameters`` and the reasons dynamics are unavailable.
 
     The second value maps ``"inertials"`` and ``"gravity"`` to an error message or ``None``.

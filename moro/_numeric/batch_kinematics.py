@@ -12,6 +12,7 @@ Poses are in the world frame; the Jacobian has rows ``[v; w]`` in world axes (Pi
 from __future__ import annotations
 
 import threading
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -124,7 +125,7 @@ class BatchKinematics:
         np.matmul(p_place, flat, out=scratch.reshape(-1))
         np.add(p, scratch, out=target_p)
 
-    def joint_poses(self, q: np.ndarray):
+    def joint_poses(self, q: np.ndarray) -> tuple[list, list]:
         """World poses of every joint frame before and after its motion, for ``(N, dof)`` q.
 
         Returns two lists of ``(columns, p)`` pairs, shapes ``(3, 3, N)`` and ``(3, N)``; they
@@ -169,7 +170,7 @@ class BatchKinematics:
             self._place_into(buffers.frame, *bodies[parent - 1], R_frame, p_frame, buffers.vector)
         return columns, p
 
-    def poses(self, q: np.ndarray, names) -> np.ndarray:
+    def poses(self, q: np.ndarray, names: Sequence[str]) -> np.ndarray:
         """``(N, len(names), 4, 4)`` world poses of the named frames."""
         out = np.zeros((q.shape[0], len(names), 4, 4))
         out[:, :, 3, 3] = 1.0
@@ -181,7 +182,10 @@ class BatchKinematics:
         return out
 
     def jacobian(self, q: np.ndarray, name: str) -> np.ndarray:
-        """``(N, 6, dof)`` Jacobians of the origin of frame ``name``, rows ``[v; w]``, world axes."""
+        """``(N, 6, dof)`` Jacobians of the origin of frame ``name``, rows ``[v; w]``, world axes.
+
+        Component-major work buffers; the result is a fresh array.
+        """
         axes, bodies = self.joint_poses(q)
         buffers = self._thread_local.buffers
         _, point = self._frame_pose(name, bodies, buffers)

@@ -15,6 +15,8 @@ as the residual).
 from __future__ import annotations
 
 import weakref
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,6 +25,9 @@ from moro._model import checks
 from moro._model.dh_rows import variable_candidates
 from moro._model.parameters import NumericSubstitution
 from moro.errors import InvalidTypeError, InvalidValueError
+
+if TYPE_CHECKING:
+    from moro.numeric import NumericRobot
 
 DIFFERENTIAL_INTERFACE = ("J", "qs", "dof")
 IK_INTERFACE = ("dof", "qs", "joint_limits", "T", "J", "joint_type", "r_o", "z")
@@ -59,7 +64,7 @@ def _cache_of(obj) -> dict:
     return cache
 
 
-def check_interface(robot, names: tuple[str, ...], interface: str) -> None:
+def check_interface(robot: Any, names: tuple[str, ...], interface: str) -> None:
     """``InvalidTypeError`` naming the attributes of ``names`` that ``robot`` lacks."""
     missing = [name for name in names if not hasattr(robot, name)]
     if missing:
@@ -72,7 +77,7 @@ def check_interface(robot, names: tuple[str, ...], interface: str) -> None:
         )
 
 
-def check_dimensions(robot, with_pose: bool) -> int:
+def check_dimensions(robot: Any, with_pose: bool) -> int:
     """The ``dof`` of a robot-like object; ``InvalidValueError`` unless it is a positive int,
     ``len(qs) == dof``, ``J`` is 6 x dof and (``with_pose``) ``T`` is 4x4."""
     dof = checks.integer(robot.dof, "robot.dof", minimum=1, wrong_type=InvalidValueError)
@@ -100,7 +105,7 @@ def check_dimensions(robot, with_pose: bool) -> int:
     return dof
 
 
-def numeric_robot(robot, parameters=None):
+def numeric_robot(robot: Any, parameters: Mapping | None = None) -> NumericRobot:
     """The :class:`~moro.numeric.NumericRobot` a numerical function evaluates ``robot`` with.
 
     A ``moro.Robot`` gives ``robot.numeric(parameters)`` (which raises "no numerical value" for
@@ -130,8 +135,11 @@ def numeric_robot(robot, parameters=None):
 
 
 def numeric_model(
-    robot, parameters, names: tuple[str, ...] = IK_INTERFACE, interface: str = "inverse-kinematics"
-):
+    robot: Any,
+    parameters: Mapping | None,
+    names: tuple[str, ...] = IK_INTERFACE,
+    interface: str = "inverse-kinematics",
+) -> PinocchioModel | SymbolicModel:
     """The numeric model of a ``Robot`` or of a robot-like object (checked against ``names``)."""
     from moro.core import Robot
 
@@ -268,13 +276,13 @@ class SymbolicModel:
             for pair in self.robot.joint_limits
         ]
 
-    def pose(self, q) -> np.ndarray:
+    def pose(self, q: np.ndarray) -> np.ndarray:
         return self._evaluate("T", self._build_T, q)
 
-    def position(self, q) -> np.ndarray:
+    def position(self, q: np.ndarray) -> np.ndarray:
         return self.pose(q)[:3, 3]
 
-    def jacobian(self, q) -> np.ndarray:
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
         return self._evaluate("J", self._build_J, q)
 
     def position_distances(self, qs: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -282,7 +290,7 @@ class SymbolicModel:
         positions = np.array([self.position(q) for q in qs]) - target
         return np.sqrt((positions * positions).sum(axis=1))
 
-    def joint_axis_and_origin(self, q, i: int) -> tuple[np.ndarray, np.ndarray]:
+    def joint_axis_and_origin(self, q: np.ndarray, i: int) -> tuple[np.ndarray, np.ndarray]:
         """``z(i-1)`` and ``r_o(i-1)`` at ``q`` (world frame), joint ``i`` 1-based."""
         frames = self._evaluate("frames", self._build_frames, q)
         return frames[:, i - 1], frames[:, self.dof + i - 1]

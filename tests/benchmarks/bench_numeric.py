@@ -117,15 +117,15 @@ def main() -> None:
 
     print(f"\nbatch of {N:,}           raw loop    other                 moro")
     t_lam = batch_time(lambdify_fk_batch)
+    t_fk_raw, t_fk = batch_time(raw_fk_loop), batch_time(lambda: n_ur5.fk(Q))
+    t_jac_raw, t_jacobian = batch_time(raw_jacobian_loop), batch_time(lambda: n_ur5.jacobian(Q))
+    t_rnea_raw, t_rnea_parallel = batch_time(raw_rnea_loop), batch_time(raw_rnea_parallel)
+    t_rnea = batch_time(lambda: n_puma.rnea(Q, QD, QDD))
+    print(f"fk (UR5)            {t_fk_raw:8.2f} ms  lambdify {t_lam:6.2f} ms   {t_fk:6.2f} ms")
+    print(f"jacobian (UR5)      {t_jac_raw:8.2f} ms  {'':16}   {t_jacobian:6.2f} ms")
     print(
-        f"fk (UR5)            {batch_time(raw_fk_loop):8.2f} ms  lambdify {t_lam:6.2f} ms   {batch_time(lambda: n_ur5.fk(Q)):6.2f} ms"
-    )
-    print(
-        f"jacobian (UR5)      {batch_time(raw_jacobian_loop):8.2f} ms  {'':16}   {batch_time(lambda: n_ur5.jacobian(Q)):6.2f} ms"
-    )
-    print(
-        f"rnea (Puma 560)     {batch_time(raw_rnea_loop):8.2f} ms  parallel {batch_time(raw_rnea_parallel):6.2f} ms   "
-        f"{batch_time(lambda: n_puma.rnea(Q, QD, QDD)):6.2f} ms"
+        f"rnea (Puma 560)     {t_rnea_raw:8.2f} ms  parallel {t_rnea_parallel:6.2f} ms   "
+        f"{t_rnea:6.2f} ms"
     )
 
 
