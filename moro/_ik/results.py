@@ -3,16 +3,23 @@
 Joint values are lists of floats (rad for revolute joints, m for prismatic ones); residuals are
 lists of three floats in the world frame (m for positions, a rotation vector in rad for
 orientations); poses are 4x4 homogeneous transforms of the tool in the world frame, shown as
-SymPy matrices. Every class validates its fields when built and raises ``ValueError`` (or
-``TypeError`` for a trajectory given something else than solutions).
+SymPy matrices. Every class validates its fields when built and raises
+:class:`~moro.errors.InvalidValueError` (a ``ValueError``), or
+:class:`~moro.errors.InvalidTypeError` (a ``TypeError``) for a trajectory given something else
+than solutions.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from moro._model.checks import flag, integer, is_finite, real_number
+from moro.errors import InvalidTypeError, InvalidValueError
 
 MSG_CONVERGED = "Converged: the residual is within tolerance."
 MSG_MAX_ITER = "Maximum number of iterations reached without convergence."
@@ -35,25 +42,36 @@ POSE_METHODS = ("newton", "lm")
 SE3_TOLERANCE = 1e-9  # orthonormality and last-row tolerance of a numeric pose
 
 
-def se3_array(value, name: str) -> np.ndarray:
-    """``value`` as a new float ``(4, 4)`` rigid transform (``ValueError`` with "shape",
-    "numerical", "finite" or "homogeneous")."""
+# TODO(checks): move to moro._model.checks (checks.rigid_transform with these messages and the
+# float fast path: it runs on every pose solve)
+def se3_array(value: Any, name: str) -> np.ndarray:
+    """``value`` as a new float ``(4, 4)`` rigid transform in SE(3).
+
+    Raises
+    ------
+    InvalidValueError
+        With "shape", "numerical", "finite" or "homogeneous" in the message.
+    """
+    expected = "a numerical 4x4 homogeneous transform"
     if type(value) is np.ndarray and value.dtype == np.float64:
         array = value.copy()
     else:
         free_symbols = getattr(value, "free_symbols", None)
         if free_symbols:
             names = ", ".join(sorted(map(str, free_symbols)))
-            raise ValueError(f"{name} must be numerical, got free symbols {names}")
+            message = f"{name} must be numerical, got free symbols {names}"
+            raise InvalidValueError(name, value, expected, message)
         try:
             array = np.array(value, dtype=float)
-        except (TypeError, ValueError) as error:
-            message = f"{name} must be a numerical 4x4 homogeneous transform, got {value!r}"
-            raise ValueError(message) from error
+        except (TypeError, ValueError):
+            message = f"{name} must be {expected}, got {value!r}"
+            raise InvalidValueError(name, value, expected, message) from None
     if array.shape != (4, 4):
-        raise ValueError(f"{name} must have shape (4, 4), got shape {array.shape}")
-    if not math.isfinite(array.sum()) and not np.isfinite(array).all():
-        raise ValueError(f"{name} must be finite, got {array.tolist()}")
+        message = f"{name} must have shape (4, 4), got shape {array.shape}"
+        raise InvalidValueError(name, value, expected, message)
+    if not is_finite(array):
+        message = f"{name} must be finite, got {array.tolist()}"
+        raise InvalidValueError(name, array.tolist(), expected, message)
     (a, b, c, _), (d, e, f, _), (g, h, i, _), last = array.tolist()
     determinant = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     deviation = max(
@@ -70,26 +88,30 @@ def se3_array(value, name: str) -> np.ndarray:
         abs(last[3] - 1.0),
     )
     if not deviation <= SE3_TOLERANCE:
-        raise ValueError(
+        message = (
             f"{name} must be a homogeneous transform in SE(3) (orthonormal rotation with det +1, "
             f"last row [0, 0, 0, 1], to {SE3_TOLERANCE:g}), got {array.tolist()}"
         )
+        raise InvalidValueError(name, array.tolist(), expected, message)
     return array
 
 
-def _float_list(value, name: str) -> list[float]:
+# TODO(checks): move to moro._model.checks (a 1-D list of floats, NaN and inf allowed)
+def _float_list(value: Any, name: str) -> list[float]:
     if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == 1:
         return value.tolist()
     try:
         values = np.atleast_1d(np.array(value, dtype=float))
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be a sequence of real numbers, got {value!r}") from error
+    except (TypeError, ValueError):
+        expected = "a sequence of real numbers"
+        raise InvalidValueError(name, value, expected) from None
     if values.ndim != 1:
-        raise ValueError(f"{name} must be one-dimensional, got shape {values.shape}")
+        message = f"{name} must be one-dimensional, got shape {values.shape}"
+        raise InvalidValueError(name, value, "a one-dimensional sequence", message)
     return values.tolist()
 
 
-def _residual(value, name: str) -> list[float] | None:
+def _residual(value: Any, name: str) -> list[float] | None:
     if value is None:
         return None
     values = (
@@ -97,44 +119,39 @@ def _residual(value, name: str) -> list[float] | None:
         if type(value) is list and all(type(x) is float for x in value)
         else _float_list(value, name)
     )
-    if len(values) != 3 or not all(math.isfinite(x) for x in values):
-        raise ValueError(f"{name} must be None or a list of 3 finite floats, got {value!r}")
+    if len(values) != 3 or not is_finite(np.array(values)):
+        raise InvalidValueError(name, value, "None or a list of 3 finite floats")
     return values
 
 
-def _flag(value, name: str) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a bool, got {value!r}")
-    return bool(value)
+def _flag(value: Any, name: str) -> bool:
+    return flag(value, name, wrong_type=InvalidValueError)
 
 
-def _count(value, name: str) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 0:
-        raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-    return int(value)
+def _count(value: Any, name: str) -> int:
+    return integer(value, name, minimum=0, wrong_type=InvalidValueError)
 
 
-def _error_value(value, name: str) -> float:
-    if isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a real number >= 0, got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be a real number >= 0, got {value!r}") from error
-    if math.isnan(number) or number < 0:
-        raise ValueError(f"{name} must be a real number >= 0 (inf allowed), got {value!r}")
+def _error_value(value: Any, name: str) -> float:
+    """A norm: a real number ``>= 0``, inf allowed (no residual), NaN refused."""
+    number = real_number(value, name, finite=False, wrong_type=InvalidValueError)
+    if not number >= 0:
+        raise InvalidValueError(name, value, "a real number >= 0 (inf allowed)")
     return number
 
 
-def _choice(value, name: str, allowed: tuple[str, ...]) -> str:
+# TODO(checks): move to moro._model.checks (checks.choice without case folding)
+def _choice(value: Any, name: str, allowed: tuple[str, ...]) -> str:
     if value not in allowed:
-        raise ValueError(f"{name} must be one of {', '.join(map(repr, allowed))}, got {value!r}")
+        raise InvalidValueError(name, value, f"one of {', '.join(map(repr, allowed))}")
     return value
 
 
-def _text(value, name: str) -> str:
+# TODO(checks): move to moro._model.checks (a str)
+def _text(value: Any, name: str) -> str:
     if not isinstance(value, str):
-        raise ValueError(f"{name} must be a str, got {type(value).__name__}")
+        message = f"{name} must be a str, got {type(value).__name__}"
+        raise InvalidValueError(name, value, "a str", message)
     return value
 
 
@@ -142,14 +159,14 @@ def _status(converged: bool) -> str:
     return "Converged" if converged else "Did not converge"
 
 
-def format_numbers(values) -> str:
+def format_numbers(values: Iterable[float] | None) -> str:
     """``[v1, v2, ...]`` with 6 significant digits (``-`` for ``None``): for notebook tables."""
     if values is None:
         return "-"
     return "[" + ", ".join(f"{float(v):.6g}" for v in values) + "]"
 
 
-def _table(title: str, rows) -> str:
+def _table(title: str, rows: list[tuple]) -> str:
     from moro._display.html import html_table
 
     return html_table(title, rows, header=("field", "value"))
@@ -169,7 +186,7 @@ class _SolverResult:
     __slots__ = ()
 
     @classmethod
-    def from_solver(cls, **fields):
+    def from_solver(cls, **fields: Any) -> Any:
         result = object.__new__(cls)
         result.__dict__.update(fields)
         return result
@@ -177,10 +194,30 @@ class _SolverResult:
 
 @dataclass
 class IKSolution(_SolverResult):
-    """Result of :func:`~moro.inverse_kinematics.solve_position_ik`.
+    """Result of :func:`~moro.inverse_kinematics.solve_position_ik`: joint values (rad or m) and
+    the world-frame position residual (m).
 
-    ``q`` (list of floats), ``error = ||residual||`` (m, ``inf`` without a residual), ``residual``
-    the world-frame position error ``target - p(q)``.
+    Parameters
+    ----------
+    q : array_like, shape (dof,)
+        Joint values, kept as a list of floats (a scalar becomes ``[x]``).
+    converged : bool
+        Whether the tolerance was met; then ``q`` and ``error`` are finite.
+    iterations : int
+        Iterations spent, ``>= 0``.
+    error : float
+        ``||residual||`` in m, ``inf`` without a residual.
+    method : {"lm", "newton", "ccd"}
+        The algorithm.
+    residual : array_like, shape (3,), optional
+        ``target - p(q)`` in the world frame, m, finite.
+    message : str
+        Why the solver stopped (one of the message constants for a solver's result).
+
+    Raises
+    ------
+    InvalidValueError
+        For a field of the wrong type or out of range, or fields that contradict each other.
     """
 
     q: list
@@ -191,7 +228,7 @@ class IKSolution(_SolverResult):
     residual: list | None = None
     message: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self.q = _float_list(self.q, "q")
         self.converged = _flag(self.converged, "converged")
         self.iterations = _count(self.iterations, "iterations")
@@ -199,12 +236,12 @@ class IKSolution(_SolverResult):
         self.method = _choice(self.method, "method", POSITION_METHODS)
         self.residual = _residual(self.residual, "residual")
         self.message = _text(self.message, "message")
-        if self.converged and not (
-            all(math.isfinite(x) for x in self.q) and math.isfinite(self.error)
-        ):
-            raise ValueError(
-                f"a converged IKSolution needs finite q and error, got q={self.q}, error={self.error}"
+        if self.converged and not (is_finite(np.array(self.q)) and self.error < math.inf):
+            message = (
+                f"a converged IKSolution needs finite q and error, got q={self.q}, "
+                f"error={self.error}"
             )
+            raise InvalidValueError("converged", True, "finite q and error", message)
 
     def __repr__(self) -> str:
         return (
@@ -233,11 +270,11 @@ class _PoseField:
     on first read, because building SymPy floats costs more than a whole IK solve.
     """
 
-    def __set_name__(self, owner, name: str):
+    def __set_name__(self, owner: type, name: str) -> None:
         self.name = name
         self.slot = "_" + name
 
-    def __get__(self, instance, owner=None):
+    def __get__(self, instance: Any, owner: type | None = None) -> Any:
         if instance is None:
             return None  # the dataclass default
         value = instance.__dict__[self.slot]
@@ -247,16 +284,40 @@ class _PoseField:
             value = instance.__dict__[self.slot] = Matrix(value.tolist())
         return value
 
-    def __set__(self, instance, value):
+    def __set__(self, instance: Any, value: Any) -> None:
         instance.__dict__[self.slot] = None if value is None else se3_array(value, self.name)
 
 
 @dataclass
 class PoseIKSolution(_SolverResult):
-    """Result of :func:`~moro.inverse_kinematics.solve_pose_ik`.
+    """Result of :func:`~moro.inverse_kinematics.solve_pose_ik`: joint values (rad or m), the
+    world-frame residuals (m, rad) and the tool poses (SymPy 4x4 matrices, world frame).
 
-    Residuals are world-frame lists of 3 floats: ``p_target - p`` (m) and the rotation vector of
-    ``R_target R^T`` (rad); the errors are their norms. Poses are SymPy 4x4 matrices of the tool.
+    Parameters
+    ----------
+    q : array_like, shape (dof,)
+        Joint values, kept as a list of floats.
+    converged : bool
+        Whether both tolerances were met; then ``q`` is finite and every optional field is set.
+    iterations : int
+        Iterations spent, ``>= 0``.
+    position_error, orientation_error : float
+        Norms of the residuals (m, rad), ``>= 0``; equal to them when they are given.
+    method : {"lm", "newton"}
+        The algorithm.
+    position_residual : array_like, shape (3,), optional
+        ``p_target - p`` in the world frame, m.
+    orientation_residual : array_like, shape (3,), optional
+        The rotation vector of ``R_target R^T`` in world axes, rad.
+    target_pose, achieved_pose : array_like, shape (4, 4), optional
+        Numeric transforms in SE(3), read back as SymPy matrices.
+    message : str
+        Why the solver stopped (one of the message constants for a solver's result).
+
+    Raises
+    ------
+    InvalidValueError
+        For a field of the wrong type or out of range, or fields that contradict each other.
     """
 
     q: list
@@ -271,7 +332,7 @@ class PoseIKSolution(_SolverResult):
     achieved_pose: object = _PoseField()
     message: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self.q = _float_list(self.q, "q")
         self.converged = _flag(self.converged, "converged")
         self.iterations = _count(self.iterations, "iterations")
@@ -288,9 +349,8 @@ class PoseIKSolution(_SolverResult):
             if residual is not None and not math.isclose(
                 error, math.hypot(*residual), rel_tol=1e-10, abs_tol=1e-300
             ):
-                raise ValueError(
-                    f"{name}_error {error!r} is not the norm of {name}_residual {residual}"
-                )
+                message = f"{name}_error {error!r} is not the norm of {name}_residual {residual}"
+                raise InvalidValueError(f"{name}_error", error, "the residual's norm", message)
         if self.converged:
             missing = [
                 name
@@ -302,10 +362,10 @@ class PoseIKSolution(_SolverResult):
                 )
                 if value is None
             ]
-            if missing or not all(math.isfinite(x) for x in self.q):
-                raise ValueError(
-                    f"a converged PoseIKSolution needs finite q and {', '.join(missing) or 'values'}"
-                )
+            if missing or not is_finite(np.array(self.q)):
+                needs = ", ".join(missing) or "values"
+                message = f"a converged PoseIKSolution needs finite q and {needs}"
+                raise InvalidValueError("converged", True, f"finite q and {needs}", message)
 
     def __repr__(self) -> str:
         return (
@@ -335,15 +395,20 @@ class PoseIKSolution(_SolverResult):
         )
 
 
-def _check_trajectory(result, kind: type) -> None:
-    solutions = result.solutions
+# TODO(checks): move to moro._model.checks (a non-empty list or tuple of instances of a class)
+def _solution_list(solutions: Any, kind: type) -> list:
     if (
-        not isinstance(solutions, (list, tuple))
+        not isinstance(solutions, list | tuple)
         or not solutions
         or not all(isinstance(s, kind) for s in solutions)
     ):
-        raise TypeError(f"solutions must be a non-empty list of {kind.__name__}, got {solutions!r}")
-    result.solutions = list(solutions)
+        expected = f"a non-empty list of {kind.__name__}"
+        raise InvalidTypeError("solutions", solutions, expected)
+    return list(solutions)
+
+
+def _check_trajectory(result: Any, kind: type) -> None:
+    result.solutions = _solution_list(result.solutions, kind)
     result.converged = _flag(result.converged, "converged")
     if result.failed_index is not None:
         result.failed_index = _count(result.failed_index, "failed_index")
@@ -351,15 +416,17 @@ def _check_trajectory(result, kind: type) -> None:
     flags = [s.converged for s in result.solutions]
     if result.converged:
         if result.failed_index is not None or not all(flags):
-            raise ValueError(
-                "a converged trajectory needs failed_index None and every solution converged"
-            )
+            expected = "failed_index None and every solution converged"
+            message = f"a converged trajectory needs {expected}"
+            raise InvalidValueError("converged", True, expected, message)
     elif result.failed_index != len(flags) - 1 or flags[-1] or not all(flags[:-1]):
-        raise ValueError(
+        message = (
             "a failed trajectory ends at its failed point: failed_index must be the last index "
-            f"({len(flags) - 1}), that solution must not have converged and all earlier ones must have, "
-            f"got failed_index={result.failed_index}, converged flags {flags}"
+            f"({len(flags) - 1}), that solution must not have converged and all earlier ones "
+            f"must have, got failed_index={result.failed_index}, converged flags {flags}"
         )
+        expected = f"the last index ({len(flags) - 1}), the one failed point"
+        raise InvalidValueError("failed_index", result.failed_index, expected, message)
 
 
 class _TrajectoryResult:
@@ -371,8 +438,8 @@ class _TrajectoryResult:
 
     def __repr__(self) -> str:
         return (
-            f"{type(self).__name__}(points={len(self.solutions)}, status={_status(self.converged)}, "
-            f"failed_index={self.failed_index})"
+            f"{type(self).__name__}(points={len(self.solutions)}, "
+            f"status={_status(self.converged)}, failed_index={self.failed_index})"
         )
 
     def _repr_html_(self) -> str:
@@ -409,6 +476,24 @@ class IKTrajectorySolution(_TrajectoryResult):
     """Result of :func:`~moro.inverse_kinematics.solve_position_trajectory`, one entry per point.
 
     Solving stops at the first point that fails; it is the last entry and ``failed_index``.
+
+    Parameters
+    ----------
+    solutions : list of IKSolution
+        One per solved point, non-empty.
+    converged : bool
+        Whether every point converged (then ``failed_index`` is ``None``).
+    failed_index : int, optional
+        Index of the failed point, the last one; all earlier ones converged.
+    message : str
+        ``MSG_TRAJECTORY_CONVERGED`` or the formatted ``MSG_TRAJECTORY_FAILED``.
+
+    Raises
+    ------
+    InvalidTypeError
+        When ``solutions`` is not a non-empty list of :class:`IKSolution`.
+    InvalidValueError
+        For a field out of range or fields that contradict each other.
     """
 
     solutions: list
@@ -418,7 +503,7 @@ class IKTrajectorySolution(_TrajectoryResult):
 
     _error_header = ("error (m)",)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_trajectory(self, IKSolution)
 
     @staticmethod
@@ -436,6 +521,24 @@ class PoseIKTrajectorySolution(_TrajectoryResult):
     """Result of :func:`~moro.inverse_kinematics.solve_pose_trajectory`, one entry per pose.
 
     Same rules as :class:`IKTrajectorySolution`, with :class:`PoseIKSolution` entries.
+
+    Parameters
+    ----------
+    solutions : list of PoseIKSolution
+        One per solved pose, non-empty.
+    converged : bool
+        Whether every pose converged (then ``failed_index`` is ``None``).
+    failed_index : int, optional
+        Index of the failed pose, the last one; all earlier ones converged.
+    message : str
+        ``MSG_TRAJECTORY_CONVERGED`` or the formatted ``MSG_TRAJECTORY_FAILED``.
+
+    Raises
+    ------
+    InvalidTypeError
+        When ``solutions`` is not a non-empty list of :class:`PoseIKSolution`.
+    InvalidValueError
+        For a field out of range or fields that contradict each other.
     """
 
     solutions: list
@@ -445,7 +548,7 @@ class PoseIKTrajectorySolution(_TrajectoryResult):
 
     _error_header = ("position error (m)", "orientation error (rad)")
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_trajectory(self, PoseIKSolution)
 
     @staticmethod
