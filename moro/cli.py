@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from moro.errors import InvalidValueError, MoroError
+
 __all__ = ["main"]
 
 ERD_PREFIX = "erd:"
@@ -43,8 +45,12 @@ def _load(spec: str, args) -> tuple[object, str]:
     }
     if spec in robots.CATALOGUE:
         if args.base_link or args.tip_link or args.convention:
-            raise ValueError(
-                f"--base-link, --tip-link and --convention apply to URDF robots, not to the catalogue robot {spec!r}"
+            raise InvalidValueError(
+                "--base-link, --tip-link, --convention",
+                spec,
+                "a URDF robot",
+                "--base-link, --tip-link and --convention apply to URDF robots, not to the "
+                f"catalogue robot {spec!r}",
             )
         return robots.CATALOGUE[spec](), spec
     name = spec.removeprefix(ERD_PREFIX)
@@ -52,9 +58,12 @@ def _load(spec: str, args) -> tuple[object, str]:
         return robot_from_urdf(Path(spec), **options), Path(spec).stem
     if name in ROBOTS:
         return robot_from_urdf(name, **options), name
-    raise ValueError(
-        f"unknown robot {spec!r}: expected a catalogue name ({', '.join(robots.CATALOGUE)}), an example-robot-data "
-        f"arm (erd:NAME; see 'moro list') or a URDF file"
+    raise InvalidValueError(
+        "ROBOT",
+        spec,
+        "a catalogue name, an example-robot-data arm or a URDF file",
+        f"unknown robot {spec!r}: expected a catalogue name ({', '.join(robots.CATALOGUE)}), an "
+        "example-robot-data arm (erd:NAME; see 'moro list') or a URDF file",
     )
 
 
@@ -120,10 +129,15 @@ def _joint_values(tokens: list[str], robot, degrees: bool) -> np.ndarray:
     try:
         values = np.array([float(x) for token in tokens for x in token.replace(",", " ").split()])
     except ValueError:
-        raise ValueError(f"--q must be numbers, got {' '.join(tokens)!r}") from None
+        raise InvalidValueError(
+            "--q", tokens, "numbers", f"--q must be numbers, got {' '.join(tokens)!r}"
+        ) from None
     if values.shape != (robot.dof,):
-        raise ValueError(
-            f"--q has {values.size} values, expected {robot.dof} for this {robot.dof}-joint robot"
+        raise InvalidValueError(
+            "--q",
+            tokens,
+            f"{robot.dof} values",
+            f"--q has {values.size} values, expected {robot.dof} for this {robot.dof}-joint robot",
         )
     if degrees:
         revolute = np.array([kind == "r" for kind in robot.joint_types])
@@ -139,9 +153,8 @@ def _fk(robot, name: str, args) -> str:
     pose = robot.numeric().fk(q, frame)
     pose = np.where(np.abs(pose) < 5e-13, 0.0, pose)  # print rounding noise as 0, not -0
     label = "tool" if frame is None else f"frame {frame}"
-    lines = [
-        f"pose of the {label} of {name} in the world frame at q = {np.array2string(q, precision=6)}:"
-    ]
+    at = np.array2string(q, precision=6)
+    lines = [f"pose of the {label} of {name} in the world frame at q = {at}:"]
     lines += ["  " + " ".join(f"{x:10.6f}" for x in row) for row in pose]
     lines.append("position (m): " + " ".join(f"{x:.6f}" for x in pose[:3, 3]))
     return "\n".join(lines)
@@ -192,7 +205,23 @@ def _parser() -> _Parser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line on ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    """Run the command line on ``argv`` (default ``sys.argv[1:]``); return the exit status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name.
+
+    Returns
+    -------
+    int
+        0 on success, 1 after an error (printed as one line on standard error).
+
+    Raises
+    ------
+    SystemExit
+        With status 2 for a bad command line, or 0 after ``--help``.
+    """
     args = _parser().parse_args(argv)
     try:
         if args.command == "list":
@@ -208,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             robot.to_urdf(args.output, name=args.name or name)
             print(f"wrote {args.output}: {robot.dof} joints, robot {args.name or name!r}")
-    except (ValueError, TypeError, ImportError, OSError) as error:
+    except (MoroError, ValueError, TypeError, ImportError, OSError) as error:
         message = " ".join(str(error).split())
         print(f"moro: error: {message}", file=sys.stderr)
         return 1

@@ -7,7 +7,9 @@ per robot; see ``shared/spec/reference-robots.md`` for the values the tests chec
 
 from __future__ import annotations
 
-from sympy import diag, pi, rad
+from pathlib import Path
+
+from sympy import Expr, diag, pi, rad
 from sympy.physics.vector import dynamicsymbols
 
 from moro.abc import q1, q2, q3, q4, q5, q6
@@ -30,8 +32,23 @@ __all__ = [
 q7 = dynamicsymbols("q_7")
 
 
-def planar_2r(l1=1, l2=1) -> Robot:
-    """Planar RR arm in the xy-plane with link lengths ``l1``, ``l2`` (numbers or symbols)."""
+def planar_2r(l1: Expr | float = 1, l2: Expr | float = 1) -> Robot:
+    """Planar RR arm in the xy-plane with link lengths ``l1``, ``l2`` (numbers or symbols, m).
+
+    Parameters
+    ----------
+    l1, l2 : number or SymPy expression
+        Link lengths (m).
+
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a length that is not a finite real number or expression.
+    """
     return Robot((l1, 0, 0, q1, "r"), (l2, 0, 0, q2, "r"))
 
 
@@ -40,6 +57,10 @@ def puma560() -> Robot:
 
     Gravity is ``(0, 0, -9.81)`` in the base frame; add the 0.67183 m pedestal as
     ``base=htmtra(z=0.67183)`` if wanted.
+
+    Returns
+    -------
+    Robot
     """
     robot = Robot(
         (0, pi / 2, 0, q1),
@@ -72,7 +93,12 @@ def puma560() -> Robot:
 
 
 def stanford() -> Robot:
-    """Stanford arm, standard DH; joint 3 is prismatic with ``d3`` in [0.3048, 1.27] m."""
+    """Stanford arm, standard DH; joint 3 is prismatic with ``d3`` in [0.3048, 1.27] m.
+
+    Returns
+    -------
+    Robot
+    """
     robot = Robot(
         (0, -pi / 2, 0.412, q1),
         (0, pi / 2, 0.154, q2),
@@ -103,24 +129,44 @@ def _universal_robot(a, d) -> Robot:
 
 
 def ur5() -> Robot:
-    """Universal Robots UR5 (CB3), manufacturer's standard DH; the tip is the ``tool0`` flange."""
+    """Universal Robots UR5 (CB3), manufacturer's standard DH; the tip is the ``tool0`` flange.
+
+    Returns
+    -------
+    Robot
+    """
     return _universal_robot(
         (0, -0.425, -0.39225, 0, 0, 0), (0.089159, 0, 0, 0.10915, 0.09465, 0.0823)
     )
 
 
 def ur5e() -> Robot:
-    """Universal Robots UR5e, manufacturer's standard DH."""
+    """Universal Robots UR5e, manufacturer's standard DH.
+
+    Returns
+    -------
+    Robot
+    """
     return _universal_robot((0, -0.425, -0.3922, 0, 0, 0), (0.1625, 0, 0, 0.1333, 0.0997, 0.0996))
 
 
 def ur10() -> Robot:
-    """Universal Robots UR10 (CB3), manufacturer's standard DH."""
+    """Universal Robots UR10 (CB3), manufacturer's standard DH.
+
+    Returns
+    -------
+    Robot
+    """
     return _universal_robot((0, -0.612, -0.5723, 0, 0, 0), (0.1273, 0, 0, 0.163941, 0.1157, 0.0922))
 
 
 def panda() -> Robot:
-    """Franka Emika Panda, manufacturer's modified (Craig) DH, the flange (0.107 m) as tool."""
+    """Franka Emika Panda, manufacturer's modified (Craig) DH, the flange (0.107 m) as tool.
+
+    Returns
+    -------
+    Robot
+    """
     robot = Robot(
         (0, 0, 0.333, q1),
         (0, -pi / 2, 0, q2),
@@ -147,7 +193,12 @@ def panda() -> Robot:
 
 def available() -> dict[str, list[str]]:
     """Robot names by kind: ``"catalogue"`` (the DH functions of this module) and
-    ``"example-robot-data"`` (the serial arms :func:`load` imports from that package's URDFs)."""
+    ``"example-robot-data"`` (the serial arms :func:`load` imports from that package's URDFs).
+
+    Returns
+    -------
+    dict of str to list of str
+    """
     from moro._io.example_robot_data import ROBOTS
 
     return {"catalogue": list(CATALOGUE), "example-robot-data": list(ROBOTS)}
@@ -157,7 +208,24 @@ def load(name: str) -> Robot:
     """The example-robot-data arm ``name`` as a DH robot (standard DH), from its URDF.
 
     The file is found through the installed package's metadata; the chain runs from the arm's
-    base to its tip as listed in :mod:`moro._io.example_robot_data`. See :func:`moro.urdf.robot_from_urdf`.
+    base to its tip as listed in :mod:`moro._io.example_robot_data` (see
+    :func:`moro.urdf.robot_from_urdf`).
+
+    Parameters
+    ----------
+    name : str
+        One of ``available()["example-robot-data"]``.
+
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    ValueError
+        For an unknown name.
+    ImportError
+        When example-robot-data is not installed.
     """
     from moro._io.example_robot_data import example_robot
     from moro.urdf import robot_from_urdf
@@ -169,11 +237,27 @@ def load(name: str) -> Robot:
 CATALOGUE = {f.__name__: f for f in (planar_2r, puma560, stanford, ur5, ur5e, ur10, panda)}
 
 
-def urdf_path(name: str):
+def urdf_path(name: str) -> Path:
     """Path of the URDF file of the example-robot-data arm ``name`` (see :func:`available`).
 
     Found through the installed package's metadata, e.g. for meshes in
     ``RobotVisualizer.plot(..., backend="meshcat", urdf=urdf_path("panda"))``.
+
+    Parameters
+    ----------
+    name : str
+        One of ``available()["example-robot-data"]``.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    ValueError
+        For an unknown name.
+    ImportError
+        When example-robot-data is not installed or the file is missing.
     """
     from moro._io.example_robot_data import urdf_path as located
 

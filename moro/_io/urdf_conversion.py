@@ -355,8 +355,9 @@ def _set_inertials(robot, tree: _Tree, joints, poses, frames) -> None:
     in_dh_frames = [body.transformed(np.linalg.inv(F)) for (body, _), F in zip(bodies, frames)]
     robot.masses = [Float(body.mass) for body in in_dh_frames]
     robot.cm_positions = [[_length(x) for x in body.com] for body in in_dh_frames]
+    symmetric = [(body.inertia + body.inertia.T) / 2 for body in in_dh_frames]  # no float noise
     robot.inertia_tensors = [
-        Matrix(3, 3, [_length(x, 1e-15) for x in body.inertia.ravel()]) for body in in_dh_frames
+        Matrix(3, 3, [_length(x, 1e-15) for x in inertia.ravel()]) for inertia in symmetric
     ]
     robot.gravity = (0, 0, -9.81)
 
