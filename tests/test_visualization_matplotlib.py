@@ -46,7 +46,7 @@ pytestmark = pytest.mark.filterwarnings("ignore:Animation was deleted without re
 def close_figures():
     yield
     plt.close("all")
-    gc.collect()  # unplayed animations warn when collected: let that happen under this module's filter
+    gc.collect()  # unplayed animations warn when collected: let that happen under this filter
 
 
 def closed_form(t1, t2, a1=1.0, a2=0.8):

@@ -1,4 +1,4 @@
-"""meshcat backend: primitives on the Pinocchio bodies, URDF meshes, the static page, the live server.
+"""meshcat backend: primitives on Pinocchio bodies, URDF meshes, the static page, the live server.
 
 Independent answers: the frame origins of the numeric robot (``evaluate_robot``) for where the
 primitives must sit, Pinocchio's own URDF model for the URDF robots, ``/proc/net/tcp`` for the
@@ -36,6 +36,7 @@ import moro.robots
 from moro import Robot
 from moro._io.example_robot_data import urdf_path
 from moro.abc import q1, q2
+from moro.errors import EngineError
 from moro.visualization import RobotVisualizer, VisualizationStyle, _meshcat, evaluate_robot
 from moro.visualization._scene import frame_indices
 
@@ -131,6 +132,77 @@ def test_primitives_sit_on_the_frames():
         )
     )
     assert plain.ngeoms == len(model.geometryObjects) - 1 - 3 * len(scene.frames)
+
+
+# ---------------------------------------------------------------------------- engine boundary
+ENGINES = ("pinocchio", "coal", "meshcat", "pinocchio.visualize", "umsgpack", "zmq")
+
+
+def test_scene_description_loads_no_engine():
+    """The backend describes primitives from a Chain with numbers only: no engine is imported
+    until the adapter builds the scene (``moro.adapters.meshcat`` imports its engines lazily)."""
+    code = f"""
+import sys
+import numpy as np
+import moro.visualization
+from moro.chain import NumericDHRow, dh_chain
+from moro.visualization import VisualizationStyle, _meshcat
+from moro.adapters import meshcat
+
+rows = [NumericDHRow(1.0, 0.0, 0.0, 0.0, "r"), NumericDHRow(0.5, 0.0, 0.0, 0.0, "r")]
+chain = dh_chain(rows, "standard", base=np.eye(4), tool=np.eye(4), names=["j1", "j2"],
+                 limits=[(-3.0, 3.0)] * 2, inertials=None, gravity=np.zeros(3))
+shapes = _meshcat.primitives(chain, ["frame0", "frame1", "frame2"], 2.0, VisualizationStyle())
+assert shapes and all(isinstance(s, meshcat.Primitive) for s in shapes)
+print([m for m in {ENGINES!r} if m in sys.modules])
+"""
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True
+    )
+    assert result.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize(
+    "robot",
+    [moro.robots.stanford(), Robot((0, 0, -1, q1), (1, 0, 0, q2))],
+    ids=["stanford", "down"],
+)
+def test_cylinders_join_their_end_points(robot):
+    """A link cylinder's placement puts its axis (z) along the segment and its centre at the
+    middle; the length is the distance. The first link of "down" runs along -z (half a turn)."""
+    numeric, names = drawn_frames(robot, None)
+    style = VisualizationStyle(show_frames=False, show_joints=False, show_base=False)
+    shapes = {s.name: s for s in _meshcat.primitives(numeric.chain, names, 2.0, style)}
+    pieces = _meshcat.link_segments(numeric.chain, names, reach=2.0)
+    assert set(shapes) <= {f"{kind}{k}" for k, (_, _, _, kind) in enumerate(pieces)}
+    directions = []
+    for k, (body, a, b, kind) in enumerate(pieces):
+        shape = shapes.get(f"{kind}{k}")
+        if shape is None:  # a zero-length piece draws nothing
+            assert np.linalg.norm(b - a) < 1e-9
+            continue
+        radius, length = shape.size
+        assert shape.shape == "cylinder" and shape.body == body and radius > 0
+        np.testing.assert_allclose(length, np.linalg.norm(b - a), atol=1e-12)
+        R, p = shape.placement[:3, :3], shape.placement[:3, 3]
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+        np.testing.assert_allclose(p - 0.5 * length * R[:, 2], a, atol=1e-9)
+        np.testing.assert_allclose(p + 0.5 * length * R[:, 2], b, atol=1e-9)
+        directions.append(R[:, 2])
+    assert directions
+    if robot.dof == 2:
+        np.testing.assert_allclose(directions[0], [0, 0, -1], atol=1e-12)
+
+
+def test_an_unloadable_mesh_is_an_engine_error(two_link_urdf):
+    """coal cannot read the mesh: a moro EngineError that is still the ValueError it was."""
+    (two_link_urdf.parent / "meshes" / "cube.stl").write_bytes(b"not a mesh")
+    viz = RobotVisualizer(Robot.from_urdf(str(two_link_urdf)))
+    with pytest.raises(EngineError, match="could not be drawn") as error:
+        viz.plot([0.0, 0.0], backend="meshcat", urdf=two_link_urdf)
+    assert isinstance(error.value, ValueError) and error.value.argument == "urdf"
+    assert error.value.__cause__ is not None
 
 
 def decoded_commands(document: str) -> list[dict]:
@@ -242,15 +314,22 @@ def binary_stl(half: float) -> bytes:
     return b"\0" * 80 + struct.pack("<I", len(faces)) + body
 
 
-URDF = """<robot name="two_link">
+MESH = '<mesh filename="package://two_link/meshes/cube.stl"'
+URDF = f"""<robot name="two_link">
   <material name="orange"><color rgba="1 0.5 0 1"/></material>
   <link name="base_link"/>
-  <link name="arm"><visual><origin xyz="0.25 0 0"/><geometry><mesh filename="package://two_link/meshes/cube.stl" scale="2.5 0.5 0.5"/></geometry><material name="orange"/></visual></link>
-  <link name="forearm"><visual><geometry><mesh filename="package://two_link/meshes/cube.stl"/></geometry><material name="orange"/></visual></link>
+  <link name="arm"><visual><origin xyz="0.25 0 0"/>
+    <geometry>{MESH} scale="2.5 0.5 0.5"/></geometry><material name="orange"/></visual></link>
+  <link name="forearm"><visual>
+    <geometry>{MESH}/></geometry><material name="orange"/></visual></link>
   <link name="tip"/>
-  <joint name="shoulder" type="revolute"><parent link="base_link"/><child link="arm"/><origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="elbow" type="continuous"><parent link="arm"/><child link="forearm"/><origin xyz="0.5 0 0"/><axis xyz="0 1 0"/></joint>
-  <joint name="flange" type="fixed"><parent link="forearm"/><child link="tip"/><origin xyz="0.4 0 0"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="base_link"/><child link="arm"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="elbow" type="continuous"><parent link="arm"/><child link="forearm"/>
+    <origin xyz="0.5 0 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="flange" type="fixed"><parent link="forearm"/><child link="tip"/>
+    <origin xyz="0.4 0 0"/></joint>
 </robot>
 """
 

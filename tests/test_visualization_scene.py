@@ -54,7 +54,8 @@ def test_contract_names():
 def test_import_moro_loads_no_plotting_module():
     code = (
         "import sys, moro, moro.visualization\n"
-        "heavy = [m for m in ('matplotlib', 'matplotlib.pyplot', 'IPython', 'pinocchio', 'meshcat') if m in sys.modules]\n"
+        "names = ('matplotlib', 'matplotlib.pyplot', 'IPython', 'pinocchio', 'meshcat')\n"
+        "heavy = [m for m in names if m in sys.modules]\n"
         "print(heavy)"
     )
     result = subprocess.run(
@@ -288,7 +289,7 @@ def test_symbol_keys_other_than_robot_symbols_are_ignored_by_the_geometry():
 
 @pytest.mark.filterwarnings("ignore:FigureCanvasAgg is non-interactive")
 def test_seed_documents_visualization_lines():
-    """The visualization lines of shared/seeds (planar-2r-example.md, quick-start.md), as written."""
+    """The visualization lines of shared/seeds (planar-2r-example.md, quick-start.md) as written."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -23,7 +23,18 @@ __all__ = ["FrameData", "SceneData", "VisualizationStyle", "evaluate_robot"]
 
 @dataclass(slots=True)
 class FrameData:
-    """A coordinate frame: its 4x4 pose ``T`` in the world frame (stored as a float64 copy)."""
+    """A coordinate frame: its 4x4 pose ``T`` in the world frame (stored as a float64 copy).
+
+    Parameters
+    ----------
+    T : array_like, shape (4, 4)
+        Homogeneous transform of the frame in the world frame, metres.
+
+    Raises
+    ------
+    ValueError
+        For another shape, or entries that are not finite real numbers.
+    """
 
     T: np.ndarray
 
@@ -37,7 +48,7 @@ class FrameData:
 
     @property
     def position(self) -> np.ndarray:
-        """Origin, shape (3,)."""
+        """Origin in the world frame (m), shape (3,)."""
         return self.T[:3, 3].copy()
 
     @property
@@ -47,20 +58,33 @@ class FrameData:
 
     @property
     def x(self) -> np.ndarray:
+        """Unit x axis in world coordinates, shape (3,)."""
         return self.T[:3, 0].copy()
 
     @property
     def y(self) -> np.ndarray:
+        """Unit y axis in world coordinates, shape (3,)."""
         return self.T[:3, 1].copy()
 
     @property
     def z(self) -> np.ndarray:
+        """Unit z axis in world coordinates, shape (3,)."""
         return self.T[:3, 2].copy()
 
 
 @dataclass(slots=True)
 class SceneData:
-    """One drawn configuration: joint points ``(3,)`` (base first), frames, scene size (m)."""
+    """One drawn configuration: joint points ``(3,)`` (base first), frames, scene size (m).
+
+    Parameters
+    ----------
+    joints : list of ndarray, shape (3,)
+        Joint positions in the world frame (m), base first.
+    frames : list of FrameData
+        The drawn frames, {0} first.
+    dimension : float
+        Half the edge of the cube the scene fits in (m).
+    """
 
     joints: list
     frames: list
@@ -74,6 +98,13 @@ class VisualizationStyle:
     Derived sizes: ``frame_scale = dimension / 5``, ``joint_size = max(0.025 dimension, 0.1)``,
     ``base_size = max(0.035 dimension, 0.15)`` (see :meth:`resolved`). ``trajectory_mode`` is
     ``"full"`` (whole end-effector path) or ``"trace"`` (the path up to the current frame).
+    Colours are Matplotlib colour strings; sizes in metres, line widths in points.
+
+    Raises
+    ------
+    ValueError
+        For a ``trajectory_mode`` other than ``"full"`` or ``"trace"`` (case-insensitive), or
+        a size or line width that is not a finite number > 0.
     """
 
     show_frames: bool = True
