@@ -17,14 +17,15 @@ LOOPBACK = "127.0.0.1"
 
 def main() -> None:
     import tornado.ioloop
+    import tornado.web
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
     class LoopbackBridge(ZMQWebSocketBridge):
-        def make_app(self):
+        def make_app(self) -> tornado.web.Application:
             app = super().make_app()
             listen = app.listen
 
-            def listen_on_loopback(port, **kwargs):
+            def listen_on_loopback(port: int, **kwargs: object) -> object:
                 return listen(port, address=LOOPBACK, **kwargs)
 
             app.listen = listen_on_loopback
@@ -35,7 +36,7 @@ def main() -> None:
     print(f"web_url={bridge.web_url}", flush=True)
     loop = tornado.ioloop.IOLoop.current()
 
-    def on_stdin(fd, events) -> None:
+    def on_stdin(fd: int, events: int) -> None:
         if not os.read(fd, 4096):
             loop.stop()
 

@@ -22,7 +22,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -37,6 +37,7 @@ from moro.adapters.meshcat import (
     urdf_configuration_map,
     urdf_models,
 )
+from moro.chain import Chain
 from moro.errors import InvalidValueError
 from moro.visualization._scene import (
     VisualizationStyle,
@@ -44,6 +45,10 @@ from moro.visualization._scene import (
     evaluate_configurations,
     frame_indices,
 )
+
+if TYPE_CHECKING:
+    from moro.core import Robot
+    from moro.numeric import NumericRobot
 
 __all__ = [
     "LiveMeshcatViewer",
@@ -107,7 +112,7 @@ def _apply(transform: np.ndarray, point) -> np.ndarray:
 
 
 def link_segments(
-    chain, frame_names: list[str], reach: float
+    chain: Chain, frame_names: list[str], reach: float
 ) -> list[tuple[int, np.ndarray, np.ndarray, str]]:
     """Rigid pieces ``(body, start, end, kind)`` of the polyline through the frame origins.
 
@@ -150,7 +155,7 @@ def link_segments(
 
 
 def primitives(
-    chain, frame_names: Sequence[str], dimension: float, style: VisualizationStyle
+    chain: Chain, frame_names: Sequence[str], dimension: float, style: VisualizationStyle
 ) -> list[Primitive]:
     """The shapes drawing ``chain`` (a :class:`moro.chain.Chain`) through ``frame_names``.
 
@@ -208,7 +213,7 @@ class RobotDrawing:
     joint configurations ``qs`` (each ``(dof,)``) and the style."""
 
     joint_names: Sequence[str]
-    numeric: Any
+    numeric: NumericRobot
     frame_names: list[str]
     dimension: float
     qs: list[np.ndarray]
@@ -216,7 +221,7 @@ class RobotDrawing:
 
 
 def robot_drawing(
-    robot, configurations: list[tuple[np.ndarray, dict]], style: VisualizationStyle | None
+    robot: Robot, configurations: list[tuple[np.ndarray, dict]], style: VisualizationStyle | None
 ) -> RobotDrawing:
     """The drawing of ``robot`` at ``configurations`` (``(q, parameters)`` pairs), all of one
     parameter set (a meshcat scene has one geometry)."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,6 +17,10 @@ from moro._model import checks
 from moro._numeric.resolver import numeric_robot
 from moro.errors import InvalidValueError, MissingParameterError
 from moro.visualization._checks import collection, instance, option
+
+if TYPE_CHECKING:
+    from moro.core import Robot
+    from moro.numeric import NumericRobot
 
 __all__ = ["FrameData", "SceneData", "VisualizationStyle", "evaluate_robot"]
 
@@ -207,7 +211,7 @@ def _vector(values: Any, dof: int, name: str) -> np.ndarray:
     return np.array([_joint_value(v, f"{name}[{k}]") for k, v in enumerate(array)])
 
 
-def split_values(robot, num_vals: Any, parameters: Any = None) -> tuple[np.ndarray, dict]:
+def split_values(robot: Robot, num_vals: Any, parameters: Any = None) -> tuple[np.ndarray, dict]:
     """``num_vals`` as joint values ``q (dof,)`` and the parameters for ``robot.numeric``.
 
     A mapping's keys that are joint variables (``robot.qs``) give ``q``; its other keys join
@@ -262,7 +266,7 @@ def _configuration_source(num_vals_list: Any) -> Any:
 
 
 def configuration_list(
-    robot, num_vals_list: Any, parameters: Any = None
+    robot: Robot, num_vals_list: Any, parameters: Any = None
 ) -> list[tuple[np.ndarray, dict]]:
     """A sequence of configurations as ``[(q, parameters), ...]`` (at least one).
 
@@ -291,7 +295,7 @@ def configuration_list(
 
 
 # ---------------------------------------------------------------------------- evaluation
-def frame_indices(numeric) -> list[int]:
+def frame_indices(numeric: NumericRobot) -> list[int]:
     """Indices in ``numeric.frames(q)`` of the DH frames {0}..{n}, then the tool if not identity."""
     names = numeric.frame_names
     indices = [names.index(f"frame{i}") for i in range(numeric.dof + 1)]
@@ -317,7 +321,7 @@ def scene_from_poses(poses: np.ndarray) -> SceneData:
     return SceneData(joints, frames, scene_dimension(poses[:, :3, 3]))
 
 
-def evaluate_robot(robot, num_vals: Any, *, parameters: Any = None) -> SceneData:
+def evaluate_robot(robot: Robot, num_vals: Any, *, parameters: Any = None) -> SceneData:
     """The frames of ``robot`` at ``num_vals``: 4x4 poses in the world frame, metres.
 
     ``frames`` are the base frame {0} and ``T_i0(i)`` for ``i = 1..dof`` (``dof + 1`` entries;
@@ -355,7 +359,7 @@ def evaluate_robot(robot, num_vals: Any, *, parameters: Any = None) -> SceneData
 
 
 def evaluate_configurations(
-    robot, configurations: list[tuple[np.ndarray, dict]]
+    robot: Robot, configurations: list[tuple[np.ndarray, dict]]
 ) -> list[SceneData]:
     """Scenes of many ``(q, parameters)`` pairs, batched per parameter set."""
     from moro._model.parameters import checked_parameters
