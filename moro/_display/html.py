@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from html import escape
 
 
-def html_table(title: str, rows, header=None) -> str:
+def html_table(title: str, rows: Iterable[Sequence], header: Sequence | None = None) -> str:
     """An HTML table with a caption; ``rows`` are sequences of cells (escaped as text)."""
     head = (
         ""
@@ -18,8 +19,8 @@ def html_table(title: str, rows, header=None) -> str:
     return f"<table><caption>{escape(title)}</caption>{head}<tbody>{body}</tbody></table>"
 
 
-def fields_table(obj, names) -> str:
-    """``html_table`` of ``name: value`` rows for the given attributes, titled by ``repr(obj)``'s class."""
+def fields_table(obj: object, names: Iterable[str]) -> str:
+    """``html_table`` of ``name: value`` rows of the attributes ``names``, titled by the class."""
     return html_table(
         type(obj).__name__,
         [(name, getattr(obj, name)) for name in names],

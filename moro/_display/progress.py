@@ -9,6 +9,10 @@ from __future__ import annotations
 
 import sys
 import time
+from typing import TextIO
+
+from moro._model.checks import flag
+from moro.errors import InvalidTypeError
 
 
 class ProgressBar:
@@ -20,12 +24,20 @@ class ProgressBar:
 
     WIDTH = 30
 
-    def __init__(self, total: int, label: str, enabled: bool = True, stream=None):
-        if not isinstance(enabled, bool):
-            raise TypeError(f"progress must be True or False, got {enabled!r}")
+    def __init__(
+        self, total: int, label: str, enabled: bool = True, stream: TextIO | None = None
+    ) -> None:
+        try:
+            self.enabled = flag(enabled, "progress")
+        except InvalidTypeError:
+            raise InvalidTypeError(
+                "progress",
+                enabled,
+                "True or False",
+                f"progress must be True or False, got {enabled!r}",
+            ) from None
         self.total = max(int(total), 1)
         self.label = label
-        self.enabled = enabled
         self.stream = stream if stream is not None else sys.stderr
         self.done = 0
         self._started = time.perf_counter()

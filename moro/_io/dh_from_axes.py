@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moro.chain import NumericDHRow, _row_pre_post
+from moro.chain import NumericDHRow, row_pre_post
 
 DEFAULT_TOLERANCE = 1e-5
 
@@ -154,6 +154,6 @@ def fit_dh(
     rows = [_row(ideal[k], ideal[k + 1], axes[k].joint_type, convention) for k in range(n)]
     frames = [ideal[0]]
     for row in rows:
-        pre, post = _row_pre_post(row, convention)
+        pre, post = row_pre_post(row, convention)
         frames.append(frames[-1] @ pre @ post)
     return DHFit(rows, ideal[0], np.linalg.inv(frames[-1]) @ tip, frames)
