@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from moro._model import checks
 from moro._numeric.resolver import numeric_robot
 from moro.adapters.meshcat import (
     LiveMeshcatViewer,
@@ -38,7 +39,7 @@ from moro.adapters.meshcat import (
     urdf_models,
 )
 from moro.chain import Chain
-from moro.errors import InvalidValueError
+from moro.errors import InvalidTypeError, InvalidValueError
 from moro.visualization._scene import (
     VisualizationStyle,
     checked_style,
@@ -196,7 +197,10 @@ def primitives(
 
 def urdf_file(urdf: Any) -> str:
     """The absolute path of the URDF file ``urdf`` (``str`` or path-like)."""
-    path = os.fspath(urdf)
+    try:
+        path = os.fspath(urdf)
+    except TypeError:
+        raise InvalidTypeError("urdf", urdf, "the path of a URDF file (str or path-like)") from None
     if not os.path.isfile(path):
         raise InvalidValueError(
             "urdf",
@@ -279,6 +283,7 @@ def play(
 ) -> MeshcatScene:
     """Draw ``drawing`` in ``viewer``: its first configuration, or (``animated``) a meshcat
     animation of all of them, ``interval`` ms apart, played ``repetitions`` times."""
+    checks.positive_number(interval, "interval", wrong_type=InvalidValueError)
     scene = build_scene(viewer, drawing, urdf, package_dirs)
     if animated:
         scene.animate(drawing.qs, fps=1000.0 / interval, play=autoplay, repetitions=repetitions)
