@@ -6,6 +6,7 @@ docstring of :mod:`moro.inverse_kinematics`; the numbers are the constants below
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import Any
 
@@ -58,11 +59,20 @@ class _Run:
     def __init__(self, kernel: Kernel, task: Task, box: JointBox, settings: IKSettings) -> None:
         self.kernel, self.task, self.box = kernel, task, box
         self.settings = settings
-        self.restart_settings = dataclasses.replace(
-            settings, damping=settings.damping * RESTART_DAMPING
-        )
+        self.restart_settings = settings.adjusted(damping=settings.damping * RESTART_DAMPING)
         self.best: Attempt | None = None
         self.total = 0
+
+    @functools.cached_property
+    def probe_settings(self) -> IKSettings:
+        """Probes run like restart attempts, for at most ``PROBE_ITERATIONS`` iterations."""
+        max_iter = min(PROBE_ITERATIONS, self.settings.max_iter)
+        return self.restart_settings.adjusted(max_iter=max_iter)
+
+    @functools.cached_property
+    def polish_settings(self) -> IKSettings:
+        """A polish runs at most ``POLISH_ITERATIONS`` iterations."""
+        return self.settings.adjusted(max_iter=min(POLISH_ITERATIONS, self.settings.max_iter))
 
     def attempt(
         self, kernel: Kernel, q: np.ndarray, settings: IKSettings, give_up: bool
@@ -80,9 +90,7 @@ class _Run:
 
     def probe_seed(self, guesses: Guesses) -> np.ndarray | None:
         """Where the best of the probes ended (``None`` if a probe converged or none ran)."""
-        settings = dataclasses.replace(
-            self.restart_settings, max_iter=min(PROBE_ITERATIONS, self.settings.max_iter)
-        )
+        settings = self.probe_settings
         seed, error = None, math.inf
         for guess in _closest(self.task, guesses.draw_many(self.box, PROBE_GUESSES), PROBES):
             probe = self.attempt(self.kernel, guess, settings, False)
@@ -118,9 +126,6 @@ def solve_with_restarts(
         run = _Run(kernel, task, box, settings)
         run.best, run.total = first, first.iterations
         last, polishes = first, 0  # last: the latest attempt that was not a polish
-        polish_settings = dataclasses.replace(
-            settings, max_iter=min(POLISH_ITERATIONS, settings.max_iter)
-        )
         for restart in range(1, restarts + 1):
             give_up = restart < restarts
             if (
@@ -130,7 +135,7 @@ def solve_with_restarts(
                 and last.error < POLISH_BELOW
             ):
                 polishes += 1
-                run.attempt(polish, last.q, polish_settings, give_up=False)
+                run.attempt(polish, last.q, run.polish_settings, give_up=False)
                 last = None
             else:
                 if restart == 1:

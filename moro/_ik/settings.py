@@ -46,6 +46,23 @@ class IKSettings:
     stagnation_message: str
     restarts: int
 
+    def adjusted(self, *, damping: float | None = None, max_iter: int | None = None) -> IKSettings:
+        """These settings with another first damping or iteration limit (restart attempts,
+        probes and polishes; ``dataclasses.replace`` costs four times as much)."""
+        return IKSettings(
+            self.method,
+            self.max_iter if max_iter is None else max_iter,
+            self.damping if damping is None else damping,
+            self.damping_scale,
+            self.step_tol,
+            self.error_change_tol,
+            self.stagnation_iterations,
+            self.tolerances,
+            self.weights,
+            self.stagnation_message,
+            self.restarts,
+        )
+
 
 def position_settings(method: Any, tol: Any, loop: tuple, restarts: Any) -> IKSettings:
     """The options of ``solve_position_ik`` checked into settings.
