@@ -489,3 +489,17 @@ def test_velocity_ik_solution_html(arm):
         arm, [0.3, 0.5], [1.0, 2.0], task=["vx", "vy"], joint_velocity_limits=[0.1, 0.1]
     )
     assert "VelocityIKSolution: failed" in limited._repr_html_()
+
+
+def test_argument_errors_are_moro_errors_naming_the_argument(arm):
+    from moro.errors import InvalidTypeError, InvalidValueError
+
+    with pytest.raises(InvalidValueError) as error:
+        dk.singular_values(arm, Q, task=["vx", "ux"])
+    assert error.value.argument == "task component" and error.value.value == "ux"
+    with pytest.raises(InvalidTypeError) as error:
+        dk.jacobian_rank(arm, Q, tol="1e-3")
+    assert error.value.argument == "tol"
+    with pytest.raises(InvalidValueError) as error:
+        dk.solve_velocity_ik(arm, Q, [0.1, 0.2], task=["vx", "vy"], joint_velocity_limits=[1, -1])
+    assert error.value.argument == "joint_velocity_limits[1]"

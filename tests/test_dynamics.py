@@ -681,3 +681,21 @@ def test_dynamics_solution_dataclass():
         DynamicsSolution(t[::-1], q, q, q, True, "", "RK45")
     with pytest.raises(ValueError, match="at least 1 sample"):
         DynamicsSolution([], np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), True, "", "RK45")
+
+
+def test_argument_errors_are_moro_errors_naming_the_argument():
+    from moro.errors import InvalidTypeError, InvalidValueError, MoroError
+
+    robot = R3.robot()
+    with pytest.raises(InvalidValueError) as error:
+        inverse_dynamics(robot, [0.1, 0.2], [0, 0, 0], [0, 0, 0])
+    assert error.value.argument == "q" and isinstance(error.value, MoroError)
+    with pytest.raises(InvalidTypeError) as error:
+        forward_dynamics(robot, [0, 0, 0], "abc", [0, 0, 0])
+    assert error.value.argument == "qd"
+    with pytest.raises(InvalidValueError) as error:
+        simulate(robot, (0, 1), [0, 0, 0], rtol=-1.0)
+    assert error.value.argument == "rtol"
+    with pytest.raises(InvalidTypeError) as error:
+        state_derivative(robot, "0", np.zeros(6))
+    assert error.value.argument == "t"

@@ -609,3 +609,17 @@ def test_pose_trajectory_class_validates():
         PoseTrajectory(t, vectors, vectors, vectors, rotations, np.zeros((2, 2)), vectors, "cubic")
     with pytest.raises(ValueError, match="rotation"):
         PoseTrajectory(t, vectors, vectors, vectors, 2 * rotations, vectors, vectors, "cubic")
+
+
+def test_errors_are_moro_errors_of_the_old_classes():
+    from moro.errors import InvalidTypeError, InvalidValueError
+
+    with pytest.raises(InvalidValueError, match="rectangular") as error:  # ragged: a ValueError
+        joint_trajectory([[0, 1], [2]], [0, 1], [0, 1])
+    assert error.value.argument == "q0"
+    with pytest.raises(InvalidTypeError) as error:  # complex values: a TypeError, as before
+        joint_trajectory([0, 1j], [0, 1], [0, 1])
+    assert error.value.argument == "q0"
+    with pytest.raises(InvalidValueError) as error:
+        pose_trajectory(np.diag([1.0, 1.0, -1.0, 1.0]), np.eye(4), [0, 1])
+    assert error.value.argument == "T0"

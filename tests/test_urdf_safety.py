@@ -20,6 +20,7 @@ ARM = """<robot name="arm">
   <joint name="j1" type="revolute"><parent link="base"/><child link="tip"/><axis xyz="0 0 1"/>
     <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>"""
+TIP = ARM.format(link="tip")
 
 
 @pytest.fixture
@@ -86,7 +87,10 @@ def test_billion_laughs_is_refused_without_expansion():
     lols = "".join(
         f'<!ENTITY lol{k} "{"".join(f"&lol{k - 1};" for _ in range(10))}">' for k in range(1, 10)
     )
-    document = f'<!DOCTYPE robot [<!ENTITY lol0 "lol">{lols}]><robot name="&lol9;"><link name="a"/></robot>'
+    document = (
+        f'<!DOCTYPE robot [<!ENTITY lol0 "lol">{lols}]>'
+        '<robot name="&lol9;"><link name="a"/></robot>'
+    )
     error = _refused(document, "entity-expansion bomb")
     assert len(str(error)) < 600
 
@@ -114,22 +118,24 @@ def test_xinclude_is_not_processed(secret_file):
         ("", "not well-formed XML"),
         ("<robot><link name='a'/></rbot>", "line 1"),
         ("<rover/>", "must have a <robot> root element"),
-        (ARM.format(link="tip").replace('<limit lower="-1" upper="1" effort="1" velocity="1"/>', ""),
+        (TIP.replace('<limit lower="-1" upper="1" effort="1" velocity="1"/>', ""),
          r"line 3: joint 'j1' is revolute but has no <limit"),
         (ARM.format(link="other"), "names the child link 'tip', which is not a <link> of the URDF"),
-        (ARM.format(link="tip").replace("</robot>", '<joint name="back" type="fixed"><parent link="tip"/>'
+        (TIP.replace("</robot>", '<joint name="back" type="fixed"><parent link="tip"/>'
                                         '<child link="base"/></joint></robot>'), "cycle"),
-        (ARM.format(link="tip").replace("</robot>", '<link name="c"/><joint name="k" type="fixed"><parent link="c"/>'
-                                        '<child link="tip"/></joint></robot>'), "child of both joint 'j1' and joint 'k'"),
-        (ARM.format(link="tip").replace('lower="-1"', 'lower="soft"'), r"line 4: <limit lower='soft'> must hold 1 numbers"),
-        (ARM.format(link="tip").replace('xyz="0 0 1"', 'xyz="0 1"'), "must hold 3 finite numbers"),
-        (ARM.format(link="tip").replace('xyz="0 0 1"', 'xyz="0 0 nan"'), "must hold 3 finite numbers"),
-        (ARM.format(link="tip").replace('lower="-1"', 'lower="2"'), "lower=2.0 > upper=1.0"),
-        (ARM.format(link="tip").replace('type="revolute"', 'type="ball"'), "has the type 'ball'"),
+        (TIP.replace("</robot>", '<link name="c"/><joint name="k" type="fixed"><parent link="c"/>'
+                             '<child link="tip"/></joint></robot>'),
+         "child of both joint 'j1' and joint 'k'"),
+        (TIP.replace('lower="-1"', 'lower="soft"'),
+         r"line 4: <limit lower='soft'> must hold 1 numbers"),
+        (TIP.replace('xyz="0 0 1"', 'xyz="0 1"'), "must hold 3 finite numbers"),
+        (TIP.replace('xyz="0 0 1"', 'xyz="0 0 nan"'), "must hold 3 finite numbers"),
+        (TIP.replace('lower="-1"', 'lower="2"'), "lower=2.0 > upper=1.0"),
+        (TIP.replace('type="revolute"', 'type="ball"'), "has the type 'ball'"),
         (ARM.format(link="base"), "link 'base' is defined twice"),
-        (ARM.format(link="tip").replace('<link name="base"/>', "<link/>"), "a <link> has no name"),
-        (ARM.format(link="tip").replace('<parent link="base"/>', ""), "joint 'j1' needs <parent"),
-        (ARM.format(link="tip").replace('<link name="base"/>', '<link name="base"><inertial><mass value="-1"/>'
+        (TIP.replace('<link name="base"/>', "<link/>"), "a <link> has no name"),
+        (TIP.replace('<parent link="base"/>', ""), "joint 'j1' needs <parent"),
+        (TIP.replace('<link name="base"/>', '<link name="base"><inertial><mass value="-1"/>'
                                         "</inertial></link>"), "negative mass"),
     ],
 )  # fmt: skip
@@ -164,7 +170,44 @@ def test_a_failed_export_writes_nothing(tmp_path):
 def test_entities_in_a_utf16_document_are_refused_after_parsing(secret_file):
     """The byte scan cannot see UTF-16 declarations; the parsed DTD is checked as well."""
     document = (
-        f'<?xml version="1.0" encoding="UTF-16"?>\n<!DOCTYPE robot [<!ENTITY xxe SYSTEM "{secret_file.as_uri()}">]>\n'
+        '<?xml version="1.0" encoding="UTF-16"?>\n'
+        f'<!DOCTYPE robot [<!ENTITY xxe SYSTEM "{secret_file.as_uri()}">]>\n'
         + ARM.format(link="tip").replace('name="arm"', 'name="x"')
     ).encode("utf-16")
     _refused(document, "declares the XML entities")
+
+
+def test_errors_are_moro_errors_naming_the_document():
+    from moro.errors import InvalidValueError, UnsupportedRobotError
+
+    with pytest.raises(InvalidValueError) as error:
+        parse_urdf(b"<robot", "my_arm.urdf")
+    assert error.value.argument == "my_arm.urdf" and error.value.value == "line 1"
+    floating = ARM.format(link="tip").replace('type="revolute"', 'type="floating"')
+    with pytest.raises(UnsupportedRobotError, match="floating") as error:
+        Robot.from_urdf(floating)
+    assert error.value.argument == "URDF text"
+
+
+def test_engine_failures_are_engine_errors(monkeypatch):
+    import yourdfpy
+    from lxml import etree
+
+    from moro.errors import EngineError
+    from moro.robots import planar_2r
+
+    def refuse(*args, **kwargs):
+        raise etree.LxmlError("out of memory")
+
+    monkeypatch.setattr(etree, "fromstring", refuse)
+    with pytest.raises(EngineError, match="lxml: out of memory") as error:
+        parse_urdf(ARM.format(link="tip"), "arm.urdf")
+    assert isinstance(error.value.__cause__, etree.LxmlError)
+    monkeypatch.undo()
+
+    def broken(self):
+        raise KeyError("tool0")
+
+    monkeypatch.setattr(yourdfpy.URDF, "write_xml", broken)
+    with pytest.raises(EngineError, match="yourdfpy could not write"):
+        planar_2r().to_urdf()

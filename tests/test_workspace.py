@@ -250,3 +250,17 @@ def test_executor_equals_serial(pool):
     np.testing.assert_array_equal(spread.points, serial.points)
     np.testing.assert_array_equal(spread.configurations, serial.configurations)
     assert repr(spread) == repr(serial)
+
+
+def test_argument_errors_are_moro_errors_naming_the_argument():
+    from moro.errors import InvalidTypeError, InvalidValueError
+
+    with pytest.raises(InvalidValueError) as error:
+        sample_workspace(planar_2r(), samples=0)
+    assert error.value.argument == "samples" and error.value.value == 0
+    with pytest.raises(InvalidTypeError) as error:
+        sample_workspace(planar_2r(), samples=5, seed=1.5)
+    assert error.value.argument == "seed"
+    with pytest.raises(InvalidTypeError) as error:
+        sample_workspace("robot", samples=5)
+    assert error.value.argument == "robot"
