@@ -22,6 +22,7 @@ from sympy import Matrix, exp, pi, sqrt, symbols
 
 import moro.inverse_kinematics as ik
 from moro import Robot, robots
+from moro.errors import InvalidTypeError, InvalidValueError, MoroError
 from moro.inverse_kinematics import (
     IKSolution,
     IKTrajectorySolution,
@@ -212,26 +213,26 @@ def test_signatures_defaults_and_keyword_only_markers():
     P, K = inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY
     empty = inspect.Parameter.empty
     assert shape(solve_position_ik) == [
-        ("robot", empty, P), ("target_position", empty, P), ("q0", None, P), ("joint_limits", None, P),
-        ("tol", 1e-6, P), ("max_iter", None, P), ("method", "lm", P), ("damping", 1.0, P),
-        ("damping_scale", 0.5, P), ("parameters", None, K), ("random_state", None, K),
-        ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K), ("stagnation_iterations", 5, K),
-        ("restarts", 0, K),
+        ("robot", empty, P), ("target_position", empty, P), ("q0", None, P),
+        ("joint_limits", None, P), ("tol", 1e-6, P), ("max_iter", None, P), ("method", "lm", P),
+        ("damping", 1.0, P), ("damping_scale", 0.5, P), ("parameters", None, K),
+        ("random_state", None, K), ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K),
+        ("stagnation_iterations", 5, K), ("restarts", 0, K),
     ]  # fmt: skip
     assert shape(solve_pose_ik) == [
         ("robot", empty, P), ("target", empty, P), ("q0", None, P), ("method", "lm", K),
         ("position_weight", 1.0, K), ("orientation_weight", 1.0, K), ("position_tol", 1e-6, K),
         ("orientation_tol", 1e-6, K), ("joint_limits", None, K), ("parameters", None, K),
-        ("max_iter", None, K), ("damping", 1.0, K), ("damping_scale", 0.5, K), ("random_state", None, K),
-        ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K), ("stagnation_iterations", 5, K),
-        ("restarts", 0, K),
+        ("max_iter", None, K), ("damping", 1.0, K), ("damping_scale", 0.5, K),
+        ("random_state", None, K), ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K),
+        ("stagnation_iterations", 5, K), ("restarts", 0, K),
     ]  # fmt: skip
     assert shape(solve_position_trajectory) == [
-        ("robot", empty, P), ("target_positions", empty, P), ("q0", empty, P), ("parameters", None, K),
-        ("method", "lm", K), ("joint_limits", None, K), ("tol", 1e-6, K), ("max_iter", None, K),
-        ("damping", 1.0, K), ("damping_scale", 0.5, K), ("random_state", None, K), ("step_tol", 1e-12, K),
-        ("error_change_tol", 1e-12, K), ("stagnation_iterations", 5, K), ("restarts", 0, K),
-        ("progress", False, K),
+        ("robot", empty, P), ("target_positions", empty, P), ("q0", empty, P),
+        ("parameters", None, K), ("method", "lm", K), ("joint_limits", None, K), ("tol", 1e-6, K),
+        ("max_iter", None, K), ("damping", 1.0, K), ("damping_scale", 0.5, K),
+        ("random_state", None, K), ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K),
+        ("stagnation_iterations", 5, K), ("restarts", 0, K), ("progress", False, K),
     ]  # fmt: skip
     assert shape(solve_pose_trajectory)[-2:] == [("restarts", 0, K), ("progress", False, K)]
     assert [name for name, _, kind in shape(solve_pose_trajectory) if kind == P] == [
@@ -284,6 +285,77 @@ def test_position_validation_value_errors(arm, options, keywords):
         solve_position_ik(arm, **arguments)
     for keyword in keywords:
         assert keyword in str(error.value)
+
+
+def test_option_errors_are_moro_errors_naming_the_option(arm):
+    for options, argument in (
+        ({"tol": 0.0}, "tol"),
+        ({"max_iter": True}, "max_iter"),
+        ({"method": "gauss"}, "method"),
+        ({"damping_scale": 1.0}, "damping_scale"),
+        ({"stagnation_iterations": 2.0}, "stagnation_iterations"),
+        ({"restarts": -1}, "restarts"),
+        ({"q0": [0.1]}, "q0"),
+        ({"target_position": [1.0, math.nan, 0.0]}, "target_position"),
+        ({"joint_limits": [(0, 1), (2, 1)]}, "joint_limits[1]"),
+        ({"random_state": True}, "random_state"),
+    ):
+        with pytest.raises(InvalidValueError) as error:
+            solve_position_ik(arm, **({"target_position": TARGET, "q0": [0.1, 0.1]} | options))
+        assert isinstance(error.value, MoroError) and error.value.argument == argument, options
+    with pytest.raises(InvalidValueError) as error:
+        solve_pose_ik(arm, np.eye(4), orientation_weight=-1.0)
+    assert error.value.argument == "orientation_weight"
+    with pytest.raises(InvalidTypeError, match="random_state"):
+        solve_position_ik(arm, TARGET, random_state="seed")
+
+
+def test_negative_seed_is_a_moro_error_not_numpys(arm):
+    """Regression: ``random_state=-1`` with a random guess raised NumPy's own ValueError."""
+    with pytest.raises(InvalidValueError, match="random_state"):
+        solve_position_ik(arm, TARGET, random_state=-1)
+
+
+def test_options_reach_the_kernels_as_one_frozen_settings_object(arm, monkeypatch):
+    from moro._ik.settings import IKSettings, position_settings
+
+    seen = []
+
+    def recorder(name):
+        kernel = getattr(ik, name)
+
+        def recording(task, q, box, settings, give_up=False):
+            seen.append(settings)
+            return kernel(task, q, box, settings, give_up)
+
+        return recording
+
+    monkeypatch.setattr(ik, "levenberg_marquardt", recorder("levenberg_marquardt"))
+    monkeypatch.setattr(ik, "newton", recorder("newton"))
+    solve_position_ik(
+        arm, [3.0, 0.5, 0.0], [0.1, 0.2], tol=1e-8, max_iter=7, damping=2, damping_scale=0.25,
+        step_tol=0, stagnation_iterations=3,
+    )  # fmt: skip
+    solve_pose_ik(arm, htmtra(x=1.5), [0.1, 0.2], method=" Newton", position_weight=2)
+    position, pose = seen
+    assert isinstance(position, IKSettings) and isinstance(pose, IKSettings)
+    assert (
+        position.method, position.tolerances, position.weights, position.max_iter,
+        position.damping, position.damping_scale, position.step_tol, position.error_change_tol,
+        position.stagnation_iterations, position.stagnation_message, position.restarts,
+    ) == ("lm", (1e-8,), None, 7, 2.0, 0.25, 0.0, 1e-12, 3, ik.MSG_STAGNATED_ERROR, 0)  # fmt: skip
+    assert type(position.damping) is float
+    assert (pose.method, pose.weights, pose.tolerances, pose.max_iter) == (
+        "newton", (2.0, 1.0), (1e-6, 1e-6), 100,
+    )  # fmt: skip
+    assert pose.stagnation_message == ik.MSG_STAGNATED_POSE_ERROR
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        position.damping = 1.0
+    ccd = position_settings("ccd", 1e-6, (None, 1.0, 0.5, 0.0, 0.0, 5), 2)
+    assert (ccd.max_iter, ccd.restarts) == (500, 2)
+    adjusted = ccd.adjusted(damping=0.1, max_iter=5)
+    assert (adjusted.damping, adjusted.max_iter, ccd.damping, ccd.max_iter) == (0.1, 5, 1.0, 500)
+    assert dataclasses.replace(ccd, damping=0.1, max_iter=5) == adjusted
 
 
 def test_random_state_types(arm):
@@ -355,7 +427,7 @@ def test_robot_like_interface_errors(arm):
     assert solve_position_ik(weird, TARGET, [0.1, 0.1]).converged  # LM does not need the types
 
 
-# ---------------------------------------------------------------------- limits and initial guess (8.3)
+# ------------------------------------------------------------ limits and initial guess (8.3)
 def test_bad_joint_limits_name_the_entry(arm):
     for limits, keyword in (
         ([(0, 1), (2, 1)], "joint_limits[1]"),
@@ -690,7 +762,7 @@ def test_pose_weights_change_steps_not_the_convergence_test():
 
 
 def test_pose_lm_matches_a_world_frame_reference():
-    """The solver's tool-frame residual gives the same LM steps as the contract's world-frame one."""
+    """The solver's tool-frame residual gives the LM steps of the contract's world-frame one."""
     ur5 = robots.ur5()
     q_star = np.array([0.2, -1.2, 1.4, -0.6, 1.1, 0.4])
     target = symbolic_pose(ur5, q_star)
@@ -797,7 +869,7 @@ def test_unbounded_joint(arm):
 
 
 def _failing_puma_case():
-    """A Puma 560 pose target (FK of random joint values) and a q0 from which the plain solve fails."""
+    """A Puma 560 pose target (FK of random joint values) and a q0 the plain solve fails from."""
     puma = robots.puma560()
     rng = np.random.default_rng(3)
     lower, upper = np.array(puma.numeric().joint_limits).T
@@ -863,7 +935,10 @@ def test_restarts_follow_the_documented_policy(monkeypatch):
         return [guesses[k] for k in np.argsort(distances, kind="stable")[:count]]
 
     generator = np.random.default_rng(15)
-    draw = lambda count: [generator.uniform(lower, upper) for _ in range(count)]
+
+    def draw(count):
+        return [generator.uniform(lower, upper) for _ in range(count)]
+
     name, start, settings, give_up, first = runs[0]
     assert name == "levenberg_marquardt" and settings.damping == 1.0 and give_up
     np.testing.assert_array_equal(start, q0)
@@ -995,8 +1070,8 @@ def test_ik_solution_fields_invariants_and_repr():
 def test_pose_solution_fields_invariants_and_repr():
     names = [f.name for f in dataclasses.fields(PoseIKSolution)]
     assert names == [
-        "q", "converged", "iterations", "position_error", "orientation_error", "method", "position_residual",
-        "orientation_residual", "target_pose", "achieved_pose", "message",
+        "q", "converged", "iterations", "position_error", "orientation_error", "method",
+        "position_residual", "orientation_residual", "target_pose", "achieved_pose", "message",
     ]  # fmt: skip
     bare = PoseIKSolution([0.1], False, 0, 1.0, 2.0)
     assert (
@@ -1009,13 +1084,14 @@ def test_pose_solution_fields_invariants_and_repr():
     ) == ("lm", None, None, None, None, "")
     pose = symbolic_pose(robots.planar_2r(), [0.1, 0.2])
     good = {
-        "q": [0.1, 0.2], "converged": True, "iterations": 4, "position_error": 5.0, "orientation_error": 0.0,
-        "position_residual": [3, 4, 0], "orientation_residual": [0, 0, 0], "target_pose": pose, "achieved_pose": Matrix(pose),
+        "q": [0.1, 0.2], "converged": True, "iterations": 4, "position_error": 5.0,
+        "orientation_error": 0.0, "position_residual": [3, 4, 0], "orientation_residual": [0, 0, 0],
+        "target_pose": pose, "achieved_pose": Matrix(pose),
     }  # fmt: skip
     solution = PoseIKSolution(**good)
     assert (
-        repr(solution)
-        == "PoseIKSolution(q=[0.1, 0.2], Converged, method=lm, iters=4, position_error=5.00e+00, orientation_error=0.00e+00)"
+        repr(solution) == "PoseIKSolution(q=[0.1, 0.2], Converged, method=lm, iters=4, "
+        "position_error=5.00e+00, orientation_error=0.00e+00)"
     )
     assert isinstance(solution.target_pose, sympy.MatrixBase) and solution.target_pose.shape == (
         4,
@@ -1112,8 +1188,9 @@ def test_position_trajectory_honours_a_monkeypatched_solver(arm, monkeypatch):
     assert [q0 for _, q0, _ in calls] == [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]
     assert result.qs[-1] == [3.0, 3.0]
     assert calls[0][2] == {
-        "parameters": None, "method": "ccd", "joint_limits": None, "tol": 1e-4, "max_iter": None, "damping": 1.0, "damping_scale": 0.5,
-        "random_state": None, "step_tol": 1e-12, "error_change_tol": 1e-12, "stagnation_iterations": 5,
+        "parameters": None, "method": "ccd", "joint_limits": None, "tol": 1e-4, "max_iter": None,
+        "damping": 1.0, "damping_scale": 0.5, "random_state": None, "step_tol": 1e-12,
+        "error_change_tol": 1e-12, "stagnation_iterations": 5,
     }  # fmt: skip
 
 
