@@ -295,7 +295,23 @@ def _joint(element, source: str) -> UrdfJoint:
 def parse_urdf(document: bytes | str, source: str = "URDF") -> UrdfTree:
     """The links and joints of a URDF document, parsed safely (see the module docstring).
 
-    ``source`` names the document in error messages (a file name or ``"URDF text"``).
+    Parameters
+    ----------
+    document : bytes or str
+        The URDF text.
+    source : str
+        The document's name in error messages (a file name or ``"URDF text"``).
+
+    Returns
+    -------
+    UrdfTree
+
+    Raises
+    ------
+    InvalidValueError
+        For a malformed, hostile or invalid document; ``argument`` is ``source``.
+    EngineError
+        For any other refusal of lxml.
     """
     if isinstance(document, str):
         document = document.encode("utf-8")
@@ -468,6 +484,23 @@ def chain_to_urdf(chain: Chain, name: str) -> bytes:
     Link ``k`` (1-based) is the frame of joint ``k`` in the chain, so its inertial is the
     chain's. Velocity and effort limits are the chain's; a revolute joint with infinite limits
     becomes ``continuous``.
+
+    Parameters
+    ----------
+    chain : Chain
+    name : str
+        The URDF robot name.
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    InvalidValueError
+        For limits URDF cannot write (an infinite prismatic or half-open range).
+    EngineError
+        When yourdfpy cannot write the document.
     """
     import yourdfpy
 

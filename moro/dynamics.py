@@ -130,7 +130,7 @@ def _torque_source(tau, dof: int) -> Callable[[float, np.ndarray, np.ndarray], n
 def _forward(numeric, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
     """ABA; a non-finite result is checked against a singular mass matrix."""
     qdd = numeric.aba(q, qd, tau)
-    if not np.isfinite(qdd).all():
+    if not is_finite(qdd):
         M = numeric.mass_matrix(q)
         singular_values = np.linalg.svd(M, compute_uv=False)
         if singular_values[-1] <= 1e-12 * singular_values[0] or singular_values[0] == 0:

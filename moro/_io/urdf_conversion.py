@@ -178,7 +178,8 @@ class _Tree:
             seen.add(parent)
         return chain
 
-    def check_link(self, name, argument: str) -> str:
+    def check_link(self, name: object, argument: str) -> str:
+        """``name`` when it is a link of the tree; else an error listing the links."""
         if not isinstance(name, str) or name not in self.links:
             raise InvalidValueError(
                 argument,
