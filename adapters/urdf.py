@@ -478,6 +478,19 @@ def _joints(chain: Chain, link_names: list[str], tool: np.ndarray) -> list:
     return joints
 
 
+def _links(chain: Chain, link_names: list[str], first, frames, origins: list) -> list:
+    """The yourdfpy links: the base, one per joint (inertial and shapes), the tool."""
+    reach = float(np.linalg.norm(first[:3, 3]) + sum(np.linalg.norm(H[:3, 3]) for H in frames))
+    radius = round(min(max(0.03 * reach, 0.005), 0.05), 4)
+    links = [_link(link_names[0], None, _segment_shapes(first[:3, 3], radius, False), origins)]
+    for k, joint in enumerate(chain.joints):
+        inertial = joint.inertial if chain.has_inertials else None
+        shapes = _segment_shapes(frames[k][:3, 3], radius, True)
+        links.append(_link(link_names[k + 1], inertial, shapes, origins))
+    links.append(_link(link_names[-1], None, [], origins))
+    return links
+
+
 def chain_to_urdf(chain: Chain, name: str) -> bytes:
     """URDF text (UTF-8, with XML declaration) of ``chain`` named ``name`` (module docstring).
 
@@ -508,26 +521,13 @@ def chain_to_urdf(chain: Chain, name: str) -> bytes:
         np.asarray(chain.frame(chain.tool_frame).placement, float)
     ]
     first = np.asarray(chain.joints[0].placement, float)
-    reach = float(np.linalg.norm(first[:3, 3]) + sum(np.linalg.norm(H[:3, 3]) for H in frames))
-    radius = round(min(max(0.03 * reach, 0.005), 0.05), 4)
     taken = {joint.name for joint in chain.joints} | {"tool0_joint"}
     link_names = [
         _unique(n, taken)
         for n in ["base_link", *(f"link{k}" for k in range(1, chain.dof + 1)), "tool0"]
     ]
     origins: list[np.ndarray] = []  # every <origin> in document order, written after yourdfpy
-    links = [_link(link_names[0], None, _segment_shapes(first[:3, 3], radius, False), origins)]
-    for k, joint in enumerate(chain.joints):
-        inertial = joint.inertial if chain.has_inertials else None
-        links.append(
-            _link(
-                link_names[k + 1],
-                inertial,
-                _segment_shapes(frames[k][:3, 3], radius, True),
-                origins,
-            )
-        )
-    links.append(_link(link_names[-1], None, [], origins))
+    links = _links(chain, link_names, first, frames, origins)
     joints = _joints(chain, link_names, frames[-1])
     robot = yourdfpy.Robot(name=name, links=links, joints=joints)
     try:
