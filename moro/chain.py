@@ -88,9 +88,11 @@ class Chain:
 
     @property
     def dof(self) -> int:
+        """Number of joints."""
         return len(self.joints)
 
     def frame(self, name: str) -> Frame:
+        """The named frame (``KeyError`` for a name the chain lacks, as a mapping would)."""
         for frame in self.frames:
             if frame.name == name:
                 return frame
@@ -98,19 +100,49 @@ class Chain:
 
 
 def rot_x(angle: float) -> np.ndarray:
-    """4x4 rotation about x by ``angle`` (rad)."""
+    """4x4 homogeneous rotation about x by ``angle`` (rad).
+
+    Parameters
+    ----------
+    angle : float
+        Rotation angle, rad.
+
+    Returns
+    -------
+    numpy.ndarray, shape (4, 4)
+    """
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
 
 
 def rot_z(angle: float) -> np.ndarray:
-    """4x4 rotation about z by ``angle`` (rad)."""
+    """4x4 homogeneous rotation about z by ``angle`` (rad).
+
+    Parameters
+    ----------
+    angle : float
+        Rotation angle, rad.
+
+    Returns
+    -------
+    numpy.ndarray, shape (4, 4)
+    """
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
 
 
 def translation(x: float = 0.0, y: float = 0.0, z: float = 0.0) -> np.ndarray:
-    """4x4 pure translation (m)."""
+    """4x4 homogeneous pure translation by ``(x, y, z)`` (m).
+
+    Parameters
+    ----------
+    x, y, z : float
+        Components of the translation, m.
+
+    Returns
+    -------
+    numpy.ndarray, shape (4, 4)
+    """
     H = np.eye(4)
     H[:3, 3] = (x, y, z)
     return H
@@ -128,8 +160,25 @@ class NumericDHRow:
 
 
 def motion_matrix(kind: str, value: float) -> np.ndarray:
-    """4x4 matrix of one elementary DH motion: ``"Rx"``/``"Rz"`` by ``value`` rad, ``"Tx"``/``"Tz"``
-    by ``value`` m (the kinds of :mod:`moro._model.dh_geometry`)."""
+    """4x4 homogeneous matrix of one elementary DH motion (the kinds of ``dh_geometry``).
+
+    Parameters
+    ----------
+    kind : str
+        ``"Rx"`` or ``"Rz"`` (rotation by ``value`` rad), ``"Tx"`` or ``"Tz"`` (translation by
+        ``value`` m).
+    value : float
+        Angle (rad) or length (m).
+
+    Returns
+    -------
+    numpy.ndarray, shape (4, 4)
+
+    Raises
+    ------
+    InvalidValueError
+        For another ``kind``.
+    """
     if kind == ROTATION_X:
         return rot_x(value)
     if kind == ROTATION_Z:
@@ -171,9 +220,6 @@ def row_pre_post(row: NumericDHRow, convention: str) -> tuple[np.ndarray, np.nda
     return _composed(before_joint), _composed(from_joint)
 
 
-_row_pre_post = row_pre_post  # TODO: drop once moro/_io/dh_from_axes.py imports row_pre_post
-
-
 def dh_chain(
     rows: list[NumericDHRow],
     convention: str,
@@ -185,7 +231,30 @@ def dh_chain(
     inertials: list[Inertial] | None,
     gravity: np.ndarray,
 ) -> Chain:
-    """The chain of numeric DH rows; inertials are given in the DH link frames {i}."""
+    """The chain of numeric DH rows, base to tip; inertials are given in the DH link frames {i}.
+
+    Parameters
+    ----------
+    rows : list of NumericDHRow
+        The DH rows, joint 1 first.
+    convention : str
+        ``"standard"`` or ``"modified"``.
+    base, tool : numpy.ndarray, shape (4, 4)
+        Frame {0} in the world and the tool in frame {n}.
+    names : list of str
+        Joint names, one per row.
+    limits : list of (float, float)
+        Lower and upper joint limits (rad or m), infinite for continuous joints.
+    inertials : list of Inertial or None
+        Per link, in DH frame {i}; ``None`` for a chain without dynamics.
+    gravity : numpy.ndarray, shape (3,)
+        Gravitational acceleration in the world frame, m/s^2.
+
+    Returns
+    -------
+    Chain
+        Joints ``names``, frames ``frame0``..``frame{n}`` and ``tool`` (the tool frame).
+    """
     joints, frames = [], [Frame("frame0", 0, base)]
     previous_post = base
     for i, row in enumerate(rows):
