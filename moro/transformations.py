@@ -12,8 +12,6 @@ a ``(1, n)`` row or a 1-D NumPy array; they are normalised to columns.
 
 from __future__ import annotations
 
-import math
-from numbers import Real
 from typing import Any
 
 from sympy import (
@@ -32,7 +30,9 @@ from sympy import (
     sympify,
 )
 
+from moro._model import checks
 from moro._symbolic.zero_test import all_true, zero_state
+from moro.errors import InvalidTypeError, InvalidValueError, MoroError
 
 __all__ = [
     "axa2quat", "axa2rot", "dh", "eul2rot", "htm2rot", "htm2tra", "htmrot", "htmtra", "invhtm",
@@ -54,15 +54,18 @@ _SIMPLIFY_MAX_OPS = 40  # simplify() of larger exact numbers can take seconds: r
 # --- input checks (one helper per check, used everywhere) -------------------------------------
 
 
-def _scalar(value, name: str) -> Expr:
-    """``value`` as a SymPy scalar expression; lists, tuples, matrices and strings are rejected."""
+def _scalar(value: Any, name: str) -> Expr:
+    """``value`` as a finite real scalar expression (:func:`moro._model.checks.real_expression`);
+    lists, tuples, matrices and strings are refused with ``TypeError`` naming a scalar."""
     try:
-        result = sympify(value, strict=True)
-    except SympifyError:
-        result = None
-    if not isinstance(result, Expr) or result.is_Matrix:
-        raise TypeError(f"{name} must be a scalar (number or SymPy expression), got {value!r}")
-    return result
+        return checks.real_expression(value, name)
+    except InvalidTypeError as error:
+        raise InvalidTypeError(
+            name,
+            value,
+            "a scalar",
+            f"{name} must be a scalar (number or SymPy expression), got {value!r}",
+        ) from error
 
 
 def _angle(theta, deg: bool, name: str = "theta") -> Expr:
@@ -99,30 +102,19 @@ def _vector(value, name: str, n: int = 3) -> Matrix:
     return v.reshape(n, 1)
 
 
-def _tol(tol) -> float:
-    """``tol`` as a positive float: a real number (not a bool) greater than 0."""
-    if isinstance(tol, bool) or not isinstance(tol, Real):
-        raise TypeError(f"tol must be a real number, got {type(tol).__name__}")
-    if not tol > 0:
-        raise ValueError(f"tol must be greater than 0, got {tol!r}")
-    return float(tol)
+def _tol(tol: Any) -> float:
+    """``tol`` as a finite float greater than 0 (:func:`moro._model.checks.positive_number`)."""
+    try:
+        return checks.positive_number(tol, "tol")
+    except InvalidValueError:
+        raise InvalidValueError(
+            "tol", tol, "greater than 0", f"tol must be greater than 0 (and finite), got {tol!r}"
+        ) from None
 
 
-def _flag(value, name: str) -> bool:
-    """``value`` if it is a real ``bool``; ``0``, ``1`` and ``None`` are rejected."""
-    if not isinstance(value, bool):
-        raise TypeError(f"{name} must be a bool (True or False), got {value!r}")
-    return value
-
-
-def _euler_sequence(seq) -> str:
-    """``seq`` lower-cased, checked against the 12 Euler sequences."""
-    if not isinstance(seq, str):
-        raise TypeError(f"seq must be a string, got {type(seq).__name__}")
-    valid = _PROPER_SEQUENCES + _TAIT_BRYAN_SEQUENCES
-    if seq.lower() not in valid:
-        raise ValueError(f"seq must be one of {', '.join(valid)} (case-insensitive), got {seq!r}")
-    return seq.lower()
+def _euler_sequence(seq: Any) -> str:
+    """``seq`` lower-cased, one of the 12 Euler sequences (:func:`moro._model.checks.choice`)."""
+    return checks.choice(seq, "seq", _PROPER_SEQUENCES + _TAIT_BRYAN_SEQUENCES)
 
 
 def _has_nonreal(M: Matrix) -> bool:
@@ -214,9 +206,15 @@ _ROTATIONS = {"x": rotx, "y": roty, "z": rotz}
 
 def rot(theta: Scalar, axis: str = "z", deg: bool = False) -> Matrix:
     """Rotation by ``theta`` about ``axis`` (``"x"``, ``"y"`` or ``"z"``, case-insensitive)."""
-    key = axis.lower() if isinstance(axis, str) else None
-    if key not in _ROTATIONS:
-        raise ValueError(f"axis must be 'x', 'y' or 'z' (case-insensitive), got {axis!r}")
+    try:
+        key = checks.choice(axis, "axis", tuple(_ROTATIONS), wrong_type=InvalidValueError)
+    except InvalidValueError:
+        raise InvalidValueError(
+            "axis",
+            axis,
+            "'x', 'y' or 'z'",
+            f"axis must be 'x', 'y' or 'z' (case-insensitive), got {axis!r}",
+        ) from None
     return _ROTATIONS[key](theta, deg)
 
 
@@ -257,7 +255,27 @@ def htmrot(theta: Scalar, axis: str = "z", deg: bool = False) -> Matrix:
 
 
 def dh(a: Scalar, alpha: Scalar, d: Scalar, theta: Scalar) -> Matrix:
-    """Classic (standard) DH transform ``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` of frame {i} in {i-1}."""
+    """Classic (standard) DH transform ``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` of frame {i} in {i-1}.
+
+    Rows ``[cθ, -sθcα, sθsα, a·cθ]``, ``[sθ, cθcα, -cθsα, a·sθ]``, ``[0, sα, cα, d]``,
+    ``[0, 0, 0, 1]``: the closed form of the product of the motions of
+    :func:`moro._model.dh_geometry.row_motions` (written out, so a float ``d`` such as ``0.0``
+    stays as given).
+
+    Parameters
+    ----------
+    a, alpha, d, theta : scalar
+        Link length (m), twist (rad), offset (m) and joint angle (rad).
+
+    Returns
+    -------
+    Matrix, shape (4, 4)
+
+    Raises
+    ------
+    TypeError
+        When an argument is not a scalar.
+    """
     a, alpha, d = _scalar(a, "a"), _scalar(alpha, "alpha"), _scalar(d, "d")
     theta = _scalar(theta, "theta")
     ct, st = cos(theta), sin(theta)
@@ -344,7 +362,7 @@ def eul2rot(
     Extrinsic (fixed axes, in order): ``rot(psi, seq[2]) rot(theta, seq[1]) rot(phi, seq[0])``.
     """
     seq = _euler_sequence(seq)
-    intrinsic = _flag(intrinsic, "intrinsic")
+    intrinsic = checks.flag(intrinsic, "intrinsic")
     angles = zip((phi, theta, psi), ("phi", "theta", "psi"), seq)
     first, middle, last = (rot(_angle(a, deg, name), axis) for a, name, axis in angles)
     return first * middle * last if intrinsic else last * middle * first
@@ -415,7 +433,7 @@ def rot2eul(
     values in ``(-pi, pi]``, in degrees evaluated as floats when ``deg``.
     """
     seq = _euler_sequence(seq)
-    intrinsic = _flag(intrinsic, "intrinsic")
+    intrinsic = checks.flag(intrinsic, "intrinsic")
     tol = _tol(tol)
     R = _rotation(R, tol)
     if intrinsic:
@@ -553,10 +571,16 @@ def rotvec2rot(phi: MatrixLike) -> Matrix:
     the Taylor series of both coefficients (no division by the vanishing angle).
     """
     v = _vector(phi, "phi")
-    for entry in v:
-        value = complex(entry) if entry.is_number else 0j
-        if value.imag != 0 or not math.isfinite(value.real):
-            raise ValueError(f"phi must have finite real components, got {list(v)}")
+    try:
+        for k, entry in enumerate(v):
+            checks.real_expression(entry, f"phi[{k}]")
+    except MoroError as error:
+        raise InvalidValueError(
+            "phi",
+            list(v),
+            "finite real components",
+            f"phi must have finite real components, got {list(v)}",
+        ) from error
     if all(e.is_zero for e in v):
         return eye(3)
     K = skew(v)
