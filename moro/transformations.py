@@ -184,19 +184,70 @@ def _cos_sin(theta, deg: bool) -> tuple[Expr, Expr]:
 
 
 def rotx(theta: Scalar, deg: bool = False) -> Matrix:
-    """Rotation by ``theta`` about x: rows ``[1,0,0], [0,c,-s], [0,s,c]``."""
+    """Rotation by ``theta`` about x: rows ``[1,0,0], [0,c,-s], [0,s,c]``.
+
+    Parameters
+    ----------
+    theta : scalar
+        Angle, radians (degrees with ``deg=True``, converted exactly).
+    deg : bool
+        Take ``theta`` in degrees.
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    TypeError
+        When an argument is not a scalar.
+    """
     c, s = _cos_sin(theta, deg)
     return Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
 
 
 def roty(theta: Scalar, deg: bool = False) -> Matrix:
-    """Rotation by ``theta`` about y: rows ``[c,0,s], [0,1,0], [-s,0,c]``."""
+    """Rotation by ``theta`` about y: rows ``[c,0,s], [0,1,0], [-s,0,c]``.
+
+    Parameters
+    ----------
+    theta : scalar
+        Angle, radians (degrees with ``deg=True``, converted exactly).
+    deg : bool
+        Take ``theta`` in degrees.
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    TypeError
+        When an argument is not a scalar.
+    """
     c, s = _cos_sin(theta, deg)
     return Matrix([[c, 0, s], [0, 1, 0], [-s, 0, c]])
 
 
 def rotz(theta: Scalar, deg: bool = False) -> Matrix:
-    """Rotation by ``theta`` about z: rows ``[c,-s,0], [s,c,0], [0,0,1]``."""
+    """Rotation by ``theta`` about z: rows ``[c,-s,0], [s,c,0], [0,0,1]``.
+
+    Parameters
+    ----------
+    theta : scalar
+        Angle, radians (degrees with ``deg=True``, converted exactly).
+    deg : bool
+        Take ``theta`` in degrees.
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    TypeError
+        When an argument is not a scalar.
+    """
     c, s = _cos_sin(theta, deg)
     return Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
@@ -205,7 +256,28 @@ _ROTATIONS = {"x": rotx, "y": roty, "z": rotz}
 
 
 def rot(theta: Scalar, axis: str = "z", deg: bool = False) -> Matrix:
-    """Rotation by ``theta`` about ``axis`` (``"x"``, ``"y"`` or ``"z"``, case-insensitive)."""
+    """Rotation by ``theta`` about ``axis`` (``"x"``, ``"y"`` or ``"z"``, case-insensitive).
+
+    Parameters
+    ----------
+    theta : scalar
+        Angle, radians (degrees with ``deg=True``, converted exactly).
+    axis : str
+        ``"x"``, ``"y"`` or ``"z"``.
+    deg : bool
+        Take ``theta`` in degrees.
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    ValueError
+        For another ``axis``.
+    TypeError
+        When an argument is not a scalar.
+    """
     try:
         key = checks.choice(axis, "axis", tuple(_ROTATIONS), wrong_type=InvalidValueError)
     except InvalidValueError:
@@ -222,12 +294,42 @@ def rot2htm(R: MatrixLike) -> Matrix:
     """4x4 homogeneous transform with rotation block ``R`` (3x3) and zero translation.
 
     SO(3) membership of ``R`` is not checked.
+
+    Parameters
+    ----------
+    R : matrix_like, shape (3, 3)
+
+    Returns
+    -------
+    Matrix, shape (4, 4)
+
+    Raises
+    ------
+    ValueError
+        When ``R`` is not 3x3.
     """
     return rt2htm(R, [0, 0, 0])
 
 
 def rt2htm(R: MatrixLike, p: MatrixLike) -> Matrix:
-    """4x4 homogeneous transform ``[R, p; 0 0 0 1]`` from a 3x3 ``R`` and a 3-vector ``p``."""
+    """4x4 homogeneous transform ``[R, p; 0 0 0 1]`` from a 3x3 ``R`` and a 3-vector ``p``.
+
+    Parameters
+    ----------
+    R : matrix_like, shape (3, 3)
+    p : 3-vector (list, tuple, 3x1, 1x3 or 1-D array)
+
+    Returns
+    -------
+    Matrix, shape (4, 4)
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape.
+    TypeError
+        When ``p`` cannot become a matrix.
+    """
     H = eye(4)
     H[:3, :3] = _square(R, 3, "R")
     H[:3, 3] = _vector(p, "p")
@@ -235,22 +337,84 @@ def rt2htm(R: MatrixLike, p: MatrixLike) -> Matrix:
 
 
 def htm2rot(T: MatrixLike) -> Matrix:
-    """Rotation block (top-left 3x3) of a 4x4 homogeneous transform ``T``."""
+    """Rotation block (top-left 3x3) of a 4x4 homogeneous transform ``T``.
+
+    Parameters
+    ----------
+    T : matrix_like, shape (4, 4)
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    ValueError
+        When ``T`` is not 4x4.
+    """
     return _square(T, 4, "T")[:3, :3]
 
 
 def htm2tra(T: MatrixLike) -> Matrix:
-    """Translation column (3x1) of a 4x4 homogeneous transform ``T``."""
+    """Translation column (3x1) of a 4x4 homogeneous transform ``T``.
+
+    Parameters
+    ----------
+    T : matrix_like, shape (4, 4)
+
+    Returns
+    -------
+    Matrix, shape (3, 1)
+
+    Raises
+    ------
+    ValueError
+        When ``T`` is not 4x4.
+    """
     return _square(T, 4, "T")[:3, 3]
 
 
 def htmtra(x: Scalar = 0, y: Scalar = 0, z: Scalar = 0) -> Matrix:
-    """Pure translation by ``(x, y, z)``; each argument is a scalar."""
+    """Pure translation by ``(x, y, z)``; each argument is a scalar.
+
+    Parameters
+    ----------
+    x, y, z : scalar
+        Translation (m).
+
+    Returns
+    -------
+    Matrix, shape (4, 4)
+
+    Raises
+    ------
+    TypeError
+        When an argument is not a scalar.
+    """
     return rt2htm(eye(3), [_scalar(x, "x"), _scalar(y, "y"), _scalar(z, "z")])
 
 
 def htmrot(theta: Scalar, axis: str = "z", deg: bool = False) -> Matrix:
-    """Pure rotation ``rot2htm(rot(theta, axis, deg))``."""
+    """Pure rotation ``rot2htm(rot(theta, axis, deg))``.
+
+    Parameters
+    ----------
+    theta : scalar
+        Angle, radians (degrees with ``deg=True``, converted exactly).
+    axis : str
+        ``"x"``, ``"y"`` or ``"z"``.
+    deg : bool
+        Take ``theta`` in degrees.
+
+    Returns
+    -------
+    Matrix, shape (4, 4)
+
+    Raises
+    ------
+    ValueError
+        For another ``axis``.
+    """
     return rot2htm(rot(theta, axis, deg))
 
 
@@ -294,6 +458,21 @@ def invhtm(T: MatrixLike, *, tol: float = 1e-9) -> Matrix:
     """Rigid inverse ``[R^T, -R^T p; 0 0 0 1]`` of a transform ``T`` in SE(3).
 
     Numeric membership is checked within ``tol``; symbolic membership must be provable.
+
+    Parameters
+    ----------
+    T : matrix_like, shape (4, 4)
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    Matrix, shape (4, 4)
+
+    Raises
+    ------
+    ValueError
+        When ``T`` is not 4x4, not in SE(3), or undecidable (``indeterminate``); or ``tol <= 0``.
     """
     T = _square(T, 4, "T")
     state = is_homogeneous_transform(T, tol=tol)
@@ -318,6 +497,23 @@ def is_rotation_matrix(R: MatrixLike, *, tol: float = 1e-9) -> bool | None:
 
     Numbers: every entry of ``R^T R - I`` and ``det R - 1`` within ``tol``. Symbols: both proven
     zero gives True, one provably non-zero gives False. Non-matrices and non-3x3 give False.
+
+    Parameters
+    ----------
+    R : matrix_like
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    bool or None
+
+    Raises
+    ------
+    TypeError
+        When ``tol`` is not a real number.
+    ValueError
+        When ``tol <= 0``.
     """
     tol = _tol(tol)
     try:
@@ -333,6 +529,21 @@ def is_homogeneous_transform(T: MatrixLike, *, tol: float = 1e-9) -> bool | None
     The rotation block follows :func:`is_rotation_matrix`; the last row must be ``[0, 0, 0, 1]``
     (within ``tol`` for numbers). Non-4x4 or non-real numeric input gives False; input that
     cannot become a Matrix raises ``TypeError``.
+
+    Parameters
+    ----------
+    T : matrix_like
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    bool or None
+
+    Raises
+    ------
+    TypeError
+        When ``T`` cannot become a Matrix or ``tol`` is not a real number.
     """
     tol = _tol(tol)
     T = _matrix(T, "T")
@@ -360,6 +571,28 @@ def eul2rot(
 
     Intrinsic (moving axes): ``rot(phi, seq[0]) rot(theta, seq[1]) rot(psi, seq[2])``.
     Extrinsic (fixed axes, in order): ``rot(psi, seq[2]) rot(theta, seq[1]) rot(phi, seq[0])``.
+
+    Parameters
+    ----------
+    phi, theta, psi : scalar
+        The three angles, radians (degrees with ``deg``).
+    seq : str
+        One of the 12 sequences, case-insensitive.
+    deg : bool
+        Angles in degrees.
+    intrinsic : bool
+        Moving (True) or fixed axes.
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    TypeError
+        For a non-string ``seq`` or a non-bool ``intrinsic``.
+    ValueError
+        For an unknown ``seq``.
     """
     seq = _euler_sequence(seq)
     intrinsic = checks.flag(intrinsic, "intrinsic")
@@ -431,6 +664,32 @@ def rot2eul(
     proper sequences or ``[-pi/2, pi/2]`` for Tait-Bryan ones, then the mirrored one), one in the
     singular case (third angle exactly 0, the first carrying the rotation). Angles are ``atan2``
     values in ``(-pi, pi]``, in degrees evaluated as floats when ``deg``.
+
+    Parameters
+    ----------
+    R : matrix_like, shape (3, 3)
+        A rotation matrix.
+    seq : str
+        One of the 12 sequences, case-insensitive.
+    deg : bool
+        Return degrees (evaluated).
+    intrinsic : bool
+        Moving (True) or fixed axes.
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    list of tuple
+        ``(phi, theta, psi)`` solutions.
+
+    Raises
+    ------
+    ValueError
+        When ``R`` is not 3x3, not in SO(3) within ``tol`` or undecidable (``indeterminate``),
+        or when ``tol <= 0``.
+    TypeError
+        For a bad ``seq``, ``intrinsic`` or ``tol`` type.
     """
     seq = _euler_sequence(seq)
     intrinsic = checks.flag(intrinsic, "intrinsic")
@@ -500,20 +759,82 @@ def rot2axa(R: MatrixLike, deg: bool = False, tol: float = 1e-9) -> tuple[Matrix
 
     The identity gives axis ``[1, 0, 0]`` and angle 0; ``deg`` returns the angle in degrees
     (evaluated). Angles near ``pi`` use the symmetric part of ``R`` for a stable axis.
+
+    Parameters
+    ----------
+    R : matrix_like, shape (3, 3)
+        A rotation matrix.
+    deg : bool
+        Return the angle in degrees.
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    tuple
+        ``(axis, angle)``: Matrix (3, 1) and scalar.
+
+    Raises
+    ------
+    ValueError
+        When ``R`` is not 3x3, not in SO(3) within ``tol`` or undecidable (``indeterminate``),
+        or when ``tol <= 0``.
     """
     axis, angle = _axis_angle(_rotation(R, _tol(tol)))
     return axis, _angle_out(angle, deg)
 
 
 def axa2rot(k: MatrixLike, theta: Scalar, deg: bool = False) -> Matrix:
-    """Rodrigues' formula ``I + sin(theta) K + (1 - cos(theta)) K^2``, ``K = skew(k/|k|)``."""
+    """Rodrigues' formula ``I + sin(theta) K + (1 - cos(theta)) K^2``, ``K = skew(k/|k|)``.
+
+    Parameters
+    ----------
+    k : 3-vector (list, tuple, 3x1, 1x3 or 1-D array)
+        The axis (normalised here).
+    theta : scalar
+        Angle, radians (degrees with ``deg=True``, converted exactly).
+    deg : bool
+        Take ``theta`` in degrees.
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    ValueError
+        For a zero axis or a wrong shape.
+    TypeError
+        When ``k`` cannot become a matrix.
+    """
     K = skew(_unit_axis(k))
     t = _angle(theta, deg)
     return eye(3) + sin(t) * K + (1 - cos(t)) * K * K
 
 
 def axa2quat(k: MatrixLike, theta: Scalar, deg: bool = False) -> Matrix:
-    """Unit quaternion ``[cos(theta/2), k/|k| sin(theta/2)]`` (4x1), made canonical (``w >= 0``)."""
+    """Unit quaternion ``[cos(theta/2), k/|k| sin(theta/2)]`` (4x1), made canonical (``w >= 0``).
+
+    Parameters
+    ----------
+    k : 3-vector (list, tuple, 3x1, 1x3 or 1-D array)
+        The axis (normalised here).
+    theta : scalar
+        Angle, radians (degrees with ``deg=True``, converted exactly).
+    deg : bool
+        Take ``theta`` in degrees.
+
+    Returns
+    -------
+    Matrix, shape (4, 1)
+
+    Raises
+    ------
+    ValueError
+        For a zero axis or a wrong shape.
+    TypeError
+        When ``k`` cannot become a matrix.
+    """
     axis = _unit_axis(k)
     t = _angle(theta, deg)
     return _canonical(Matrix([cos(t / 2), *(axis * sin(t / 2))]))
@@ -523,6 +844,26 @@ def quat2axa(q: MatrixLike, deg: bool = False, *, tol: float = 1e-9) -> tuple[Ma
     """``(axis, angle)`` of a quaternion ``[w, x, y, z]``, made canonical (``w >= 0``) first.
 
     The angle ``2 atan2(|(x, y, z)|, w)`` is in ``[0, pi]``; the identity gives axis ``[1,0,0]``.
+
+    Parameters
+    ----------
+    q : 4-vector (list, tuple, 4x1, 1x4 or 1-D array)
+    deg : bool
+        Return the angle in degrees.
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    tuple
+        ``(axis, angle)``: Matrix (3, 1) and scalar.
+
+    Raises
+    ------
+    ValueError
+        For a zero, non-real or wrongly shaped quaternion, or ``tol <= 0``.
+    TypeError
+        When ``q`` cannot become a matrix.
     """
     q = _quaternion(q, _tol(tol))
     v = q[1:, 0]
@@ -538,6 +879,23 @@ def quat2rot(q: MatrixLike, *, tol: float = 1e-9) -> Matrix:
     """Rotation of a quaternion ``[w, x, y, z]``: ``I + 2 (w V + V^2) / |q|^2``, ``V = skew(x..z)``.
 
     ``q`` is normalised (through ``|q|^2``), so ``q`` and ``-q`` give the same matrix.
+
+    Parameters
+    ----------
+    q : 4-vector (list, tuple, 4x1, 1x4 or 1-D array)
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    ValueError
+        For a norm ``<= tol``, non-real components, a wrong shape or ``tol <= 0``.
+    TypeError
+        When ``q`` cannot become a matrix.
     """
     q = _quaternion(q, _tol(tol))
     V = skew(q[1:, 0])
@@ -549,6 +907,23 @@ def rot2quat(R: MatrixLike, tol: float = 1e-9) -> Matrix:
 
     Numeric input takes the largest of ``4w^2 = 1 + tr R``, ``4x^2 = 1 + 2 R_00 - tr R``, ... and
     divides the off-diagonal combinations ``4 q_a q_b`` by it (stable); symbolic input uses ``w``.
+
+    Parameters
+    ----------
+    R : matrix_like, shape (3, 3)
+        A rotation matrix.
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    Matrix, shape (4, 1)
+
+    Raises
+    ------
+    ValueError
+        When ``R`` is not 3x3, not in SO(3) within ``tol`` or undecidable (``indeterminate``),
+        or when ``tol <= 0``.
     """
     R = _rotation(R, _tol(tol))
     tr = R.trace()
@@ -569,6 +944,22 @@ def rotvec2rot(phi: MatrixLike) -> Matrix:
 
     ``t = |phi|``. The zero vector gives exactly ``eye(3)``; float input with ``t < 1e-4`` uses
     the Taylor series of both coefficients (no division by the vanishing angle).
+
+    Parameters
+    ----------
+    phi : 3-vector (list, tuple, 3x1, 1x3 or 1-D array)
+        ``angle * axis``, radians.
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    ValueError
+        For non-finite or complex components or a wrong shape.
+    TypeError
+        When ``phi`` cannot become a matrix.
     """
     v = _vector(phi, "phi")
     try:
@@ -598,13 +989,46 @@ def rot2rotvec(R: MatrixLike, tol: float = 1e-9) -> Matrix:
     """Principal rotation vector ``angle * axis`` (3x1, angle in ``[0, pi]``) of a rotation.
 
     The identity gives ``zeros(3, 1)``.
+
+    Parameters
+    ----------
+    R : matrix_like, shape (3, 3)
+        A rotation matrix.
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    Matrix, shape (3, 1)
+
+    Raises
+    ------
+    ValueError
+        When ``R`` is not 3x3, not in SO(3) within ``tol`` or undecidable (``indeterminate``),
+        or when ``tol <= 0``.
     """
     axis, angle = _axis_angle(_rotation(R, _tol(tol)))
     return axis * angle
 
 
 def skew(u: MatrixLike) -> Matrix:
-    """Skew-symmetric matrix of a 3-vector: ``[[0,-uz,uy],[uz,0,-ux],[-uy,ux,0]]``."""
+    """Skew-symmetric matrix of a 3-vector: ``[[0,-uz,uy],[uz,0,-ux],[-uy,ux,0]]``.
+
+    Parameters
+    ----------
+    u : 3-vector (list, tuple, 3x1, 1x3 or 1-D array)
+
+    Returns
+    -------
+    Matrix, shape (3, 3)
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape.
+    TypeError
+        When ``u`` cannot become a matrix.
+    """
     x, y, z = _vector(u, "u")
     return Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
 
@@ -613,6 +1037,23 @@ def vex(S: MatrixLike, *, tol: float = 1e-9) -> Matrix:
     """Inverse of :func:`skew`: ``[S_21, S_02, S_10]`` (3x1) of a skew-symmetric 3x3 ``S``.
 
     Numbers: ``S + S^T`` must vanish within ``tol``; symbols: skew symmetry must be provable.
+
+    Parameters
+    ----------
+    S : matrix_like, shape (3, 3)
+    tol : float
+        Numeric tolerance, > 0.
+
+    Returns
+    -------
+    Matrix, shape (3, 1)
+
+    Raises
+    ------
+    ValueError
+        When ``S`` is not 3x3, not skew-symmetric, or its symmetry cannot be established.
+    TypeError
+        When ``S`` cannot become a matrix.
     """
     tol = _tol(tol)
     S_ = _square(S, 3, "S")
