@@ -187,11 +187,41 @@ class Robot:
         return self._rows[self._joint(i) - 1].joint_type
 
     def q(self, i: int) -> Expr:
-        """Joint variable of joint ``i`` (1 to dof); raises like :meth:`joint_type`."""
+        """Joint variable of joint ``i`` (1 to dof).
+
+        Parameters
+        ----------
+        i : int
+            Joint index, 1 to dof.
+
+        Returns
+        -------
+        Expr
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        """
         return self._rows[self._joint(i) - 1].variable
 
     def q_dot(self, i: int) -> Expr:
-        """Time derivative ``q(i).diff(t)`` of joint variable ``i``; raises as :meth:`q`."""
+        """Time derivative ``q(i).diff(t)`` of joint variable ``i``.
+
+        Parameters
+        ----------
+        i : int
+            Joint index, 1 to dof.
+
+        Returns
+        -------
+        Expr
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        """
         return self.q(i).diff(t)
 
     @property
@@ -257,19 +287,79 @@ class Robot:
         return self._kinematics.relative_pose(_frame_index(i, self.dof), _frame_index(j, self.dof))
 
     def R_i0(self, i: int) -> Matrix:
-        """3x3 orientation of frame {i} (0 to dof) in the world frame; raises as :meth:`T_i0`."""
+        """3x3 orientation of frame {i} (0 to dof) in the world frame.
+
+        Parameters
+        ----------
+        i : int
+            Frame index, 0 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 3)
+
+        Raises
+        ------
+        InvalidTypeError
+            When ``i`` is not an integer.
+        InvalidValueError
+            When ``i`` is outside ``0..dof``.
+        """
         return Matrix(self.T_i0(i)[:3, :3])
 
     def z(self, i: int) -> Matrix:
-        """3x1 z-axis of frame {i} (0 to dof) in the world frame; raises as :meth:`T_i0`."""
+        """3x1 z-axis of frame {i} (0 to dof) in the world frame.
+
+        Parameters
+        ----------
+        i : int
+            Frame index, 0 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 1)
+
+        Raises
+        ------
+        InvalidTypeError
+            When ``i`` is not an integer.
+        InvalidValueError
+            When ``i`` is outside ``0..dof``.
+        """
         return Matrix(self.T_i0(i)[:3, 2])
 
     def r_o(self, i: int) -> Matrix:
-        """3x1 origin of frame {i} (0 to dof) in the world frame; raises as :meth:`T_i0`."""
+        """3x1 origin of frame {i} (0 to dof) in the world frame.
+
+        Parameters
+        ----------
+        i : int
+            Frame index, 0 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 1)
+
+        Raises
+        ------
+        InvalidTypeError
+            When ``i`` is not an integer.
+        InvalidValueError
+            When ``i`` is outside ``0..dof``.
+        """
         return Matrix(self.T_i0(i)[:3, 3])
 
     def joint_axis(self, j: int) -> Matrix:
         """3x1 unit axis of joint ``j`` (1 to dof) in the world frame (``z(j-1)`` in standard DH).
+
+        Parameters
+        ----------
+        j : int
+            Joint index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 1)
 
         Raises
         ------
@@ -280,6 +370,15 @@ class Robot:
 
     def joint_origin(self, j: int) -> Matrix:
         """3x1 point on the axis of joint ``j`` (``r_o(j-1)`` in standard DH), world frame.
+
+        Parameters
+        ----------
+        j : int
+            Joint index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 1)
 
         Raises
         ------
@@ -559,60 +658,273 @@ class Robot:
         return self.masses[self._link(i) - 1]
 
     def I_cm(self, i: int) -> Matrix:
-        """3x3 inertia of link ``i`` about its CoM, axes of {i} (a copy); raises as :meth:`m`."""
+        """3x3 inertia of link ``i`` about its CoM, axes of {i} (a copy).
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 3)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self.inertia_tensors[self._link(i) - 1]
 
     def I_cm0(self, i: int) -> Matrix:
-        """3x3 inertia of link ``i`` about its CoM in world axes, ``R I Rᵀ``; as :meth:`m`."""
+        """3x3 inertia of link ``i`` about its CoM in world axes, ``R I Rᵀ``.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 3)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.I_cm0(self._link(i))
 
     def r_cm(self, i: int) -> Matrix:
-        """3x1 centre of mass of link ``i`` in the world frame; raises as :meth:`m`."""
+        """3x1 centre of mass of link ``i`` in the world frame.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 1)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.r_cm(self._link(i))
 
     def J_cm_i(self, i: int) -> Matrix:
-        """6xn geometric Jacobian of the CoM of link ``i``, rows ``[v; w]``; raises as :meth:`m`."""
+        """6xn geometric Jacobian of the CoM of link ``i``, rows ``[v; w]``.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (6, dof)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.J_cm_i(self._link(i))
 
     def Jv_cm_i(self, i: int) -> Matrix:
-        """3xn linear-velocity rows of :meth:`J_cm_i`; raises as :meth:`m`."""
+        """3xn linear-velocity rows of :meth:`J_cm_i`.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, dof)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self.J_cm_i(i)[:3, :]
 
     def Jw_cm_i(self, i: int) -> Matrix:
-        """3xn angular-velocity rows of :meth:`J_cm_i`; raises as :meth:`m`."""
+        """3xn angular-velocity rows of :meth:`J_cm_i`.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, dof)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self.J_cm_i(i)[3:, :]
 
     def v_cm(self, i: int) -> Matrix:
-        """3x1 velocity ``d r_cm(i)/dt`` of the CoM of link ``i``, world axes; as :meth:`m`."""
+        """3x1 velocity ``d r_cm(i)/dt`` of the CoM of link ``i``, world axes.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 1)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.v_cm(self._link(i))
 
     def w(self, i: int) -> Matrix:
-        """3x1 angular velocity of link ``i``, world axes: ``Σ q̇_k z_k``, revolute ``k <= i``."""
+        """3x1 angular velocity of link ``i``, world axes: ``Σ q̇_k z_k``, revolute ``k <= i``.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 1)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        """
         return self._dynamics.w(self._link(i))
 
     def w_rel0(self, i: int) -> Matrix:
-        """3x1 angular velocity of link ``i`` relative to link ``i-1``, world (0: prismatic)."""
+        """3x1 angular velocity of link ``i`` relative to link ``i-1``, world (0: prismatic).
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (3, 1)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        """
         return self._dynamics.w_rel0(self._link(i))
 
     def link_kinetic_energy(self, i: int) -> Matrix:
-        """1x1 kinetic energy of link ``i``, ``½ m vᵀv + ½ ωᵀ R I Rᵀ ω``; raises as :meth:`m`."""
+        """1x1 kinetic energy of link ``i``, ``½ m vᵀv + ½ ωᵀ R I Rᵀ ω``.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (1, 1)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.link_kinetic_energy(self._link(i))
 
     def link_potential_energy(self, i: int) -> Matrix:
-        """1x1 potential energy of link ``i``, ``−m_i gᵀ r_cm(i)``; raises as :meth:`m`."""
+        """1x1 potential energy of link ``i``, ``−m_i gᵀ r_cm(i)``.
+
+        Parameters
+        ----------
+        i : int
+            Link index, 1 to dof.
+
+        Returns
+        -------
+        Matrix, shape (1, 1)
+
+        Raises
+        ------
+        InvalidTypeError, InvalidIndexError
+            For a non-integer or out-of-range ``i``.
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.link_potential_energy(self._link(i))
 
     # ------------------------------------------------------------------ robot dynamics
     def kinetic_energy(self) -> Matrix:
-        """1x1 kinetic energy ``½ q̇ᵀ M(q) q̇``; ``InvalidValueError`` if a parameter is unset."""
+        """1x1 kinetic energy ``½ q̇ᵀ M(q) q̇``; ``InvalidValueError`` if a parameter is unset.
+
+        Returns
+        -------
+        Matrix, shape (1, 1)
+
+        Raises
+        ------
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.kinetic_energy()
 
     def potential_energy(self) -> Matrix:
-        """1x1 total potential energy; ``InvalidValueError`` if a parameter is unset."""
+        """1x1 total potential energy; ``InvalidValueError`` if a parameter is unset.
+
+        Returns
+        -------
+        Matrix, shape (1, 1)
+
+        Raises
+        ------
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.potential_energy()
 
     def lagrangian(self) -> Expr:
-        """Scalar Lagrangian ``L = K − P``; ``InvalidValueError`` if a parameter is unset."""
+        """Scalar Lagrangian ``L = K − P``; ``InvalidValueError`` if a parameter is unset.
+
+        Returns
+        -------
+        Expr
+
+        Raises
+        ------
+        InvalidValueError
+            When a dynamic parameter it needs is not defined.
+        """
         return self._dynamics.lagrangian()
 
     def inertia_matrix(self, progress: bool = False) -> ImmutableMatrix:
@@ -730,6 +1042,11 @@ class Robot:
         Returns
         -------
         Eq
+
+        Raises
+        ------
+        InvalidValueError
+            When a dynamic parameter is not defined.
         """
         warnings.warn(
             "dynamic_model_matrix_form() is deprecated; use dynamic_model()",
