@@ -22,6 +22,7 @@ from typing import Any
 
 __all__ = [
     "EngineError",
+    "InvalidFileError",
     "InvalidIndexError",
     "InvalidTypeError",
     "InvalidValueError",
@@ -82,6 +83,11 @@ class InvalidTypeError(MoroError, TypeError):
 
 class InvalidIndexError(MoroError, IndexError):
     """A link, joint or frame index outside its range."""
+
+
+class InvalidFileError(MoroError, ValueError):
+    """A file or document (URDF, mesh) that is missing, malformed or that an engine cannot read;
+    ``argument`` names it and ``__cause__`` keeps the engine's own error, if any."""
 
 
 class MissingParameterError(MoroError, ValueError):

@@ -329,3 +329,54 @@ def test_dynamic_parameters_accept_physical_and_symbolic_values():
 def test_dynamic_parameters_refuse_unphysical_values(call, fragment):
     with pytest.raises(InvalidValueError, match=fragment):
         call()
+
+
+# ---------------------------------------------------------------------- strings, kinds, files
+def test_choice_with_a_message():
+    with pytest.raises(InvalidValueError, match="^Unknown method 'x'$"):
+        checks.choice("x", "method", ("lm",), message="Unknown method 'x'")
+    with pytest.raises(InvalidValueError, match="^Unknown method 3$"):
+        checks.choice(
+            3, "method", ("lm",), wrong_type=InvalidValueError, message="Unknown method 3"
+        )
+
+
+def test_text_instance_collection():
+    assert checks.text("ur5", "name") == "ur5"
+    for value, error in (
+        ("  ", InvalidValueError),
+        (3, InvalidTypeError),
+        (None, InvalidTypeError),
+    ):
+        with pytest.raises(error, match="name must be a non-empty string"):
+            checks.text(value, "name")
+    assert checks.instance(1.5, "x", float) == 1.5
+    with pytest.raises(InvalidTypeError, match="x must be a float, got str"):
+        checks.instance("a", "x", float)
+    assert checks.collection((1, 2), "qs") == (1, 2)
+    for value in ("ab", {"a": 1}, 3, (x for x in ())):
+        with pytest.raises(InvalidTypeError, match="qs"):
+            checks.collection(value, "qs")
+
+
+def test_seed_is_kept_as_given():
+    assert checks.seed(None) is None and checks.seed(np.int64(3)) == 3
+    with pytest.raises(InvalidValueError, match="Boolean"):
+        checks.seed(True)
+    with pytest.raises(InvalidValueError, match="seed"):
+        checks.seed(-1)
+
+
+def test_output_path(tmp_path):
+    assert checks.output_path(tmp_path / "a.urdf") == tmp_path / "a.urdf"
+    with pytest.raises(InvalidValueError, match="is a directory"):
+        checks.output_path(tmp_path)
+    with pytest.raises(InvalidValueError, match="does not exist"):
+        checks.output_path(tmp_path / "missing" / "a.urdf")
+    with pytest.raises(InvalidTypeError, match="path must be a file path"):
+        checks.output_path(3)
+
+
+def test_huge_python_integers_are_not_finite():
+    with pytest.raises(InvalidValueError, match="q must be finite"):
+        checks.real_array([10**400, 0], "q")

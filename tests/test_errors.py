@@ -10,6 +10,7 @@ from sympy import Symbol
 from moro import errors
 from moro.errors import (
     EngineError,
+    InvalidFileError,
     InvalidIndexError,
     InvalidTypeError,
     InvalidValueError,
@@ -22,6 +23,7 @@ BUILT_INS = [
     (InvalidValueError, ValueError),
     (InvalidTypeError, TypeError),
     (InvalidIndexError, IndexError),
+    (InvalidFileError, ValueError),
     (MissingParameterError, ValueError),
     (UnsupportedRobotError, ValueError),
     (EngineError, RuntimeError),

@@ -17,8 +17,10 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any
+from pathlib import Path
+from typing import Any, TypeVar
 
 import numpy as np
 from sympy import Basic, Expr, ImmutableMatrix, Matrix, eye, nan, oo, sympify, zoo
@@ -31,6 +33,7 @@ from moro.errors import (
     MoroError,
 )
 
+T = TypeVar("T")
 FLOAT64 = np.dtype(np.float64)
 _NOT_NUMBERS = (bool, np.bool_, str, bytes)
 
@@ -158,22 +161,115 @@ def choice(
     options: Sequence[str],
     *,
     wrong_type: type[MoroError] = InvalidTypeError,
+    message: str | None = None,
 ) -> str:
     """``value`` as one of ``options``: a string, compared stripped and case-insensitively.
+
+    Parameters
+    ----------
+    value : object
+        The option given.
+    name : str
+        The argument's name.
+    options : sequence of str
+        The accepted spellings.
+    wrong_type : type
+        The error for a value that is not a string.
+    message : str, optional
+        The message of every refusal, instead of the default one.
 
     Returns
     -------
     str
         The matching option, as spelled in ``options``.
     """
+    if isinstance(value, str):
+        key = value.strip().lower()
+        for option in options:
+            if option.lower() == key:
+                return option
     expected = "one of " + ", ".join(repr(option) for option in options)
     if not isinstance(value, str):
-        raise wrong_type(name, value, f"a string, {expected}")
-    key = value.strip().lower()
-    for option in options:
-        if option.lower() == key:
-            return option
-    raise InvalidValueError(name, value, expected)
+        raise wrong_type(name, value, f"a string, {expected}", message)
+    raise InvalidValueError(name, value, expected, message)
+
+
+def text(
+    value: Any,
+    name: str,
+    *,
+    wrong_type: type[MoroError] = InvalidTypeError,
+    message: str | None = None,
+) -> str:
+    """``value`` when it is a string with at least one non-blank character."""
+    if not isinstance(value, str):
+        raise wrong_type(name, value, "a non-empty string", message)
+    if not value.strip():
+        raise InvalidValueError(name, value, "a non-empty string", message)
+    return value
+
+
+def instance(value: Any, name: str, kind: type[T], message: str | None = None) -> T:
+    """``value`` when it is an instance of ``kind``; else :class:`~moro.errors.InvalidTypeError`."""
+    if not isinstance(value, kind):
+        expected = f"a {kind.__name__}"
+        raise InvalidTypeError(
+            name,
+            value,
+            expected,
+            message or f"{name} must be {expected}, got {type(value).__name__}",
+        )
+    return value
+
+
+def collection(value: Any, name: str, message: str | None = None) -> Any:
+    """``value`` when it is a sized collection other than a string or a mapping (a list, a tuple,
+    an array); a number, a string, a dict or a generator is refused (``InvalidTypeError``)."""
+    if isinstance(value, str | bytes | Mapping) or not hasattr(value, "__len__"):
+        raise InvalidTypeError(name, value, "a sequence", message)
+    return value
+
+
+def seed(value: Any, name: str = "seed") -> int | None:
+    """``None`` or an integer ``>= 0``, kept as given (a bool is refused, saying so)."""
+    if value is None:
+        return None
+    if isinstance(value, bool | np.bool_):
+        raise InvalidValueError(
+            name,
+            value,
+            "None or an integer >= 0",
+            f"{name} must be None or an integer, got the Boolean {value!r}",
+        )
+    return integer(value, name, minimum=0)
+
+
+def output_path(path: Any, name: str = "path") -> Path:
+    """``path`` (str or ``os.PathLike``) as a :class:`~pathlib.Path` to a file, not a folder, in
+    a folder that exists."""
+    if not isinstance(path, str | os.PathLike):
+        raise InvalidTypeError(
+            name,
+            path,
+            "a file path (str or os.PathLike)",
+            f"{name} must be a file path (str or os.PathLike), got {type(path).__name__}",
+        )
+    target = Path(path)
+    if target.is_dir():
+        raise InvalidValueError(
+            name,
+            str(path),
+            "a file path",
+            f"{name} {str(path)!r} is a directory; expected a file path",
+        )
+    if not target.parent.is_dir():
+        raise InvalidValueError(
+            name,
+            str(path),
+            "a file in an existing directory",
+            f"{name} {str(path)!r}: the directory {str(target.parent)!r} does not exist",
+        )
+    return target
 
 
 def random_generator(value: Any, name: str = "random_state") -> np.random.Generator:
@@ -254,6 +350,8 @@ def real_array(
                 raise wrong_type(name, value, "an array of real numbers")
             try:
                 array = array.astype(float)
+            except OverflowError as error:  # a Python int beyond the float range
+                raise InvalidValueError(name, value, "finite real numbers") from error
             except (TypeError, ValueError) as error:
                 raise wrong_type(name, value, "an array of real numbers") from error
         array = array.astype(float)
