@@ -850,7 +850,8 @@ def test_import_moro_leaves_heavy_modules_unloaded():
         "import moro, moro.core, moro.abc\n"
         "elapsed = time.perf_counter() - start\n"
         "heavy = ['matplotlib.pyplot', 'pinocchio', 'IPython', 'yourdfpy', 'meshcat']\n"
-        "print(json.dumps({'loaded': [m for m in heavy if m in sys.modules], 'seconds': elapsed}))\n"
+        "loaded = [m for m in heavy if m in sys.modules]\n"
+        "print(json.dumps({'loaded': loaded, 'seconds': elapsed}))\n"
     )
     result = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
@@ -935,3 +936,65 @@ class TestAbc:
         assert len(abc.available_symvars) == 84
         assert abc.available_symvars == expected
         assert tau1 not in abc.available_symvars
+
+
+# --- checks at the door (architecture issue): refused inputs raise moro errors naming them -----
+
+REFUSED_AT_CONSTRUCTION = [
+    ("complex entry", ((1 + 2j, 0, 0, q1),), {}, ValueError, ["row 1: a", "real"]),
+    ("imaginary unit", ((sympy.I, 0, 0, q1),), {}, ValueError, ["row 1: a", "real"]),
+    ("NaN entry", ((l1, math.nan, 0, q1),), {}, ValueError, ["row 1: alpha", "finite"]),
+    ("infinite entry", ((l1, 0, sympy.oo, q1),), {}, ValueError, ["row 1: d", "finite"]),
+    (
+        "base with NaN",
+        ((l1, 0, 0, q1),),
+        {"base": np.array([[1, 0, 0, math.nan], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])},
+        ValueError,
+        ["base", "finite"],
+    ),
+    ("joint_names a string", ((l1, 0, 0, q1), (l2, 0, 0, q2)), {"joint_names": "ab"}, TypeError,
+     ["joint_names", "'ab'"]),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("rows", "kwargs", "error", "fragments"),
+    [case[1:] for case in REFUSED_AT_CONSTRUCTION],
+    ids=[case[0] for case in REFUSED_AT_CONSTRUCTION],
+)
+def test_construction_refuses_non_finite_and_complex_input(rows, kwargs, error, fragments):
+    from moro.errors import MoroError
+
+    with pytest.raises(error) as info:
+        Robot(*rows, **kwargs)
+    assert isinstance(info.value, MoroError)
+    for fragment in fragments:
+        assert fragment in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("joints", "error"), [(5, TypeError), ([3], IndexError), ([1.0], TypeError)]
+)
+def test_continuous_joints_errors_name_the_argument(joints, error):
+    robot = Robot((l1, 0, 0, q1), (l2, 0, 0, q2))
+    with pytest.raises(error, match="continuous_joints"):
+        robot.continuous_joints = joints
+
+
+def test_public_names_of_robot_are_those_of_the_compatible_api():
+    public = {name for name in dir(Robot) if not name.startswith("_")}
+    assert {"inertia_matrix", "coriolis_matrix", "gravity_vector", "dynamic_model", "m",
+            "inverse_dynamics_function", "numeric", "to_urdf", "from_urdf"} <= public  # fmt: skip
+    assert not any(name.startswith("_symbol") for name in dir(Robot))  # no mixin internals
+
+
+def test_setting_limits_or_continuous_joints_drops_the_numeric_model():
+    robot = Robot((l1, 0, 0, q1), (l2, 0, 0, q2))
+    values = {l1: 1.0, l2: 0.5}
+    first = robot.numeric(values)
+    assert robot.numeric(values) is first
+    robot.joint_limits = [(-1, 1), (-2, 2)]
+    second = robot.numeric(values)
+    assert second is not first
+    robot.continuous_joints = [1]
+    assert robot.numeric(values) is not second

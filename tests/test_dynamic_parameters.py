@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from moro import robots
@@ -27,3 +28,35 @@ def test_bad_dynamic_parameters_name_the_argument(attribute, value, error, fragm
     with pytest.raises(error) as info:
         setattr(robot, attribute, value)
     assert fragment in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("attribute", "value", "fragments"),
+    [
+        ("masses", [1.0, -0.5], ["mass of link 2", ">= 0"]),
+        ("masses", [1.0, 2j], ["mass of link 2", "real"]),
+        (
+            "inertia_tensors",
+            [np.eye(3), [[1, 2, 0], [0, 1, 0], [0, 0, 1]]],
+            ["link 2", "symmetric"],
+        ),
+        ("inertia_tensors", [np.eye(3), np.diag([1.0, 1.0, -1.0])], ["link 2", "semi-definite"]),
+        ("cm_positions", [(0, 0, 0), (0, float("nan"), 0)], ["link 2", "finite"]),
+        ("gravity", (0, 0, float("inf")), ["Gravity acceleration", "finite"]),
+    ],
+)
+def test_unphysical_or_non_finite_parameters_are_refused_naming_the_link(
+    attribute, value, fragments
+):
+    from moro.errors import InvalidValueError
+
+    robot = robots.planar_2r()
+    with pytest.raises(InvalidValueError) as info:
+        setattr(robot, attribute, value)
+    for fragment in fragments:
+        assert fragment in str(info.value)
+
+
+def test_published_inertia_data_that_breaks_the_triangle_inequality_is_kept():
+    robot = robots.puma560()  # Armstrong et al. 1986: link 3 has 0.0125 + 0.066 < 0.086
+    assert robot.inertia_tensors[2][1, 1] == pytest.approx(0.086)

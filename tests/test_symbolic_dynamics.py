@@ -208,7 +208,7 @@ PUMA = NumericArm(
 
 
 def puma_robot() -> Robot:
-    """Puma 560 with exact twists (pi/2) and the float geometry and dynamics of the reference file."""
+    """Puma 560 with exact twists (pi/2), the float geometry and dynamics of the reference file."""
     robot = Robot(
         (0, pi / 2, 0, q1),
         (0.4318, 0, 0, q2),
@@ -284,7 +284,7 @@ def test_slider_pendulum_closed_form():
 
 
 def test_polar_rp_closed_form():
-    """Revolute base and a radial slider in the horizontal plane; link 2's CoM at radius q2 - lc2."""
+    """Revolute base, a radial slider in the horizontal plane; link 2's CoM at radius q2 - lc2."""
     robot = Robot((0, pi / 2, 0, q1), (0, 0, q2, 0, "p"))
     robot.masses = None
     robot.cm_positions = [(0, 0, 0), (0, 0, -lc2)]
@@ -416,7 +416,7 @@ def test_time_dependent_joints_do_not_warn(rr):
         rr.coriolis_matrix(), rr.kinetic_energy(), rr.w(2), rr.v_cm(1)
 
 
-# ----------------------------------------------------------------------------- errors, caching, copies
+# ------------------------------------------------------------------ errors, caching, copies
 LINK_METHODS = [
     "r_cm",
     "J_cm_i",
@@ -740,7 +740,7 @@ def test_inverse_dynamics_function_batches_and_names_missing_values(rr):
 
 
 def test_symbolic_6r_inverse_dynamics_takes_seconds():
-    """A fully symbolic 6R (symbolic lengths, masses, CoMs, inertias): a short straight-line program."""
+    """A fully symbolic 6R (lengths, masses, CoMs, inertias): a short straight-line program."""
     rows = [
         (getattr(abc, f"a{i}"), alpha, getattr(abc, f"d{i}"), q)
         for i, (alpha, q) in enumerate(
@@ -757,7 +757,7 @@ def test_symbolic_6r_inverse_dynamics_takes_seconds():
     assert all(e.count_ops() < 60 for _, e in subexpressions)
 
 
-# ----------------------------------------------------------------------------- canonical trig polynomials
+# ------------------------------------------------------------------ canonical trig polynomials
 def test_trig_polynomials_cancel_identities_and_keep_number_kinds():
     from sympy import Dummy, sqrt
 

@@ -28,7 +28,9 @@ DEPRECATED = [
 MEMBERS = {  # argument that is a member, argument within 1e-7 of one, undecidable argument
     "is_homogeneous_transform": (dh(1, 0, 2, q1), eye(4) + 1e-7 * Matrix(4, 4, [0] * 12 + [1] * 4),
                                  Matrix(4, 4, sympy.symbols("h:16"))),
-    "is_rotation_matrix": (rotz(q1), eye(3) + 1e-7 * sympy.ones(3, 3), Matrix(3, 3, sympy.symbols("r:9"))),
+    "is_rotation_matrix": (
+        rotz(q1), eye(3) + 1e-7 * sympy.ones(3, 3), Matrix(3, 3, sympy.symbols("r:9"))
+    ),
 }  # fmt: skip
 
 

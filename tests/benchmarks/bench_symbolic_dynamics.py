@@ -1,4 +1,6 @@
-"""Benchmark of the symbolic dynamics (run by hand: ``python tests/benchmarks/bench_symbolic_dynamics.py``).
+"""Benchmark of the symbolic dynamics.
+
+Run by hand: ``python tests/benchmarks/bench_symbolic_dynamics.py``.
 
 Prints one table row per derivation: wall time, the target of issue 5 where there is one, and the
 size of the result (number of terms, or of lines for the Newton-Euler program). Pass ``--quick``
@@ -24,7 +26,7 @@ def terms(matrix) -> int:
 
 
 def fully_symbolic(rows) -> Robot:
-    """``rows`` with symbolic masses, CoMs (x_ci, y_ci, z_ci) and diagonal inertias; gravity ``-g z``."""
+    """``rows`` with symbolic masses, CoMs (x_ci, y_ci, z_ci), diagonal inertias, gravity -g z."""
     robot = Robot(*rows)
     robot.masses = None
     robot.inertia_tensors = None

@@ -78,7 +78,8 @@ def main() -> None:
         )
         r = json.loads(completed.stdout)
         print(
-            f"{label:<34} {r['T_seconds']:>8.3f} {r['J_seconds']:>8.3f} {r['T_ops']:>13} {r['J_ops']:>13}"
+            f"{label:<34} {r['T_seconds']:>8.3f} {r['J_seconds']:>8.3f} "
+            f"{r['T_ops']:>13} {r['J_ops']:>13}"
         )
 
 
