@@ -13,6 +13,7 @@ This module checks the arguments; every Pinocchio call is made by the engine
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -20,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from moro._model import checks
-from moro._model.checks import is_finite, is_plain_state
+from moro._model.checks import is_plain_state
 from moro._numeric.batch_kinematics import BatchKinematics
 from moro.chain import Chain
 from moro.errors import InvalidTypeError, InvalidValueError
@@ -32,6 +33,17 @@ _DYNAMICS_ARGUMENTS = {
     "inertials": "robot.masses, robot.cm_positions, robot.inertia_tensors",
     "gravity": "robot.gravity",
 }
+
+
+# TODO(checks): move to moro._model.checks (checks.is_finite without its ndim/size guards, which
+# cost some 4% of a UR5 fk call on the per-call fast paths)
+def is_finite_vector(array: np.ndarray) -> bool:
+    """True when a 1-D float64 array holds no NaN or inf (a float sum, cheaper than NumPy here).
+
+    A sum that overflows reports False; callers then run the exact check
+    (:func:`moro._model.checks.state`).
+    """
+    return math.isfinite(sum(array.tolist()))
 
 
 # TODO(checks): move to moro._model.checks (a frame of a chain by DH index or name)
@@ -166,7 +178,7 @@ class NumericRobot:
         InvalidTypeError
             For a state that is not an array of real numbers, or a frame of the wrong kind.
         """
-        if frame is None and is_plain_state(self._shape, q) and is_finite(q):
+        if frame is None and is_plain_state(self._shape, q) and is_finite_vector(q):
             return self._tool_pose(q)
         q = checks.state(q, "q", self.dof)
         name = self._frame_name(frame)
@@ -217,7 +229,7 @@ class NumericRobot:
         InvalidValueError, InvalidTypeError
             For a bad state or frame (see :meth:`fk`).
         """
-        if frame is None and is_plain_state(self._shape, q) and is_finite(q):
+        if frame is None and is_plain_state(self._shape, q) and is_finite_vector(q):
             return self._tool_jacobian(q)
         q = checks.state(q, "q", self.dof)
         name = self._frame_name(frame)
@@ -264,7 +276,7 @@ class NumericRobot:
             # A NaN or inf anywhere in the inputs reaches every torque it touches (0 * nan is
             # nan), so a finite result means finite inputs; otherwise the full check reports it.
             tau = self._rnea(q, qd, qdd)
-            if is_finite(tau):
+            if is_finite_vector(tau):
                 return tau
         self._require_dynamics("inertials", "gravity")
         q, qd, qdd = checks.states(self.dof, q=q, qd=qd, qdd=qdd)
@@ -292,7 +304,7 @@ class NumericRobot:
         """
         if self._dynamics_ready and is_plain_state(self._shape, q, qd, tau):
             qdd = self._aba(q, qd, tau)
-            if is_finite(qdd):
+            if is_finite_vector(qdd):
                 return qdd
         self._require_dynamics("inertials", "gravity")
         q, qd, tau = checks.states(self.dof, q=q, qd=qd, tau=tau)

@@ -15,60 +15,51 @@ import numpy as np
 import pinocchio as pin
 
 from moro.chain import Chain
-from moro.errors import EngineError
 
+from .calls import (
+    aba_function,
+    engine_error,
+    jacobian_function,
+    pose_function,
+    position_function,
+    rnea_function,
+)
 from .model import ENGINE_ERRORS, build_model
 from .pose_error import PoseErrorKernel
-
-
-def _engine_error(call: str, value, error: Exception) -> EngineError:
-    return EngineError(
-        "q", value, "a configuration Pinocchio accepts", f"Pinocchio's {call} failed: {error}"
-    )
 
 
 class PinocchioEngine:
     """The Pinocchio ``model``, one ``data`` and the frame ids of a chain, with their calls.
 
-    Single-configuration calls share ``data``: one engine serves one thread at a time.
+    ``tool_pose(q)``, ``tool_position(q)``, ``tool_jacobian(q)``, ``rnea(q, qd, qdd)`` and
+    ``aba(q, qd, tau)`` are functions of :mod:`moro.adapters.pinocchio.calls` bound to this
+    engine (the hot paths); the other calls are methods. Single-configuration calls share
+    ``data``: one engine serves one thread at a time.
     """
 
     def __init__(self, chain: Chain) -> None:
         self.model, self.frame_ids = build_model(chain)
-        self.data = self.model.createData()
+        model, data = self.model, self.model.createData()
+        self.data = data
         self.dof = chain.dof
         self.tool_id = self.frame_ids[chain.tool_frame]
         self._local_axes = [np.asarray(joint.axis, dtype=float) for joint in chain.joints]
         self._pool = None
         self._forward, self._placement = pin.forwardKinematics, pin.updateFramePlacement
-        self._frame_jacobian = pin.computeFrameJacobian
-        self._world_aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        self._rnea, self._aba = pin.rnea, pin.aba
+        frames = self.frame_ids.values()
+        self._poses = {frame: pose_function(model, data, frame) for frame in frames}
+        dof = self.dof
+        self._jacobians = {frame: jacobian_function(model, data, frame, dof) for frame in frames}
+        self.tool_pose = self._poses[self.tool_id]
+        self.tool_jacobian = self._jacobians[self.tool_id]
+        self.tool_position = position_function(model, data, self.tool_id)
+        self.rnea = rnea_function(model, data)
+        self.aba = aba_function(model, data)
 
     # ------------------------------------------------------------------ kinematics
-    def tool_pose(self, q: np.ndarray) -> np.ndarray:
-        """World pose of the tool frame, ``(4, 4)``."""
-        try:
-            self._forward(self.model, self.data, q)
-            return self._placement(self.model, self.data, self.tool_id).homogeneous
-        except ENGINE_ERRORS as error:
-            raise _engine_error("forwardKinematics", q, error) from error
-
     def frame_pose(self, q: np.ndarray, frame_id: int) -> np.ndarray:
         """World pose of the frame ``frame_id`` (from :attr:`frame_ids`), ``(4, 4)``."""
-        try:
-            self._forward(self.model, self.data, q)
-            return self._placement(self.model, self.data, frame_id).homogeneous
-        except ENGINE_ERRORS as error:
-            raise _engine_error("forwardKinematics", q, error) from error
-
-    def tool_position(self, q: np.ndarray) -> np.ndarray:
-        """World position of the tool frame's origin, ``(3,)`` (m)."""
-        try:
-            self._forward(self.model, self.data, q)
-            return self._placement(self.model, self.data, self.tool_id).translation
-        except ENGINE_ERRORS as error:
-            raise _engine_error("forwardKinematics", q, error) from error
+        return self._poses[frame_id](q)
 
     def tool_position_distances(self, qs: np.ndarray, target: np.ndarray) -> np.ndarray:
         """``||target - p(q)||`` of the tool origin for every row of ``qs`` ``(N, dof)``, (m)."""
@@ -80,7 +71,7 @@ class PinocchioEngine:
                 forward(model, data, q)
                 positions[k] = placement(model, data, frame).translation
         except ENGINE_ERRORS as error:
-            raise _engine_error("forwardKinematics", qs, error) from error
+            raise engine_error("forwardKinematics", qs, error) from error
         positions -= target
         return np.sqrt((positions * positions).sum(axis=1))
 
@@ -89,7 +80,7 @@ class PinocchioEngine:
         try:
             self._forward(self.model, self.data, q)
         except ENGINE_ERRORS as error:
-            raise _engine_error("forwardKinematics", q, error) from error
+            raise engine_error("forwardKinematics", q, error) from error
         placement = self.data.oMi[i]
         return placement.rotation @ self._local_axes[i - 1], placement.translation
 
@@ -97,43 +88,17 @@ class PinocchioEngine:
         """A new pose-error kernel of the tool frame (pose IK), sharing this engine's ``data``."""
         return PoseErrorKernel(self.model, self.data, self.tool_id)
 
-    def tool_jacobian(self, q: np.ndarray) -> np.ndarray:
-        """Geometric Jacobian of the tool origin, world axes, ``(6, dof)``."""
-        try:
-            J = self._frame_jacobian(self.model, self.data, q, self.tool_id, self._world_aligned)
-        except ENGINE_ERRORS as error:
-            raise _engine_error("computeFrameJacobian", q, error) from error
-        return J if self.dof > 1 else J.reshape(6, 1)  # eigenpy returns (6,) for one column
-
     def jacobian(self, q: np.ndarray, frame_id: int) -> np.ndarray:
         """Geometric Jacobian of the origin of frame ``frame_id``, world axes, ``(6, dof)``."""
-        try:
-            J = self._frame_jacobian(self.model, self.data, q, frame_id, self._world_aligned)
-        except ENGINE_ERRORS as error:
-            raise _engine_error("computeFrameJacobian", q, error) from error
-        return J.reshape(6, self.dof)
+        return self._jacobians[frame_id](q)
 
     # ------------------------------------------------------------------ dynamics
-    def rnea(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q)``, ``(dof,)`` (N m or N)."""
-        try:
-            return self._rnea(self.model, self.data, q, qd, qdd).copy()
-        except ENGINE_ERRORS as error:
-            raise _engine_error("rnea", q, error) from error
-
-    def aba(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Forward dynamics ``qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))``, ``(dof,)``."""
-        try:
-            return self._aba(self.model, self.data, q, qd, tau).copy()
-        except ENGINE_ERRORS as error:
-            raise _engine_error("aba", q, error) from error
-
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia matrix ``M(q)`` (CRBA), symmetric, ``(dof, dof)``."""
         try:
             M = pin.crba(self.model, self.data, q).reshape(self.dof, self.dof)
         except ENGINE_ERRORS as error:
-            raise _engine_error("crba", q, error) from error
+            raise engine_error("crba", q, error) from error
         return np.triu(M) + np.triu(M, 1).T
 
     def coriolis_matrix(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -141,7 +106,7 @@ class PinocchioEngine:
         try:
             C = pin.computeCoriolisMatrix(self.model, self.data, q, qd)
         except ENGINE_ERRORS as error:
-            raise _engine_error("computeCoriolisMatrix", q, error) from error
+            raise engine_error("computeCoriolisMatrix", q, error) from error
         return np.array(C).reshape(self.dof, self.dof)
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
@@ -149,14 +114,14 @@ class PinocchioEngine:
         try:
             return np.array(pin.computeGeneralizedGravity(self.model, self.data, q))
         except ENGINE_ERRORS as error:
-            raise _engine_error("computeGeneralizedGravity", q, error) from error
+            raise engine_error("computeGeneralizedGravity", q, error) from error
 
     def nle(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Nonlinear effects ``C(q, qd) qd + g(q)``, ``(dof,)``."""
         try:
             return np.array(pin.nonLinearEffects(self.model, self.data, q, qd))
         except ENGINE_ERRORS as error:
-            raise _engine_error("nonLinearEffects", q, error) from error
+            raise engine_error("nonLinearEffects", q, error) from error
 
     def rnea_in_parallel(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """:meth:`rnea` for every row of ``(N, dof)`` states, ``(N, dof)``.
@@ -178,5 +143,5 @@ class PinocchioEngine:
                 tau,
             )
         except ENGINE_ERRORS as error:
-            raise _engine_error("rneaInParallel", q, error) from error
+            raise engine_error("rneaInParallel", q, error) from error
         return tau.T.copy()
