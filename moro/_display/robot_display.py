@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from html import escape
+from typing import Any
 
 from sympy import latex
 
@@ -10,11 +11,11 @@ _JOINT_NAMES = {"r": "revolute", "p": "prismatic"}
 _HEADER_LATEX = ("i", "a_i", r"\alpha_i", "d_i", r"\theta_i")
 
 
-def _title(robot) -> str:
+def _title(robot: Any) -> str:
     return f"{robot} ({robot.convention} DH, {robot.dof} DOF)"
 
 
-def dh_table_html(robot) -> str:
+def dh_table_html(robot: Any) -> str:
     """An HTML table of the DH rows with joint types and the convention in the caption."""
     header = "".join(f"<th>\\({h}\\)</th>" for h in _HEADER_LATEX) + "<th>joint</th>"
     body = []
@@ -27,7 +28,7 @@ def dh_table_html(robot) -> str:
     )
 
 
-def dh_table_latex(robot) -> str:
+def dh_table_latex(robot: Any) -> str:
     """A LaTeX array of the DH rows, joint types and convention."""
     lines = [" & ".join(_HEADER_LATEX) + r" & \text{joint} \\ \hline"]
     for k, row in enumerate(robot.dh_rows, start=1):

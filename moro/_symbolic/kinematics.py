@@ -12,6 +12,7 @@ Conventions: standard DH row ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``; modified (Crai
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from sympy import Add, Expr, ImmutableMatrix, Matrix, Mul, cos, expand_mul, eye, sin, zeros
@@ -45,7 +46,7 @@ def row_motions(row: DHRow, convention: str) -> tuple[Motion, ...]:
     return dh_geometry.row_motions(row.a, row.alpha, row.d, row.theta, row.joint_type, convention)
 
 
-def inverse_motions(rows, convention: str) -> list[Motion]:
+def inverse_motions(rows: Sequence[DHRow], convention: str) -> list[Motion]:
     """Motions of the inverse of the rows' product: reversed order, negated values."""
     motions = [m for row in rows for m in row_motions(row, convention)]
     return [Motion(m.kind, -m.value) for m in reversed(motions)]
@@ -129,7 +130,10 @@ def _walk(motions, base: Matrix):
 
 
 def chain_kinematics(
-    rows, convention: str, base: Matrix | None = None, tool: Matrix | None = None
+    rows: Sequence[DHRow],
+    convention: str,
+    base: Matrix | None = None,
+    tool: Matrix | None = None,
 ) -> ChainKinematics:
     """Forward kinematics of ``rows`` after the 4x4 ``base``, ending with the 4x4 ``tool``."""
     motions: list = [FRAME]
@@ -146,7 +150,7 @@ def chain_kinematics(
     )
 
 
-def inverse_chain_pose(rows, convention: str) -> tuple[Matrix, Matrix]:
+def inverse_chain_pose(rows: Sequence[DHRow], convention: str) -> tuple[Matrix, Matrix]:
     """``(R, p)`` of the inverse of the rows' product, built from the reversed motions."""
     *_, rotation, position = _walk(inverse_motions(rows, convention), eye(4))
     return rotation.matrix, position
@@ -167,7 +171,7 @@ def _factor_derivative(factor, variable):
     return factor.diff(variable)
 
 
-def sum_of_products_derivative(expression, variable):
+def sum_of_products_derivative(expression: Expr, variable: Expr) -> Expr:
     """Derivative of an expanded sum of products, term by term and factor by factor.
 
     Equal to ``expression.diff(variable)`` but several times faster on the large expanded sums
@@ -185,7 +189,13 @@ def sum_of_products_derivative(expression, variable):
     return Add(*terms)
 
 
-def point_jacobian(position: Matrix, joint_axes, joint_types, variables, columns: int) -> Matrix:
+def point_jacobian(
+    position: Matrix,
+    joint_axes: Sequence[Matrix],
+    joint_types: Sequence[str],
+    variables: Sequence[Expr],
+    columns: int,
+) -> Matrix:
     """6xn geometric Jacobian of a point at ``position`` moved by the first ``columns`` joints.
 
     Rows ``[vx, vy, vz, wx, wy, wz]`` in the chain's base axes. The linear rows are the partial

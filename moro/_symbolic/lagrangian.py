@@ -10,6 +10,7 @@ caller maps them back to ``q_i(t)`` and ``q̇_i``.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from sympy import Dummy, Expr, Matrix, expand_mul, eye, zeros
@@ -39,7 +40,11 @@ class LinkGeometry:
 
 
 def link_geometry(
-    row: DHRow, convention: str, variable: Expr, cos_theta=None, sin_theta=None
+    row: DHRow,
+    convention: str,
+    variable: Expr,
+    cos_theta: Expr | None = None,
+    sin_theta: Expr | None = None,
 ) -> LinkGeometry:
     """:class:`LinkGeometry` of ``row`` (standard or modified DH), ``variable`` its joint variable.
 
@@ -106,7 +111,12 @@ class JointSymbols:
     to_variables: dict  # dummy -> the robot's joint variable, rate or acceleration
 
 
-def joint_symbols(rows, variables, rates, accelerations) -> JointSymbols:
+def joint_symbols(
+    rows: Sequence[DHRow],
+    variables: Sequence[Expr],
+    rates: Sequence[Expr],
+    accelerations: Sequence[Expr],
+) -> JointSymbols:
     """Dummies for a chain whose joint variables, rates and accelerations are the given ones.
 
     The algebra's angles are the revolute dummies, then the symbols that occur only in the twists
@@ -138,14 +148,14 @@ class InertiaTerms:
 
     def __init__(
         self,
-        rows,
+        rows: Sequence[DHRow],
         convention: str,
         symbols: JointSymbols,
-        masses,
-        cm_positions,
-        inertias,
-        on_link=None,
-    ):
+        masses: Sequence[Expr],
+        cm_positions: Sequence[Matrix],
+        inertias: Sequence[Matrix],
+        on_link: Callable[[], None] | None = None,
+    ) -> None:
         n = len(rows)
         self.joint_types = [row.joint_type for row in rows]
         self.q, self.qd = symbols.q, symbols.qd
@@ -201,7 +211,7 @@ class InertiaTerms:
             return poly.diff_angle(self.algebra.angles.index(self.q[k]))
         return poly.diff_atom(self.algebra.atom_id(self.q[k]))
 
-    def coriolis(self, on_row=None) -> list[list[TrigPoly]]:
+    def coriolis(self, on_row: Callable[[], None] | None = None) -> list[list[TrigPoly]]:
         """``C_ij = Σ_k c_ijk q̇_k`` with ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``.
 
         ``on_row``, if given, is called after each row (progress reporting).
@@ -226,7 +236,7 @@ class InertiaTerms:
                 on_row()
         return C
 
-    def kinetic_energy(self, M) -> TrigPoly:
+    def kinetic_energy(self, M: Sequence[Sequence[TrigPoly]]) -> TrigPoly:
         """``½ q̇ᵀ M q̇`` for a matrix of polynomials ``M``."""
         rates = [self.algebra.atom(qd) for qd in self.qd]
         n = len(rates)

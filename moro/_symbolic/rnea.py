@@ -12,11 +12,12 @@ exponentially with the number of joints. ``lambdify`` turns it into a NumPy func
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Sequence
 from typing import NamedTuple
 
 from sympy import Expr, ImmutableMatrix, Matrix, Symbol, cos, lambdify, sin, sympify
 
+from moro._model.dh_rows import DHRow
 from moro._symbolic.lagrangian import link_geometry
 from moro._symbolic.vector_algebra import (
     add,
@@ -94,7 +95,16 @@ class _LinkState(NamedTuple):
 
 
 def inverse_dynamics_program(
-    rows, convention: str, q, qd, qdd, masses, cm_positions, inertias, gravity, names
+    rows: Sequence[DHRow],
+    convention: str,
+    q: Sequence[Expr],
+    qd: Sequence[Expr],
+    qdd: Sequence[Expr],
+    masses: Sequence[Expr],
+    cm_positions: Sequence[Matrix],
+    inertias: Sequence[Matrix],
+    gravity: Matrix,
+    names: Iterator[Symbol],
 ) -> InverseDynamicsExpression:
     """Straight-line RNEA for ``rows`` (standard or modified DH); ``q``, ``qd``, ``qdd`` are the
     symbols to use, ``gravity`` the 3x1 acceleration in {0}, ``names`` an iterator of fresh symbols.
@@ -168,7 +178,12 @@ def _inward_pass(program, rows, links: list[_LinkState]) -> list:
     return tau
 
 
-def numpy_function(expression: InverseDynamicsExpression, q, qd, qdd) -> Callable:
+def numpy_function(
+    expression: InverseDynamicsExpression,
+    q: Sequence[Expr],
+    qd: Sequence[Expr],
+    qdd: Sequence[Expr],
+) -> Callable:
     """``tau(q, qd, qdd)`` as a NumPy function of three arrays of shape ``(n,)`` or ``(N, n)``.
 
     ``expression`` must contain no symbol other than ``q``, ``qd``, ``qdd`` and its own lines.

@@ -22,6 +22,7 @@ float comes back as a rational.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
 
 from sympy import Add, Expr, Float, Integer, Mul, Pow, Rational, cos, sin
@@ -61,7 +62,7 @@ class Inexact(Fraction):
         return Inexact(Fraction.__neg__(a))
 
 
-def python_number(value: Expr):
+def python_number(value: Expr) -> int | Fraction | None:
     """A SymPy number as ``int``/``Fraction``/:class:`Inexact`; ``None`` for ``pi``, ``sqrt(2)``..
 
     Floats of non-default precision are left to SymPy (``None``) so that no digit is lost.
@@ -75,7 +76,7 @@ def python_number(value: Expr):
     return None
 
 
-def sympy_number(value) -> Expr:
+def sympy_number(value: int | Fraction) -> Expr:
     """Inverse of :func:`python_number`: ``Inexact`` gives a ``Float`` (correctly rounded)."""
     if isinstance(value, Inexact):
         return Float(float(value))
@@ -93,7 +94,7 @@ class TrigAlgebra:
     ``q_i(t)``), which is cheaper than an ``xreplace`` of the result.
     """
 
-    def __init__(self, angles, output: dict | None = None):
+    def __init__(self, angles: Sequence[Expr], output: dict | None = None) -> None:
         self.angles = tuple(angles)
         self._output = dict(output or {})
         self._zero = (0,) * len(self.angles)
@@ -178,7 +179,7 @@ class TrigAlgebra:
         return self._monomial_products[key]
 
     # ----------------------------------------------------------------- construction
-    def constant(self, value) -> TrigPoly:
+    def constant(self, value: int | Fraction | Expr) -> TrigPoly:
         """The constant polynomial ``value`` (a Python number)."""
         return TrigPoly(self, {(0, 0): value} if value else {})
 
@@ -186,7 +187,7 @@ class TrigAlgebra:
         """The polynomial made of the single atom ``atom``."""
         return TrigPoly(self, {(0, self._monomial(((self.atom_id(atom), 1),))): 1})
 
-    def convert(self, expression) -> TrigPoly:
+    def convert(self, expression: Expr | int | float) -> TrigPoly:
         """A SymPy expression (polynomial in atoms, cos and sin of linear angle forms) as a poly."""
         if isinstance(expression, (int, float)):
             expression = Integer(expression) if isinstance(expression, int) else Float(expression)
@@ -268,7 +269,7 @@ class TrigPoly:
 
     __slots__ = ("algebra", "terms")
 
-    def __init__(self, algebra: TrigAlgebra, terms: dict):
+    def __init__(self, algebra: TrigAlgebra, terms: dict) -> None:
         self.algebra = algebra
         self.terms = terms
 
