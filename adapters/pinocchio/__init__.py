@@ -7,7 +7,7 @@ pose inverse kinematics. Arrays in, arrays out; Pinocchio's exceptions become mo
 """
 
 from .engine import PinocchioEngine
-from .model import ENGINE_ERRORS, build_model
+from .model import build_model
 from .pose_error import PoseErrorKernel, rotation_log
 
-__all__ = ["ENGINE_ERRORS", "PinocchioEngine", "PoseErrorKernel", "build_model", "rotation_log"]
+__all__ = ["PinocchioEngine", "PoseErrorKernel", "build_model", "rotation_log"]

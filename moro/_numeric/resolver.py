@@ -161,7 +161,7 @@ class PinocchioModel:
     engine's own methods (no extra call on the solvers' hot path).
     """
 
-    def __init__(self, numeric) -> None:
+    def __init__(self, numeric: NumericRobot) -> None:
         from moro.chain import REVOLUTE
 
         self.dof = numeric.dof  # no reference to numeric itself: it is the key of this cache
@@ -202,7 +202,7 @@ class SymbolicModel:
     The joint axis and origin of joint ``i`` are ``z(i-1)`` and ``r_o(i-1)`` (standard DH).
     """
 
-    def __init__(self, robot, parameters):
+    def __init__(self, robot: Any, parameters: Mapping | None) -> None:
         self.robot = robot
         self.dof = int(robot.dof)
         self._cache = _cache_of(robot)
