@@ -82,14 +82,21 @@ def _matrix(value, name: str, expected: str = "convertible to a SymPy Matrix") -
     try:
         return Matrix(value)
     except (TypeError, ValueError, SympifyError) as error:
-        raise TypeError(f"{name} must be {expected}, got {type(value).__name__}") from error
+        raise InvalidTypeError(
+            name, value, expected, f"{name} must be {expected}, got {type(value).__name__}"
+        ) from error
 
 
 def _square(value, n: int, name: str) -> Matrix:
     """``value`` as an ``n x n`` Matrix; ``ValueError`` naming the shape otherwise."""
     M = _matrix(value, name)
     if M.shape != (n, n):
-        raise ValueError(f"{name} must be a {n}x{n} matrix, got shape {M.shape}")
+        raise InvalidValueError(
+            name,
+            M.shape,
+            f"a {n}x{n} matrix",
+            f"{name} must be a {n}x{n} matrix, got shape {M.shape}",
+        )
     return M
 
 
@@ -98,7 +105,7 @@ def _vector(value, name: str, n: int = 3) -> Matrix:
     kind = f"a {n}D vector (list, tuple, {n}x1 column, 1x{n} row or 1-D array)"
     v = _matrix(value, name, kind)
     if v.shape not in ((n, 1), (1, n)):
-        raise ValueError(f"{name} must be {kind}, got shape {v.shape}")
+        raise InvalidValueError(name, v.shape, kind, f"{name} must be {kind}, got shape {v.shape}")
     return v.reshape(n, 1)
 
 
@@ -138,14 +145,20 @@ def _rotation(R, tol: float, name: str = "R") -> Matrix:
     R = _square(R, 3, name)
     state = _rotation_state(R, tol)
     if state is False:
-        raise ValueError(
+        raise InvalidValueError(
+            name,
+            R.tolist(),
+            "a rotation matrix",
             f"{name} must be a rotation matrix (R^T R = I and det R = 1 within tol={tol}), "
-            f"got {R.tolist()}"
+            f"got {R.tolist()}",
         )
     if state is None:
-        raise ValueError(
+        raise InvalidValueError(
+            name,
+            R.tolist(),
+            "a matrix provably in SO(3)",
             f"{name}: membership in SO(3) is indeterminate for this symbolic matrix "
-            f"(R^T R = I and det R = 1 could not be proven), got {R.tolist()}"
+            f"(R^T R = I and det R = 1 could not be proven), got {R.tolist()}",
         )
     return R
 
@@ -477,13 +490,19 @@ def invhtm(T: MatrixLike, *, tol: float = 1e-9) -> Matrix:
     T = _square(T, 4, "T")
     state = is_homogeneous_transform(T, tol=tol)
     if state is False:
-        raise ValueError(
+        raise InvalidValueError(
+            "T",
+            T.tolist(),
+            "a rigid transform in SE(3)",
             "T must be a rigid transform in SE(3) (rotation block in SO(3), last row "
-            f"[0, 0, 0, 1], within tol={tol}), got {T.tolist()}"
+            f"[0, 0, 0, 1], within tol={tol}), got {T.tolist()}",
         )
     if state is None:
-        raise ValueError(
-            f"T: membership in SE(3) is indeterminate for this symbolic matrix, got {T.tolist()}"
+        raise InvalidValueError(
+            "T",
+            T.tolist(),
+            "a matrix provably in SE(3)",
+            f"T: membership in SE(3) is indeterminate for this symbolic matrix, got {T.tolist()}",
         )
     Rt = T[:3, :3].T
     return rt2htm(Rt, -Rt * T[:3, 3])
@@ -710,7 +729,12 @@ def _unit_axis(k) -> Matrix:
     k = _vector(k, "k")
     norm_squared = k.dot(k)
     if norm_squared.is_zero:
-        raise ValueError(f"k must be a non-zero vector (rotation axis), got zero vector {list(k)}")
+        raise InvalidValueError(
+            "k",
+            list(k),
+            "a non-zero vector",
+            f"k must be a non-zero vector (rotation axis), got zero vector {list(k)}",
+        )
     return k / sqrt(norm_squared)
 
 
@@ -723,10 +747,17 @@ def _quaternion(q, tol: float) -> Matrix:
     """``q`` as a 4x1 real quaternion of norm ``> tol``, canonical (``w >= 0``), not normalised."""
     q = _vector(q, "q", n=4)
     if _has_nonreal(q):
-        raise ValueError(f"q must have real components, got {list(q)}")
+        raise InvalidValueError(
+            "q", list(q), "real components", f"q must have real components, got {list(q)}"
+        )
     norm = sqrt(q.dot(q))
     if norm.is_zero or (norm.is_number and float(norm) <= tol):
-        raise ValueError(f"q must be a non-zero quaternion (norm > tol={tol}), got {list(q)}")
+        raise InvalidValueError(
+            "q",
+            list(q),
+            "a non-zero quaternion",
+            f"q must be a non-zero quaternion (norm > tol={tol}), got {list(q)}",
+        )
     return _canonical(q)
 
 
@@ -1059,9 +1090,17 @@ def vex(S: MatrixLike, *, tol: float = 1e-9) -> Matrix:
     S_ = _square(S, 3, "S")
     state = all_true(zero_state(e, tol) for e in (S_ + S_.T))
     if state is False:
-        raise ValueError(
-            f"S must be skew-symmetric (S + S^T = 0 within tol={tol}), got {S_.tolist()}"
+        raise InvalidValueError(
+            "S",
+            S_.tolist(),
+            "skew-symmetric",
+            f"S must be skew-symmetric (S + S^T = 0 within tol={tol}), got {S_.tolist()}",
         )
     if state is None:
-        raise ValueError(f"S: skew symmetry could not be established, got {S_.tolist()}")
+        raise InvalidValueError(
+            "S",
+            S_.tolist(),
+            "provably skew-symmetric",
+            f"S: skew symmetry could not be established, got {S_.tolist()}",
+        )
     return Matrix([S_[2, 1], S_[0, 2], S_[1, 0]])

@@ -17,6 +17,7 @@ from typing import NamedTuple
 
 from sympy import Expr, ImmutableMatrix, Matrix, Symbol, cos, lambdify, sin, sympify
 
+from moro._model import checks
 from moro._model.dh_rows import DHRow
 from moro._symbolic.lagrangian import link_geometry
 from moro._symbolic.vector_algebra import (
@@ -28,6 +29,7 @@ from moro._symbolic.vector_algebra import (
     scale,
     transpose_vector,
 )
+from moro.errors import InvalidValueError
 
 
 class InverseDynamicsExpression(NamedTuple):
@@ -200,15 +202,17 @@ def numpy_function(
     )
 
     def tau(q_values, qd_values, qdd_values):
-        arrays = []
-        for name, value in (("q", q_values), ("qd", qd_values), ("qdd", qdd_values)):
-            array = np.asarray(value, dtype=float)
-            if array.ndim not in (1, 2) or array.shape[-1] != n:
-                raise ValueError(f"{name} has shape {array.shape}, expected ({n},) or (N, {n})")
-            arrays.append(array)
-        if len({a.shape for a in arrays}) != 1:
-            raise ValueError(
-                f"q, qd and qdd must have identical shapes, got {[a.shape for a in arrays]}"
+        arrays = [
+            checks.state(value, name, n)
+            for name, value in (("q", q_values), ("qd", qd_values), ("qdd", qdd_values))
+        ]
+        shapes = [a.shape for a in arrays]
+        if len(set(shapes)) != 1:
+            raise InvalidValueError(
+                "q, qd, qdd",
+                shapes,
+                "identical shapes",
+                f"q, qd and qdd must have identical shapes, got {shapes}",
             )
         shape = arrays[0].shape
         values = raw(*(a.T for a in arrays))
