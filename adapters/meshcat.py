@@ -33,8 +33,8 @@ from functools import lru_cache
 from typing import Any, Self
 
 import numpy as np
-from moro.adapters.meshcat_server import LOOPBACK
 
+from moro.adapters.meshcat_server import LOOPBACK
 from moro.errors import EngineError, InvalidValueError
 
 __all__ = [

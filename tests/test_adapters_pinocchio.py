@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from moro.adapters.pinocchio import PinocchioEngine, build_model, rotation_log
 from scipy.spatial.transform import Rotation
 
 from moro import robots
+from moro.adapters.pinocchio import PinocchioEngine, build_model, rotation_log
 from moro.chain import REVOLUTE, Chain, Frame, Inertial, Joint
 from moro.errors import EngineError, InvalidValueError, MoroError
 

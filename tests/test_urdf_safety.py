@@ -9,9 +9,9 @@ no limits, a cycle, a missing link, bad numbers, an unknown joint type, duplicat
 from __future__ import annotations
 
 import pytest
-from moro.adapters.urdf import parse_urdf
 
 from moro import Robot
+from moro.adapters.urdf import parse_urdf
 
 SECRET = "SECRET-4c1f-do-not-leak"
 

@@ -30,12 +30,12 @@ from _chromium import (  # noqa: F401 (output_folder is a fixture)
     remote_references,
     screenshot,
 )
-from moro.adapters import meshcat as meshcat_adapter
 
 import moro.robots
 from moro import Robot
 from moro._io.example_robot_data import urdf_path
 from moro.abc import q1, q2
+from moro.adapters import meshcat as meshcat_adapter
 from moro.errors import EngineError
 from moro.visualization import RobotVisualizer, VisualizationStyle, _meshcat, evaluate_robot
 from moro.visualization._scene import frame_indices
