@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from sympy import Dummy, Expr, Matrix, expand_mul, eye, zeros
+from sympy import Dummy, Expr, Matrix, expand_mul, zeros
 
 from moro._model import dh_geometry
 from moro._model.dh_geometry import Motion
@@ -57,44 +57,67 @@ def link_geometry(
     substitution = {row.variable: variable}
     theta, d = row.theta.xreplace(substitution), row.d.xreplace(substitution)
     motions = dh_geometry.row_motions(row.a, row.alpha, d, theta, row.joint_type, convention)
-    before, from_joint = dh_geometry.split_at_joint(motions)
-    moved = any(motion.kind in _TRANSLATION_AXIS for motion in before)
+    before, _ = dh_geometry.split_at_joint(motions)
     trig = None if cos_theta is None else (cos_theta, sin_theta)
-    rotation, position = eye(3), zeros(3, 1)
-    for motion in motions:
-        if motion.kind in _TRANSLATION_AXIS:
-            position = position + rotation[:, _TRANSLATION_AXIS[motion.kind]] * motion.value
-        else:
-            rotation = rotation * _elementary_rotation(motion, trig)
-    axis = _displacement(from_joint, trig, Matrix([0, 0, 1]))[1]
-    offset = _displacement(motions, trig)[0]
-    axis_point = -_displacement(from_joint[2:] if moved else from_joint, trig)[0]
+    rotations = [
+        None if m.kind in _TRANSLATION_AXIS else _elementary_rotation(m, trig) for m in motions
+    ]
+    split = len(before)
+    rotation, offsets, axis = _backward_pass(motions, rotations, split)
+    moved = any(step is None for step in rotations[:split])
+    axis_point = -offsets[split + 2 if moved else split]
+    position = _position(motions, rotations)
     return LinkGeometry(
-        *(m.applyfunc(expand_mul) for m in (rotation, position, offset, axis, axis_point))
+        *(m.applyfunc(expand_mul) for m in (rotation, position, offsets[0], axis, axis_point))
     )
 
 
 _TRANSLATION_AXIS = {dh_geometry.TRANSLATION_X: 0, dh_geometry.TRANSLATION_Z: 2}
+_UNIT = (Matrix([1, 0, 0]), Matrix([0, 1, 0]), Matrix([0, 0, 1]))
+
+
+def _position(motions: tuple[Motion, ...], rotations: list) -> Matrix:
+    """Origin of the row's end frame in its start frame: each translation along the axes of the
+    rotations before it (multiplied only when a translation needs them)."""
+    prefix, pending, position = None, [], zeros(3, 1)
+    for motion, step in zip(motions, rotations):
+        if step is not None:
+            pending.append(step)
+            continue
+        for rotation_step in pending:
+            prefix = rotation_step if prefix is None else prefix * rotation_step
+        pending = []
+        column = _TRANSLATION_AXIS[motion.kind]
+        direction = _UNIT[column] if prefix is None else prefix[:, column]
+        position = position + direction * motion.value
+    return position
+
+
+def _backward_pass(
+    motions: tuple[Motion, ...], rotations: list, split: int
+) -> tuple[Matrix, list[Matrix], Matrix]:
+    """``(R, offsets, axis)``: the row's rotation; ``offsets[k]``, the displacement of
+    ``motions[k:]`` in the axes of the frame they end in (``Rᵀ p`` for ``k = 0``, each
+    translation rotated back by the rotations after it only, so no ``cos² + sin²`` appears);
+    and the z axis of the frame at ``split`` in the end frame's axes."""
+    after, offsets, axis = None, [zeros(3, 1)] * (len(motions) + 1), _UNIT[2]
+    for k in reversed(range(len(motions))):
+        motion, step = motions[k], rotations[k]
+        if step is not None:
+            after, offsets[k] = (step if after is None else step * after), offsets[k + 1]
+        else:
+            column = _TRANSLATION_AXIS[motion.kind]
+            direction = _UNIT[column] if after is None else after[column, :].T
+            offsets[k] = offsets[k + 1] + direction * motion.value
+        if k == split and after is not None:
+            axis = after[2, :].T
+    return after, offsets, axis
 
 
 def _elementary_rotation(motion: Motion, trig: tuple | None) -> Matrix:
     """The 3x3 rotation of an ``Rx``/``Rz`` motion; ``trig`` is ``(cos, sin)`` of an ``Rz``."""
     cos_sin = trig if motion.kind == dh_geometry.ROTATION_Z else None
     return kinematics.elementary_rotation(motion.kind[1], motion.value, cos_sin)
-
-
-def _displacement(motions, trig, vector: Matrix | None = None) -> tuple[Matrix, Matrix | None]:
-    """``(Rᵀ p, Rᵀ vector)`` for the pose ``(R, p)`` that ``motions`` compose to.
-
-    Each translation is rotated back by the rotations after it only, so no ``cos² + sin²`` appears.
-    """
-    after, offset = eye(3), zeros(3, 1)
-    for motion in reversed(motions):
-        if motion.kind in _TRANSLATION_AXIS:
-            offset = offset + after.T[:, _TRANSLATION_AXIS[motion.kind]] * motion.value
-        else:
-            after = _elementary_rotation(motion, trig) * after
-    return offset, None if vector is None else after.T * vector
 
 
 @dataclass(frozen=True)

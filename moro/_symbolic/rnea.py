@@ -13,7 +13,7 @@ exponentially with the number of joints. ``lambdify`` turns it into a NumPy func
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from sympy import Expr, ImmutableMatrix, Matrix, Symbol, cos, lambdify, sin, sympify
 
@@ -202,22 +202,28 @@ def numpy_function(
     )
 
     def tau(q_values, qd_values, qdd_values):
-        arrays = [
-            checks.state(value, name, n)
-            for name, value in (("q", q_values), ("qd", qd_values), ("qdd", qdd_values))
-        ]
-        shapes = [a.shape for a in arrays]
-        if len(set(shapes)) != 1:
-            raise InvalidValueError(
-                "q, qd, qdd",
-                shapes,
-                "identical shapes",
-                f"q, qd and qdd must have identical shapes, got {shapes}",
-            )
-        shape = arrays[0].shape
+        arrays = (q_values, qd_values, qdd_values)
+        shape = getattr(q_values, "shape", ())
+        if shape[-1:] != (n,) or len(shape) > 2 or not checks.is_plain_state(shape, *arrays):
+            arrays = _checked_states(n, q_values, qd_values, qdd_values)
+            shape = arrays[0].shape
         values = raw(*(a.T for a in arrays))
         columns = [np.broadcast_to(np.asarray(v, dtype=float), shape[:-1]) for v in values]
         return np.stack(columns, axis=-1)
 
     tau.__doc__ = f"Joint torques tau(q, qd, qdd) of this {n}-joint robot; arrays (n,) or (N, n)."
     return tau
+
+
+def _checked_states(n: int, q: Any, qd: Any, qdd: Any) -> list:
+    """``q``, ``qd``, ``qdd`` as float64 arrays of one shape ``(n,)`` or ``(N, n)``."""
+    arrays = [checks.state(value, name, n) for name, value in (("q", q), ("qd", qd), ("qdd", qdd))]
+    shapes = [a.shape for a in arrays]
+    if len(set(shapes)) != 1:
+        raise InvalidValueError(
+            "q, qd, qdd",
+            shapes,
+            "identical shapes",
+            f"q, qd and qdd must have identical shapes, got {shapes}",
+        )
+    return arrays
