@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import warnings
 from collections import OrderedDict
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from typing import Any
 
 from sympy import Eq, Expr, ImmutableMatrix, Matrix, Symbol, pi
@@ -32,7 +32,7 @@ from moro._symbolic.dynamics import SymbolicDynamics
 from moro._symbolic.rnea import InverseDynamicsExpression
 from moro._symbolic.robot_kinematics import RobotKinematics
 from moro.abc import t
-from moro.errors import InvalidTypeError, InvalidValueError
+from moro.errors import InvalidValueError
 
 __all__ = ["Robot"]
 
@@ -50,9 +50,9 @@ def _frame_index(i: Any, dof: int) -> int:
 
 
 def _joint_index_set(values: Any, dof: int, name: str) -> tuple[int, ...]:
-    """Sorted distinct 1-based joint indices."""  # TODO(checks): move to moro._model.checks
-    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
-        raise InvalidTypeError(name, values, "a sequence of 1-based joint indices")
+    """Sorted distinct 1-based joint indices."""
+    message = f"{name} must be a sequence of 1-based joint indices, got {values!r}"
+    checks.collection(values, name, message)
     return tuple(sorted({checks.index(j, dof, f"{name}: joint") for j in values}))
 
 

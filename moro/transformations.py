@@ -291,15 +291,13 @@ def rot(theta: Scalar, axis: str = "z", deg: bool = False) -> Matrix:
     TypeError
         When an argument is not a scalar.
     """
-    try:
-        key = checks.choice(axis, "axis", tuple(_ROTATIONS), wrong_type=InvalidValueError)
-    except InvalidValueError:
-        raise InvalidValueError(
-            "axis",
-            axis,
-            "'x', 'y' or 'z'",
-            f"axis must be 'x', 'y' or 'z' (case-insensitive), got {axis!r}",
-        ) from None
+    key = checks.choice(
+        axis,
+        "axis",
+        tuple(_ROTATIONS),
+        wrong_type=InvalidValueError,
+        message=f"axis must be 'x', 'y' or 'z' (case-insensitive), got {axis!r}",
+    )
     return _ROTATIONS[key](theta, deg)
 
 

@@ -32,15 +32,8 @@ def generated_inertia(i: int) -> ImmutableMatrix:
 
 def _per_link(values: Any, name: str, dof: int, count: str) -> list:
     """``values`` as a list of ``dof`` entries; ``count`` names them in the length error."""
-    # TODO(checks): move to moro._model.checks (a sequence of one entry per link)
-    if isinstance(values, str) or not hasattr(values, "__iter__"):
-        raise InvalidTypeError(
-            name,
-            values,
-            "a sequence with one entry per link",
-            f"{name} must be a sequence with one entry per link, got {values!r}",
-        )
-    values = list(values)
+    message = f"{name} must be a sequence with one entry per link, got {values!r}"
+    values = list(checks.collection(values, name, message))
     if len(values) != dof:
         raise InvalidValueError(
             name,
