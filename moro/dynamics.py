@@ -22,9 +22,9 @@ import numpy as np
 from sympy.core.function import AppliedUndef
 
 from moro._display.time_series import TimeSampled
+from moro._model import checks
 from moro._model.checks import (
     is_finite,
-    is_plain_state,
     positive_number,
     real_array,
     real_number,
@@ -33,7 +33,10 @@ from moro._model.checks import (
 from moro._numeric.resolver import numeric_robot
 from moro.abc import t as TIME
 from moro.core import Robot
-from moro.errors import InvalidTypeError, InvalidValueError
+from moro.errors import InvalidValueError
+
+# ends the message of a state of the wrong shape
+BATCH_HINT = " (use inverse_dynamics_batch for (N, dof) trajectories)"
 
 if TYPE_CHECKING:
     from moro.numeric import NumericRobot
@@ -69,46 +72,6 @@ def _dynamics_model(robot, parameters):
     return numeric_robot(robot, parameters)
 
 
-# TODO(checks): move to moro._model.checks (exactly dof values; a scalar only when dof == 1)
-def _joint_vector(value, name: str, dof: int) -> np.ndarray:
-    """``value`` as a float64 ``(dof,)`` array of finite reals (a scalar only when dof == 1).
-
-    A ``(dof, 1)`` column or ``(1, dof)`` row (e.g. a SymPy Matrix of numbers) is flattened.
-    """
-    if is_plain_state((dof,), value) and is_finite(value):
-        return value
-    if isinstance(value, str):
-        raise InvalidTypeError(
-            name,
-            value,
-            f"{dof} real numbers",
-            f"{name} must be {dof} real numbers, got the string {value!r}",
-        )
-    try:
-        array = real_array(value, name, wrong_type=InvalidValueError)
-    except OverflowError as error:  # an integer too large for a float
-        raise InvalidValueError(
-            name, value, "finite real numbers", f"{name} must be finite real numbers, got {value!r}"
-        ) from error
-    if array.ndim == 0 and dof != 1:
-        raise InvalidValueError(
-            name,
-            value,
-            f"{dof} values",
-            f"{name} is the scalar {value!r} for a {dof}-joint robot; broadcasting is not "
-            f"supported, give exactly {dof} values",
-        )
-    if array.size == dof and (array.ndim < 2 or (array.ndim == 2 and 1 in array.shape)):
-        return array.reshape(dof)
-    raise InvalidValueError(
-        name,
-        array.shape,
-        f"shape ({dof},)",
-        f"{name} has shape {array.shape}, expected ({dof},) for this {dof}-joint robot "
-        "(use inverse_dynamics_batch for (N, dof) trajectories)",
-    )
-
-
 def _torque_source(tau, dof: int) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
     """``tau(t, q, qd)`` from ``None`` (zero), a constant vector or a callable giving dof values."""
     if tau is None:
@@ -117,10 +80,12 @@ def _torque_source(tau, dof: int) -> Callable[[float, np.ndarray, np.ndarray], n
     if callable(tau):
 
         def controller(t, q, qd):
-            return _joint_vector(tau(t, q, qd), "tau (returned by the callable)", dof)
+            return checks.joint_vector(
+                tau(t, q, qd), "tau (returned by the callable)", dof, BATCH_HINT
+            )
 
         return controller
-    constant = _joint_vector(tau, "tau", dof)
+    constant = checks.joint_vector(tau, "tau", dof, BATCH_HINT)
     return lambda t, q, qd: constant
 
 
@@ -174,7 +139,9 @@ def inverse_dynamics(
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
     return numeric.rnea(
-        _joint_vector(q, "q", dof), _joint_vector(qd, "qd", dof), _joint_vector(qdd, "qdd", dof)
+        checks.joint_vector(q, "q", dof, BATCH_HINT),
+        checks.joint_vector(qd, "qd", dof, BATCH_HINT),
+        checks.joint_vector(qdd, "qdd", dof, BATCH_HINT),
     )
 
 
@@ -258,9 +225,9 @@ def forward_dynamics(
     dof = numeric.dof
     return _forward(
         numeric,
-        _joint_vector(q, "q", dof),
-        _joint_vector(qd, "qd", dof),
-        _joint_vector(tau, "tau", dof),
+        checks.joint_vector(q, "q", dof, BATCH_HINT),
+        checks.joint_vector(qd, "qd", dof, BATCH_HINT),
+        checks.joint_vector(tau, "tau", dof, BATCH_HINT),
     )
 
 
@@ -423,18 +390,6 @@ def _sample_times(t_eval, t0: float, tf: float) -> np.ndarray | None:
     return times
 
 
-# TODO(checks): move to moro._model.checks (a non-empty, non-blank string)
-def _method_name(method) -> str:
-    if not isinstance(method, str) or not method.strip():
-        raise InvalidValueError(
-            "method",
-            method,
-            "the name of a SciPy solve_ivp method",
-            f"method must be the non-empty name of a SciPy solve_ivp method, got {method!r}",
-        )
-    return method
-
-
 def _solver_options(rtol, atol, max_step, dof: int) -> dict:
     """The tolerances that were given, each ``> 0`` (``atol`` may be ``2*dof`` values;
     ``max_step`` may be infinite, SciPy's own default); passed on as given."""
@@ -527,12 +482,17 @@ def simulate(
     """
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
-    q0 = _joint_vector(q0, "q0", dof)
-    qd0 = np.zeros(dof) if qd0 is None else _joint_vector(qd0, "qd0", dof)
+    q0 = checks.joint_vector(q0, "q0", dof, BATCH_HINT)
+    qd0 = np.zeros(dof) if qd0 is None else checks.joint_vector(qd0, "qd0", dof, BATCH_HINT)
     torque = _torque_source(tau, dof)
     t0, tf = _time_span(t_span)
     times = _sample_times(t_eval, t0, tf)
-    method = _method_name(method)
+    checks.text(
+        method,
+        "method",
+        wrong_type=InvalidValueError,
+        message=f"method must be the non-empty name of a SciPy solve_ivp method, got {method!r}",
+    )
     options = _solver_options(rtol, atol, max_step, dof)
     _forward(numeric, q0, qd0, np.zeros(dof))  # unset dynamics or a singular M fail first
     y0 = np.concatenate((q0, qd0))

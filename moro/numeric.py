@@ -13,18 +13,17 @@ This module checks the arguments; every Pinocchio call is made by the engine
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from moro._model import checks
-from moro._model.checks import is_plain_state
+from moro._model.checks import chain_frame, is_finite_vector, is_plain_state
 from moro._numeric.batch_kinematics import BatchKinematics
 from moro.chain import Chain
-from moro.errors import InvalidTypeError, InvalidValueError
+from moro.errors import InvalidValueError
 
 __all__ = ["NumericRobot"]
 
@@ -33,56 +32,6 @@ _DYNAMICS_ARGUMENTS = {
     "inertials": "robot.masses, robot.cm_positions, robot.inertia_tensors",
     "gravity": "robot.gravity",
 }
-
-
-# TODO(checks): move to moro._model.checks (checks.is_finite without its ndim/size guards, which
-# cost some 4% of a UR5 fk call on the per-call fast paths)
-def is_finite_vector(array: np.ndarray) -> bool:
-    """True when a 1-D float64 array holds no NaN or inf (a float sum, cheaper than NumPy here).
-
-    A sum that overflows reports False; callers then run the exact check
-    (:func:`moro._model.checks.state`).
-    """
-    return math.isfinite(sum(array.tolist()))
-
-
-# TODO(checks): move to moro._model.checks (a frame of a chain by DH index or name)
-def frame_name(frame: Any, dof: int, names: Sequence[str], default: str) -> str:
-    """The chain frame ``frame`` designates: ``None`` (``default``), an index 0..dof or a name.
-
-    Raises
-    ------
-    InvalidValueError
-        For an unknown name or an index out of range.
-    InvalidTypeError
-        For another kind of object (a bool or a float included).
-    """
-    if frame is None:
-        return default
-    if isinstance(frame, str):
-        if frame not in names:
-            raise InvalidValueError(
-                "frame",
-                frame,
-                f"one of {list(names)}",
-                f"frame {frame!r} is not a frame of this robot; expected one of {list(names)}",
-            )
-        return frame
-    if isinstance(frame, int | np.integer) and not isinstance(frame, bool):
-        if not 0 <= frame <= dof:
-            raise InvalidValueError(
-                "frame",
-                frame,
-                f"0 to {dof}",
-                f"frame index {frame} out of range: expected 0 to {dof}, or 'tool'",
-            )
-        return f"frame{int(frame)}"
-    raise InvalidTypeError(
-        "frame",
-        frame,
-        f"an index 0..{dof}, a frame name or None",
-        f"frame must be an index 0..{dof}, a frame name or None, got {type(frame).__name__}",
-    )
 
 
 class NumericRobot:
@@ -155,7 +104,7 @@ class NumericRobot:
 
     # ------------------------------------------------------------------ kinematics
     def _frame_name(self, frame: Any) -> str:
-        return frame_name(frame, self.dof, self.frame_names, self.chain.tool_frame)
+        return chain_frame(frame, self.dof, self.frame_names, self.chain.tool_frame)
 
     def fk(self, q: ArrayLike, frame: int | str | None = None) -> np.ndarray:
         """World pose of ``frame`` (default the tool): ``(4, 4)``, or ``(N, 4, 4)`` for a batch.

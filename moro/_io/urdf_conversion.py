@@ -19,6 +19,7 @@ from sympy import Float, Integer, Matrix, pi
 from sympy.physics.vector import dynamicsymbols
 
 from moro._io.dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
+from moro._model import checks
 from moro._model.checks import choice, positive_number
 from moro.chain import Inertial
 from moro.errors import InvalidTypeError, InvalidValueError, UnsupportedRobotError
@@ -29,42 +30,6 @@ MOVABLE = ("revolute", "continuous", "prismatic")
 
 
 # ---------------------------------------------------------------------- export
-# TODO(checks): move to moro._model.checks (a file path to write, in an existing directory)
-def _output_path(path) -> Path:
-    if not isinstance(path, (str, os.PathLike)):
-        raise InvalidTypeError(
-            "path",
-            path,
-            "a file path (str or os.PathLike)",
-            f"path must be a file path (str or os.PathLike), got {type(path).__name__}",
-        )
-    target = Path(path)
-    if target.is_dir():
-        raise InvalidValueError(
-            "path",
-            str(path),
-            "a file path",
-            f"path {str(path)!r} is a directory; expected a file path",
-        )
-    if not target.parent.is_dir():
-        raise InvalidValueError(
-            "path",
-            str(path),
-            "a file in an existing directory",
-            f"path {str(path)!r}: the directory {str(target.parent)!r} does not exist",
-        )
-    return target
-
-
-# TODO(checks): move to moro._model.checks (a non-empty, non-blank string)
-def _robot_name(name) -> str:
-    if not isinstance(name, str) or not name.strip():
-        raise InvalidValueError(
-            "name", name, "a non-empty string", f"name must be a non-empty string, got {name!r}"
-        )
-    return name
-
-
 def robot_to_urdf(
     robot: Any,
     path: str | os.PathLike | None = None,
@@ -77,8 +42,14 @@ def robot_to_urdf(
     from moro._model.robot_chain import robot_chain
     from moro.adapters.urdf import chain_to_urdf
 
-    name = _robot_name("moro_robot" if name is None else name)
-    target = _output_path(path) if path is not None else None
+    name = "moro_robot" if name is None else name
+    checks.text(
+        name,
+        "name",
+        wrong_type=InvalidValueError,
+        message=f"name must be a non-empty string, got {name!r}",
+    )
+    target = checks.output_path(path) if path is not None else None
     chain, _ = robot_chain(robot, parameters)
     document = chain_to_urdf(chain, name)
     if target is not None:

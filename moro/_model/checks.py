@@ -379,6 +379,53 @@ def is_plain_state(shape: tuple[int, ...], *arrays: Any) -> bool:
     return True
 
 
+def is_finite_vector(array: np.ndarray) -> bool:
+    """True when a 1-D float64 array holds no NaN or inf (a float sum, cheaper than NumPy here).
+
+    The per-call fast paths' test (``is_finite`` without its guards, some 4% of a UR5 fk call);
+    a sum that overflows reports False, and callers then run the exact check (:func:`state`).
+    """
+    return math.isfinite(sum(array.tolist()))
+
+
+def chain_frame(frame: Any, dof: int, names: Sequence[str], default: str) -> str:
+    """The chain frame ``frame`` designates: ``None`` (``default``), an index 0..dof or a name.
+
+    Raises
+    ------
+    InvalidValueError
+        For an unknown name or an index out of range.
+    InvalidTypeError
+        For another kind of object (a bool or a float included).
+    """
+    if frame is None:
+        return default
+    if isinstance(frame, str):
+        if frame not in names:
+            raise InvalidValueError(
+                "frame",
+                frame,
+                f"one of {list(names)}",
+                f"frame {frame!r} is not a frame of this robot; expected one of {list(names)}",
+            )
+        return frame
+    if isinstance(frame, int | np.integer) and not isinstance(frame, bool):
+        if not 0 <= frame <= dof:
+            raise InvalidValueError(
+                "frame",
+                frame,
+                f"0 to {dof}",
+                f"frame index {frame} out of range: expected 0 to {dof}, or 'tool'",
+            )
+        return f"frame{int(frame)}"
+    raise InvalidTypeError(
+        "frame",
+        frame,
+        f"an index 0..{dof}, a frame name or None",
+        f"frame must be an index 0..{dof}, a frame name or None, got {type(frame).__name__}",
+    )
+
+
 def vector(
     value: Any, name: str, size: int, *, wrong_type: type[MoroError] = InvalidTypeError
 ) -> np.ndarray:
@@ -401,6 +448,40 @@ def state(value: Any, name: str, dof: int, *, batch: bool = True) -> np.ndarray:
             f"{name} has shape {array.shape}, expected {expected} for this {dof}-joint robot",
         )
     return array
+
+
+def joint_vector(value: Any, name: str, dof: int, hint: str = "") -> np.ndarray:
+    """``value`` as a float64 ``(dof,)`` array of finite reals (a scalar only when dof == 1).
+
+    A ``(dof, 1)`` column or ``(1, dof)`` row (e.g. a SymPy Matrix of numbers) is flattened;
+    ``hint`` ends the message of a wrong shape (where to go for batches).
+    """
+    if is_plain_state((dof,), value) and is_finite(value):
+        return value
+    if isinstance(value, str):
+        raise InvalidTypeError(
+            name,
+            value,
+            f"{dof} real numbers",
+            f"{name} must be {dof} real numbers, got the string {value!r}",
+        )
+    array = real_array(value, name, wrong_type=InvalidValueError)
+    if array.ndim == 0 and dof != 1:
+        raise InvalidValueError(
+            name,
+            value,
+            f"{dof} values",
+            f"{name} is the scalar {value!r} for a {dof}-joint robot; broadcasting is not "
+            f"supported, give exactly {dof} values",
+        )
+    if array.size == dof and (array.ndim < 2 or (array.ndim == 2 and 1 in array.shape)):
+        return array.reshape(dof)
+    raise InvalidValueError(
+        name,
+        array.shape,
+        f"shape ({dof},)",
+        f"{name} has shape {array.shape}, expected ({dof},) for this {dof}-joint robot{hint}",
+    )
 
 
 def states(dof: int, **named: Any) -> list[np.ndarray]:

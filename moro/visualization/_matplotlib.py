@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from moro._model.checks import instance
 from moro.errors import InvalidTypeError, InvalidValueError
-from moro.visualization._checks import instance
 from moro.visualization._scene import (
     SceneData,
     VisualizationStyle,

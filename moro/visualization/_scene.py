@@ -14,9 +14,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from moro._model import checks
+from moro._model.checks import choice, collection, instance
 from moro._numeric.resolver import numeric_robot
 from moro.errors import InvalidValueError, MissingParameterError
-from moro.visualization._checks import collection, instance, option
 
 if TYPE_CHECKING:
     from moro.core import Robot
@@ -129,11 +129,12 @@ class VisualizationStyle:
     trajectory_mode: str = "full"
 
     def __post_init__(self) -> None:
-        self.trajectory_mode = option(
+        self.trajectory_mode = choice(
             self.trajectory_mode,
             "trajectory_mode",
             ("full", "trace"),
-            f"trajectory_mode must be 'full' or 'trace', got {self.trajectory_mode!r}",
+            wrong_type=InvalidValueError,
+            message=f"trajectory_mode must be 'full' or 'trace', got {self.trajectory_mode!r}",
         )
         for name in ("frame_scale", "joint_size", "base_size"):
             if getattr(self, name) is not None:

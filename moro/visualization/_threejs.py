@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from moro._model import checks
+from moro._model.checks import choice, instance
 from moro.errors import InvalidValueError
-from moro.visualization._checks import instance, option
 from moro.visualization._scene import (
     SceneData,
     VisualizationStyle,
@@ -176,11 +176,12 @@ def page(
     height = checks.integer(
         height, "height", minimum=16, maximum=8192, wrong_type=InvalidValueError
     )
-    camera = option(
+    camera = choice(
         camera,
         "camera",
         ("orthographic", "perspective"),
-        f"camera must be 'orthographic' or 'perspective', got {camera!r}",
+        wrong_type=InvalidValueError,
+        message=f"camera must be 'orthographic' or 'perspective', got {camera!r}",
     )
     checks.positive_number(interval, "interval", wrong_type=InvalidValueError)
     if not animated and len(scenes) != 1:

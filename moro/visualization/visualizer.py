@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from moro._model.checks import choice, instance
 from moro.errors import InvalidValueError
-from moro.visualization._checks import instance, option
 from moro.visualization._scene import (
     configuration_list,
     evaluate_configurations,
@@ -31,11 +31,12 @@ _SUFFIXES = (*_PICTURE_SUFFIXES, ".gif", ".html")
 
 
 def _backend_name(backend: Any) -> str:
-    return option(
+    return choice(
         backend,
         "backend",
         BACKENDS,
-        f"Unknown backend {backend!r}: expected 'matplotlib', 'threejs' or 'meshcat'",
+        wrong_type=InvalidValueError,
+        message=f"Unknown backend {backend!r}: expected 'matplotlib', 'threejs' or 'meshcat'",
     )
 
 

@@ -7,8 +7,8 @@ from typing import Any
 import numpy as np
 
 from moro._model import checks
+from moro._model.checks import choice, instance
 from moro.errors import InvalidValueError
-from moro.visualization._checks import instance, option
 
 __all__ = ["plot_workspace"]
 
@@ -72,11 +72,13 @@ def _scatter_2d(
 
 def _checked_options(projection: Any, marker_size: Any, alpha: Any) -> str:
     """The projection's name (lower case), once ``marker_size > 0`` and ``0 <= alpha <= 1``."""
-    name = option(
+    name = choice(
         projection,
         "projection",
         _PROJECTIONS,
-        f"projection must be one of {', '.join(map(repr, _PROJECTIONS))}, got {projection!r}",
+        wrong_type=InvalidValueError,
+        message=f"projection must be one of {', '.join(map(repr, _PROJECTIONS))}, "
+        f"got {projection!r}",
     )
     checks.positive_number(marker_size, "marker_size", wrong_type=InvalidValueError)
     if not 0 <= checks.real_number(alpha, "alpha", wrong_type=InvalidValueError) <= 1:
