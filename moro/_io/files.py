@@ -1,0 +1,68 @@
+"""Writing files safely: a temporary file beside the target, renamed over it.
+
+A failing write (a full disk, a file-size limit, an interrupted process) leaves the old file
+byte-for-byte intact and no temporary file behind; a symbolic link at the target is replaced by
+a regular file, never written through (``os.replace`` renames over the link itself).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+from moro._model import checks
+
+__all__ = ["write_atomically"]
+
+
+def write_atomically(path: str | os.PathLike, content: str | bytes, *, name: str = "path") -> Path:
+    """Write ``content`` (text as UTF-8, or bytes) to ``path`` all at once, or not at all.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write; its folder must exist.
+    content : str or bytes
+        What to write.
+    name : str
+        The argument's name in error messages.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    InvalidTypeError, InvalidValueError
+        For a path that is not a file path in an existing folder.
+    OSError
+        When the write itself fails; the old file is then unchanged.
+    """
+    target = checks.output_path(path, name)
+    data = content.encode("utf-8") if isinstance(content, str) else content
+    descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    try:
+        with os.fdopen(descriptor, "wb") as file:
+            file.write(data)
+            file.flush()
+            os.fsync(file.fileno())
+        with contextlib.suppress(OSError):  # keep the old file's permissions, when there is one
+            os.chmod(temporary, target.stat().st_mode & 0o7777)
+        if not target.exists():
+            os.chmod(temporary, 0o666 & ~_umask())
+        os.replace(temporary, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
+    return target
+
+
+def _umask() -> int:
+    """The process's file-mode creation mask (read by setting it and restoring it)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
