@@ -122,7 +122,7 @@ def _safe_root(document: bytes, source: str):
     return root
 
 
-def _floats(element, attribute: str, count: int, default: str | None, source: str) -> np.ndarray:
+def _floats(element, attribute: str, count: int, default: str | None, source: str) -> list[float]:
     """``count`` finite floats from a space-separated ``attribute`` of ``element``."""
     text = element.get(attribute, default)
     where = f"{source} line {element.sourceline}"
@@ -134,7 +134,7 @@ def _floats(element, attribute: str, count: int, default: str | None, source: st
             f"{where}: <{element.tag}> needs the attribute {attribute!r}",
         )
     try:
-        values = np.array([float(x) for x in text.split()], dtype=float)
+        values = [float(x) for x in text.split()]
     except ValueError:
         raise InvalidValueError(
             source,
@@ -142,7 +142,7 @@ def _floats(element, attribute: str, count: int, default: str | None, source: st
             f"{count} numbers",
             f"{where}: <{element.tag} {attribute}={text!r}> must hold {count} numbers",
         ) from None
-    if values.shape != (count,) or not np.isfinite(values).all():
+    if len(values) != count or not all(map(math.isfinite, values)):
         raise InvalidValueError(
             source,
             text,
@@ -176,12 +176,27 @@ def matrix_rpy(R: np.ndarray) -> tuple[float, float, float]:
     return math.atan2(-M[1, 2], M[1, 1]), math.atan2(-M[2, 0], M[0, 0]), yaw
 
 
-def _origin(element, source: str) -> np.ndarray:
-    H = np.eye(4)
-    origin = element.find("origin")
+_IDENTITY = np.eye(4)
+
+
+def _children(element) -> dict:
+    """The first child element of each tag (one pass over the children; ``find`` is slower)."""
+    children: dict = {}
+    for child in element.iterchildren():
+        children.setdefault(child.tag, child)
+    return children
+
+
+def _origin(element, source: str, origin=False) -> np.ndarray:
+    """``element``'s ``<origin>`` (or the given ``origin`` element, ``None`` for none) as 4x4."""
+    H = _IDENTITY.copy()
+    if origin is False:
+        origin = element.find("origin")
     if origin is not None:
         H[:3, 3] = _floats(origin, "xyz", 3, "0 0 0", source)
-        H[:3, :3] = rpy_matrix(*_floats(origin, "rpy", 3, "0 0 0", source))
+        rpy = _floats(origin, "rpy", 3, "0 0 0", source)
+        if any(rpy):
+            H[:3, :3] = rpy_matrix(*rpy)
     return H
 
 
@@ -222,8 +237,8 @@ def _named(element, what: str, source: str) -> str:
     return name
 
 
-def _joint_link(joint, role: str, name: str, source: str) -> str:
-    element = joint.find(role)
+def _joint_link(joint, children: dict, role: str, name: str, source: str) -> str:
+    element = children.get(role)
     if element is None or not element.get("link"):
         raise InvalidValueError(
             source,
@@ -245,11 +260,12 @@ def _joint(element, source: str) -> UrdfJoint:
             f"one of {', '.join(JOINT_TYPES)}",
             f"{where} has the type {kind!r}; expected one of {', '.join(JOINT_TYPES)}",
         )
-    axis_element = element.find("axis")
-    axis = (
+    children = _children(element)
+    axis_element = children.get("axis")
+    axis = np.array(
         _floats(axis_element, "xyz", 3, "1 0 0", source)
         if axis_element is not None
-        else np.array([1.0, 0, 0])
+        else [1.0, 0, 0]
     )
     if kind in ("revolute", "continuous", "prismatic"):
         norm = np.linalg.norm(axis)
@@ -261,7 +277,7 @@ def _joint(element, source: str) -> UrdfJoint:
                 f"{where} has the zero axis {axis.tolist()}; expected a nonzero direction",
             )
         axis = axis / norm
-    limit = element.find("limit")
+    limit = children.get("limit")
     lower, upper = -math.inf, math.inf
     velocity, effort = DEFAULT_VELOCITY_LIMIT, DEFAULT_EFFORT_LIMIT
     if limit is not None:
@@ -283,11 +299,12 @@ def _joint(element, source: str) -> UrdfJoint:
                 "lower <= upper",
                 f"{where} has the limits lower={lower} > upper={upper}; expected lower <= upper",
             )
-    mimic = element.find("mimic")
+    mimic = children.get("mimic")
     return UrdfJoint(
         name, kind,
-        _joint_link(element, "parent", name, source), _joint_link(element, "child", name, source),
-        _origin(element, source), axis, lower, upper, velocity, effort,
+        _joint_link(element, children, "parent", name, source),
+        _joint_link(element, children, "child", name, source),
+        _origin(element, source, children.get("origin")), axis, lower, upper, velocity, effort,
         mimic.get("joint") if mimic is not None else None, element.sourceline,
     )  # fmt: skip
 

@@ -128,8 +128,29 @@ class _Tree:
                 )
             self.parent_joint[joint.child] = joint
             self.child_joints[joint.parent].append(joint)
-        for link in self.links:
-            self.ancestors(link)
+        self._check_acyclic()
+
+    def _check_acyclic(self) -> None:
+        """``ValueError`` on a cycle; one walk up from each link, each link visited once."""
+        done: set[str] = set()
+        for start in self.links:
+            chain, on_chain, link = [], set(), start
+            while link not in done:
+                if link in on_chain:
+                    loop = chain[chain.index(link) :]
+                    raise InvalidValueError(
+                        self.label,
+                        loop,
+                        "a tree",
+                        f"{self.label}: the joints form a cycle through the links {loop}; a URDF "
+                        "must be a tree",
+                    )
+                chain.append(link)
+                on_chain.add(link)
+                if link not in self.parent_joint:
+                    break
+                link = self.parent_joint[link].parent
+            done.update(chain)
 
     def ancestors(self, link: str) -> list[str]:
         """``[link, its parent, ..., the root]``; ``ValueError`` on a cycle."""
@@ -184,7 +205,8 @@ class _Tree:
     def path(self, base: str, tip: str) -> list[tuple[object, bool]]:
         """Joints from ``base`` to ``tip``, each with ``True`` when walked parent to child."""
         up, down = self.ancestors(base), self.ancestors(tip)
-        common = next((link for link in up if link in set(down)), None)
+        below_tip = set(down)
+        common = next((link for link in up if link in below_tip), None)
         if common is None:
             raise InvalidValueError(
                 "tip_link",
