@@ -28,6 +28,7 @@ __all__ = [
     "InvalidValueError",
     "MissingParameterError",
     "MoroError",
+    "UnphysicalInertiaWarning",
     "UnsupportedRobotError",
 ]
 
@@ -114,3 +115,8 @@ class EngineError(MoroError, RuntimeError):
     The adapters translate the engine's own exception into this one; ``argument`` names the
     input that led to it and ``__cause__`` keeps the original.
     """
+
+
+class UnphysicalInertiaWarning(UserWarning):
+    """Inertia data no rigid body can have (principal moments violating ``I1 + I2 >= I3``),
+    kept as given: published tables (the Puma 560's, Armstrong et al. 1986) contain such values."""

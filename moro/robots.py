@@ -7,6 +7,7 @@ per robot; see ``shared/spec/reference-robots.md`` for the values the tests chec
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 from sympy import Expr, diag, pi, rad
@@ -14,6 +15,7 @@ from sympy.physics.vector import dynamicsymbols
 
 from moro.abc import q1, q2, q3, q4, q5, q6
 from moro.core import Robot
+from moro.errors import UnphysicalInertiaWarning
 from moro.transformations import htmtra
 
 __all__ = [
@@ -80,16 +82,23 @@ def puma560() -> Robot:
         (0, 0, 0),
         (0, 0, 0.032),
     ]
-    robot.inertia_tensors = [
-        diag(0, 0.35, 0),
-        diag(0.13, 0.524, 0.539),
-        diag(0.066, 0.086, 0.0125),
-        diag(1.8e-3, 1.3e-3, 1.8e-3),
-        diag(0.3e-3, 0.4e-3, 0.3e-3),
-        diag(0.15e-3, 0.15e-3, 0.04e-3),
-    ]
+    with warnings.catch_warnings():  # the published link 3 violates I1 + I2 >= I3: kept as is
+        warnings.simplefilter("ignore", UnphysicalInertiaWarning)
+        robot.inertia_tensors = _PUMA560_INERTIAS
     robot.gravity = (0, 0, -9.81)
     return robot
+
+
+# Inertia tensors about the centres of mass (kg m^2), Armstrong, Khatib and Burdick (1986) as
+# tabulated by Corke: link 3's principal moments violate the triangle inequality (as published).
+_PUMA560_INERTIAS = (
+    diag(0, 0.35, 0),
+    diag(0.13, 0.524, 0.539),
+    diag(0.066, 0.086, 0.0125),
+    diag(1.8e-3, 1.3e-3, 1.8e-3),
+    diag(0.3e-3, 0.4e-3, 0.3e-3),
+    diag(0.15e-3, 0.15e-3, 0.04e-3),
+)
 
 
 def stanford() -> Robot:

@@ -380,3 +380,26 @@ def test_output_path(tmp_path):
 def test_huge_python_integers_are_not_finite():
     with pytest.raises(InvalidValueError, match="q must be finite"):
         checks.real_array([10**400, 0], "q")
+
+
+def test_triangle_inequality_can_warn_or_be_ignored():
+    from moro.errors import UnphysicalInertiaWarning
+
+    with pytest.warns(UnphysicalInertiaWarning, match="link 3.*triangle inequality"):
+        checks.inertia_tensor(np.diag([0.066, 0.086, 0.0125]), 3, triangle_inequality="warn")
+    assert checks.inertia_tensor(np.diag([1, 1, 5]), 1, triangle_inequality="ignore").shape == (
+        3,
+        3,
+    )
+    # idealised bodies (a zero principal moment) are never refused for it
+    assert checks.inertia_tensor(np.diag([0, 0, 2.0]), 1).shape == (3, 3)
+
+
+def test_inertia_tensor_round_off_asymmetry_is_accepted_and_kept():
+    tensor = np.array([[1.0, 1e-17, 0], [0, 1.0, 0], [0, 0, 1.0]])
+    assert checks.inertia_tensor(tensor, 1)[0, 1] == 1e-17
+
+
+def test_inertia_tensor_of_no_shape():
+    with pytest.raises(InvalidValueError, match="link 1 must be a 3x3 matrix, got shape"):
+        checks.inertia_tensor("abc", 1)

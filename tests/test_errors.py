@@ -37,7 +37,8 @@ def test_every_error_is_a_moro_error_and_its_built_in(cls, built_in):
 
 
 def test_public_names():
-    assert sorted(errors.__all__) == sorted(["MoroError", *(cls.__name__ for cls, _ in BUILT_INS)])
+    names = ["MoroError", "UnphysicalInertiaWarning", *(cls.__name__ for cls, _ in BUILT_INS)]
+    assert sorted(errors.__all__) == sorted(names)
 
 
 def test_default_message_names_argument_value_and_expected():

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
@@ -31,6 +32,7 @@ from moro.errors import (
     InvalidTypeError,
     InvalidValueError,
     MoroError,
+    UnphysicalInertiaWarning,
 )
 
 T = TypeVar("T")
@@ -759,44 +761,74 @@ def link_mass(value: Any, link: int) -> Expr:
     return mass
 
 
-def inertia_tensor(value: Any, link: int, tol: float = 1e-9) -> ImmutableMatrix:
+def inertia_tensor(
+    value: Any, link: int, tol: float = 1e-9, *, triangle_inequality: str = "error"
+) -> ImmutableMatrix:
     """Inertia of ``link`` about its centre of mass (kg m^2): a symmetric 3x3 of real entries.
 
-    A numeric tensor is also positive semi-definite and its principal moments satisfy the
-    triangle inequality (``I1 + I2 >= I3``), both to ``tol`` relative to its largest moment.
+    A numeric tensor is symmetric and positive semi-definite to ``tol`` relative to its largest
+    entry. Its principal moments should satisfy the triangle inequality ``I1 + I2 >= I3``:
+    ``triangle_inequality`` says what a violation does, ``"error"`` (refuse), ``"warn"`` (an
+    :class:`~moro.errors.UnphysicalInertiaWarning`) or ``"ignore"``. A tensor with a zero
+    principal moment (a slender rod or a planar link, ``diag(0, 0, Izz)``) is an idealisation,
+    never refused for it. The entries are returned as given.
+
+    Raises
+    ------
+    InvalidValueError
+        For a value that is not 3x3, not symmetric, not positive semi-definite, or (with
+        ``"error"``) a violation of the triangle inequality; entries that are not finite reals.
     """
     name = f"inertia tensor of link {link}"
     try:
         tensor = Matrix(value)
     except Exception as error:
-        raise InvalidTypeError(name, value, "a 3x3 matrix") from error
+        raise InvalidValueError(
+            name, value, "a 3x3 matrix", f"{name} must be a 3x3 matrix, got shape {_shape(value)}"
+        ) from error
     if tensor.shape != (3, 3):
-        raise InvalidValueError(name, value, f"a 3x3 matrix, got shape {tensor.shape}")
+        raise InvalidValueError(
+            name, value, "a 3x3 matrix", f"{name} must be a 3x3 matrix, got shape {tensor.shape}"
+        )
     tensor = Matrix(3, 3, [real_expression(x, name) for x in tensor])
-    if not all(
-        (tensor[i, j] - tensor[j, i]).is_zero is not False for i in range(3) for j in range(i)
-    ):
-        raise InvalidValueError(name, tensor.tolist(), "a symmetric matrix")
-    if not tensor.free_symbols:
-        array = np.array(tensor.evalf().tolist(), dtype=float)
-        if np.abs(array - array.T).max() > tol * max(1.0, np.abs(array).max()):
-            raise InvalidValueError(name, array.tolist(), "a symmetric matrix")
-        moments = np.linalg.eigvalsh((array + array.T) / 2)
-        slack = tol * max(1.0, abs(moments).max())
-        if moments[0] < -slack:
-            raise InvalidValueError(
-                name,
-                array.tolist(),
-                f"positive semi-definite (principal moments {moments.tolist()})",
-            )
-        if moments[0] + moments[1] < moments[2] - slack:
-            raise InvalidValueError(
-                name,
-                array.tolist(),
-                f"principal moments satisfying the triangle inequality I1 + I2 >= I3 "
-                f"(got {moments.tolist()})",
-            )
+    if tensor.free_symbols:
+        if any((tensor[i, j] - tensor[j, i]).is_zero is False for i in range(3) for j in range(i)):
+            raise InvalidValueError(name, tensor.tolist(), "a symmetric matrix")
+        return ImmutableMatrix(tensor)
+    array = np.array(tensor.evalf().tolist(), dtype=float)
+    if np.abs(array - array.T).max() > tol * max(1.0, np.abs(array).max()):
+        raise InvalidValueError(name, array.tolist(), "a symmetric matrix")
+    _check_principal_moments(
+        np.linalg.eigvalsh((array + array.T) / 2), name, tol, triangle_inequality
+    )
     return ImmutableMatrix(tensor)
+
+
+def _shape(value: Any) -> str:
+    """The NumPy shape of ``value`` for a message (``"ragged"`` when it has none)."""
+    try:
+        return str(np.shape(value))
+    except ValueError:
+        return "ragged"
+
+
+def _check_principal_moments(moments: np.ndarray, name: str, tol: float, triangle: str) -> None:
+    """Refuse negative principal moments; a triangle-inequality violation by ``triangle``."""
+    slack = tol * max(1.0, abs(moments).max())
+    if moments[0] < -slack:
+        raise InvalidValueError(
+            name, moments.tolist(), "positive semi-definite (principal moments >= 0)"
+        )
+    idealised = moments[0] <= slack
+    if idealised or moments[0] + moments[1] >= moments[2] - slack or triangle == "ignore":
+        return
+    message = (
+        f"{name} has principal moments {moments.tolist()} that violate the triangle inequality "
+        "I1 + I2 >= I3: no rigid body has them"
+    )
+    if triangle == "error":
+        raise InvalidValueError(name, moments.tolist(), "I1 + I2 >= I3", message)
+    warnings.warn(message, UnphysicalInertiaWarning, stacklevel=4)
 
 
 def centre_of_mass(value: Any, link: int) -> ImmutableMatrix:

@@ -10,11 +10,10 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 from sympy import ImmutableMatrix, Matrix, Symbol, diag
 
 from moro._model import checks
-from moro.errors import InvalidTypeError, InvalidValueError
+from moro.errors import InvalidValueError
 
 EXPLICIT = "explicit"
 NOT_SET = "NOT SET"
@@ -42,53 +41,6 @@ def _per_link(values: Any, name: str, dof: int, count: str) -> list:
             f"Number of {count} must equal the DOF ({dof}), got {len(values)}",
         )
     return values
-
-
-def _shape(value: Any) -> str:
-    """The NumPy shape of ``value`` for an error message (``"ragged"`` when it has none)."""
-    try:
-        return str(np.shape(value))
-    except ValueError:
-        return "ragged"
-
-
-def _inertia_tensor(tensor: Any, link: int) -> ImmutableMatrix:
-    """:func:`moro._model.checks.inertia_tensor`, with two departures the contract needs.
-
-    A value that is no matrix at all is refused as a ``ValueError`` giving its shape, and the
-    triangle inequality of the principal moments is not enforced: planar models
-    (``diag(0, 0, Izz)``) and published data (Puma 560 links 1 and 3, Armstrong et al. 1986)
-    violate it and must keep working. Symmetry (to 1e-9 for numbers) and positive
-    semi-definiteness are enforced.
-    """
-    # TODO(checks): move to moro._model.checks (shape message, numeric symmetry within a
-    # tolerance, a switch for the triangle test)
-    try:
-        return checks.inertia_tensor(tensor, link)
-    except InvalidTypeError as error:
-        raise InvalidValueError(
-            error.argument,
-            tensor,
-            "a 3x3 matrix",
-            f"inertia tensor of link {link} must be a 3x3 matrix, got shape {_shape(tensor)}: "
-            f"{tensor!r}",
-        ) from error
-    except InvalidValueError as error:
-        if "triangle inequality" in error.expected:
-            return ImmutableMatrix(Matrix(tensor))
-        if error.expected == "a symmetric matrix" and _nearly_symmetric(Matrix(tensor)):
-            _inertia_tensor((Matrix(tensor) + Matrix(tensor).T) / 2, link)  # the other checks
-            return ImmutableMatrix(Matrix(tensor))
-        raise
-
-
-def _nearly_symmetric(tensor: Matrix, tol: float = 1e-9) -> bool:
-    """A numeric tensor symmetric to ``tol`` relative to its largest entry (float round-off of
-    a rotated tensor, as a URDF import gives; the checks module wants exact symmetry)."""
-    if tensor.free_symbols:
-        return False
-    array = np.array(tensor.evalf().tolist(), dtype=float)
-    return bool(np.abs(array - array.T).max() <= tol * max(1.0, np.abs(array).max()))
 
 
 class DynamicParameters:
@@ -180,7 +132,8 @@ class DynamicParameters:
             return
         tensors = _per_link(tensors, "inertia_tensors", self.dof, "inertia tensors")
         self._inertias = tuple(
-            _inertia_tensor(tensor, k) for k, tensor in enumerate(tensors, start=1)
+            checks.inertia_tensor(tensor, k, triangle_inequality="warn")
+            for k, tensor in enumerate(tensors, start=1)
         )
         self.sources["inertia_tensors"] = EXPLICIT
 
