@@ -17,7 +17,9 @@ collision geometry (a cylinder along each link, a sphere at each joint).
 
 from __future__ import annotations
 
+import io
 import math
+import os
 import re
 from dataclasses import dataclass
 
@@ -26,9 +28,13 @@ from lxml import etree
 
 from moro._numeric.batch_kinematics import rotation_taking_z_to
 from moro.chain import DEFAULT_EFFORT_LIMIT, DEFAULT_VELOCITY_LIMIT, PRISMATIC, Chain, Inertial
-from moro.errors import EngineError, InvalidValueError
+from moro.errors import EngineError, InvalidFileError, InvalidValueError
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+DEFAULT_MAX_BYTES = 50_000_000
+"""The largest URDF document read by default (bytes); ``max_bytes=`` overrides it."""
+DEFAULT_MAX_ELEMENTS = 100_000
+"""The most XML elements in a URDF document read by default; ``max_elements=`` overrides it."""
 
 
 @dataclass(frozen=True)
@@ -79,10 +85,86 @@ def _refuse_entities(names, source: str) -> None:
     )
 
 
-def _safe_root(document: bytes, source: str):
+def _too_large(source: str, size: int, max_bytes: int) -> InvalidFileError:
+    return InvalidFileError(
+        source,
+        size,
+        f"at most {max_bytes} bytes",
+        f"{source} has {size} bytes, more than the limit of {max_bytes} bytes; pass "
+        "max_bytes= a larger number to read it",
+    )
+
+
+def read_document(path: str | os.PathLike, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
+    """The bytes of the file ``path``, refused unread when larger than ``max_bytes``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    max_bytes : int
+        The size limit, checked with ``os.stat`` before reading.
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    InvalidFileError
+        For a missing, unreadable or too large file (``argument`` is the path).
+    """
+    source = os.fspath(path)
+    try:
+        with open(source, "rb") as file:
+            size = os.fstat(file.fileno()).st_size
+            if size > max_bytes:
+                raise _too_large(source, size, max_bytes)
+            document = file.read(max_bytes + 1)
+    except FileNotFoundError:
+        raise InvalidFileError(
+            source, source, "an existing file", f"{source}: no such file"
+        ) from None
+    except OSError as error:
+        raise InvalidFileError(
+            source, source, "a readable file", f"{source} cannot be read: {error.strerror}"
+        ) from error
+    if len(document) > max_bytes:  # a file that grew, or a pipe
+        raise _too_large(source, len(document), max_bytes)
+    return document
+
+
+def _count_elements(document: bytes, source: str, max_elements: int) -> None:
+    """Refuse a document with more than ``max_elements`` elements, counted without a tree."""
+    if document.count(b"<") <= max_elements:  # every element starts with "<": an upper bound
+        return
+    count = 0
+    events = etree.iterparse(
+        io.BytesIO(document), events=("start",), resolve_entities=False, no_network=True,
+        load_dtd=False, huge_tree=False, remove_comments=True, remove_pis=True,
+    )  # fmt: skip
+    try:
+        for _, element in events:
+            count += 1
+            if count > max_elements:
+                raise InvalidFileError(
+                    source,
+                    count,
+                    f"at most {max_elements} XML elements",
+                    f"{source} has more than {max_elements} XML elements (the limit); pass "
+                    "max_elements= a larger number to read it",
+                )
+            if element.getparent() is not None and element.getprevious() is not None:
+                del element.getparent()[0]  # keep the partial tree small
+    except etree.LxmlError:  # malformed: the parser proper reports it with its line
+        return
+
+
+def _safe_root(document: bytes, source: str, max_elements: int = DEFAULT_MAX_ELEMENTS):
     declared = re.findall(rb"<!ENTITY\s+(?:%\s+)?([^\s>]+)", document)
     if declared:  # refused before parsing: libxml2 would expand or fetch some of them
         _refuse_entities([name.decode("utf-8", "replace") for name in declared], source)
+    _count_elements(document, source, max_elements)
     parser = etree.XMLParser(
         resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False,
         huge_tree=False, remove_comments=True, remove_pis=True,
@@ -309,7 +391,13 @@ def _joint(element, source: str) -> UrdfJoint:
     )  # fmt: skip
 
 
-def parse_urdf(document: bytes | str, source: str = "URDF") -> UrdfTree:
+def parse_urdf(
+    document: bytes | str,
+    source: str = "URDF",
+    *,
+    max_bytes: int = DEFAULT_MAX_BYTES,
+    max_elements: int = DEFAULT_MAX_ELEMENTS,
+) -> UrdfTree:
     """The links and joints of a URDF document, parsed safely (see the module docstring).
 
     Parameters
@@ -318,6 +406,8 @@ def parse_urdf(document: bytes | str, source: str = "URDF") -> UrdfTree:
         The URDF text.
     source : str
         The document's name in error messages (a file name or ``"URDF text"``).
+    max_bytes, max_elements : int
+        Limits: a longer document, or one with more XML elements, is refused unparsed.
 
     Returns
     -------
@@ -327,12 +417,16 @@ def parse_urdf(document: bytes | str, source: str = "URDF") -> UrdfTree:
     ------
     InvalidValueError
         For a malformed, hostile or invalid document; ``argument`` is ``source``.
+    InvalidFileError
+        For a document over a limit.
     EngineError
         For any other refusal of lxml.
     """
     if isinstance(document, str):
-        document = document.encode("utf-8")
-    root = _safe_root(document, source)
+        document = document.encode("utf-8", "surrogatepass")
+    if len(document) > max_bytes:
+        raise _too_large(source, len(document), max_bytes)
+    root = _safe_root(document, source, max_elements)
     links: dict[str, UrdfLink] = {}
     for element in root.iterchildren("link"):
         name = _named(element, "link", source)

@@ -78,6 +78,8 @@ def robot_from_urdf(
     tip_link: str | None = None,
     convention: str = "standard",
     tolerance: float = DEFAULT_TOLERANCE,
+    max_bytes: int | None = None,
+    max_elements: int | None = None,
 ) -> Robot:
     """The DH robot of the serial chain from ``base_link`` to ``tip_link`` of a URDF.
 
@@ -85,7 +87,10 @@ def robot_from_urdf(
     ----------
     source : str, bytes or os.PathLike
         A URDF file path, URDF text, or the name of an example-robot-data arm (see
-        ``moro.robots.available()``; its own base and tip are the defaults).
+        ``moro.robots.available()``; its own base and tip are the defaults). Bytes, and a
+        string starting with ``<`` (after white space), are text; a string naming an arm is
+        that arm, even when a file of that name is in the working directory (pass ``"./ur5"``
+        or a ``Path`` for the file); any other string is a file path.
     base_link : str, optional
         The link of frame {0}'s parent; defaults to the root link.
     tip_link : str, optional
@@ -94,6 +99,11 @@ def robot_from_urdf(
         The DH convention of the rows.
     tolerance : float
         Axes closer than this (sine of the angle, metres) count as parallel or intersecting.
+    max_bytes : int, optional
+        The largest document read (default 50,000,000 bytes); a file's size is checked before
+        it is read.
+    max_elements : int, optional
+        The most XML elements in the document (default 100,000), counted before it is parsed.
 
     Returns
     -------
@@ -101,6 +111,8 @@ def robot_from_urdf(
 
     Raises
     ------
+    InvalidFileError
+        (a ``ValueError``) for a missing or unreadable file, or a document over a limit.
     ValueError
         For a document, chain or argument that cannot give a DH robot (moro errors naming it).
     TypeError
@@ -113,4 +125,6 @@ def robot_from_urdf(
         convention=convention,
         tolerance=tolerance,
         robot_class=Robot,
+        max_bytes=max_bytes,
+        max_elements=max_elements,
     )

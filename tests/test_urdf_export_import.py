@@ -22,6 +22,7 @@ from sympy.physics.vector import dynamicsymbols
 
 from moro import Robot, robots
 from moro._io.example_robot_data import urdf_path
+from moro.errors import InvalidFileError
 from moro.urdf import robot_from_urdf
 
 TOL = 1e-9
@@ -451,7 +452,7 @@ def test_a_branching_real_urdf_lists_its_tips():
 
 
 def test_source_errors():
-    with pytest.raises(ValueError, match="not a URDF file, URDF text"):
+    with pytest.raises(InvalidFileError, match="'no_such_robot': no such file, and not URDF text"):
         Robot.from_urdf("no_such_robot")
     with pytest.raises(TypeError, match="source must be a path"):
         Robot.from_urdf(42)

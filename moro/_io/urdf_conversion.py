@@ -22,7 +22,12 @@ from moro._io.dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
 from moro._model import checks
 from moro._model.checks import choice, positive_number
 from moro.chain import Inertial
-from moro.errors import InvalidTypeError, InvalidValueError, UnsupportedRobotError
+from moro.errors import (
+    InvalidFileError,
+    InvalidTypeError,
+    InvalidValueError,
+    UnsupportedRobotError,
+)
 
 RobotT = TypeVar("RobotT")
 
@@ -58,14 +63,31 @@ def robot_to_urdf(
 
 
 # ---------------------------------------------------------------------- reading the source
-def _read_source(source) -> tuple[bytes, str, str | None, str | None]:
-    """``(document, label, default base_link, default tip_link)`` of a path, text or robot name."""
+URDF_SUFFIXES = (".urdf", ".xml")
+
+
+def _names_a_path(source: str) -> bool:
+    """Whether a string that is not an arm name reads as a path: a URDF suffix or a separator."""
+    return source.lower().endswith(URDF_SUFFIXES) or any(
+        sep in source for sep in {"/", os.sep, os.altsep or "/"}
+    )
+
+
+def _read_source(source, max_bytes: int) -> tuple[bytes, str, str | None, str | None]:
+    """``(document, label, default base_link, default tip_link)`` of a path, text or arm name.
+
+    Text is bytes, or a string starting with ``<`` (after white space). A string without a
+    separator or a URDF suffix that names an example-robot-data arm is that arm, even when a
+    file of that name exists in the working directory (write ``./ur5`` for the file); any other
+    string, and any ``os.PathLike``, is a file path.
+    """
     from moro._io import example_robot_data as erd
+    from moro.adapters.urdf import read_document
 
     if isinstance(source, (bytes, bytearray)):
         return bytes(source), "URDF text", None, None
     if isinstance(source, str) and source.lstrip().startswith("<"):
-        return source.encode("utf-8"), "URDF text", None, None
+        return source, "URDF text", None, None
     if not isinstance(source, (str, os.PathLike)):
         raise InvalidTypeError(
             "source",
@@ -73,24 +95,19 @@ def _read_source(source) -> tuple[bytes, str, str | None, str | None]:
             "a path, URDF text or a robot name",
             f"source must be a path, URDF text or a robot name, got {type(source).__name__}",
         )
-    path = Path(source)
-    if path.is_file():
-        return path.read_bytes(), str(path), None, None
     if isinstance(source, str) and source in erd.ROBOTS:
         entry = erd.example_robot(source)
-        return (
-            erd.urdf_path(source).read_bytes(),
-            f"{source} ({entry.file})",
-            entry.base_link,
-            entry.tip_link,
+        document = read_document(erd.urdf_path(source), max_bytes)
+        return document, f"{source} ({entry.file})", entry.base_link, entry.tip_link
+    if isinstance(source, str) and not _names_a_path(source) and not Path(source).is_file():
+        raise InvalidFileError(
+            "source",
+            source,
+            "a URDF file, URDF text or an example-robot-data arm",
+            f"source {source!r}: no such file, and not URDF text (starting with '<') or the "
+            f"name of an example-robot-data arm ({', '.join(erd.ROBOTS)})",
         )
-    raise InvalidValueError(
-        "source",
-        str(source),
-        "a URDF file, URDF text or an example-robot-data arm",
-        f"source {str(source)!r} is not a URDF file, URDF text (starting with '<') or the name of "
-        f"an example-robot-data arm ({', '.join(erd.ROBOTS)})",
-    )
+    return read_document(source, max_bytes), os.fspath(source), None, None
 
 
 # ---------------------------------------------------------------------- the serial chain
@@ -192,6 +209,14 @@ class _Tree:
         return leaves
 
     def root(self) -> str:
+        if not self.links:
+            raise InvalidValueError(
+                self.label,
+                "no <link>",
+                "a robot with links and joints",
+                f"{self.label} has no <link> and no <joint> elements; a URDF robot needs links "
+                "joined by joints",
+            )
         roots = [link for link in self.links if link not in self.parent_joint]
         if len(roots) != 1:
             raise InvalidValueError(
@@ -230,6 +255,21 @@ def _combined(inertials: list[Inertial]) -> Inertial:
     return Inertial(mass, com, inertia)
 
 
+def _physical(inertial: Inertial, link: str, tree: _Tree) -> Inertial:
+    """``inertial`` when its inertia is positive semi-definite (principal moments >= 0)."""
+    moments = np.linalg.eigvalsh((inertial.inertia + inertial.inertia.T) / 2)
+    if moments[0] < -1e-9 * max(1.0, abs(moments[-1])):
+        where = f"{tree.label} line {tree.links[link].line}"
+        raise InvalidValueError(
+            tree.label,
+            moments.tolist(),
+            "an inertia with principal moments >= 0",
+            f"{where}: link {link!r} has an inertia no body can have (principal moments "
+            f"{', '.join(f'{m:.6g}' for m in moments)}; a negative moment, e.g. ixx < 0)",
+        )
+    return inertial
+
+
 def _rigid_body(tree: _Tree, link: str, pose: np.ndarray) -> tuple[Inertial | None, bool]:
     """Inertial (world frame at q = 0) of ``link`` and all links fixed to it below; any declared?"""
     bodies, declared, stack = [], False, [(link, pose)]
@@ -238,7 +278,7 @@ def _rigid_body(tree: _Tree, link: str, pose: np.ndarray) -> tuple[Inertial | No
         inertial = tree.links[current].inertial
         if inertial is not None:
             declared = True
-            bodies.append(inertial.transformed(H))
+            bodies.append(_physical(inertial, current, tree).transformed(H))
         stack += [(j.child, H @ j.origin) for j in tree.child_joints[current] if j.type == "fixed"]
     return (_combined(bodies) if bodies else Inertial(0.0, np.zeros(3), np.zeros((3, 3)))), declared
 
@@ -356,21 +396,9 @@ def _set_inertials(robot, tree: _Tree, joints, poses, frames) -> None:
     robot.gravity = (0, 0, -9.81)
 
 
-def robot_from_urdf(
-    source: str | bytes | os.PathLike,
-    *,
-    base_link: str | None = None,
-    tip_link: str | None = None,
-    convention: str = "standard",
-    tolerance: float = DEFAULT_TOLERANCE,
-    robot_class: type[RobotT],
-) -> RobotT:
-    """The DH robot (a ``robot_class``) of the serial chain from ``base_link`` to ``tip_link``.
-
-    ``source`` is a URDF file path, URDF text or the name of an example-robot-data arm (its own
-    base and tip are the defaults); see :func:`moro.urdf.robot_from_urdf`.
-    """
-    from moro.adapters.urdf import parse_urdf
+def _options(convention, tolerance, max_bytes, max_elements) -> tuple[str, dict[str, int]]:
+    """The checked convention, and the document limits (``None``: the adapter's defaults)."""
+    from moro.adapters.urdf import DEFAULT_MAX_BYTES, DEFAULT_MAX_ELEMENTS
 
     try:
         convention = choice(convention, "convention", ("standard", "modified"))
@@ -388,8 +416,37 @@ def robot_from_urdf(
             "a number in (0, 0.01)",
             f"tolerance must be a number in (0, 0.01), got {tolerance!r}",
         )
-    document, label, *defaults = _read_source(source)
-    tree = _Tree(parse_urdf(document, label), label)
+    limits = {
+        "max_bytes": DEFAULT_MAX_BYTES if max_bytes is None else max_bytes,
+        "max_elements": DEFAULT_MAX_ELEMENTS if max_elements is None else max_elements,
+    }
+    for key, value in limits.items():
+        limits[key] = checks.integer(value, key, minimum=1)
+    return convention, limits
+
+
+def robot_from_urdf(
+    source: str | bytes | os.PathLike,
+    *,
+    base_link: str | None = None,
+    tip_link: str | None = None,
+    convention: str = "standard",
+    tolerance: float = DEFAULT_TOLERANCE,
+    robot_class: type[RobotT],
+    max_bytes: int | None = None,
+    max_elements: int | None = None,
+) -> RobotT:
+    """The DH robot (a ``robot_class``) of the serial chain from ``base_link`` to ``tip_link``.
+
+    ``source`` is a URDF file path, URDF text or the name of an example-robot-data arm (its own
+    base and tip are the defaults); ``max_bytes`` and ``max_elements`` (``None``: the defaults
+    of :mod:`moro.adapters.urdf`) limit the document; see :func:`moro.urdf.robot_from_urdf`.
+    """
+    from moro.adapters.urdf import parse_urdf
+
+    convention, limits = _options(convention, tolerance, max_bytes, max_elements)
+    document, label, *defaults = _read_source(source, limits["max_bytes"])
+    tree = _Tree(parse_urdf(document, label, **limits), label)
     base, tip = _chain_ends(tree, base_link, tip_link, defaults)
     joints, axes, poses, tip_pose = _walk(tree, base, tip)
     fit = fit_dh(axes, tip_pose, convention, tolerance)
