@@ -11,8 +11,10 @@ radians, kilograms.
 
 Writing: :func:`chain_to_urdf` turns a :class:`~moro.chain.Chain` into URDF text built from
 yourdfpy objects: ``base_link`` (the world), one link per joint (the joint frame of the chain),
-a fixed joint to ``tool0`` (the chain's tool frame), inertials, and simple visual and
-collision geometry (a cylinder along each link, a sphere at each joint).
+a fixed joint ``tool0_joint`` to ``tool0`` (the chain's tool frame), inertials, and simple
+visual and collision geometry (a cylinder along each link, a sphere at each joint). Generated
+names never take a joint's name: a clash gets a suffix (``tool0_link``, ``tool0_joint_tool``).
+Names with control characters or lone surrogates are refused.
 """
 
 from __future__ import annotations
@@ -391,6 +393,23 @@ def _joint(element, source: str) -> UrdfJoint:
     )  # fmt: skip
 
 
+def _links_of(root, source: str) -> dict[str, UrdfLink]:
+    """The ``<link>`` children of ``root`` by name, in document order; names are distinct."""
+    links: dict[str, UrdfLink] = {}
+    for element in root.iterchildren("link"):
+        name = _named(element, "link", source)
+        if name in links:
+            raise InvalidValueError(
+                source,
+                name,
+                "distinct link names",
+                f"{source} line {element.sourceline}: link {name!r} is defined twice (first at "
+                f"line {links[name].line})",
+            )
+        links[name] = UrdfLink(name, _inertial(element, source), element.sourceline)
+    return links
+
+
 def parse_urdf(
     document: bytes | str,
     source: str = "URDF",
@@ -427,18 +446,7 @@ def parse_urdf(
     if len(document) > max_bytes:
         raise _too_large(source, len(document), max_bytes)
     root = _safe_root(document, source, max_elements)
-    links: dict[str, UrdfLink] = {}
-    for element in root.iterchildren("link"):
-        name = _named(element, "link", source)
-        if name in links:
-            raise InvalidValueError(
-                source,
-                name,
-                "distinct link names",
-                f"{source} line {element.sourceline}: link {name!r} is defined twice (first at "
-                f"line {links[name].line})",
-            )
-        links[name] = UrdfLink(name, _inertial(element, source), element.sourceline)
+    links = _links_of(root, source)
     joints, seen = [], {}
     for element in root.iterchildren("joint"):
         joint = _joint(element, source)
@@ -460,9 +468,33 @@ GREY = (0.6, 0.6, 0.62, 1.0)
 ORANGE = (0.95, 0.5, 0.1, 1.0)
 
 
-def _unique(name: str, taken: set[str]) -> str:
+_NOT_XML = re.compile("[\x00-\x1f\x7f\ud800-\udfff\ufffe\uffff]")
+
+
+def check_xml_name(name: str, argument: str, what: str) -> str:
+    """``name`` when XML can hold it as an attribute (no control characters, no lone surrogates).
+
+    Raises
+    ------
+    InvalidValueError
+        Naming ``what`` (e.g. ``"joint 2"``) and the offending character.
+    """
+    bad = _NOT_XML.search(name)
+    if bad is not None:
+        raise InvalidValueError(
+            argument,
+            name,
+            "a name without control characters or lone surrogates",
+            f"{what} is named {name!r}, which holds the character U+{ord(bad.group()):04X} "
+            "(a control character or a lone surrogate); a URDF name cannot hold it",
+        )
+    return name
+
+
+def _unique(name: str, taken: set[str], suffix: str) -> str:
+    """``name``, with ``suffix`` appended until it is not ``taken``; then taken too."""
     while name in taken:
-        name += "_link"
+        name += suffix
     taken.add(name)
     return name
 
@@ -555,7 +587,7 @@ def _set_origin(element, H: np.ndarray) -> None:
     element.set("rpy", _numbers(matrix_rpy(H[:3, :3])))
 
 
-def _joints(chain: Chain, link_names: list[str], tool: np.ndarray) -> list:
+def _joints(chain: Chain, link_names: list[str], tool: np.ndarray, tool_joint: str) -> list:
     """The yourdfpy joints of ``chain`` between ``link_names``, and the fixed joint to the tool."""
     import yourdfpy
 
@@ -578,7 +610,7 @@ def _joints(chain: Chain, link_names: list[str], tool: np.ndarray) -> list:
         )
     joints.append(
         yourdfpy.Joint(
-            name="tool0_joint",
+            name=tool_joint,
             type="fixed",
             parent=link_names[-2],
             child=link_names[-1],
@@ -632,14 +664,19 @@ def chain_to_urdf(chain: Chain, name: str) -> bytes:
         np.asarray(chain.frame(chain.tool_frame).placement, float)
     ]
     first = np.asarray(chain.joints[0].placement, float)
-    taken = {joint.name for joint in chain.joints} | {"tool0_joint"}
+    check_xml_name(name, "name", "the robot")
+    taken = {
+        check_xml_name(joint.name, "joint_names", f"joint {k}")
+        for k, joint in enumerate(chain.joints, start=1)
+    }
+    tool_joint = _unique("tool0_joint", taken, "_tool")  # generated names never take a user's
     link_names = [
-        _unique(n, taken)
+        _unique(n, taken, "_link")
         for n in ["base_link", *(f"link{k}" for k in range(1, chain.dof + 1)), "tool0"]
     ]
     origins: list[np.ndarray] = []  # every <origin> in document order, written after yourdfpy
     links = _links(chain, link_names, first, frames, origins)
-    joints = _joints(chain, link_names, frames[-1])
+    joints = _joints(chain, link_names, frames[-1], tool_joint)
     robot = yourdfpy.Robot(name=name, links=links, joints=joints)
     try:
         tree = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml()
@@ -651,6 +688,12 @@ def chain_to_urdf(chain: Chain, name: str) -> bytes:
             f"yourdfpy could not write {name!r}: {error}",
         ) from error
     origins += [np.asarray(j.origin, float) for j in joints]
+    _write_origins(tree, origins)
+    return etree.tostring(tree, pretty_print=True, xml_declaration=True, encoding="utf-8")
+
+
+def _write_origins(tree, origins: list[np.ndarray]) -> None:
+    """Every ``<origin>`` of yourdfpy's ``tree`` rewritten exactly (shortest round-trip text)."""
     elements = tree.getroot().findall("link//origin") + tree.getroot().findall("joint/origin")
     if len(elements) != len(origins):
         raise EngineError(
@@ -661,4 +704,3 @@ def chain_to_urdf(chain: Chain, name: str) -> bytes:
         )
     for element, H in zip(elements, origins):
         _set_origin(element, H)
-    return etree.tostring(tree, pretty_print=True, xml_declaration=True, encoding="utf-8")

@@ -44,6 +44,7 @@ def robot_to_urdf(
 ) -> str:
     """URDF text of ``robot`` (any robot :func:`~moro._model.robot_chain.robot_chain` takes);
     written to ``path`` when it is given. ``name`` defaults to ``"moro_robot"``."""
+    from moro._io.files import write_atomically
     from moro._model.robot_chain import robot_chain
     from moro.adapters.urdf import chain_to_urdf
 
@@ -57,8 +58,8 @@ def robot_to_urdf(
     target = checks.output_path(path) if path is not None else None
     chain, _ = robot_chain(robot, parameters)
     document = chain_to_urdf(chain, name)
-    if target is not None:
-        target.write_bytes(document)
+    if target is not None:  # a temporary file renamed over the target: all or nothing
+        write_atomically(target, document)
     return document.decode("utf-8")
 
 
