@@ -39,23 +39,6 @@ __all__ = ["Robot"]
 NUMERIC_CACHE_SIZE = 32  # numeric models kept per robot, most recently used parameter sets
 
 
-def _frame_index(i: Any, dof: int) -> int:
-    """A frame index in ``0..dof``."""  # TODO(checks): move to moro._model.checks
-    i = checks.integer(i, "frame index")
-    if not 0 <= i <= dof:
-        raise InvalidValueError(
-            "frame index", i, f"between 0 and {dof}", f"frame index {i} must be between 0 and {dof}"
-        )
-    return i
-
-
-def _joint_index_set(values: Any, dof: int, name: str) -> tuple[int, ...]:
-    """Sorted distinct 1-based joint indices."""
-    message = f"{name} must be a sequence of 1-based joint indices, got {values!r}"
-    checks.collection(values, name, message)
-    return tuple(sorted({checks.index(j, dof, f"{name}: joint") for j in values}))
-
-
 class Robot:
     """A serial robot manipulator with a symbolic (SymPy) kinematic and dynamic model.
 
@@ -260,7 +243,7 @@ class Robot:
         InvalidValueError
             When ``i`` is outside ``0..dof``.
         """
-        return self._kinematics.frame_pose(_frame_index(i, self.dof))
+        return self._kinematics.frame_pose(checks.frame_index(i, self.dof))
 
     @property
     def T(self) -> ImmutableMatrix:
@@ -284,7 +267,9 @@ class Robot:
         InvalidTypeError, InvalidValueError
             As :meth:`T_i0`.
         """
-        return self._kinematics.relative_pose(_frame_index(i, self.dof), _frame_index(j, self.dof))
+        return self._kinematics.relative_pose(
+            checks.frame_index(i, self.dof), checks.frame_index(j, self.dof)
+        )
 
     def R_i0(self, i: int) -> Matrix:
         """3x3 orientation of frame {i} (0 to dof) in the world frame.
@@ -544,7 +529,7 @@ class Robot:
 
     @continuous_joints.setter
     def continuous_joints(self, joints: Any) -> None:
-        joints = _joint_index_set(joints, self.dof, "continuous_joints")
+        joints = checks.joint_index_set(joints, self.dof, "continuous_joints")
         for j in joints:
             if self.joint_type(j) != "r":
                 raise InvalidValueError(

@@ -16,15 +16,15 @@ diagnostics (``singular_values``, ``jacobian_rank``, ``condition_number``, ``is_
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from sympy import Basic, Matrix, sympify
+from sympy import Matrix
 
 from moro._ik.results import format_numbers
+from moro._model import checks
 from moro._model.checks import choice, is_finite, positive_number, real_number
 from moro._model.dh_rows import variable_candidates
 from moro._model.parameters import checked_parameters
@@ -134,67 +134,10 @@ def _checked_robot(robot) -> int:
     return check_dimensions(robot, with_pose=False)
 
 
-# TODO(checks): move to moro._model.checks (dof joint values, numbers or SymPy expressions)
-def _joint_entries(value, dof: int, name: str, what: str = "joint") -> list:
-    """``dof`` values, one per ``what`` (list, tuple, column, row, 1-D array), as SymPy objects."""
-    expected = f"a sequence of {dof} joint values"
-    if (
-        value is None
-        or isinstance(value, (str, bytes, numbers.Number))
-        or (isinstance(value, Basic) and not getattr(value, "is_Matrix", False))
-    ):
-        raise InvalidTypeError(
-            name,
-            value,
-            expected,
-            f"{name} must be {expected}, got {type(value).__name__} {value!r}",
-        )
-    shape = getattr(value, "shape", None)
-    if shape == ():
-        raise InvalidTypeError(name, value, expected, f"{name} must be {expected}, got a 0-d array")
-    if shape is not None and (len(shape) > 2 or (len(shape) == 2 and 1 not in shape)):
-        raise InvalidValueError(
-            name,
-            shape,
-            f"a column or row of {dof} components",
-            f"{name} must be a column or row of exactly {dof} components, got shape {shape}",
-        )
-    try:
-        entries = np.ravel(value).tolist() if isinstance(value, np.ndarray) else list(value)
-    except TypeError as error:
-        raise InvalidTypeError(
-            name, value, expected, f"{name} must be {expected}, got {type(value).__name__}"
-        ) from error
-    if len(entries) != dof:
-        raise InvalidValueError(
-            name,
-            len(entries),
-            f"{dof} components",
-            f"{name} must have exactly {dof} components (one per {what}), got {len(entries)}",
-        )
-    for k, entry in enumerate(entries):
-        if entry is None:
-            raise InvalidValueError(
-                f"{name}[{k}]",
-                entry,
-                "a number or a SymPy expression",
-                f"{name}[{k}] is None; expected a number or a SymPy expression",
-            )
-    try:
-        return [sympify(entry) for entry in entries]
-    except Exception as error:  # SymPy raises several types for unconvertible input
-        raise InvalidValueError(
-            name,
-            entries,
-            "numbers or SymPy expressions",
-            f"{name} must hold numbers or SymPy expressions, got {entries!r}",
-        ) from error
-
-
 def _joint_numbers(value, dof: int, name: str, values: dict, what: str = "joint") -> np.ndarray:
     """``dof`` values as finite floats, ``parameters`` applied to symbolic entries."""
     numbers_out = []
-    for k, entry in enumerate(_joint_entries(value, dof, name, what)):
+    for k, entry in enumerate(checks.joint_entries(value, dof, name, what)):
         where = f"{name}[{k}]"
         entry = entry.xreplace(values)
         unresolved = ", ".join(sorted(map(str, variable_candidates(entry))))
@@ -254,7 +197,7 @@ def task_jacobian(
     values = checked_parameters(parameters)
     J = Matrix(robot.J).extract(list(rows), list(range(dof)))
     if q is not None:
-        J = J.xreplace(dict(zip(robot.qs, _joint_entries(q, dof, "q"))))
+        J = J.xreplace(dict(zip(robot.qs, checks.joint_entries(q, dof, "q"))))
     return J.xreplace(values) if values else J
 
 
@@ -296,8 +239,8 @@ def cartesian_velocity(
     """
     dof = _checked_robot(robot)
     values = checked_parameters(parameters)
-    J = task_jacobian(robot, _joint_entries(q, dof, "q"), task=task, parameters=parameters)
-    velocity = J * Matrix(_joint_entries(qd, dof, "qd")).xreplace(values)
+    J = task_jacobian(robot, checks.joint_entries(q, dof, "q"), task=task, parameters=parameters)
+    velocity = J * Matrix(checks.joint_entries(qd, dof, "qd")).xreplace(values)
     unresolved = set().union(*(variable_candidates(x) for x in velocity))
     if unresolved:
         names = ", ".join(sorted(map(str, unresolved)))

@@ -390,6 +390,12 @@ def _sample_times(t_eval, t0: float, tf: float) -> np.ndarray | None:
     return times
 
 
+def _check_method_name(method: Any) -> None:
+    """The name of a SciPy ``solve_ivp`` method: a non-empty string (SciPy checks the rest)."""
+    message = f"method must be the non-empty name of a SciPy solve_ivp method, got {method!r}"
+    checks.text(method, "method", wrong_type=InvalidValueError, message=message)
+
+
 def _solver_options(rtol, atol, max_step, dof: int) -> dict:
     """The tolerances that were given, each ``> 0`` (``atol`` may be ``2*dof`` values;
     ``max_step`` may be infinite, SciPy's own default); passed on as given."""
@@ -487,12 +493,7 @@ def simulate(
     torque = _torque_source(tau, dof)
     t0, tf = _time_span(t_span)
     times = _sample_times(t_eval, t0, tf)
-    checks.text(
-        method,
-        "method",
-        wrong_type=InvalidValueError,
-        message=f"method must be the non-empty name of a SciPy solve_ivp method, got {method!r}",
-    )
+    _check_method_name(method)
     options = _solver_options(rtol, atol, max_step, dof)
     _forward(numeric, q0, qd0, np.zeros(dof))  # unset dynamics or a singular M fail first
     y0 = np.concatenate((q0, qd0))

@@ -33,7 +33,7 @@ __all__ = [
 ]
 
 
-def _shown(value: Any, limit: int = 200) -> str:
+def shown(value: Any, limit: int = 200) -> str:
     """``repr(value)`` cut to ``limit`` characters (a huge array must not flood a message)."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
@@ -62,7 +62,7 @@ class MoroError(Exception):
         self.value = value
         self.expected = expected
         if message is None:
-            message = f"{argument} must be {expected}, got {_shown(value)}"
+            message = f"{argument} must be {expected}, got {shown(value)}"
         super().__init__(message)
 
     def __reduce__(self):

@@ -69,7 +69,6 @@ from moro._ik.results import (  # noqa: F401  (the message constants are public 
     IKTrajectorySolution,
     PoseIKSolution,
     PoseIKTrajectorySolution,
-    se3_array,
 )
 from moro._ik.settings import IKSettings, pose_settings, position_settings
 from moro._ik.solvers import (
@@ -80,7 +79,8 @@ from moro._ik.solvers import (
     levenberg_marquardt,
     newton,
 )
-from moro._model.checks import joint_limit_pairs, vector
+from moro._model import checks
+from moro._model.checks import joint_limit_pairs, se3_array, vector
 from moro._numeric.resolver import numeric_model
 from moro.errors import InvalidValueError, UnsupportedRobotError
 
@@ -365,20 +365,10 @@ def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> 
 
 
 # ---------------------------------------------------------------------- trajectories
-# TODO(checks): move to moro._model.checks (the entries of a sized sequence that is not a string)
-def _entries(value: Any, name: str, expected: str) -> list:
-    """The entries of ``value``: the rows of a SymPy matrix (a column's entries one by one)."""
-    if isinstance(value, str | bytes) or not hasattr(value, "__len__"):
-        raise InvalidValueError(name, value, expected, f"{name} must be {expected}, got {value!r}")
-    if getattr(value, "is_Matrix", False) and value.shape[1] != 1:
-        return [value.row(k) for k in range(value.shape[0])]
-    return list(value)
-
-
 def _position_rows(target_positions: Any) -> list[np.ndarray]:
     name = "target_positions"
     expected = "an (m, 3) array or a sequence of 3-element vectors"
-    rows = _entries(target_positions, name, expected)
+    rows = checks.entries(target_positions, name, expected)
     if rows and all(np.ndim(row) == 0 for row in rows):
         message = (
             f"{name} must be a sequence of 3-element targets (an (m, 3) array), not a single "

@@ -18,8 +18,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from moro._display.time_series import TimeSampled
-from moro._model.checks import choice, real_array, rigid_transform
-from moro.errors import InvalidTypeError, InvalidValueError
+from moro._model import checks
+from moro._model.checks import choice, rigid_transform
+from moro.errors import InvalidValueError
 
 __all__ = [
     "JointTrajectory",
@@ -37,33 +38,9 @@ _ROTATION_TOL = 1e-9
 # --------------------------------------------------------------------------- validation helpers
 
 
-# TODO(checks): move to moro._model.checks: real_array with this module's error classes (ragged
-# nesting is a ValueError, complex entries a TypeError) and a fresh copy
-def _as_float_array(value, name: str) -> np.ndarray:
-    """``value`` as a fresh finite ``float64`` array (:func:`~moro._model.checks.real_array`)."""
-    try:
-        array = real_array(value, name)
-    except InvalidTypeError as error:
-        if isinstance(error.__cause__, ValueError):  # NumPy refused a ragged nesting
-            raise InvalidValueError(
-                name,
-                value,
-                "a rectangular array of numbers",
-                f"{name} must be a rectangular array of numbers, got {value!r}",
-            ) from error
-        raise
-    except InvalidValueError as error:
-        if np.iscomplexobj(value):
-            raise InvalidTypeError(
-                name, value, "real numbers", f"{name} must contain real numbers, got {value!r}"
-            ) from error
-        raise
-    return array.copy() if array is value else array
-
-
 def _validate_times(t, name: str = "t") -> np.ndarray:
     """Sample times: 1-D, finite, at least two samples, strictly increasing (seconds)."""
-    times = _as_float_array(t, name)
+    times = checks.fresh_float_array(t, name)
     if times.ndim != 1 or times.size < 2:
         raise InvalidValueError(
             name,
@@ -120,7 +97,7 @@ def _joint_endpoints(q0, qf) -> tuple[np.ndarray, np.ndarray]:
     """Joint endpoints as 1-D arrays of one common length ``dof >= 1``."""
     ends = []
     for name, value in (("q0", q0), ("qf", qf)):
-        array = _as_float_array(value, name)
+        array = checks.fresh_float_array(value, name)
         expected = "a scalar or a 1-D vector of at least 1 DOF"
         if array.ndim > 1:
             raise InvalidValueError(
@@ -148,7 +125,7 @@ def _joint_condition(value, name: str, dof: int) -> np.ndarray:
     """A joint boundary condition with exactly ``dof`` values (None means zeros)."""
     if value is None:
         return np.zeros(dof)
-    array = _as_float_array(value, name)
+    array = checks.fresh_float_array(value, name)
     if array.ndim == 0 and dof > 1:
         raise InvalidValueError(
             name,
@@ -171,7 +148,7 @@ def _cartesian_vector(value, name: str, *, default_zero: bool = False) -> np.nda
     """A Cartesian 3-vector: shape (3,), (3, 1) or (1, 3), returned as (3,)."""
     if value is None and default_zero:
         return np.zeros(3)
-    array = _as_float_array(value, name)
+    array = checks.fresh_float_array(value, name)
     if array.shape not in ((3,), (3, 1), (1, 3)):
         raise InvalidValueError(
             name,
@@ -184,7 +161,7 @@ def _cartesian_vector(value, name: str, *, default_zero: bool = False) -> np.nda
 
 def _rigid_transform(T, name: str) -> np.ndarray:
     """A 4x4 homogeneous rigid transform (:func:`~moro._model.checks.rigid_transform`)."""
-    H = _as_float_array(T, name)
+    H = checks.fresh_float_array(T, name)
     try:
         return rigid_transform(H, name, _ROTATION_TOL)
     except InvalidValueError as error:
@@ -268,7 +245,9 @@ class JointTrajectory(TimeSampled):
     def __post_init__(self) -> None:
         self.t = _validate_times(self.t)
         self.method = _normalize_method(self.method)
-        arrays = {name: _as_float_array(getattr(self, name), name) for name in ("q", "qd", "qdd")}
+        arrays = {
+            name: checks.fresh_float_array(getattr(self, name), name) for name in ("q", "qd", "qdd")
+        }
         shapes = {name: array.shape for name, array in arrays.items()}
         if len(set(shapes.values())) != 1:
             raise InvalidValueError(
@@ -310,7 +289,7 @@ class JointTrajectory(TimeSampled):
 
 def _cartesian_rows(value, name: str, samples: int) -> np.ndarray:
     """A ``(len(t), 3)`` float64 copy of ``value``."""
-    array = _as_float_array(value, name)
+    array = checks.fresh_float_array(value, name)
     if array.shape != (samples, 3):
         raise InvalidValueError(
             name,
@@ -376,7 +355,7 @@ class PoseTrajectory(TimeSampled):
             _cartesian_rows(getattr(self, name), name, n)
             for name in ("p", "v", "a", "omega", "alpha")
         )
-        R = _as_float_array(self.R, "R")
+        R = checks.fresh_float_array(self.R, "R")
         if R.shape != (n, 3, 3):
             raise InvalidValueError(
                 "R",

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from moro._display.progress import ProgressBar
+from moro._model import checks
 from moro._model.checks import integer, joint_limit_pairs, real_array
 from moro._model.parameters import checked_parameters, missing_values_error
 from moro._numeric.resolver import numeric_robot
@@ -106,21 +107,6 @@ class Workspace:
 
     def __repr__(self) -> str:
         return f"Workspace(samples={self.samples}, dof={self.dof}, seed={self.seed})"
-
-
-# TODO(checks): move to moro._model.checks (a seed kept as given, unlike random_generator)
-def _seed(value, name: str = "seed") -> int | None:
-    """``None`` or an integer ``>= 0``; a bool is a ``ValueError`` that says so."""
-    if value is None:
-        return None
-    if isinstance(value, bool | np.bool_):
-        raise InvalidValueError(
-            name,
-            value,
-            "None or an integer >= 0",
-            f"{name} must be None or an integer, got the Boolean {value!r}",
-        )
-    return integer(value, name, minimum=0)
 
 
 def _override_pairs(joint_limits, parameters):
@@ -247,7 +233,7 @@ def sample_workspace(
         For a ``robot`` of another kind, or a ``seed`` that is not an integer.
     """
     samples = integer(samples, "samples", minimum=1, wrong_type=InvalidValueError)
-    seed = _seed(seed)
+    seed = checks.seed(seed)
     numeric = numeric_robot(robot, parameters)
     lower, upper = _sampling_limits(joint_limits, numeric, parameters)
     configurations = np.random.default_rng(seed).uniform(lower, upper, (samples, numeric.dof))

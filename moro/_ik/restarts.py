@@ -12,9 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from moro._ik.settings import IKSettings, random_state
+from moro._ik.settings import IKSettings
 from moro._ik.solvers import Attempt, JointBox, Kernel, Task
-from moro._model.checks import random_generator
+from moro._model.checks import random_generator, random_state
 
 POLISH_BELOW = 1e-2  # an attempt ending below this error (not converged) is polished
 POLISH_ITERATIONS = 10

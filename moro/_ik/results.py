@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from moro._model import checks
 from moro._model.checks import flag, integer, is_finite, real_number
-from moro.errors import InvalidTypeError, InvalidValueError
+from moro.errors import InvalidValueError
 
 MSG_CONVERGED = "Converged: the residual is within tolerance."
 MSG_MAX_ITER = "Maximum number of iterations reached without convergence."
@@ -39,76 +40,6 @@ MSG_TRAJECTORY_FAILED = "Trajectory failed at target index {index}: {reason}"
 
 POSITION_METHODS = ("newton", "lm", "ccd")
 POSE_METHODS = ("newton", "lm")
-SE3_TOLERANCE = 1e-9  # orthonormality and last-row tolerance of a numeric pose
-
-
-# TODO(checks): move to moro._model.checks (checks.rigid_transform with these messages and the
-# float fast path: it runs on every pose solve)
-def se3_array(value: Any, name: str) -> np.ndarray:
-    """``value`` as a new float ``(4, 4)`` rigid transform in SE(3).
-
-    Raises
-    ------
-    InvalidValueError
-        With "shape", "numerical", "finite" or "homogeneous" in the message.
-    """
-    expected = "a numerical 4x4 homogeneous transform"
-    if type(value) is np.ndarray and value.dtype == np.float64:
-        array = value.copy()
-    else:
-        free_symbols = getattr(value, "free_symbols", None)
-        if free_symbols:
-            names = ", ".join(sorted(map(str, free_symbols)))
-            message = f"{name} must be numerical, got free symbols {names}"
-            raise InvalidValueError(name, value, expected, message)
-        try:
-            array = np.array(value, dtype=float)
-        except (TypeError, ValueError):
-            message = f"{name} must be {expected}, got {value!r}"
-            raise InvalidValueError(name, value, expected, message) from None
-    if array.shape != (4, 4):
-        message = f"{name} must have shape (4, 4), got shape {array.shape}"
-        raise InvalidValueError(name, value, expected, message)
-    if not is_finite(array):
-        message = f"{name} must be finite, got {array.tolist()}"
-        raise InvalidValueError(name, array.tolist(), expected, message)
-    (a, b, c, _), (d, e, f, _), (g, h, i, _), last = array.tolist()
-    determinant = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    deviation = max(
-        abs(a * a + d * d + g * g - 1.0),  # columns of R: unit length ...
-        abs(b * b + e * e + h * h - 1.0),
-        abs(c * c + f * f + i * i - 1.0),
-        abs(a * b + d * e + g * h),  # ... and orthogonal
-        abs(a * c + d * f + g * i),
-        abs(b * c + e * f + h * i),
-        abs(determinant - 1.0),
-        abs(last[0]),
-        abs(last[1]),
-        abs(last[2]),
-        abs(last[3] - 1.0),
-    )
-    if not deviation <= SE3_TOLERANCE:
-        message = (
-            f"{name} must be a homogeneous transform in SE(3) (orthonormal rotation with det +1, "
-            f"last row [0, 0, 0, 1], to {SE3_TOLERANCE:g}), got {array.tolist()}"
-        )
-        raise InvalidValueError(name, array.tolist(), expected, message)
-    return array
-
-
-# TODO(checks): move to moro._model.checks (a 1-D list of floats, NaN and inf allowed)
-def _float_list(value: Any, name: str) -> list[float]:
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == 1:
-        return value.tolist()
-    try:
-        values = np.atleast_1d(np.array(value, dtype=float))
-    except (TypeError, ValueError):
-        expected = "a sequence of real numbers"
-        raise InvalidValueError(name, value, expected) from None
-    if values.ndim != 1:
-        message = f"{name} must be one-dimensional, got shape {values.shape}"
-        raise InvalidValueError(name, value, "a one-dimensional sequence", message)
-    return values.tolist()
 
 
 def _residual(value: Any, name: str) -> list[float] | None:
@@ -117,7 +48,7 @@ def _residual(value: Any, name: str) -> list[float] | None:
     values = (
         value
         if type(value) is list and all(type(x) is float for x in value)
-        else _float_list(value, name)
+        else checks.float_list(value, name)
     )
     if len(values) != 3 or not is_finite(np.array(values)):
         raise InvalidValueError(name, value, "None or a list of 3 finite floats")
@@ -138,21 +69,6 @@ def _error_value(value: Any, name: str) -> float:
     if not number >= 0:
         raise InvalidValueError(name, value, "a real number >= 0 (inf allowed)")
     return number
-
-
-# TODO(checks): move to moro._model.checks (checks.choice without case folding)
-def _choice(value: Any, name: str, allowed: tuple[str, ...]) -> str:
-    if value not in allowed:
-        raise InvalidValueError(name, value, f"one of {', '.join(map(repr, allowed))}")
-    return value
-
-
-# TODO(checks): move to moro._model.checks (a str)
-def _text(value: Any, name: str) -> str:
-    if not isinstance(value, str):
-        message = f"{name} must be a str, got {type(value).__name__}"
-        raise InvalidValueError(name, value, "a str", message)
-    return value
 
 
 def _status(converged: bool) -> str:
@@ -229,13 +145,13 @@ class IKSolution(_SolverResult):
     message: str = ""
 
     def __post_init__(self) -> None:
-        self.q = _float_list(self.q, "q")
+        self.q = checks.float_list(self.q, "q")
         self.converged = _flag(self.converged, "converged")
         self.iterations = _count(self.iterations, "iterations")
         self.error = _error_value(self.error, "error")
-        self.method = _choice(self.method, "method", POSITION_METHODS)
+        self.method = checks.exact_choice(self.method, "method", POSITION_METHODS)
         self.residual = _residual(self.residual, "residual")
-        self.message = _text(self.message, "message")
+        self.message = checks.string(self.message, "message")
         if self.converged and not (is_finite(np.array(self.q)) and self.error < math.inf):
             message = (
                 f"a converged IKSolution needs finite q and error, got q={self.q}, "
@@ -285,7 +201,7 @@ class _PoseField:
         return value
 
     def __set__(self, instance: Any, value: Any) -> None:
-        instance.__dict__[self.slot] = None if value is None else se3_array(value, self.name)
+        instance.__dict__[self.slot] = None if value is None else checks.se3_array(value, self.name)
 
 
 @dataclass
@@ -333,15 +249,15 @@ class PoseIKSolution(_SolverResult):
     message: str = ""
 
     def __post_init__(self) -> None:
-        self.q = _float_list(self.q, "q")
+        self.q = checks.float_list(self.q, "q")
         self.converged = _flag(self.converged, "converged")
         self.iterations = _count(self.iterations, "iterations")
         self.position_error = _error_value(self.position_error, "position_error")
         self.orientation_error = _error_value(self.orientation_error, "orientation_error")
-        self.method = _choice(self.method, "method", POSE_METHODS)
+        self.method = checks.exact_choice(self.method, "method", POSE_METHODS)
         self.position_residual = _residual(self.position_residual, "position_residual")
         self.orientation_residual = _residual(self.orientation_residual, "orientation_residual")
-        self.message = _text(self.message, "message")
+        self.message = checks.string(self.message, "message")
         for residual, error, name in (
             (self.position_residual, self.position_error, "position"),
             (self.orientation_residual, self.orientation_error, "orientation"),
@@ -395,24 +311,12 @@ class PoseIKSolution(_SolverResult):
         )
 
 
-# TODO(checks): move to moro._model.checks (a non-empty list or tuple of instances of a class)
-def _solution_list(solutions: Any, kind: type) -> list:
-    if (
-        not isinstance(solutions, list | tuple)
-        or not solutions
-        or not all(isinstance(s, kind) for s in solutions)
-    ):
-        expected = f"a non-empty list of {kind.__name__}"
-        raise InvalidTypeError("solutions", solutions, expected)
-    return list(solutions)
-
-
 def _check_trajectory(result: Any, kind: type) -> None:
-    result.solutions = _solution_list(result.solutions, kind)
+    result.solutions = checks.solution_list(result.solutions, kind)
     result.converged = _flag(result.converged, "converged")
     if result.failed_index is not None:
         result.failed_index = _count(result.failed_index, "failed_index")
-    result.message = _text(result.message, "message")
+    result.message = checks.string(result.message, "message")
     flags = [s.converged for s in result.solutions]
     if result.converged:
         if result.failed_index is not None or not all(flags):

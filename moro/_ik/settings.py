@@ -7,11 +7,8 @@ residual rows; iteration counts are ints. Every option error is a ``ValueError``
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 from typing import Any
-
-import numpy as np
 
 from moro._ik.results import (
     MSG_STAGNATED_ERROR,
@@ -19,8 +16,9 @@ from moro._ik.results import (
     POSE_METHODS,
     POSITION_METHODS,
 )
-from moro._model.checks import choice, integer, positive_number, real_number
-from moro.errors import InvalidTypeError, InvalidValueError
+from moro._model import checks
+from moro._model.checks import choice, integer, positive_number
+from moro.errors import InvalidValueError
 
 DEFAULT_MAX_ITER = {"newton": 100, "lm": 100, "ccd": 500}  # max_iter=None
 
@@ -128,7 +126,7 @@ def _loop_options(
 ) -> tuple[int, float, float, float, float, int]:
     """The damping and stopping options shared by position and pose solves, checked, in the
     order of the :class:`IKSettings` fields from ``max_iter`` to ``stagnation_iterations``."""
-    scale = _fraction(damping_scale, "damping_scale")
+    scale = checks.fraction(damping_scale, "damping_scale")
     return (
         DEFAULT_MAX_ITER[method] if max_iter is None else _count(max_iter, "max_iter", 1),
         _positive(damping, "damping"),
@@ -145,16 +143,6 @@ def _positive(value: Any, name: str, allow_zero: bool = False) -> float:
 
 def _count(value: Any, name: str, minimum: int) -> int:
     return integer(value, name, minimum=minimum, wrong_type=InvalidValueError)
-
-
-# TODO(checks): move to moro._model.checks (a real number in an open interval)
-def _fraction(value: Any, name: str) -> float:
-    """``value`` as a float with ``0 < value < 1``."""
-    number = real_number(value, name, finite=False, wrong_type=InvalidValueError)
-    if not 0 < number < 1:
-        message = f"{name} must satisfy 0 < {name} < 1, got {value!r}"
-        raise InvalidValueError(name, value, f"a number with 0 < {name} < 1", message)
-    return number
 
 
 def _position_method(method: Any) -> str:
@@ -179,24 +167,3 @@ def _pose_method(method: Any) -> str:
         message = f"Unknown method {method!r}: solve_pose_ik takes 'lm' or 'newton'"
         raise InvalidValueError("method", method, "'lm' or 'newton'", message)
     return key
-
-
-# TODO(checks): move to moro._model.checks (random_generator's check without the generator)
-def random_state(value: Any, name: str = "random_state") -> Any:
-    """``value`` when it is ``None``, an integer or a ``numpy.random.Generator``.
-
-    Raises
-    ------
-    InvalidValueError
-        For a bool.
-    InvalidTypeError
-        For any other kind of object.
-    """
-    expected = "None, an int or a numpy.random.Generator"
-    if value is None or isinstance(value, np.random.Generator):
-        return value
-    if isinstance(value, bool | np.bool_):
-        raise InvalidValueError(name, value, expected)
-    if not isinstance(value, numbers.Integral):
-        raise InvalidTypeError(name, value, expected)
-    return value

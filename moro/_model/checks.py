@@ -33,10 +33,12 @@ from moro.errors import (
     InvalidValueError,
     MoroError,
     UnphysicalInertiaWarning,
+    shown,
 )
 
 T = TypeVar("T")
 FLOAT64 = np.dtype(np.float64)
+SE3_TOLERANCE = 1e-9  # orthonormality and last-row tolerance of a numeric pose (se3_array)
 _NOT_NUMBERS = (bool, np.bool_, str, bytes)
 
 
@@ -274,6 +276,35 @@ def output_path(path: Any, name: str = "path") -> Path:
     return target
 
 
+def fraction(value: Any, name: str) -> float:
+    """``value`` as a float with ``0 < value < 1``."""
+    number = real_number(value, name, finite=False, wrong_type=InvalidValueError)
+    if not 0 < number < 1:
+        message = f"{name} must satisfy 0 < {name} < 1, got {value!r}"
+        raise InvalidValueError(name, value, f"a number with 0 < {name} < 1", message)
+    return number
+
+
+def random_state(value: Any, name: str = "random_state") -> Any:
+    """``value`` when it is ``None``, an integer or a ``numpy.random.Generator``.
+
+    Raises
+    ------
+    InvalidValueError
+        For a bool.
+    InvalidTypeError
+        For any other kind of object.
+    """
+    expected = "None, an int or a numpy.random.Generator"
+    if value is None or isinstance(value, np.random.Generator):
+        return value
+    if isinstance(value, bool | np.bool_):
+        raise InvalidValueError(name, value, expected)
+    if not isinstance(value, numbers.Integral):
+        raise InvalidTypeError(name, value, expected)
+    return value
+
+
 def random_generator(value: Any, name: str = "random_state") -> np.random.Generator:
     """``None``, a non-negative int or a ``numpy.random.Generator`` as a Generator.
 
@@ -302,18 +333,24 @@ def real_expression(value: Any, name: str) -> Expr:
     """``value`` as a scalar SymPy expression: a real number or a real symbolic expression.
 
     Strings, matrices, booleans, complex numbers and non-finite numbers (``nan``, ``oo``) are
-    refused; symbols are accepted as they are (their assumptions are the user's).
+    refused; symbols are accepted as they are (their assumptions are the user's). A wrong kind
+    of object is named with its type in the message (``NoneType``, ``list``).
     """
+
+    def wrong_kind(expected: str) -> InvalidTypeError:
+        message = f"{name} must be {expected}, got {shown(value)} ({type(value).__name__})"
+        return InvalidTypeError(name, value, expected, message)
+
     if isinstance(value, _NOT_NUMBERS):
-        raise InvalidTypeError(name, value, "a real number or a SymPy expression")
+        raise wrong_kind("a real number or a SymPy expression")
     if isinstance(value, complex | np.complexfloating):
         raise InvalidValueError(name, value, "a real number or a real SymPy expression")
     try:
         expression = sympify(value, strict=True)
     except (SympifyError, TypeError) as error:
-        raise InvalidTypeError(name, value, "a real number or a SymPy expression") from error
+        raise wrong_kind("a real number or a SymPy expression") from error
     if not isinstance(expression, Expr) or getattr(expression, "is_Matrix", False):
-        raise InvalidTypeError(name, value, "a scalar: a real number or a SymPy expression")
+        raise wrong_kind("a scalar: a real number or a SymPy expression")
     if expression.has(nan, oo, -oo, zoo) or (expression.is_Float and not expression.is_finite):
         raise InvalidValueError(name, value, "finite")
     if expression.is_number and expression.is_real is False:
@@ -537,6 +574,221 @@ def index(i: Any, dof: int, kind: str) -> int:
 
 
 check_index = index  # the name the facade has used
+
+
+def frame_index(i: Any, dof: int) -> int:
+    """A frame index in ``0..dof``."""
+    i = integer(i, "frame index")
+    if not 0 <= i <= dof:
+        raise InvalidValueError(
+            "frame index", i, f"between 0 and {dof}", f"frame index {i} must be between 0 and {dof}"
+        )
+    return i
+
+
+def joint_index_set(values: Any, dof: int, name: str) -> tuple[int, ...]:
+    """Sorted distinct 1-based joint indices."""
+    message = f"{name} must be a sequence of 1-based joint indices, got {values!r}"
+    collection(values, name, message)
+    return tuple(sorted({index(j, dof, f"{name}: joint") for j in values}))
+
+
+def joint_entries(value, dof: int, name: str, what: str = "joint") -> list:
+    """``dof`` values, one per ``what`` (list, tuple, column, row, 1-D array), as SymPy objects."""
+    expected = f"a sequence of {dof} joint values"
+    if (
+        value is None
+        or isinstance(value, (str, bytes, numbers.Number))
+        or (isinstance(value, Basic) and not getattr(value, "is_Matrix", False))
+    ):
+        raise InvalidTypeError(
+            name,
+            value,
+            expected,
+            f"{name} must be {expected}, got {type(value).__name__} {value!r}",
+        )
+    shape = getattr(value, "shape", None)
+    if shape == ():
+        raise InvalidTypeError(name, value, expected, f"{name} must be {expected}, got a 0-d array")
+    if shape is not None and (len(shape) > 2 or (len(shape) == 2 and 1 not in shape)):
+        raise InvalidValueError(
+            name,
+            shape,
+            f"a column or row of {dof} components",
+            f"{name} must be a column or row of exactly {dof} components, got shape {shape}",
+        )
+    try:
+        entries = np.ravel(value).tolist() if isinstance(value, np.ndarray) else list(value)
+    except TypeError as error:
+        raise InvalidTypeError(
+            name, value, expected, f"{name} must be {expected}, got {type(value).__name__}"
+        ) from error
+    if len(entries) != dof:
+        raise InvalidValueError(
+            name,
+            len(entries),
+            f"{dof} components",
+            f"{name} must have exactly {dof} components (one per {what}), got {len(entries)}",
+        )
+    for k, entry in enumerate(entries):
+        if entry is None:
+            raise InvalidValueError(
+                f"{name}[{k}]",
+                entry,
+                "a number or a SymPy expression",
+                f"{name}[{k}] is None; expected a number or a SymPy expression",
+            )
+    try:
+        return [sympify(entry) for entry in entries]
+    except Exception as error:  # SymPy raises several types for unconvertible input
+        raise InvalidValueError(
+            name,
+            entries,
+            "numbers or SymPy expressions",
+            f"{name} must hold numbers or SymPy expressions, got {entries!r}",
+        ) from error
+
+
+def entries(value: Any, name: str, expected: str) -> list:
+    """The entries of ``value``: the rows of a SymPy matrix (a column's entries one by one)."""
+    if isinstance(value, str | bytes) or not hasattr(value, "__len__"):
+        raise InvalidValueError(name, value, expected, f"{name} must be {expected}, got {value!r}")
+    if getattr(value, "is_Matrix", False) and value.shape[1] != 1:
+        return [value.row(k) for k in range(value.shape[0])]
+    return list(value)
+
+
+def fresh_float_array(value, name: str) -> np.ndarray:
+    """``value`` as a fresh finite ``float64`` array (:func:`~moro._model.checks.real_array`)."""
+    try:
+        array = real_array(value, name)
+    except InvalidTypeError as error:
+        if isinstance(error.__cause__, ValueError):  # NumPy refused a ragged nesting
+            raise InvalidValueError(
+                name,
+                value,
+                "a rectangular array of numbers",
+                f"{name} must be a rectangular array of numbers, got {value!r}",
+            ) from error
+        raise
+    except InvalidValueError as error:
+        if np.iscomplexobj(value):
+            raise InvalidTypeError(
+                name, value, "real numbers", f"{name} must contain real numbers, got {value!r}"
+            ) from error
+        raise
+    return array.copy() if array is value else array
+
+
+def float_list(value: Any, name: str) -> list[float]:
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == 1:
+        return value.tolist()
+    try:
+        values = np.atleast_1d(np.array(value, dtype=float))
+    except (TypeError, ValueError):
+        expected = "a sequence of real numbers"
+        raise InvalidValueError(name, value, expected) from None
+    if values.ndim != 1:
+        message = f"{name} must be one-dimensional, got shape {values.shape}"
+        raise InvalidValueError(name, value, "a one-dimensional sequence", message)
+    return values.tolist()
+
+
+def exact_choice(value: Any, name: str, allowed: tuple[str, ...]) -> str:
+    if value not in allowed:
+        raise InvalidValueError(name, value, f"one of {', '.join(map(repr, allowed))}")
+    return value
+
+
+def string(value: Any, name: str) -> str:
+    if not isinstance(value, str):
+        message = f"{name} must be a str, got {type(value).__name__}"
+        raise InvalidValueError(name, value, "a str", message)
+    return value
+
+
+def solution_list(solutions: Any, kind: type) -> list:
+    if (
+        not isinstance(solutions, list | tuple)
+        or not solutions
+        or not all(isinstance(s, kind) for s in solutions)
+    ):
+        expected = f"a non-empty list of {kind.__name__}"
+        raise InvalidTypeError("solutions", solutions, expected)
+    return list(solutions)
+
+
+def se3_array(value: Any, name: str) -> np.ndarray:
+    """``value`` as a new float ``(4, 4)`` rigid transform in SE(3).
+
+    Raises
+    ------
+    InvalidValueError
+        With "shape", "numerical", "finite" or "homogeneous" in the message.
+    """
+    expected = "a numerical 4x4 homogeneous transform"
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        array = value.copy()
+    else:
+        free_symbols = getattr(value, "free_symbols", None)
+        if free_symbols:
+            names = ", ".join(sorted(map(str, free_symbols)))
+            message = f"{name} must be numerical, got free symbols {names}"
+            raise InvalidValueError(name, value, expected, message)
+        try:
+            array = np.array(value, dtype=float)
+        except (TypeError, ValueError):
+            message = f"{name} must be {expected}, got {value!r}"
+            raise InvalidValueError(name, value, expected, message) from None
+    if array.shape != (4, 4):
+        message = f"{name} must have shape (4, 4), got shape {array.shape}"
+        raise InvalidValueError(name, value, expected, message)
+    if not is_finite(array):
+        message = f"{name} must be finite, got {array.tolist()}"
+        raise InvalidValueError(name, array.tolist(), expected, message)
+    (a, b, c, _), (d, e, f, _), (g, h, i, _), last = array.tolist()
+    determinant = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    deviation = max(
+        abs(a * a + d * d + g * g - 1.0),  # columns of R: unit length ...
+        abs(b * b + e * e + h * h - 1.0),
+        abs(c * c + f * f + i * i - 1.0),
+        abs(a * b + d * e + g * h),  # ... and orthogonal
+        abs(a * c + d * f + g * i),
+        abs(b * c + e * f + h * i),
+        abs(determinant - 1.0),
+        abs(last[0]),
+        abs(last[1]),
+        abs(last[2]),
+        abs(last[3] - 1.0),
+    )
+    if not deviation <= SE3_TOLERANCE:
+        message = (
+            f"{name} must be a homogeneous transform in SE(3) (orthonormal rotation with det +1, "
+            f"last row [0, 0, 0, 1], to {SE3_TOLERANCE:g}), got {array.tolist()}"
+        )
+        raise InvalidValueError(name, array.tolist(), expected, message)
+    return array
+
+
+def short_sequence(value: Any, name: str, lengths: tuple[int, ...], entries: str) -> Sequence:
+    """``value`` when it is a list or tuple of one of ``lengths`` entries (``entries`` says
+    which, for the message); anything else is an :class:`~moro.errors.InvalidValueError`."""
+    if not isinstance(value, list | tuple):
+        raise InvalidValueError(
+            name,
+            value,
+            "a list or tuple",
+            f"{name} must be a list or tuple, got {type(value).__name__}",
+        )
+    if len(value) not in lengths:
+        counts = " or ".join(map(str, lengths))
+        raise InvalidValueError(
+            name,
+            value,
+            f"exactly {counts} entries",
+            f"{name} must have exactly {counts} entries {entries}, got {len(value)}",
+        )
+    return value
 
 
 # ---------------------------------------------------------------------- symbolic values

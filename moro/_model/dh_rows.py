@@ -15,7 +15,7 @@ from sympy import Basic, Expr, Symbol
 from sympy.core.function import AppliedUndef
 
 from moro._model import checks
-from moro.errors import InvalidTypeError, InvalidValueError
+from moro.errors import InvalidValueError
 
 JOINT_TYPES = ("r", "p")
 DH_ENTRY_NAMES = ("a", "alpha", "d", "theta")
@@ -59,18 +59,6 @@ def normalise_joint_type(value: Any) -> str:
             f"Invalid joint type {str(value)!r}: expected 'r' (revolute) or 'p' (prismatic)",
         )
     return joint_type
-
-
-def dh_entry(value: Any, what: str) -> Expr:
-    """``value`` as a finite real scalar expression (:func:`moro._model.checks.real_expression`);
-    a wrong kind of object is named with its type (``NoneType``, ``list``)."""
-    try:
-        return checks.real_expression(value, what)
-    except InvalidTypeError as error:
-        # TODO(checks): move to moro._model.checks (real_expression could name the type itself)
-        raise InvalidTypeError(
-            what, value, error.expected, f"{error} ({type(value).__name__})"
-        ) from None
 
 
 def variable_candidates(expression: Basic) -> set[Expr]:
@@ -131,25 +119,11 @@ def _joint_variable(entry: Expr, row_number: int, entry_name: str, joint_type: s
 def parse_row(row: Any, row_number: int) -> DHRow:
     """Validate one DH row (``row_number`` is 1-based) and return its :class:`DHRow`."""
     where = f"row {row_number}"
-    # TODO(checks): move to moro._model.checks (a list or tuple of a given length)
-    if not isinstance(row, list | tuple):
-        raise InvalidValueError(
-            where,
-            row,
-            "a list or tuple",
-            f"{where} must be a list or tuple, got {type(row).__name__}",
-        )
-    if len(row) not in (4, 5):
-        raise InvalidValueError(
-            where,
-            row,
-            "exactly 4 or 5 entries",
-            f"{where} must have exactly 4 or 5 entries (a, alpha, d, theta[, joint_type]), "
-            f"got {len(row)}",
-        )
+    checks.short_sequence(row, where, (4, 5), "(a, alpha, d, theta[, joint_type])")
     joint_type = normalise_joint_type(row[4]) if len(row) == 5 else "r"
     a, alpha, d, theta = (
-        dh_entry(value, f"row {row_number}: {name}") for value, name in zip(row[:4], DH_ENTRY_NAMES)
+        checks.real_expression(value, f"row {row_number}: {name}")
+        for value, name in zip(row[:4], DH_ENTRY_NAMES)
     )
     entry_name = "theta" if joint_type == "r" else "d"
     variable = _joint_variable(
