@@ -304,9 +304,14 @@ class MeshcatPage:
         self.width, self.height = width, height
 
     def save(self, path: Any) -> str:
-        """Write the page to ``path`` (UTF-8) and return the path."""
-        with open(path, "w", encoding="utf-8") as file:
-            file.write(self.html)
+        """Write the page to ``path`` (UTF-8) and return the path.
+
+        The page goes to a temporary file beside ``path``, renamed over it: a failing write
+        leaves an old file intact, and a link at ``path`` is replaced, never written through.
+        """
+        from moro._io.files import write_atomically
+
+        write_atomically(path, self.html)
         return os.fspath(path)
 
     def _repr_html_(self) -> str:

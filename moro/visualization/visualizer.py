@@ -7,13 +7,16 @@ the other symbols. Frames come from the numeric robot, in the world frame, metre
 
 from __future__ import annotations
 
+import io
 import os
+import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from moro._io.files import write_atomically
 from moro._model.checks import choice, instance
 from moro.errors import InvalidValueError
 from moro.visualization._scene import (
@@ -251,8 +254,11 @@ class RobotVisualizer:
         from matplotlib.animation import PillowWriter
 
         animation = self.animate(sequence, **options)
-        animation.save(target, writer=PillowWriter(fps=1000.0 / options.get("interval", 100)))
-        plt.close(animation._fig)
+        with tempfile.TemporaryDirectory() as folder:  # Pillow writes a file; it is then copied
+            draft = Path(folder) / "animation.gif"
+            animation.save(draft, writer=PillowWriter(fps=1000.0 / options.get("interval", 100)))
+            plt.close(animation._fig)
+            write_atomically(target, draft.read_bytes())
         return str(target)
 
     def _save_picture(self, target: Path, num_vals: Any, options: dict) -> str:
@@ -260,8 +266,10 @@ class RobotVisualizer:
 
         dpi = options.pop("dpi", 100)
         fig, _ = self.plot(num_vals, "matplotlib", **options)
-        fig.savefig(target, dpi=dpi)
+        buffer = io.BytesIO()
+        fig.savefig(buffer, dpi=dpi, format=target.suffix.lower().lstrip("."))
         plt.close(fig)
+        write_atomically(target, buffer.getvalue())
         return str(target)
 
     def _save_page(self, target: Path, num_vals: Any, name: str, animated: bool, options: dict):
@@ -279,7 +287,7 @@ class RobotVisualizer:
         draw = self.animate if animated else self.plot
         result = draw(num_vals, name, **options)
         document = result.html if name == "meshcat" else result.data
-        target.write_text(document, encoding="utf-8")
+        write_atomically(target, document)  # a temporary file renamed over the target
         return str(target)
 
     # ------------------------------------------------------------------ meshcat
