@@ -4,7 +4,18 @@ Every method accepts one configuration ``(dof,)`` or a batch ``(N, dof)`` and re
 or ``(N, ...)``. Poses are 4x4 homogeneous matrices in the world frame; Jacobians are 6 x dof
 with rows ``[vx, vy, vz, wx, wy, wz]`` in world axes (Pinocchio's ``LOCAL_WORLD_ALIGNED``) for
 the origin of the frame; joint positions in rad or m, torques in N m or N. ``model`` and
-``data`` are the Pinocchio objects, for going further with Pinocchio itself.
+``data`` are the Pinocchio objects, for going further with Pinocchio itself: ``model`` is shared,
+``data`` is the calling thread's own (each thread gets one on its first call).
+
+Threads: a :class:`NumericRobot` may be called from any number of threads at once. Every thread
+calls Pinocchio through its own ``data`` and batch kinematics through its own work buffers; the
+one shared object, the thread pool of parallel RNEA, is used under a lock. Results are those of
+serial calls, bit for bit.
+
+Memory: batches run by chunks of at most :data:`CHUNK_ROWS` rows into the preallocated result,
+so a call's working set beyond its result does not grow with N, and nothing batch-sized is kept
+once it returns. A result that is not finite for finite arguments (an overflow) raises
+:class:`~moro.errors.InvalidValueError`.
 
 This module checks the arguments; every Pinocchio call is made by the engine
 :class:`moro.adapters.pinocchio.PinocchioEngine`, batch kinematics by
@@ -21,17 +32,48 @@ from numpy.typing import ArrayLike
 
 from moro._model import checks
 from moro._model.checks import chain_frame, is_finite_vector, is_plain_state
+from moro._numeric.batch_kinematics import CHUNK_ROWS as BATCH_CHUNK_ROWS
 from moro._numeric.batch_kinematics import BatchKinematics
-from moro.chain import Chain
+from moro.chain import PRISMATIC, Chain
 from moro.errors import InvalidValueError
 
 __all__ = ["NumericRobot"]
 
 PARALLEL_RNEA_BATCH = 64  # from this many rows on, rnea runs Pinocchio's parallel pool
+CHUNK_ROWS = BATCH_CHUNK_ROWS  # rows of batch kinematics per chunk (see the module docstring)
+_STATE_NAMES = {
+    "rnea": "q, qd, qdd",
+    "aba": "q, qd, tau",
+    "mass_matrix": "q",
+    "coriolis_matrix": "q, qd",
+    "gravity": "q",
+    "nle": "q, qd",
+}
 _DYNAMICS_ARGUMENTS = {
     "inertials": "robot.masses, robot.cm_positions, robot.inertia_tensors",
     "gravity": "robot.gravity",
 }
+
+
+def _bounded_kinematics(chain: Chain) -> bool:
+    """True when no pose or Jacobian of ``chain`` can overflow: revolute joints only and
+    placements far from the float64 range (then the per-call fast paths skip the check)."""
+    if any(joint.kind == PRISMATIC for joint in chain.joints):
+        return False
+    placements = [joint.placement for joint in chain.joints] + [f.placement for f in chain.frames]
+    return bool(sum(np.abs(T[:3, 3]).sum() for T in placements) < 1e150)
+
+
+def _finite(result: np.ndarray, call: str, names: str) -> np.ndarray:
+    """``result``, or ``InvalidValueError`` if it is not finite (the arguments were checked)."""
+    if checks.is_finite(result):
+        return result
+    raise InvalidValueError(
+        names,
+        None,
+        "arguments whose result is representable",
+        f"{call} overflowed: the result is not finite for finite {names}",
+    )
 
 
 class NumericRobot:
@@ -39,8 +81,8 @@ class NumericRobot:
 
     Build it with ``robot.numeric(parameters)`` or ``NumericRobot(chain)``. Frames are chosen by
     DH frame index ``0..dof``, by ``"tool"`` (the default) or by the name of a chain frame.
-    Single-configuration calls share one Pinocchio ``data``: give each thread its own copy
-    (``copy.deepcopy`` or pickling) when calling from several threads; batches are thread-safe.
+    Safe to call from any number of threads at once: each thread has its own Pinocchio ``data``
+    (made on its first call) and batch buffers, and gets the results of serial calls.
 
     Attributes
     ----------
@@ -48,8 +90,10 @@ class NumericRobot:
         The engine-neutral chain the robot was built from.
     engine : moro.adapters.pinocchio.PinocchioEngine
         The adapter that makes every Pinocchio call.
-    model, data : pinocchio.Model, pinocchio.Data
-        The Pinocchio model and the data of the single-configuration calls.
+    model : pinocchio.Model
+        The Pinocchio model, shared by all threads (Pinocchio only reads it).
+    data : pinocchio.Data
+        The calling thread's Pinocchio data (a property: every thread sees its own).
     dof : int
         Number of joints.
     frame_names : list of str
@@ -65,17 +109,23 @@ class NumericRobot:
         self._dynamics_errors = dict(dynamics_errors or {})
         self._dynamics_ready = not any(self._dynamics_errors.values())
         self.engine = engine = PinocchioEngine(chain)
-        self.model, self.data = engine.model, engine.data
+        self.model = engine.model
         self._frame_ids = engine.frame_ids
         self._batch = BatchKinematics(chain)
         self.dof = chain.dof
         self.frame_names = [frame.name for frame in chain.frames]
         self.joint_limits = np.array([[joint.lower, joint.upper] for joint in chain.joints])
         self.joint_limits.setflags(write=False)
-        self._shape = (self.dof,)
-        # the engine's bound methods, looked up once for the per-call fast paths
-        self._tool_pose, self._tool_jacobian = engine.tool_pose, engine.tool_jacobian
-        self._rnea, self._aba = engine.rnea, engine.aba
+        self._shape, self._square = (self.dof,), (self.dof, self.dof)
+        # the calling thread's hot-call closures (a threading.local), for the per-call fast paths
+        self._calls = engine.calls
+        # revolute joints only: poses and Jacobians are bounded, no overflow check needed
+        self._bounded = _bounded_kinematics(chain)
+
+    @property
+    def data(self) -> Any:
+        """The calling thread's Pinocchio ``Data`` (each thread has its own)."""
+        return self.engine.data
 
     def __getstate__(self) -> dict:
         return {"chain": self.chain, "dynamics_errors": self._dynamics_errors}
@@ -128,12 +178,17 @@ class NumericRobot:
             For a state that is not an array of real numbers, or a frame of the wrong kind.
         """
         if frame is None and is_plain_state(self._shape, q) and is_finite_vector(q):
-            return self._tool_pose(q)
+            T = self._calls.tool_pose(q)
+            if self._bounded:
+                return T
+            return _finite(T, "fk", "q")
         q = checks.state(q, "q", self.dof)
         name = self._frame_name(frame)
         if q.ndim == 2:
-            return self._batch.poses(q, [name])[:, 0]
-        return self.engine.frame_pose(q, self._frame_ids[name])
+            T = self._batch.poses(q, [name])[:, 0]
+        else:
+            T = self.engine.frame_pose(q, self._frame_ids[name])
+        return T if self._bounded else _finite(T, "fk", "q")
 
     def frames(self, q: ArrayLike) -> np.ndarray:
         """World poses of every chain frame in ``frame_names`` order ({0}..{n}, then the tool).
@@ -154,6 +209,7 @@ class NumericRobot:
         """
         q = checks.state(q, "q", self.dof)
         poses = self._batch.poses(np.atleast_2d(q), self.frame_names)
+        poses = poses if self._bounded else _finite(poses, "frames", "q")
         return poses if q.ndim == 2 else poses[0]
 
     def jacobian(self, q: ArrayLike, frame: int | str | None = None) -> np.ndarray:
@@ -179,12 +235,17 @@ class NumericRobot:
             For a bad state or frame (see :meth:`fk`).
         """
         if frame is None and is_plain_state(self._shape, q) and is_finite_vector(q):
-            return self._tool_jacobian(q)
+            J = self._calls.tool_jacobian(q)
+            if self._bounded:
+                return J
+            return _finite(J, "jacobian", "q")
         q = checks.state(q, "q", self.dof)
         name = self._frame_name(frame)
         if q.ndim == 2:
-            return self._batch.jacobian(q, name)
-        return self.engine.jacobian(q, self._frame_ids[name])
+            J = self._batch.jacobian(q, name)
+        else:
+            J = self.engine.jacobian(q, self._frame_ids[name])
+        return J if self._bounded else _finite(J, "jacobian", "q")
 
     # ------------------------------------------------------------------ dynamics
     def _require_dynamics(self, *needs: str) -> None:
@@ -195,11 +256,18 @@ class NumericRobot:
                 raise InvalidValueError(argument, None, "numerical values", reason)
 
     @staticmethod
-    def _per_configuration(method: Callable, *states: np.ndarray) -> np.ndarray:
-        """``method`` of the engine on one state, or stacked over the rows of a batch."""
+    def _per_configuration(
+        method: Callable, call: str, row_shape: tuple, *states: np.ndarray
+    ) -> np.ndarray:
+        """``method`` of the engine on one state, or on each row of a batch into a preallocated
+        ``(N, *row_shape)`` array; ``InvalidValueError`` for a result that is not finite."""
         if states[0].ndim == 1:
-            return method(*states)
-        return np.array([method(*row) for row in zip(*states)])
+            result = method(*states)
+        else:
+            result = np.empty((states[0].shape[0], *row_shape))
+            for k, row in enumerate(zip(*states)):
+                result[k] = method(*row)
+        return _finite(result, call, _STATE_NAMES[call])
 
     def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
         """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``.
@@ -224,14 +292,14 @@ class NumericRobot:
         if self._dynamics_ready and is_plain_state(self._shape, q, qd, qdd):
             # A NaN or inf anywhere in the inputs reaches every torque it touches (0 * nan is
             # nan), so a finite result means finite inputs; otherwise the full check reports it.
-            tau = self._rnea(q, qd, qdd)
+            tau = self._calls.rnea(q, qd, qdd)
             if is_finite_vector(tau):
                 return tau
         self._require_dynamics("inertials", "gravity")
         q, qd, qdd = checks.states(self.dof, q=q, qd=qd, qdd=qdd)
         if q.ndim == 2 and q.shape[0] >= PARALLEL_RNEA_BATCH:
-            return self.engine.rnea_in_parallel(q, qd, qdd)
-        return self._per_configuration(self._rnea, q, qd, qdd)
+            return _finite(self.engine.rnea_in_parallel(q, qd, qdd), "rnea", "q, qd, qdd")
+        return self._per_configuration(self._calls.rnea, "rnea", self._shape, q, qd, qdd)
 
     def aba(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> np.ndarray:
         """Forward dynamics ``qdd = M(q)^-1 (tau - C qd - g)``: ``(dof,)`` or ``(N, dof)``.
@@ -252,12 +320,12 @@ class NumericRobot:
             As :meth:`rnea`.
         """
         if self._dynamics_ready and is_plain_state(self._shape, q, qd, tau):
-            qdd = self._aba(q, qd, tau)
+            qdd = self._calls.aba(q, qd, tau)
             if is_finite_vector(qdd):
                 return qdd
         self._require_dynamics("inertials", "gravity")
         q, qd, tau = checks.states(self.dof, q=q, qd=qd, tau=tau)
-        return self._per_configuration(self._aba, q, qd, tau)
+        return self._per_configuration(self._calls.aba, "aba", self._shape, q, qd, tau)
 
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """Joint-space inertia matrix ``M(q)``, symmetric: ``(dof, dof)`` or ``(N, dof, dof)``.
@@ -279,7 +347,7 @@ class NumericRobot:
         """
         self._require_dynamics("inertials")
         (q,) = checks.states(self.dof, q=q)
-        return self._per_configuration(self.engine.mass_matrix, q)
+        return self._per_configuration(self.engine.mass_matrix, "mass_matrix", self._square, q)
 
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         """Coriolis matrix ``C(q, qd)`` with ``C qd`` the velocity-product torques (Pinocchio's):
@@ -301,7 +369,9 @@ class NumericRobot:
         """
         self._require_dynamics("inertials")
         q, qd = checks.states(self.dof, q=q, qd=qd)
-        return self._per_configuration(self.engine.coriolis_matrix, q, qd)
+        return self._per_configuration(
+            self.engine.coriolis_matrix, "coriolis_matrix", self._square, q, qd
+        )
 
     def gravity(self, q: ArrayLike) -> np.ndarray:
         """Generalized gravity torques ``g(q)``: ``(dof,)`` or ``(N, dof)`` (N m or N).
@@ -322,7 +392,7 @@ class NumericRobot:
         """
         self._require_dynamics("inertials", "gravity")
         (q,) = checks.states(self.dof, q=q)
-        return self._per_configuration(self.engine.gravity, q)
+        return self._per_configuration(self.engine.gravity, "gravity", self._shape, q)
 
     def nle(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         """Nonlinear effects ``C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)`` (N m or N).
@@ -343,4 +413,4 @@ class NumericRobot:
         """
         self._require_dynamics("inertials", "gravity")
         q, qd = checks.states(self.dof, q=q, qd=qd)
-        return self._per_configuration(self.engine.nle, q, qd)
+        return self._per_configuration(self.engine.nle, "nle", self._shape, q, qd)

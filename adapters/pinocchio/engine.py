@@ -10,6 +10,7 @@ views of Pinocchio's ``data``. A Pinocchio exception becomes :class:`~moro.error
 from __future__ import annotations
 
 import os
+import threading
 
 import numpy as np
 import pinocchio as pin
@@ -27,43 +28,85 @@ from .calls import (
 from .model import ENGINE_ERRORS, build_model
 from .pose_error import PoseErrorKernel
 
+CHUNK_ROWS = 8192  # rows per rneaInParallel call: a working set independent of the batch
+
+
+class ThreadCalls(threading.local):
+    """One thread's Pinocchio ``data`` and the hot-call closures over it.
+
+    An instance of this ``threading.local`` has its own attributes in every thread: the first
+    access from a thread runs ``__init__`` there (a fresh ``model.createData()``, some
+    microseconds), and a thread's data goes with the thread. ``tool_pose``, ``tool_position``,
+    ``tool_jacobian``, ``rnea``, ``aba`` and the per-frame ``poses``/``jacobians`` are the
+    functions of :mod:`moro.adapters.pinocchio.calls` bound to this thread's ``data``.
+    """
+
+    def __init__(self, model: pin.Model, frame_ids: dict[str, int], tool_id: int, dof: int):
+        self.data = data = model.createData()
+        frames = frame_ids.values()
+        self.poses = {frame: pose_function(model, data, frame) for frame in frames}
+        self.jacobians = {frame: jacobian_function(model, data, frame, dof) for frame in frames}
+        self.tool_pose = self.poses[tool_id]
+        self.tool_jacobian = self.jacobians[tool_id]
+        self.tool_position = position_function(model, data, tool_id)
+        self.rnea = rnea_function(model, data)
+        self.aba = aba_function(model, data)
+
 
 class PinocchioEngine:
-    """The Pinocchio ``model``, one ``data`` and the frame ids of a chain, with their calls.
+    """The Pinocchio ``model`` and frame ids of a chain, with their calls; safe for threads.
 
+    ``model`` is shared (Pinocchio only reads it); every thread calls through its own ``data``
+    (:class:`ThreadCalls` in :attr:`calls`, made on the thread's first call), so any number of
+    threads may call one engine at once. :attr:`data` is the calling thread's data.
     ``tool_pose(q)``, ``tool_position(q)``, ``tool_jacobian(q)``, ``rnea(q, qd, qdd)`` and
-    ``aba(q, qd, tau)`` are functions of :mod:`moro.adapters.pinocchio.calls` bound to this
-    engine (the hot paths); the other calls are methods. Single-configuration calls share
-    ``data``: one engine serves one thread at a time.
+    ``aba(q, qd, tau)`` go through ``calls`` (hot paths may use ``calls.tool_pose`` directly).
+    The ``ModelPool`` of :meth:`rnea_in_parallel` is shared under a lock.
     """
 
     def __init__(self, chain: Chain) -> None:
         self.model, self.frame_ids = build_model(chain)
-        model, data = self.model, self.model.createData()
-        self.data = data
         self.dof = chain.dof
         self.tool_id = self.frame_ids[chain.tool_frame]
         self._local_axes = [np.asarray(joint.axis, dtype=float) for joint in chain.joints]
         self._pool = None
+        self._pool_lock = threading.Lock()
         self._forward, self._placement = pin.forwardKinematics, pin.updateFramePlacement
-        frames = self.frame_ids.values()
-        self._poses = {frame: pose_function(model, data, frame) for frame in frames}
-        dof = self.dof
-        self._jacobians = {frame: jacobian_function(model, data, frame, dof) for frame in frames}
-        self.tool_pose = self._poses[self.tool_id]
-        self.tool_jacobian = self._jacobians[self.tool_id]
-        self.tool_position = position_function(model, data, self.tool_id)
-        self.rnea = rnea_function(model, data)
-        self.aba = aba_function(model, data)
+        self.calls = ThreadCalls(self.model, self.frame_ids, self.tool_id, self.dof)
+
+    @property
+    def data(self) -> pin.Data:
+        """The Pinocchio data of the calling thread (each thread has its own)."""
+        return self.calls.data
+
+    def tool_pose(self, q: np.ndarray) -> np.ndarray:
+        """World pose of the tool, ``(4, 4)``."""
+        return self.calls.tool_pose(q)
+
+    def tool_position(self, q: np.ndarray) -> np.ndarray:
+        """World position of the tool origin, ``(3,)`` (m)."""
+        return self.calls.tool_position(q)
+
+    def tool_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Geometric Jacobian of the tool origin, world axes, ``(6, dof)``."""
+        return self.calls.tool_jacobian(q)
+
+    def rnea(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q)``, ``(dof,)``."""
+        return self.calls.rnea(q, qd, qdd)
+
+    def aba(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Forward dynamics ``qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))``, ``(dof,)``."""
+        return self.calls.aba(q, qd, tau)
 
     # ------------------------------------------------------------------ kinematics
     def frame_pose(self, q: np.ndarray, frame_id: int) -> np.ndarray:
         """World pose of the frame ``frame_id`` (from :attr:`frame_ids`), ``(4, 4)``."""
-        return self._poses[frame_id](q)
+        return self.calls.poses[frame_id](q)
 
     def tool_position_distances(self, qs: np.ndarray, target: np.ndarray) -> np.ndarray:
         """``||target - p(q)||`` of the tool origin for every row of ``qs`` ``(N, dof)``, (m)."""
-        model, data, frame = self.model, self.data, self.tool_id
+        model, data, frame = self.model, self.calls.data, self.tool_id
         forward, placement = self._forward, self._placement
         positions = np.empty((len(qs), 3))
         try:
@@ -78,25 +121,27 @@ class PinocchioEngine:
     def joint_axis_and_origin(self, q: np.ndarray, i: int) -> tuple[np.ndarray, np.ndarray]:
         """World unit axis and origin of joint ``i`` (1-based) at ``q``."""
         try:
-            self._forward(self.model, self.data, q)
+            data = self.calls.data
+            self._forward(self.model, data, q)
         except ENGINE_ERRORS as error:
             raise engine_error("forwardKinematics", q, error) from error
-        placement = self.data.oMi[i]
+        placement = data.oMi[i]
         return placement.rotation @ self._local_axes[i - 1], placement.translation
 
     def tool_pose_error(self) -> PoseErrorKernel:
-        """A new pose-error kernel of the tool frame (pose IK), sharing this engine's ``data``."""
-        return PoseErrorKernel(self.model, self.data, self.tool_id)
+        """A new pose-error kernel of the tool frame (pose IK) on the calling thread's ``data``:
+        use it in that thread only."""
+        return PoseErrorKernel(self.model, self.calls.data, self.tool_id)
 
     def jacobian(self, q: np.ndarray, frame_id: int) -> np.ndarray:
         """Geometric Jacobian of the origin of frame ``frame_id``, world axes, ``(6, dof)``."""
-        return self._jacobians[frame_id](q)
+        return self.calls.jacobians[frame_id](q)
 
     # ------------------------------------------------------------------ dynamics
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia matrix ``M(q)`` (CRBA), symmetric, ``(dof, dof)``."""
         try:
-            M = pin.crba(self.model, self.data, q).reshape(self.dof, self.dof)
+            M = pin.crba(self.model, self.calls.data, q).reshape(self.dof, self.dof)
         except ENGINE_ERRORS as error:
             raise engine_error("crba", q, error) from error
         return np.triu(M) + np.triu(M, 1).T
@@ -104,7 +149,7 @@ class PinocchioEngine:
     def coriolis_matrix(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Coriolis matrix ``C(q, qd)`` (``C qd`` the velocity-product torques), ``(dof, dof)``."""
         try:
-            C = pin.computeCoriolisMatrix(self.model, self.data, q, qd)
+            C = pin.computeCoriolisMatrix(self.model, self.calls.data, q, qd)
         except ENGINE_ERRORS as error:
             raise engine_error("computeCoriolisMatrix", q, error) from error
         return np.array(C).reshape(self.dof, self.dof)
@@ -112,36 +157,44 @@ class PinocchioEngine:
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """Generalized gravity torques ``g(q)``, ``(dof,)``."""
         try:
-            return np.array(pin.computeGeneralizedGravity(self.model, self.data, q))
+            return np.array(pin.computeGeneralizedGravity(self.model, self.calls.data, q))
         except ENGINE_ERRORS as error:
             raise engine_error("computeGeneralizedGravity", q, error) from error
 
     def nle(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Nonlinear effects ``C(q, qd) qd + g(q)``, ``(dof,)``."""
         try:
-            return np.array(pin.nonLinearEffects(self.model, self.data, q, qd))
+            return np.array(pin.nonLinearEffects(self.model, self.calls.data, q, qd))
         except ENGINE_ERRORS as error:
             raise engine_error("nonLinearEffects", q, error) from error
 
-    def rnea_in_parallel(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """:meth:`rnea` for every row of ``(N, dof)`` states, ``(N, dof)``.
+    def rnea_in_parallel(
+        self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """:meth:`rnea` for every row of ``(N, dof)`` states, into ``out`` (``(N, dof)``, C order,
+        made when ``None``), which is returned.
 
         Pinocchio's ``rneaInParallel`` over a ``ModelPool`` of up to 8 threads (kept for the next
-        batch); worth it from some 64 rows on.
+        batch, used under a lock); worth it from some 64 rows on. Rows go by chunks of
+        :data:`CHUNK_ROWS`: the transposed chunks of C-ordered states and of ``out`` are the
+        Fortran-ordered matrices Pinocchio takes, so nothing batch-sized is copied.
         """
+        n = q.shape[0]
+        out = np.empty((n, self.dof)) if out is None else out
         threads = max(1, min(os.cpu_count() or 1, 8))
-        try:
-            if self._pool is None or self._pool.size() != threads:
-                self._pool = pin.ModelPool(self.model, threads)
-            tau = np.empty((self.dof, q.shape[0]), order="F")
-            pin.rneaInParallel(
-                threads,
-                self._pool,
-                np.asfortranarray(q.T),
-                np.asfortranarray(qd.T),
-                np.asfortranarray(qdd.T),
-                tau,
-            )
-        except ENGINE_ERRORS as error:
-            raise engine_error("rneaInParallel", q, error) from error
-        return tau.T.copy()
+        with self._pool_lock:
+            try:
+                if self._pool is None or self._pool.size() != threads:
+                    self._pool = pin.ModelPool(self.model, threads)
+                for start in range(0, n, CHUNK_ROWS):
+                    rows = slice(start, start + CHUNK_ROWS)
+                    tau = out[rows].T
+                    pin.rneaInParallel(
+                        threads,
+                        self._pool,
+                        *(np.asfortranarray(x[rows].T) for x in (q, qd, qdd)),
+                        tau,
+                    )
+            except ENGINE_ERRORS as error:
+                raise engine_error("rneaInParallel", q, error) from error
+        return out

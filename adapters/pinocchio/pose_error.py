@@ -33,7 +33,7 @@ class PoseErrorKernel:
     ``retarget(T_target)`` aims it at a 4x4 world pose; ``residual(q)`` is the 6-vector above
     (it also computes the joint Jacobians at ``q``); ``local_jacobian()`` is the LOCAL Jacobian
     at the ``q`` of the last ``residual`` (a C-level partial: no Python frame on the hot path).
-    Kernels share ``data`` with the engine that made them: one thread at a time.
+    A kernel works on the ``data`` it was given (the making thread's): use it in that thread.
     """
 
     def __init__(self, model: pin.Model, data: pin.Data, frame_id: int) -> None:

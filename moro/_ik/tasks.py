@@ -4,7 +4,9 @@ A task is made by a numeric model (:mod:`moro._numeric.resolver`) and offers
 ``evaluate(q) -> (residual, error, converged)`` and ``jacobian()`` (at the last evaluated ``q``,
 in the same frame and weighting as the residual), ``position_distances(qs)`` (m, for ranking
 restart guesses) and, for pose tasks, ``retarget(target)``. Positions are world coordinates in
-m, orientations rotation vectors in rad, q in rad or m.
+m, orientations rotation vectors in rad, q in rad or m. A task holds the state of one solve (its
+target, its last ``q``, a Pinocchio kernel on the solving thread's data): make one per solve and
+use it in one thread.
 """
 
 from __future__ import annotations
@@ -109,7 +111,8 @@ class PinocchioPoseTask(PoseTask):
     Rotating residual and Jacobian by the same ``diag(R, R)`` changes neither their norms nor
     the Newton and LM steps, and saves work: with ``E = T^-1 T_t`` the residual is
     ``[E.translation; log(E.rotation)]`` and the Jacobian is Pinocchio's ``LOCAL`` one (the
-    kernel :class:`~moro.adapters.pinocchio.PoseErrorKernel` of ``model.engine``).
+    kernel :class:`~moro.adapters.pinocchio.PoseErrorKernel` of ``model.engine``, on the calling
+    thread's Pinocchio data).
     """
 
     def __init__(

@@ -60,30 +60,61 @@ def _cos_sin_into(buffers: _Buffers, angles: np.ndarray) -> tuple[np.ndarray, np
     return cosines, sines
 
 
+CHUNK_ROWS = 8192  # batches run by chunks of at most this many rows
+
+
+def chunks(n: int) -> list[slice]:
+    """Row slices of an ``n``-row batch: ``ceil(n / CHUNK_ROWS)`` chunks of near-equal size."""
+    count = -(-n // CHUNK_ROWS)
+    size = -(-n // count) if count else 0
+    return [slice(start, min(start + size, n)) for start in range(0, n, size or 1)]
+
+
+class _Storage(threading.local):
+    """One thread's flat work storage, shared by every :class:`BatchKinematics` of the thread.
+
+    Its size is bounded by :data:`CHUNK_ROWS` rows of the largest chain used (some 7 MB for a
+    6-joint chain), whatever the batch size and however many chains: nothing batch-sized stays.
+    """
+
+    def __init__(self) -> None:
+        self.flat = np.empty(0)
+        self.buffers = None
+
+
+_STORAGE = _Storage()
+
+
 class _Buffers:
-    """Work arrays for batches of ``n`` configurations, reused from call to call.
+    """Work arrays for a chunk of ``n`` configurations, views of the thread's flat storage.
 
     Fresh temporaries of this size go through mmap and cost a page fault per 4 KiB on every
-    call (about 3,000 faults, 8 ms, for 10,000 UR5 poses); reused buffers cost none.
+    call (about 3,000 faults, 8 ms, for 10,000 UR5 poses); reused storage costs none.
     """
 
     def __init__(self, n: int, dof: int):
-        self.n = n
-        self.cos_sin = np.empty((2, dof, n))
-        self.half_angles = np.empty((2, dof, n))
-        self.axes = [(np.empty((3, 3, n)), np.empty((3, n))) for _ in range(dof)]
-        self.bodies = [(np.empty((3, 3, n)), np.empty((3, n))) for _ in range(dof)]
-        self.frame = (np.empty((3, 3, n)), np.empty((3, n)))
-        self.vector = np.empty((3, n))
-        self.jacobian = np.empty((6, dof, n))
-        self.row = np.empty(n)
+        self.n, self.dof = n, dof
+        shapes = [(2, dof, n), (2, dof, n)]
+        shapes += [(3, 3, n), (3, n)] * (2 * dof + 1) + [(3, n), (6, dof, n), (n,)]
+        sizes = [-(-int(np.prod(shape)) // 8) * 8 for shape in shapes]  # 64-byte aligned
+        if _STORAGE.flat.size < sum(sizes):
+            _STORAGE.flat = np.empty(sum(sizes))
+        offsets = np.cumsum([0, *sizes])
+        views = iter(
+            _STORAGE.flat[offset : offset + int(np.prod(shape))].reshape(shape)
+            for offset, shape in zip(offsets, shapes)
+        )
+        self.cos_sin, self.half_angles = next(views), next(views)
+        self.axes = [(next(views), next(views)) for _ in range(dof)]
+        self.bodies = [(next(views), next(views)) for _ in range(dof)]
+        self.frame = (next(views), next(views))
+        self.vector, self.jacobian, self.row = next(views), next(views), next(views)
 
 
 class BatchKinematics:
     """Batch FK and Jacobians of ``chain``; configurations are ``(N, dof)`` arrays."""
 
     def __init__(self, chain: Chain):
-        self._thread_local = threading.local()
         self.revolute = [joint.kind == REVOLUTE for joint in chain.joints]
         self.placements = []  # (R, p) of each joint, axis turned into z
         previous_alignment = np.eye(3)
@@ -106,9 +137,9 @@ class BatchKinematics:
 
     def _buffers(self, n: int) -> _Buffers:
         """This thread's work buffers for ``n`` rows (threads never share them)."""
-        buffers = getattr(self._thread_local, "buffers", None)
-        if buffers is None or buffers.n != n:
-            buffers = self._thread_local.buffers = _Buffers(n, len(self.placements))
+        buffers, dof = _STORAGE.buffers, len(self.placements)
+        if buffers is None or buffers.n != n or buffers.dof != dof:
+            buffers = _STORAGE.buffers = _Buffers(n, dof)
         return buffers
 
     @staticmethod
@@ -171,23 +202,31 @@ class BatchKinematics:
         return columns, p
 
     def poses(self, q: np.ndarray, names: Sequence[str]) -> np.ndarray:
-        """``(N, len(names), 4, 4)`` world poses of the named frames."""
+        """``(N, len(names), 4, 4)`` world poses of the named frames (by chunks of rows)."""
         out = np.zeros((q.shape[0], len(names), 4, 4))
         out[:, :, 3, 3] = 1.0
-        _, bodies = self.joint_poses(q)
-        for k, name in enumerate(names):
-            columns, p = self._frame_pose(name, bodies, self._thread_local.buffers)
-            out[:, k, :3, :3] = columns.transpose(2, 1, 0)
-            out[:, k, :3, 3] = p.T
+        for rows in chunks(q.shape[0]):
+            _, bodies = self.joint_poses(q[rows])
+            for k, name in enumerate(names):
+                columns, p = self._frame_pose(name, bodies, _STORAGE.buffers)
+                out[rows, k, :3, :3] = columns.transpose(2, 1, 0)
+                out[rows, k, :3, 3] = p.T
         return out
 
     def jacobian(self, q: np.ndarray, name: str) -> np.ndarray:
         """``(N, 6, dof)`` Jacobians of the origin of frame ``name``, rows ``[v; w]``, world axes.
 
-        Component-major work buffers; the result is a fresh array.
+        Component-major work buffers, by chunks of rows; the result is a fresh array.
         """
+        out = np.empty((q.shape[0], 6, len(self.placements)))
+        for rows in chunks(q.shape[0]):
+            out[rows] = self._jacobian_chunk(q[rows], name).transpose(2, 0, 1)
+        return out
+
+    def _jacobian_chunk(self, q: np.ndarray, name: str) -> np.ndarray:
+        """Component-major ``(6, dof, n)`` Jacobians of a chunk (a work buffer)."""
         axes, bodies = self.joint_poses(q)
-        buffers = self._thread_local.buffers
+        buffers = _STORAGE.buffers
         _, point = self._frame_pose(name, bodies, buffers)
         J = buffers.jacobian  # component-major (6, dof, N): contiguous rows per entry
         J.fill(0.0)
@@ -201,4 +240,4 @@ class BatchKinematics:
                 J[3:, i] = z
             else:
                 J[:3, i] = z
-        return J.transpose(2, 0, 1).copy()
+        return J

@@ -14,6 +14,7 @@ as the residual).
 
 from __future__ import annotations
 
+import threading
 import weakref
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
@@ -145,10 +146,12 @@ def numeric_model(
 
     if isinstance(robot, Robot):
         numeric = robot.numeric(parameters)
-        cache = _cache_of(numeric)
-        if "model" not in cache:
-            cache["model"] = PinocchioModel(numeric)
-        return cache["model"]
+        # one PinocchioModel per thread (each on its thread's Pinocchio data), kept with numeric
+        models = _cache_of(numeric).setdefault("models", threading.local())
+        model = getattr(models, "model", None)
+        if model is None:
+            model = models.model = PinocchioModel(numeric)
+        return model
     check_interface(robot, names, interface)
     check_dimensions(robot, with_pose="T" in names)
     return SymbolicModel(robot, parameters)
@@ -158,7 +161,9 @@ class PinocchioModel:
     """A ``Robot`` through the Pinocchio engine of its :class:`~moro.numeric.NumericRobot`.
 
     Poses, positions and Jacobians are those of the tool frame in the world frame; they are the
-    engine's own methods (no extra call on the solvers' hot path).
+    engine's hot-call closures over the Pinocchio data of the thread that made this model (no
+    extra call on the solvers' hot path): a ``PinocchioModel`` belongs to one thread, and
+    :func:`numeric_model` gives every thread its own. Tasks are made afresh for every solve.
     """
 
     def __init__(self, numeric: NumericRobot) -> None:
@@ -166,9 +171,10 @@ class PinocchioModel:
 
         self.dof = numeric.dof  # no reference to numeric itself: it is the key of this cache
         self.engine = engine = numeric.engine
-        self.pose = engine.tool_pose
-        self.position = engine.tool_position
-        self.jacobian = engine.tool_jacobian
+        calls = engine.calls  # this thread's closures (a threading.local)
+        self.pose = calls.tool_pose
+        self.position = calls.tool_position
+        self.jacobian = calls.tool_jacobian
         self.position_distances = engine.tool_position_distances
         self.joint_axis_and_origin = engine.joint_axis_and_origin
         self.joint_types = [
@@ -176,22 +182,14 @@ class PinocchioModel:
         ]
         self.joint_limits = numeric.joint_limits.tolist()
         self.default_box = None  # the checked robot.joint_limits, filled by the IK on first use
-        self._pose_tasks: dict = {}
 
     def position_task(self, target: np.ndarray, tol: float) -> PositionTask:
         """The position task aimed at the world point ``target`` (m)."""
         return PositionTask(self, target, tol)
 
     def pose_task(self, target: np.ndarray, weights: tuple, tolerances: tuple) -> PinocchioPoseTask:
-        """The pose task aimed at ``target``; one task object per (weights, tolerances) is
-        kept and re-aimed, as the solves of one model run one at a time (they share ``data``)."""
-        key = (weights, tolerances)
-        task = self._pose_tasks.get(key)
-        if task is None:
-            if len(self._pose_tasks) >= 8:
-                self._pose_tasks.clear()
-            task = self._pose_tasks[key] = PinocchioPoseTask(self, weights, tolerances)
-        return task.retarget(target)
+        """A new pose task aimed at ``target`` (one per solve: tasks hold the solve's state)."""
+        return PinocchioPoseTask(self, weights, tolerances).retarget(target)
 
 
 class SymbolicModel:
