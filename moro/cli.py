@@ -4,22 +4,33 @@
 FILE`` writes the URDF (to standard output without ``-o``); ``moro fk ROBOT --q Q1 Q2 ...``
 prints the pose of the tool (or ``--frame``) in the world frame; ``moro list`` lists the robots.
 ROBOT is a name of the DH catalogue (``moro.robots``), the name of an example-robot-data arm
-(write ``erd:NAME`` when the catalogue has the same name, e.g. ``erd:ur5``) or a URDF file;
+(write ``erd:NAME`` when the catalogue has the same name, e.g. ``erd:ur5``) or a URDF file (a
+name wins over a file of that name in the working folder: write ``./NAME`` for the file);
 ``--base-link``, ``--tip-link`` and ``--convention`` choose the chain of a URDF. Angles are in
-radians (``--deg`` for degrees), lengths in metres. An error prints one line and exits with
-status 1 (2 for a bad command line).
+radians (``--deg`` for degrees), lengths in metres. ``-o FILE`` is written all at once or not at
+all (a temporary file renamed over it; a link there is replaced, not written through); a device
+or a pipe (``/dev/stdout``, a FIFO) is written into.
+
+Every failure is one line ``moro: error: ...`` on standard error, never a traceback, with exit
+status 1 (2 for a bad command line). When the reader of standard output goes away early
+(``moro list | head -1``) the command ends silently: status 141, as if killed by SIGPIPE, when
+a write failed, else 0.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import stat
 import sys
 from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
 
-from moro.errors import InvalidValueError, MoroError
+from moro._io.files import write_atomically
+from moro._model import checks
+from moro.errors import InvalidFileError, InvalidValueError, MoroError
 
 __all__ = ["main"]
 
@@ -34,7 +45,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _load(spec: str, args) -> tuple[object, str]:
-    """The robot named by ``spec`` and a short name for it."""
+    """The robot named by ``spec`` and a short name for it.
+
+    A catalogue name wins over an example-robot-data name, which wins over a file of the same
+    name (write ``./NAME`` for the file); a spec that looks like a path and names no file is
+    "no such file", anything else "unknown robot".
+    """
     from moro import robots
     from moro._io.example_robot_data import ROBOTS
     from moro.urdf import robot_from_urdf
@@ -45,7 +61,7 @@ def _load(spec: str, args) -> tuple[object, str]:
         "convention": args.convention or "standard",
     }
     if spec in robots.CATALOGUE:
-        if args.base_link or args.tip_link or args.convention:
+        if (args.base_link, args.tip_link, args.convention) != (None, None, None):
             raise InvalidValueError(
                 "--base-link, --tip-link, --convention",
                 spec,
@@ -55,10 +71,15 @@ def _load(spec: str, args) -> tuple[object, str]:
             )
         return robots.CATALOGUE[spec](), spec
     name = spec.removeprefix(ERD_PREFIX)
-    if Path(spec).is_file():
-        return robot_from_urdf(Path(spec), **options), Path(spec).stem
-    if name in ROBOTS:
+    if name in ROBOTS and (spec.startswith(ERD_PREFIX) or not _looks_like_a_path(spec)):
         return robot_from_urdf(name, **options), name
+    path = Path(spec)
+    if path.is_file():
+        return robot_from_urdf(path, **options), path.stem
+    if path.exists():
+        raise InvalidFileError("ROBOT", spec, "a URDF file", f"{spec!r} is not a file")
+    if _looks_like_a_path(spec):
+        raise InvalidFileError("ROBOT", spec, "an existing URDF file", f"no such file {spec!r}")
     raise InvalidValueError(
         "ROBOT",
         spec,
@@ -66,6 +87,11 @@ def _load(spec: str, args) -> tuple[object, str]:
         f"unknown robot {spec!r}: expected a catalogue name ({', '.join(robots.CATALOGUE)}), an "
         "example-robot-data arm (erd:NAME; see 'moro list') or a URDF file",
     )
+
+
+def _looks_like_a_path(spec: str) -> bool:
+    """Whether ``spec`` is written as a file path (a folder part or a file extension)."""
+    return "/" in spec or os.sep in spec or bool(Path(spec).suffix) or spec.startswith("~")
 
 
 def _number(x) -> str:
@@ -205,6 +231,79 @@ def _parser() -> _Parser:
     return parser
 
 
+def _write(path: str, content: str) -> None:
+    """Write ``content`` to ``path``: atomically for a file (a link there is replaced, the old
+    file kept on failure), straight into a device or a pipe (``/dev/stdout``, a FIFO), which
+    must not be renamed over."""
+    try:
+        mode = os.stat(path, follow_symlinks=False).st_mode
+    except OSError:
+        mode = 0
+    try:
+        if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+            with open(path, "w", encoding="utf-8") as stream:
+                stream.write(content)
+        else:
+            write_atomically(path, content, name="-o")
+    except OSError as error:
+        raise OSError(error.errno, f"cannot write {path!r}: {error.strerror or error}") from error
+
+
+def _checked_names(args) -> None:
+    """Refuse empty names: ``--name ""`` would otherwise silently mean the default."""
+    for option in ("name", "base_link", "tip_link", "frame"):
+        value = getattr(args, option, None)
+        if value is not None:
+            checks.text(value, f"--{option.replace('_', '-')}")
+
+
+def _run(args) -> None:
+    """Carry out the parsed command, printing its result."""
+    if args.command == "list":
+        print(_list())
+        return
+    _checked_names(args)
+    robot, name = _load(args.robot, args)
+    if args.command == "info":
+        print(_info(robot, name))
+    elif args.command == "fk":
+        print(_fk(robot, name, args))
+    else:
+        name = name if args.name is None else args.name
+        text = robot.to_urdf(name=name)
+        if args.output is None:
+            print(text, end="")
+        else:
+            _write(args.output, text)
+            print(f"wrote {args.output}: {robot.dof} joints, robot {name!r}")
+
+
+def _one_line(error: BaseException, named: bool = False) -> str:
+    """The error as one printable line (no line breaks, no terminal control characters)."""
+    if isinstance(error, OSError) and not isinstance(error, MoroError) and error.strerror:
+        text = error.strerror if error.filename is None else f"{error.filename}: {error.strerror}"
+    else:
+        text = str(error) or type(error).__name__
+    if named:
+        text = f"{type(error).__name__}: {text}"
+    text = " ".join(text.split())
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)[:2000]
+
+
+def _quiet_broken_pipe() -> int:
+    """After the reader of standard output went away (``moro list | head -1``): point the
+    standard output at /dev/null, so that the flush at exit fails no more, and give the status
+    of a process ended by SIGPIPE (128 + 13), printing nothing."""
+    with_devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(with_devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # no real file descriptor (captured output)
+        pass
+    finally:
+        os.close(with_devnull)
+    return 141
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line on ``argv`` (default ``sys.argv[1:]``); return the exit status.
 
@@ -216,7 +315,9 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 1 after an error (printed as one line on standard error).
+        0 on success; 1 after an error, printed as one line ``moro: error: ...`` on standard
+        error (never a traceback; an unexpected exception is named by its type); 141, silently,
+        when the reader of standard output closes it early; 130 on Ctrl-C.
 
     Raises
     ------
@@ -225,21 +326,17 @@ def main(argv: list[str] | None = None) -> int:
     """
     args = _parser().parse_args(argv)
     try:
-        if args.command == "list":
-            print(_list())
-            return 0
-        robot, name = _load(args.robot, args)
-        if args.command == "info":
-            print(_info(robot, name))
-        elif args.command == "fk":
-            print(_fk(robot, name, args))
-        elif args.output is None:
-            print(robot.to_urdf(name=args.name or name), end="")
-        else:
-            robot.to_urdf(args.output, name=args.name or name)
-            print(f"wrote {args.output}: {robot.dof} joints, robot {args.name or name!r}")
-    except (MoroError, ValueError, TypeError, ImportError, OSError) as error:
-        message = " ".join(str(error).split())
-        print(f"moro: error: {message}", file=sys.stderr)
+        _run(args)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        return _quiet_broken_pipe()
+    except (MoroError, OSError) as error:
+        print(f"moro: error: {_one_line(error)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("moro: error: interrupted", file=sys.stderr)
+        return 130
+    except Exception as error:  # an engine's own error: still one line, never a traceback
+        print(f"moro: error: {_one_line(error, named=True)}", file=sys.stderr)
         return 1
     return 0

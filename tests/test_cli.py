@@ -7,6 +7,9 @@ Pinocchio's own parse of the written URDF.
 
 from __future__ import annotations
 
+import os
+import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -18,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import moro.cli
 from moro.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -209,3 +213,127 @@ def test_the_console_script_is_declared_and_runs_where_installed():
         [executable, "info", "planar_2r"], check=False, capture_output=True, text=True
     )
     assert done.returncode == 0 and done.stdout.startswith("planar_2r: Robot RR")
+
+
+@pytest.fixture
+def hostile_files(tmp_path, capsys) -> dict[str, str]:
+    """Placeholders of the failure table: a folder, unparsable files, a URDF Pinocchio refuses."""
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "text.urdf").write_text("not XML at all\n")
+    (tmp_path / "binary.urdf").write_bytes(bytes(range(256)) * 4)
+    assert main(["urdf", "puma560", "-o", str(tmp_path / "puma.urdf")]) == 0
+    capsys.readouterr()
+    text = (tmp_path / "puma.urdf").read_text()
+    (tmp_path / "negative.urdf").write_text(re.sub(r'ixx="[^"]*"', 'ixx="-5"', text, count=2))
+    names = ("folder", "text.urdf", "binary.urdf", "negative.urdf")
+    return {f"{{{name}}}": str(tmp_path / name) for name in names}
+
+
+Q6 = ["--q", "0", "0", "0", "0", "0", "0"]
+
+
+# fmt: off
+FAILURES = [
+    # (argv, status, what the one line must contain)
+    (["info", "missing.urdf"], 1, "moro: error: no such file 'missing.urdf'"),
+    (["fk", "nowhere/arm", *Q6], 1, "moro: error: no such file 'nowhere/arm'"),
+    (["info", "{folder}"], 1, "is not a file"),
+    (["info", "{text.urdf}"], 1, "is not well-formed XML"),
+    (["info", "{binary.urdf}"], 1, "is not well-formed XML"),
+    (["fk", "{negative.urdf}", *Q6], 1, "an inertia no body can have"),
+    (["urdf", "ur5", "--name", ""], 1, "moro: error: --name must be a non-empty string, got ''"),
+    (["urdf", "ur5", "--name", " "], 1, "--name must be a non-empty string"),
+    (["info", "erd:ur5", "--tip-link", ""], 1, "--tip-link must be a non-empty string"),
+    (["info", "ur5", "--base-link", ""], 1, "--base-link must be a non-empty string"),
+    (["fk", "planar_2r", "--q", "0", "0", "--frame", ""], 1, "--frame must be a non-empty"),
+    (["fk", "planar_2r", "--q", "nan", "0"], 1, "moro: error: q must be finite"),
+    (["urdf", "ur5", "-o", "/dev/full"], 1,
+     "moro: error: cannot write '/dev/full': No space left on device"),
+    (["urdf", "ur5", "-o", "{folder}"], 1, "is a directory"),
+    (["info", "erd:no_such_arm"], 1, "unknown robot 'erd:no_such_arm'"),
+    (["fk", "ur5", "--q"], 2, "moro fk: error: argument --q: expected at least one argument"),
+    (["urdf"], 2, "moro urdf: error: the following arguments are required: ROBOT"),
+    ([], 2, "moro: error: the following arguments are required: COMMAND"),
+    (["list", "--all"], 2, "moro: error: unrecognized arguments: --all"),
+]
+# fmt: on
+
+
+@pytest.mark.parametrize("argv, status, message", FAILURES, ids=lambda x: None)
+def test_every_failure_is_one_line_and_a_status(capsys, hostile_files, argv, status, message):
+    argv = [hostile_files.get(token, token) for token in argv]
+    code, out, err = _run(capsys, *argv)
+    assert code == status, err
+    assert out == "" and err.count("\n") == 1 and err.endswith("\n"), err
+    assert message in err and "Traceback" not in err
+    assert err.startswith("moro: error: ") or err.startswith(f"moro {argv[0]}: error: "), err
+
+
+@pytest.mark.parametrize(
+    "error, line",
+    [
+        (RuntimeError("The 3d inertia should be\n  positive"), "RuntimeError: The 3d inertia"),
+        (KeyError("joint\x1b[31m"), "KeyError: 'joint\\x1b[31m'"),
+        (MemoryError(), "moro: error: MemoryError: MemoryError"),
+        (OSError(5, "Input/output error", "arm.urdf"), "moro: error: arm.urdf: Input/output error"),
+    ],
+)
+def test_an_unexpected_exception_is_one_line_naming_its_type(capsys, monkeypatch, error, line):
+    def fail(*args):
+        raise error
+
+    monkeypatch.setattr(moro.cli, "_fk", fail)
+    code, out, err = _run(capsys, "fk", "planar_2r", "--q", "0", "0")
+    assert code == 1 and out == "" and err.count("\n") == 1 and line in err, err
+    assert "\x1b" not in err  # no terminal control characters from a message
+
+
+def test_an_output_file_is_written_atomically(capsys, monkeypatch, tmp_path):
+    old = tmp_path / "old.urdf"
+    old.write_text("old content")
+    target = tmp_path / "target.urdf"
+    target.write_text("the link's target")
+    link = tmp_path / "link.urdf"
+    link.symlink_to(target)
+    code, _, _ = _run(capsys, "urdf", "planar_2r", "-o", str(link))
+    assert code == 0 and not link.is_symlink() and "<robot" in link.read_text()
+    assert target.read_text() == "the link's target"  # never written through the link
+
+    def full_disk(descriptor):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", full_disk)
+    code, out, err = _run(capsys, "urdf", "planar_2r", "-o", str(old))
+    assert code == 1 and out == "" and err.count("\n") == 1
+    assert f"cannot write {str(old)!r}: No space left on device" in err
+    assert old.read_text() == "old content"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.urdf", "old.urdf", "target.urdf"]
+
+
+def test_a_device_output_is_written_into_not_replaced(capsys):
+    code, out, _ = _run(capsys, "urdf", "planar_2r", "-o", os.devnull)
+    assert code == 0 and out.startswith(f"wrote {os.devnull}")
+    assert Path(os.devnull).is_char_device()
+
+
+def test_a_closed_standard_output_ends_quietly():
+    """``moro list | head -1``: no "Broken pipe", no traceback, status 0 or 141 (SIGPIPE)."""
+    done = subprocess.run(
+        f"{shlex.quote(sys.executable)} -m moro list | head -1; echo status=${{PIPESTATUS[0]}}",
+        shell=True,
+        executable="/bin/bash",
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert done.stderr == "" and done.stdout.startswith("catalogue (DH tables):\n")
+    assert done.stdout.splitlines()[-1] in ("status=0", "status=141")
+    # the reader gone before the first write: the broken pipe for sure
+    process = subprocess.Popen(
+        [sys.executable, "-m", "moro", "urdf", "ur5"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    process.stdout.close()
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 141 and err == b""
