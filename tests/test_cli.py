@@ -329,11 +329,10 @@ def test_a_closed_standard_output_ends_quietly():
     assert done.stderr == "" and done.stdout.startswith("catalogue (DH tables):\n")
     assert done.stdout.splitlines()[-1] in ("status=0", "status=141")
     # the reader gone before the first write: the broken pipe for sure
-    process = subprocess.Popen(
-        [sys.executable, "-m", "moro", "urdf", "ur5"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-    )
-    process.stdout.close()
-    _, err = process.communicate(timeout=60)
-    assert process.returncode == 141 and err == b""
+    for argv, status in ((["urdf", "ur5"], 141), (["--help"], 0)):
+        process = subprocess.Popen(
+            [sys.executable, "-m", "moro", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        )
+        process.stdout.close()
+        _, err = process.communicate(timeout=60)
+        assert process.returncode == status and err == b"", (argv, err)
