@@ -318,7 +318,9 @@ class LiveMeshcatViewer:
     ``url`` is the page to open in a browser; ``viewer`` the ``meshcat.Visualizer``; ``scene``
     the :class:`MeshcatScene` last drawn. ``close()`` (also on ``with`` exit and on garbage
     collection) ends the server and waits until its ports are closed. The server also exits by
-    itself when this Python process ends (it watches its standard input).
+    itself when this Python process ends (it watches its standard input). It answers 403 to any
+    request whose ``Host`` is not a loopback name with its port or whose ``Origin`` is set and
+    is not one of its own pages (DNS rebinding; see :mod:`moro.adapters.meshcat_server`).
     """
 
     def __init__(self, timeout: float = 30.0) -> None:
