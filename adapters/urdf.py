@@ -23,7 +23,9 @@ import io
 import math
 import os
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from lxml import etree
@@ -704,3 +706,98 @@ def _write_origins(tree, origins: list[np.ndarray]) -> None:
         )
     for element, H in zip(elements, origins):
         _set_origin(element, H)
+
+
+# ---------------------------------------------------------------------- mesh files
+def _inside(path: Path, roots: list[Path]) -> bool:
+    return any(path == root or root in path.parents for root in roots)
+
+
+def check_mesh_path(
+    path: str | os.PathLike,
+    allowed_roots: Sequence[str | os.PathLike],
+    allow_any: bool = False,
+    *,
+    name: str | None = None,
+) -> Path:
+    """The real path of the mesh file ``path`` when it lies under one of ``allowed_roots``.
+
+    Links are resolved first, so a link under a root that points elsewhere is refused too.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A file path or a ``file://`` URI.
+    allowed_roots : sequence of paths
+        Folders the mesh may be read from (the URDF's folder and the package directories).
+    allow_any : bool
+        Skip the check (the caller's explicit opt-in to read meshes anywhere).
+    name : str, optional
+        The mesh as the URDF writes it, for the message (default ``path``).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    InvalidFileError
+        Naming the mesh, for a path outside every root.
+    """
+    text = os.fspath(path)
+    if text.startswith("file://"):
+        text = text[len("file://") :]
+    resolved = Path(text).resolve()
+    if allow_any:
+        return resolved
+    roots = [Path(root).resolve() for root in allowed_roots]
+    if not _inside(resolved, roots):
+        shown = name if name is not None else os.fspath(path)
+        raise InvalidFileError(
+            "mesh",
+            shown,
+            "a mesh under the URDF's folder or a package directory",
+            f"the mesh {shown!r} is the file {str(resolved)!r}, outside the URDF's folder and "
+            f"the package directories ({', '.join(str(r) for r in roots)}); pass "
+            "allow_any_mesh_path=True to read meshes anywhere",
+        )
+    return resolved
+
+
+def mesh_files(
+    urdf: str | os.PathLike, package_dirs: Sequence[str | os.PathLike] = (), allow_any: bool = False
+) -> list[Path]:
+    """The mesh files of the URDF file ``urdf``, each checked by :func:`check_mesh_path`.
+
+    ``package://NAME/REST`` is ``DIR/NAME/REST`` for the first of ``package_dirs`` where it
+    exists (allowed under ``DIR/NAME`` only); other paths are relative to the URDF's folder
+    (allowed under it or a package directory).
+
+    Raises
+    ------
+    InvalidFileError
+        Naming the mesh, for one outside the allowed folders or a package mesh found nowhere.
+    """
+    folder = Path(os.fspath(urdf)).resolve().parent
+    dirs = [Path(os.fspath(d)) for d in package_dirs]
+    root = _safe_root(read_document(urdf), os.fspath(urdf))
+    files = []
+    for element in root.iter("mesh"):
+        written = element.get("filename", "")
+        if not written.startswith("package://"):
+            local = written[len("file://") :] if written.startswith("file://") else written
+            files.append(check_mesh_path(folder / local, [folder, *dirs], allow_any, name=written))
+            continue
+        package, _, rest = written[len("package://") :].partition("/")
+        found = [(d / package, d / package / rest) for d in dirs if (d / package / rest).exists()]
+        if not found:
+            raise InvalidFileError(
+                "mesh",
+                written,
+                "a mesh in a package directory",
+                f"the mesh {written!r} is in none of the package directories "
+                f"({', '.join(str(d) for d in dirs) or 'none given'})",
+            )
+        package_folder, file = found[0]
+        files.append(check_mesh_path(file, [package_folder], allow_any, name=written))
+    return files
