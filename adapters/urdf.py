@@ -38,7 +38,7 @@ JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "plan
 DEFAULT_MAX_BYTES = 50_000_000
 """The largest URDF document read by default (bytes); ``max_bytes=`` overrides it."""
 DEFAULT_MAX_ELEMENTS = 100_000
-"""The most XML elements in a URDF document read by default; ``max_elements=`` overrides it."""
+"""The most ``<link>`` and ``<joint>`` elements read by default; ``max_elements=`` overrides it."""
 
 
 @dataclass(frozen=True)
@@ -138,28 +138,44 @@ def read_document(path: str | os.PathLike, max_bytes: int = DEFAULT_MAX_BYTES) -
     return document
 
 
+XML_ELEMENTS_PER_ROBOT_ELEMENT = 20
+"""The whole document may hold this many XML elements per allowed ``<link>`` or ``<joint>``."""
+
+
+def _over_limit(source: str, what: str, limit: int) -> InvalidFileError:
+    return InvalidFileError(
+        source,
+        f"more than {limit} {what}",
+        f"at most {limit} {what}",
+        f"{source} has more than {limit} {what} (the limit); pass max_elements= a larger "
+        "number to read it",
+    )
+
+
 def _count_elements(document: bytes, source: str, max_elements: int) -> None:
-    """Refuse a document with more than ``max_elements`` elements, counted without a tree."""
-    if document.count(b"<") <= max_elements:  # every element starts with "<": an upper bound
+    """Refuse more than ``max_elements`` ``<link>`` and ``<joint>`` elements, or more than
+    ``XML_ELEMENTS_PER_ROBOT_ELEMENT`` times as many XML elements, counted without a tree."""
+    max_total = XML_ELEMENTS_PER_ROBOT_ELEMENT * max_elements
+    robot_bound = document.count(b"<link") + document.count(b"<joint")  # upper bounds: every
+    if robot_bound <= max_elements and document.count(b"<") <= max_total:  # element starts so
         return
-    count = 0
+    robot, total = 0, 0
     events = etree.iterparse(
         io.BytesIO(document), events=("start",), resolve_entities=False, no_network=True,
         load_dtd=False, huge_tree=False, remove_comments=True, remove_pis=True,
     )  # fmt: skip
     try:
         for _, element in events:
-            count += 1
-            if count > max_elements:
-                raise InvalidFileError(
-                    source,
-                    count,
-                    f"at most {max_elements} XML elements",
-                    f"{source} has more than {max_elements} XML elements (the limit); pass "
-                    "max_elements= a larger number to read it",
-                )
-            if element.getparent() is not None and element.getprevious() is not None:
-                del element.getparent()[0]  # keep the partial tree small
+            total += 1
+            parent = element.getparent()
+            if parent is not None and parent.getparent() is None:
+                robot += element.tag in ("link", "joint")
+                if element.getprevious() is not None:
+                    del parent[0]  # keep the partial tree small
+            if robot > max_elements:
+                raise _over_limit(source, "<link> and <joint> elements", max_elements)
+            if total > max_total:
+                raise _over_limit(source, "XML elements", max_total)
     except etree.LxmlError:  # malformed: the parser proper reports it with its line
         return
 
@@ -427,8 +443,11 @@ def parse_urdf(
         The URDF text.
     source : str
         The document's name in error messages (a file name or ``"URDF text"``).
-    max_bytes, max_elements : int
-        Limits: a longer document, or one with more XML elements, is refused unparsed.
+    max_bytes : int
+        A longer document is refused unparsed.
+    max_elements : int
+        A document with more ``<link>`` and ``<joint>`` elements, or more than
+        ``XML_ELEMENTS_PER_ROBOT_ELEMENT`` (20) times as many XML elements, is refused unparsed.
 
     Returns
     -------

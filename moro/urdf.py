@@ -103,7 +103,8 @@ def robot_from_urdf(
         The largest document read (default 50,000,000 bytes); a file's size is checked before
         it is read.
     max_elements : int, optional
-        The most XML elements in the document (default 100,000), counted before it is parsed.
+        The most ``<link>`` and ``<joint>`` elements (default 100,000; the document may hold 20
+        times as many XML elements in all), counted before it is parsed.
 
     Returns
     -------

@@ -465,3 +465,24 @@ def test_bytes_and_path_sources():
     np.testing.assert_allclose(
         Robot.from_urdf(_two_joint().encode()).numeric().fk([0.2, 0.3]), expected
     )
+
+
+# ---------------------------------------------------------------------- scale (B24)
+def test_a_30000_link_chain_loads_in_linear_time():
+    """Tree building is linear (one walk over the parent map): a few seconds at most, not 117 s;
+    the time itself is measured by ``tests/benchmarks/bench_urdf_scale.py``."""
+    links = 30_000
+    parts = ['<robot name="long">', *(f'<link name="l{k}"/>' for k in range(links + 1))]
+    parts.append(
+        '<joint name="j0" type="revolute"><parent link="l0"/><child link="l1"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+    )
+    parts += [
+        f'<joint name="j{k}" type="fixed"><parent link="l{k}"/><child link="l{k + 1}"/>'
+        '<origin xyz="0.0001 0 0"/></joint>'
+        for k in range(1, links)
+    ]
+    robot = Robot.from_urdf("\n".join([*parts, "</robot>"]))
+    assert robot.dof == 1 and robot.joint_names == ["j0"]
+    pose = robot.numeric().fk([np.pi / 2])
+    np.testing.assert_allclose(pose[:3, 3], [0, (links - 1) * 1e-4, 0], atol=1e-9)

@@ -247,7 +247,7 @@ def test_a_document_over_the_element_limit_is_refused(tmp_path):
     links = "".join(f"<link name='extra{k}'/>" for k in range(50))
     path = tmp_path / "many.urdf"
     path.write_text(TIP.replace("</robot>", links + "</robot>"))
-    with pytest.raises(InvalidFileError, match="more than 40 XML elements"):
+    with pytest.raises(InvalidFileError, match="more than 40 <link> and <joint> elements"):
         robot_from_urdf(path, max_elements=40, base_link="base")
     assert robot_from_urdf(path, max_elements=1000, base_link="base").dof == 1
 
