@@ -252,6 +252,14 @@ def test_a_document_over_the_element_limit_is_refused(tmp_path):
     assert robot_from_urdf(path, max_elements=1000, base_link="base").dof == 1
 
 
+def test_a_document_of_too_many_xml_elements_is_refused():
+    """At most 20 XML elements per allowed link or joint: 3 allowed, 8 + 70 elements given."""
+    document = TIP.replace("</robot>", "<extra/>" * 70 + "</robot>")
+    with pytest.raises(InvalidFileError, match="more than 60 XML elements"):
+        robot_from_urdf(document, max_elements=3)
+    assert robot_from_urdf(document, max_elements=4).dof == 1
+
+
 def test_limits_must_be_positive_integers():
     with pytest.raises(ValueError, match="max_bytes"):
         robot_from_urdf(TIP, max_bytes=0)
