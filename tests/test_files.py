@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import os
+import stat
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -71,3 +73,17 @@ def test_new_files_get_the_usual_permissions(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert target.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_a_device_or_pipe_is_written_into_not_replaced(tmp_path):
+    write_atomically("/dev/null", "discarded")
+    assert Path("/dev/null").is_char_device()
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        write_atomically(fifo, "through the pipe")
+        assert os.read(reader, 100) == b"through the pipe"
+        assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    finally:
+        os.close(reader)

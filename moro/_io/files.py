@@ -2,13 +2,16 @@
 
 A failing write (a full disk, a file-size limit, an interrupted process) leaves the old file
 byte-for-byte intact and no temporary file behind; a symbolic link at the target is replaced by
-a regular file, never written through (``os.replace`` renames over the link itself).
+a regular file, never written through (``os.replace`` renames over the link itself). A device
+or a pipe at the target (``/dev/null``, a FIFO) is written into: renaming over it would replace
+the device node itself.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -43,6 +46,10 @@ def write_atomically(path: str | os.PathLike, content: str | bytes, *, name: str
     """
     target = checks.output_path(path, name)
     data = content.encode("utf-8") if isinstance(content, str) else content
+    if _is_device_or_pipe(target):
+        with open(target, "wb") as file:
+            file.write(data)
+        return target
     descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
     try:
         with os.fdopen(descriptor, "wb") as file:
@@ -59,6 +66,15 @@ def write_atomically(path: str | os.PathLike, content: str | bytes, *, name: str
             os.unlink(temporary)
         raise
     return target
+
+
+def _is_device_or_pipe(target: Path) -> bool:
+    """True when ``target`` itself (not a link's target) is a device or a FIFO."""
+    try:
+        mode = os.lstat(target).st_mode
+    except OSError:
+        return False
+    return stat.S_ISCHR(mode) or stat.S_ISBLK(mode) or stat.S_ISFIFO(mode)
 
 
 def _umask() -> int:
