@@ -24,6 +24,7 @@ This module checks the arguments; every Pinocchio call is made by the engine
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -66,8 +67,13 @@ def _bounded_kinematics(chain: Chain) -> bool:
 
 def _finite(result: np.ndarray, call: str, names: str) -> np.ndarray:
     """``result``, or ``InvalidValueError`` if it is not finite (the arguments were checked)."""
-    if checks.is_finite(result):
-        return result
+    if result.size <= 64:  # a float sum (no NumPy call), exact unless it overflows
+        if math.isfinite(sum(result.ravel().tolist())) or np.isfinite(result).all():
+            return result
+    else:
+        with np.errstate(over="ignore", invalid="ignore"):  # a batch sum may overflow: no warning
+            if checks.is_finite(result):
+                return result
     raise InvalidValueError(
         names,
         None,

@@ -475,3 +475,73 @@ def test_numeric_cache_ignores_joint_values_and_keeps_the_last_parameter_sets():
     for k in range(NUMERIC_CACHE_SIZE):
         robot.numeric({l1: 2.0 + k})
     assert robot.numeric({l1: 1.0}) is not first  # evicted after NUMERIC_CACHE_SIZE newer sets
+
+
+@pytest.fixture(scope="module")
+def puma_numeric():
+    from moro import robots
+
+    return robots.puma560().numeric()
+
+
+@pytest.mark.parametrize(
+    ("call", "count", "shape"),
+    [
+        ("rnea", 3, (0, 6)),
+        ("aba", 3, (0, 6)),
+        ("mass_matrix", 1, (0, 6, 6)),
+        ("coriolis_matrix", 2, (0, 6, 6)),
+        ("gravity", 1, (0, 6)),
+        ("nle", 2, (0, 6)),
+        ("jacobian", 1, (0, 6, 6)),
+        ("frames", 1, (0, 8, 4, 4)),
+        ("fk", 1, (0, 4, 4)),
+    ],
+)
+def test_empty_batches_give_empty_results_of_the_batch_shape(puma_numeric, call, count, shape):
+    empty = np.empty((0, 6))
+    assert getattr(puma_numeric, call)(*[empty] * count).shape == shape  # B11-B13
+
+
+@pytest.mark.parametrize(
+    ("call", "states", "names"),
+    [
+        ("rnea", (0.0, 1e200, 0.0), "q, qd, qdd"),
+        ("aba", (0.0, 0.0, 1e308), "q, qd, tau"),
+        ("nle", (0.0, 1e200), "q, qd"),
+        ("coriolis_matrix", (0.0, 1e308), "q, qd"),
+    ],
+)
+@pytest.mark.parametrize("rows", [None, 3, 100])
+def test_overflowing_dynamics_raise_instead_of_returning_nan(
+    puma_numeric, call, states, names, rows
+):
+    arrays = [np.full(6, x) if rows is None else np.full((rows, 6), x) for x in states]
+    with pytest.raises(InvalidValueError, match=f"{call} overflowed: .* finite {names}$"):
+        getattr(puma_numeric, call)(*arrays)
+
+
+@pytest.mark.parametrize("call", ["fk", "jacobian", "frames"])
+@pytest.mark.parametrize("batch", [False, True])
+def test_overflowing_kinematics_raise(call, batch):
+    q1, q2, q3 = Symbol("q1"), Symbol("q2"), Symbol("q3")
+    # a turn, then two slides along one horizontal axis: a lever of q2 + q3
+    numeric = Robot((0, pi / 2, 0, q1, "r"), (0, 0, q2, 0, "p"), (0, 0, q3, 0, "p")).numeric()
+    q = np.tile([0.0, 1e308, 1e308], (4, 1) if batch else 1)
+    with pytest.raises(InvalidValueError, match=f"{call} overflowed"):
+        getattr(numeric, call)(q)
+    assert np.isfinite(getattr(numeric, call)(q / 4)).all()
+
+
+def test_batches_larger_than_a_chunk_equal_row_by_row_calls(puma_numeric):
+    from moro.numeric import CHUNK_ROWS
+
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-3, 3, (2 * CHUNK_ROWS + 5, 6))
+    rows = [0, CHUNK_ROWS - 1, CHUNK_ROWS, CHUNK_ROWS + 7, len(q) - 1]
+    poses, jacobians = puma_numeric.fk(q), puma_numeric.jacobian(q, frame=4)
+    tau = puma_numeric.rnea(q, q, q)
+    for k in rows:
+        np.testing.assert_allclose(poses[k], puma_numeric.fk(q[k]), atol=1e-12)
+        np.testing.assert_allclose(jacobians[k], puma_numeric.jacobian(q[k], frame=4), atol=1e-12)
+        np.testing.assert_allclose(tau[k], puma_numeric.rnea(q[k], q[k], q[k]), atol=1e-9)
