@@ -108,3 +108,37 @@ def test_joint_axis_and_origin_are_world_axis_and_origin(puma):
         frame = puma.fk(q, frame=i - 1)  # standard DH: joint i turns about z of frame {i-1}
         np.testing.assert_allclose(axis, frame[:3, 2], atol=1e-12)
         np.testing.assert_allclose(np.cross(origin - frame[:3, 3], axis), 0, atol=1e-12)
+
+
+def test_every_thread_calls_through_its_own_data(puma):
+    import threading
+
+    engine = PinocchioEngine(puma.chain)
+    q = np.full(6, 0.3)
+    seen = []
+
+    def call() -> None:
+        seen.append((engine.data, engine.tool_pose(q), engine.tool_pose_error()._data))
+
+    thread = threading.Thread(target=call)
+    thread.start()
+    thread.join()
+    data, pose, kernel_data = seen[0]
+    assert data is not engine.data and kernel_data is data
+    assert engine.tool_pose_error()._data is engine.data
+    np.testing.assert_array_equal(pose, engine.tool_pose(q))
+
+
+def test_rnea_in_parallel_by_chunks_into_out_of_any_input_layout(puma):
+    from moro.adapters.pinocchio.engine import CHUNK_ROWS
+
+    engine = PinocchioEngine(puma.chain)
+    rng = np.random.default_rng(2)
+    n = CHUNK_ROWS + 3
+    q, qd = rng.uniform(-1, 1, (2, n, 6))
+    qdd = np.asfortranarray(rng.uniform(-1, 1, (n, 6)))  # not C-ordered
+    out = np.empty((n, 6))
+    assert engine.rnea_in_parallel(q, qd, qdd, out) is out
+    for k in (0, CHUNK_ROWS - 1, CHUNK_ROWS, n - 1):
+        np.testing.assert_allclose(out[k], engine.rnea(q[k], qd[k], qdd[k]), atol=1e-10)
+    assert engine.rnea_in_parallel(q[:0], qd[:0], qdd[:0]).shape == (0, 6)

@@ -1,9 +1,10 @@
 """The Pinocchio adapter: the one place moro builds Pinocchio models and calls Pinocchio.
 
 :func:`build_model` turns a :class:`~moro.chain.Chain` into a ``pinocchio.Model``;
-:class:`PinocchioEngine` holds model, data and frame ids and makes the kinematics and dynamics
-calls of the numeric robot; :class:`PoseErrorKernel` and :func:`rotation_log` are the kernels of
-pose inverse kinematics. Arrays in, arrays out; Pinocchio's exceptions become moro errors.
+:class:`PinocchioEngine` holds the model and frame ids, a Pinocchio data per calling thread,
+and makes the kinematics and dynamics calls of the numeric robot (safe from many threads);
+:class:`PoseErrorKernel` and :func:`rotation_log` are the kernels of pose inverse kinematics.
+Arrays in, arrays out; Pinocchio's exceptions become moro errors.
 """
 
 from .engine import PinocchioEngine
