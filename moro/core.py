@@ -474,6 +474,8 @@ class Robot:
         base_link: str | None = None,
         tip_link: str | None = None,
         convention: str = "standard",
+        max_bytes: int | None = None,
+        max_elements: int | None = None,
     ) -> Robot:
         """The DH robot of a URDF serial chain: path, URDF text or arm name (see :mod:`moro.urdf`).
 
@@ -485,6 +487,9 @@ class Robot:
             The ends of the chain (by default the root and the single tip).
         convention : str
             ``"standard"`` or ``"modified"`` DH for the fitted rows.
+        max_bytes, max_elements : int, optional
+            Limits on the document (defaults in :func:`moro.urdf.robot_from_urdf`: 50 MB and
+            100,000 links and joints); a larger one is refused before it is parsed.
 
         Returns
         -------
@@ -493,12 +498,19 @@ class Robot:
         Raises
         ------
         ValueError
-            When the source is not a serial chain that DH rows can describe.
+            When the source is not a serial chain that DH rows can describe, or is too large
+            (``InvalidFileError``).
         """
         from moro._io.urdf_conversion import robot_from_urdf
 
         return robot_from_urdf(
-            source, base_link=base_link, tip_link=tip_link, convention=convention, robot_class=cls
+            source,
+            base_link=base_link,
+            tip_link=tip_link,
+            convention=convention,
+            robot_class=cls,
+            max_bytes=max_bytes,
+            max_elements=max_elements,
         )
 
     # ------------------------------------------------------------------ limits
