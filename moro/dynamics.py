@@ -24,7 +24,6 @@ from sympy.core.function import AppliedUndef
 from moro._display.time_series import TimeSampled
 from moro._model import checks
 from moro._model.checks import (
-    is_finite,
     positive_number,
     real_array,
     real_number,
@@ -93,17 +92,18 @@ def _torque_source(tau, dof: int) -> Callable[[float, np.ndarray, np.ndarray], n
 
 
 def _forward(numeric, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
-    """ABA; a non-finite result is checked against a singular mass matrix."""
-    qdd = numeric.aba(q, qd, tau)
-    if not is_finite(qdd):
+    """ABA; a result that overflows is checked against a singular mass matrix."""
+    try:
+        return numeric.aba(q, qd, tau)
+    except InvalidValueError:  # the inputs are finite: the result is not
         M = numeric.mass_matrix(q)
         singular_values = np.linalg.svd(M, compute_uv=False)
         if singular_values[-1] <= 1e-12 * singular_values[0] or singular_values[0] == 0:
             raise np.linalg.LinAlgError(
                 f"the mass matrix M(q) is singular at q = {q.tolist()} (singular values "
                 f"{singular_values.tolist()}): some joint moves no mass or inertia"
-            )
-    return qdd
+            ) from None
+        raise
 
 
 def inverse_dynamics(

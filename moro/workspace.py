@@ -160,8 +160,19 @@ def _sampling_limits(joint_limits, numeric, parameters) -> tuple[np.ndarray, np.
 
 
 def _tool_positions(numeric, configurations: np.ndarray) -> np.ndarray:
-    """``(N, 3)`` tool positions of ``(N, dof)`` configurations (a picklable task)."""
-    return np.ascontiguousarray(numeric.fk(configurations)[:, :3, 3])
+    """``(N, 3)`` tool positions of ``(N, dof)`` configurations (a picklable task); a row
+    whose pose overflows (``fk`` refuses the batch) is NaN, for the caller to name."""
+    try:
+        return np.ascontiguousarray(numeric.fk(configurations)[:, :3, 3])
+    except InvalidValueError:  # the configurations are finite: some pose overflowed
+        return np.array([_tool_position_or_nan(numeric, q) for q in configurations])
+
+
+def _tool_position_or_nan(numeric, q: np.ndarray) -> np.ndarray:
+    try:
+        return numeric.fk(q)[:3, 3]
+    except InvalidValueError:
+        return np.full(3, np.nan)
 
 
 def _counted(part: np.ndarray, bar: ProgressBar) -> np.ndarray:
