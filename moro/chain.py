@@ -47,7 +47,18 @@ class Inertial:
     inertia: np.ndarray
 
     def transformed(self, placement: np.ndarray) -> Inertial:
-        """The same body seen from a frame in which the current frame sits at ``placement``."""
+        """The same body seen from a frame in which the current frame sits at ``placement``.
+
+        Parameters
+        ----------
+        placement : numpy.ndarray, shape (4, 4)
+            The current frame's pose in the new frame.
+
+        Returns
+        -------
+        Inertial
+            Centre of mass and inertia (about the centre of mass) in the new frame's axes.
+        """
         R, p = placement[:3, :3], placement[:3, 3]
         return Inertial(self.mass, R @ self.com + p, R @ self.inertia @ R.T)
 
@@ -92,7 +103,17 @@ class Chain:
         return len(self.joints)
 
     def frame(self, name: str) -> Frame:
-        """The named frame (``KeyError`` for a name the chain lacks, as a mapping would)."""
+        """The named frame (``KeyError`` for a name the chain lacks, as a mapping would).
+
+        Parameters
+        ----------
+        name : str
+            A name of :attr:`frames`.
+
+        Returns
+        -------
+        Frame
+        """
         for frame in self.frames:
             if frame.name == name:
                 return frame

@@ -34,7 +34,19 @@ __all__ = [
 
 
 def shown(value: Any, limit: int = 200) -> str:
-    """``repr(value)`` cut to ``limit`` characters (a huge array must not flood a message)."""
+    """``repr(value)`` cut to ``limit`` characters (a huge array must not flood a message).
+
+    Parameters
+    ----------
+    value : object
+        What a message shows.
+    limit : int
+        The longest text returned.
+
+    Returns
+    -------
+    str
+    """
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
