@@ -140,10 +140,19 @@ def _override_pairs(joint_limits, parameters):
     return resolved
 
 
+_UNBOUNDED = (-math.inf, math.inf)
+
+
 def _sampling_limits(joint_limits, numeric, parameters) -> tuple[np.ndarray, np.ndarray]:
-    """``(lower, upper)`` float arrays: the override or the robot's limits, ``lower < upper``."""
+    """``(lower, upper)`` float arrays: the override or the robot's limits, ``lower < upper``.
+
+    A continuous joint of the robot (revolute, unbounded) is sampled over one turn
+    ``(-pi, pi)``, which reaches every pose it can reach."""
     if joint_limits is None:
-        pairs = [tuple(pair) for pair in numeric.joint_limits.tolist()]
+        pairs = [
+            (-math.pi, math.pi) if joint.kind == "revolute" and (lo, hi) == _UNBOUNDED else (lo, hi)
+            for joint, (lo, hi) in zip(numeric.chain.joints, numeric.joint_limits.tolist())
+        ]
     else:
         pairs = _override_pairs(joint_limits, parameters)
     pairs = joint_limit_pairs(pairs, numeric.dof)
@@ -223,6 +232,7 @@ def sample_workspace(
         Number of configurations N, ``>= 1``.
     joint_limits : sequence of (lower, upper), optional
         ``dof`` pairs (rad or m) overriding the robot's limits; SymPy entries take ``parameters``.
+        Without it, a continuous joint of the robot is sampled over one turn ``(-pi, pi)``.
     parameters : mapping, optional
         Numbers for the robot's non-joint symbols, ``{symbol: value}``.
     seed : int, optional

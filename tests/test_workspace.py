@@ -164,6 +164,23 @@ def test_joint_limit_override_is_used_and_validated():
             sample_workspace(planar_2r(), samples=5, joint_limits=[(0, 1), bad])
 
 
+def test_continuous_joints_are_sampled_over_one_turn():
+    """Regression: a robot with a continuous joint (limits +-inf, as URDF continuous joints
+    import) could not be sampled at all ("joint 1: limits must not be infinite")."""
+    robot = planar_2r()
+    robot.continuous_joints = [1]
+    ws = sample_workspace(robot, samples=300, seed=2)
+    assert ws.joint_limits == ((-np.pi, np.pi), (-np.pi, np.pi))
+    np.testing.assert_array_equal(
+        ws.configurations,
+        np.random.default_rng(2).uniform([-np.pi, -np.pi], [np.pi, np.pi], (300, 2)),
+    )
+    np.testing.assert_allclose(ws.points, symbolic_positions(robot, ws.configurations), atol=1e-12)
+    # an explicit override is taken as given: infinite limits stay refused
+    with pytest.raises(ValueError, match="infinite"):
+        sample_workspace(robot, samples=5, joint_limits=[(-np.inf, np.inf), (0, 1)])
+
+
 def test_robot_limits_are_the_default_and_must_be_strict():
     robot = planar_2r()
     robot.joint_limits = [(0, 1), (-2, -1)]
