@@ -29,6 +29,16 @@ converged attempt, else the one with the lowest error, with its message. Random 
 uniform within the limits, drawn from ``numpy.random.default_rng(random_state)`` (a passed
 ``Generator`` is used directly); an unbounded revolute joint is drawn in [-pi, pi].
 
+Budgets (an extension of the contract): a solve stops, not converged, with the best attempt so
+far and the message ``MSG_TIME_BUDGET`` once ``max_time`` seconds (default 30 s, ``None`` for no
+limit; per point for the trajectory solvers) have passed, checked after every iteration and
+before every restart. Restarting also stops early on a target that looks out of reach (the
+error stalls at the distance to the workspace boundary): when over the last 16 restarts the
+lowest error dropped by less than 0.1 % while at least 4 of them ended within 1 % of it, or
+when it dropped by less than 0.1 % over the last 64 restarts. One last attempt then runs from
+the best ``q`` without giving up, and unless it converges the result has the message
+``MSG_UNREACHABLE``. Up to 16 restarts are therefore never cut short by this rule.
+
 Options shared by the solvers (an invalid one raises ``ValueError``, a wrong type included):
 
 - ``method``: ``"lm"`` (Levenberg-Marquardt, the default), ``"newton"`` or ``"ccd"`` (cyclic
@@ -63,14 +73,16 @@ from moro._ik.results import (  # noqa: F401  (the message constants are public 
     MSG_STAGNATED_ERROR,
     MSG_STAGNATED_POSE_ERROR,
     MSG_STAGNATED_STEP,
+    MSG_TIME_BUDGET,
     MSG_TRAJECTORY_CONVERGED,
     MSG_TRAJECTORY_FAILED,
+    MSG_UNREACHABLE,
     IKSolution,
     IKTrajectorySolution,
     PoseIKSolution,
     PoseIKTrajectorySolution,
 )
-from moro._ik.settings import IKSettings, pose_settings, position_settings
+from moro._ik.settings import DEFAULT_MAX_TIME, IKSettings, pose_settings, position_settings
 from moro._ik.solvers import (
     Attempt,
     JointBox,
@@ -195,6 +207,7 @@ def solve_position_ik(
     error_change_tol: float = 1e-12,
     stagnation_iterations: int = 5,
     restarts: int = 0,
+    max_time: float | None = DEFAULT_MAX_TIME,
 ) -> IKSolution:
     """Joint values placing the tool origin at ``target_position`` (world frame, m).
 
@@ -212,8 +225,9 @@ def solve_position_ik(
         Position tolerance, m.
     method, max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations
         Algorithm, iteration limit, LM damping and stagnation rules (see the module docstring).
-    joint_limits, parameters, random_state, restarts
-        Limits, symbol values, seed of the random guesses and retries (module docstring).
+    joint_limits, parameters, random_state, restarts, max_time
+        Limits, symbol values, seed of the random guesses, retries and time budget in s
+        (module docstring).
 
     Returns
     -------
@@ -225,7 +239,7 @@ def solve_position_ik(
         For an invalid target, guess, limit or option; ``TypeError`` for a wrong ``random_state``.
     """
     loop = (max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations)
-    settings = position_settings(method, tol, loop, restarts)
+    settings = position_settings(method, tol, loop, restarts, max_time)
     return _solve_position(
         robot, target_position, q0, joint_limits, parameters, random_state, settings
     )
@@ -288,6 +302,7 @@ def solve_pose_ik(
     error_change_tol: float = 1e-12,
     stagnation_iterations: int = 5,
     restarts: int = 0,
+    max_time: float | None = DEFAULT_MAX_TIME,
 ) -> PoseIKSolution:
     """Joint values placing the tool frame at the 4x4 pose ``target`` (world frame).
 
@@ -307,8 +322,9 @@ def solve_pose_ik(
         Weights ``wp``, ``wo`` of the residual rows; tolerances in m and rad.
     method, max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations
         ``"lm"`` or ``"newton"``, iteration limit, LM damping, stagnation (module docstring).
-    joint_limits, parameters, random_state, restarts
-        Limits, symbol values, seed of the random guesses and retries (module docstring).
+    joint_limits, parameters, random_state, restarts, max_time
+        Limits, symbol values, seed of the random guesses, retries and time budget in s
+        (module docstring).
 
     Returns
     -------
@@ -321,7 +337,7 @@ def solve_pose_ik(
     """
     weights, tolerances = (position_weight, orientation_weight), (position_tol, orientation_tol)
     loop = (max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations)
-    settings = pose_settings(method, weights, tolerances, loop, restarts)
+    settings = pose_settings(method, weights, tolerances, loop, restarts, max_time)
     return _solve_pose(robot, target, q0, joint_limits, parameters, random_state, settings)
 
 
@@ -410,10 +426,13 @@ _NOT_FORWARDED = ("robot", "target_positions", "target_poses", "q0", "progress")
 
 def _point_options(arguments: dict[str, Any]) -> dict[str, Any]:
     """The options of a trajectory call (its ``locals()`` on entry) passed on to each point's
-    solve: every option as given, by keyword, ``restarts`` only when non-zero."""
+    solve: every option as given, by keyword, ``restarts`` only when non-zero and ``max_time``
+    only when not the default."""
     options = {name: value for name, value in arguments.items() if name not in _NOT_FORWARDED}
     if options["restarts"] == 0:
         del options["restarts"]
+    if options["max_time"] == DEFAULT_MAX_TIME:
+        del options["max_time"]
     return options
 
 
@@ -458,6 +477,7 @@ def solve_position_trajectory(
     error_change_tol: float = 1e-12,
     stagnation_iterations: int = 5,
     restarts: int = 0,
+    max_time: float | None = DEFAULT_MAX_TIME,
     progress: bool = False,
 ) -> IKTrajectorySolution:
     """Solve ``target_positions`` ((m, 3), world frame, m) in order, each seeded by the last.
@@ -476,8 +496,8 @@ def solve_position_trajectory(
     progress : bool
         Show a progress bar on standard error, one step per target.
     parameters, method, joint_limits, tol, max_iter, damping, damping_scale, random_state, \
-step_tol, error_change_tol, stagnation_iterations, restarts
-        Passed on to :func:`solve_position_ik`.
+step_tol, error_change_tol, stagnation_iterations, restarts, max_time
+        Passed on to :func:`solve_position_ik` (``max_time`` is the budget of each point).
 
     Returns
     -------
@@ -523,6 +543,7 @@ def solve_pose_trajectory(
     error_change_tol: float = 1e-12,
     stagnation_iterations: int = 5,
     restarts: int = 0,
+    max_time: float | None = DEFAULT_MAX_TIME,
     progress: bool = False,
 ) -> PoseIKTrajectorySolution:
     """Solve the 4x4 ``target_poses`` (world frame) in order, each seeded by the last solution.
@@ -541,8 +562,8 @@ def solve_pose_trajectory(
         Show a progress bar on standard error, one step per pose.
     method, position_weight, orientation_weight, position_tol, orientation_tol, joint_limits, \
 parameters, max_iter, damping, damping_scale, random_state, step_tol, error_change_tol, \
-stagnation_iterations, restarts
-        Passed on to :func:`solve_pose_ik`.
+stagnation_iterations, restarts, max_time
+        Passed on to :func:`solve_pose_ik` (``max_time`` is the budget of each pose).
 
     Returns
     -------

@@ -22,6 +22,7 @@ from sympy import Matrix, exp, pi, sqrt, symbols
 
 import moro.inverse_kinematics as ik
 from moro import Robot, robots
+from moro.abc import q1
 from moro.errors import InvalidTypeError, InvalidValueError, MoroError
 from moro.inverse_kinematics import (
     IKSolution,
@@ -45,6 +46,8 @@ MESSAGES = {
     "MSG_NUMERICAL_JACOBIAN": ["Numerical failure", "Jacobian"],
     "MSG_NUMERICAL_UPDATE": ["Numerical failure", "joint update"],
     "MSG_NUMERICAL_CCD": ["Numerical failure", "CCD"],
+    "MSG_TIME_BUDGET": ["Time budget", "max_time"],
+    "MSG_UNREACHABLE": ["appears unreachable"],
     "MSG_TRAJECTORY_CONVERGED": ["Trajectory solved"],
     "MSG_TRAJECTORY_FAILED": ["failed at target index", "{index}", "{reason}"],
 }
@@ -200,7 +203,7 @@ def test_all_and_message_constants():
         for keyword in keywords:
             assert keyword in value, (name, keyword)
         values.append(value)
-    assert len(set(values)) == 11
+    assert len(set(values)) == len(MESSAGES) == 13  # the eleven of the contract, two budgets
     assert "failed at target index 3" in ik.MSG_TRAJECTORY_FAILED.format(index=3, reason="why")
 
 
@@ -217,7 +220,7 @@ def test_signatures_defaults_and_keyword_only_markers():
         ("joint_limits", None, P), ("tol", 1e-6, P), ("max_iter", None, P), ("method", "lm", P),
         ("damping", 1.0, P), ("damping_scale", 0.5, P), ("parameters", None, K),
         ("random_state", None, K), ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K),
-        ("stagnation_iterations", 5, K), ("restarts", 0, K),
+        ("stagnation_iterations", 5, K), ("restarts", 0, K), ("max_time", 30.0, K),
     ]  # fmt: skip
     assert shape(solve_pose_ik) == [
         ("robot", empty, P), ("target", empty, P), ("q0", None, P), ("method", "lm", K),
@@ -225,16 +228,19 @@ def test_signatures_defaults_and_keyword_only_markers():
         ("orientation_tol", 1e-6, K), ("joint_limits", None, K), ("parameters", None, K),
         ("max_iter", None, K), ("damping", 1.0, K), ("damping_scale", 0.5, K),
         ("random_state", None, K), ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K),
-        ("stagnation_iterations", 5, K), ("restarts", 0, K),
+        ("stagnation_iterations", 5, K), ("restarts", 0, K), ("max_time", 30.0, K),
     ]  # fmt: skip
     assert shape(solve_position_trajectory) == [
         ("robot", empty, P), ("target_positions", empty, P), ("q0", empty, P),
         ("parameters", None, K), ("method", "lm", K), ("joint_limits", None, K), ("tol", 1e-6, K),
         ("max_iter", None, K), ("damping", 1.0, K), ("damping_scale", 0.5, K),
         ("random_state", None, K), ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K),
-        ("stagnation_iterations", 5, K), ("restarts", 0, K), ("progress", False, K),
+        ("stagnation_iterations", 5, K), ("restarts", 0, K), ("max_time", 30.0, K),
+        ("progress", False, K),
     ]  # fmt: skip
-    assert shape(solve_pose_trajectory)[-2:] == [("restarts", 0, K), ("progress", False, K)]
+    assert shape(solve_pose_trajectory)[-3:] == [
+        ("restarts", 0, K), ("max_time", 30.0, K), ("progress", False, K),
+    ]  # fmt: skip
     assert [name for name, _, kind in shape(solve_pose_trajectory) if kind == P] == [
         "robot",
         "target_poses",
@@ -1017,6 +1023,171 @@ def test_attempts_before_a_restart_give_up_early():
     assert stops(slow, give_up=False) is None  # the plain rules only count stagnation
     window = [1.0, 0.5, 0.4, 0.35, 0.3, 0.25, 0.24, 0.23, 0.22]  # 0.22 * 1.5 > 0.3, 4 back
     assert stops(window) == (8, ik.MSG_STAGNATED_POSE_ERROR)
+
+
+# ---------------------------------------------------------------------- 1-joint robots
+ONE_JOINT_ROBOTS = {
+    "revolute": lambda: Robot((1, 0, 0, q1, "r")),
+    "prismatic": lambda: Robot((0, sympy.pi / 2, q1, 0.3, "p")),
+}
+
+
+@pytest.mark.parametrize("kind", ONE_JOINT_ROBOTS)
+@pytest.mark.parametrize("method", ["lm", "newton", "ccd"])
+@pytest.mark.parametrize("restarts", [0, 3])
+def test_one_joint_position_ik(kind, method, restarts):
+    """Regression (hostile inputs A1): on a 1-joint robot the kernels failed on the single
+    Jacobian column (``'numpy.float64' object has no attribute 'dot'``)."""
+    robot = ONE_JOINT_ROBOTS[kind]()
+    q_star = [0.7]
+    target = symbolic_pose(robot, q_star)[:3, 3]
+    solution = solve_position_ik(robot, target, [0.1], method=method, restarts=restarts)
+    assert solution.converged and solution.error < 1e-6 and len(solution.q) == 1
+    np.testing.assert_allclose(symbolic_pose(robot, solution.q)[:3, 3], target, atol=1e-6)
+    away = solve_position_ik(robot, [5.0, 5.0, 5.0], [0.1], method=method, restarts=restarts)
+    assert not away.converged and away.message in SOLVER_MESSAGES and away.error > 1.0
+
+
+@pytest.mark.parametrize("kind", ONE_JOINT_ROBOTS)
+@pytest.mark.parametrize("method", ["lm", "newton"])
+@pytest.mark.parametrize("restarts", [0, 3])
+def test_one_joint_pose_ik(kind, method, restarts):
+    """Regression (hostile inputs A1): pose IK on a 1-joint robot raised ``IndexError`` (Newton)
+    or ``AttributeError`` (LM); an unreachable pose is a non-converged result."""
+    robot = ONE_JOINT_ROBOTS[kind]()
+    target = symbolic_pose(robot, [0.7])
+    solution = solve_pose_ik(robot, target, [0.1], method=method, restarts=restarts)
+    _check_pose_solution(robot, solution, target)
+    np.testing.assert_allclose(solution.q, [0.7], atol=1e-6)
+    unreachable = htmtra(x=3.0, y=3.0, z=3.0)
+    away = solve_pose_ik(robot, unreachable, [0.1], method=method, restarts=restarts)
+    assert not away.converged and away.message in SOLVER_MESSAGES
+    assert away.position_error > 1.0 and len(away.q) == 1
+
+
+# ---------------------------------------------------------------------- budgets
+@pytest.mark.parametrize("value", [0, -1.0, math.inf, math.nan, True, "1"])
+def test_max_time_is_checked(arm, value):
+    for solve, target in ((solve_position_ik, TARGET), (solve_pose_ik, htmtra(x=1.5))):
+        with pytest.raises(InvalidValueError, match="max_time") as error:
+            solve(arm, target, [0.1, 0.2], max_time=value)
+        assert error.value.argument == "max_time"
+
+
+def test_max_time_none_is_no_limit_and_the_default_is_in_the_settings(arm, monkeypatch):
+    from moro._ik.settings import DEFAULT_MAX_TIME
+
+    seen = []
+    kernel = ik.levenberg_marquardt
+
+    def recording(task, q, box, settings, give_up=False):
+        seen.append(settings)
+        return kernel(task, q, box, settings, give_up)
+
+    monkeypatch.setattr(ik, "levenberg_marquardt", recording)
+    assert DEFAULT_MAX_TIME == 30.0
+    plain = solve_position_ik(arm, TARGET, [0.1, 0.1])
+    assert solve_position_ik(arm, TARGET, [0.1, 0.1], max_time=None) == plain
+    solve_pose_ik(arm, htmtra(x=1.5), [0.1, 0.2], max_time=2)
+    assert [s.max_time for s in seen] == [30.0, None, 2.0]
+    assert seen[1].deadline is None and seen[0].deadline is not None
+
+
+@pytest.mark.parametrize("method", ["lm", "newton", "ccd"])
+def test_an_attempt_stops_when_the_time_budget_runs_out(arm, method):
+    """A tiny budget stops after the first iteration, not converged, with the best q so far."""
+    options = {"max_iter": 10**6, "stagnation_iterations": 10**6, "method": method}
+    solution = solve_position_ik(arm, [3.0, 0.5, 0.0], [0.1, 0.2], max_time=1e-9, **options)
+    assert not solution.converged and solution.message == ik.MSG_TIME_BUDGET
+    assert solution.iterations == 1
+    pose = solve_pose_ik(arm, htmtra(x=3.0), [0.1, 0.2], max_time=1e-9, restarts=5, max_iter=10**6)
+    assert not pose.converged and pose.message == ik.MSG_TIME_BUDGET and pose.iterations == 1
+
+
+def test_restarts_stop_when_the_time_budget_runs_out(monkeypatch):
+    """The restart loop checks the budget before each restart and keeps the best attempt."""
+    import time
+
+    from moro._ik import restarts as policy
+
+    puma, target, q0, _, _ = _failing_puma_case()
+    calls = []
+
+    def clock():  # the real time for the deadline, then far past it
+        calls.append(None)
+        return time.monotonic() + (0.0 if len(calls) == 1 else 1e3)
+
+    monkeypatch.setattr(policy, "time", type("Clock", (), {"monotonic": staticmethod(clock)}))
+    solution, runs = _recorded_solve(monkeypatch, puma, target, q0, restarts=10, max_time=100.0)
+    assert not solution.converged and solution.message == ik.MSG_TIME_BUDGET
+    ((name, _, settings, give_up, first),) = runs  # the first attempt only: no restart ran
+    assert name == "levenberg_marquardt" and give_up and first.message != ik.MSG_TIME_BUDGET
+    assert settings.max_time == 100.0 and settings.deadline is not None
+    assert solution.q == first.q.tolist() and solution.iterations == first.iterations
+
+
+def test_unreachable_target_stops_restarting_early(arm):
+    """Hostile inputs: ``restarts=10**6`` on an unreachable target ran for about 30 minutes."""
+    import time
+
+    for method in ("lm", "newton", "ccd"):
+        start = time.perf_counter()
+        solution = solve_position_ik(arm, [5, 0, 0], restarts=10**6, method=method)
+        assert time.perf_counter() - start < 2.0
+        assert not solution.converged and solution.message == ik.MSG_UNREACHABLE
+        assert 3.0 <= solution.error < 3.2  # 3 m beyond the reach of the stretched arm
+    start = time.perf_counter()
+    pose = solve_pose_ik(arm, htmtra(x=5.0), restarts=10**6, random_state=1)
+    assert time.perf_counter() - start < 2.0
+    assert not pose.converged and pose.message == ik.MSG_UNREACHABLE
+    assert pose.position_error == pytest.approx(3.0, abs=1e-3)
+
+
+def test_the_unreachable_rule():
+    from moro._ik import restarts as policy
+    from moro._ik.settings import position_settings
+    from moro._ik.solvers import Attempt
+
+    assert (policy.UNREACHABLE_WINDOW, policy.UNREACHABLE_LONG_WINDOW) == (16, 64)
+    assert (policy.UNREACHABLE_RTOL, policy.UNREACHABLE_NEAR, policy.UNREACHABLE_REPEATS) == (
+        1e-3, 1e-2, 4,
+    )  # fmt: skip
+    settings = position_settings("lm", 1e-6, (None, 1.0, 0.5, 0.0, 0.0, 5), 10**6)
+
+    def stops_after(best_errors, endings):
+        run = policy._Run(None, None, None, settings)
+        for restart, (best, ending) in enumerate(zip(best_errors, endings), start=1):
+            run.best, run.latest = Attempt(np.zeros(2), False, 1, "", best), ending
+            if run.stalled():
+                return restart
+        return None
+
+    n = 200
+    assert stops_after([3.0] * n, [3.01] * n) == 17  # the same lowest error, found again
+    assert stops_after([3.0] * n, [3.01, 9.0, 9.0, 9.0] * 50) == 17  # 4 of 16 near it
+    assert stops_after([3.0] * n, ([3.01] + [9.0] * 5) * 40) == 65  # 3 of 16: the long window
+    assert stops_after([3.0] * n, [math.inf] * n) == 65
+    creeping = [3.0 * (1 - 2e-3) ** k for k in range(n)]  # still improving: keep restarting
+    assert stops_after(creeping, creeping) is None
+    assert stops_after([0.0] * n, [0.0] * n) is None  # (a zero error has converged)
+
+
+def test_trajectories_pass_max_time_per_point(arm, monkeypatch):
+    calls = []
+
+    def fake(robot, target_position, q0=None, **options):
+        calls.append(options)
+        return IKSolution(list(q0), True, 1, 0.0, message=ik.MSG_CONVERGED)
+
+    monkeypatch.setattr(ik, "solve_position_ik", fake)
+    solve_position_trajectory(arm, [TARGET, TARGET], [0.1, 0.1], max_time=0.5)
+    assert [options["max_time"] for options in calls] == [0.5, 0.5]
+    solve_position_trajectory(arm, [TARGET], [0.1, 0.1])
+    assert "max_time" not in calls[-1]  # the default is not passed on
+    monkeypatch.undo()
+    poses = [htmtra(x=3.0)] * 2
+    failed = solve_pose_trajectory(arm, poses, [0.1, 0.2], max_time=1e-9, max_iter=10**6)
+    assert failed.failed_index == 0 and failed.solutions[0].message == ik.MSG_TIME_BUDGET
 
 
 # ---------------------------------------------------------------------- result classes (8.7)

@@ -8,10 +8,12 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import time
 from typing import Any
 
 import numpy as np
 
+from moro._ik.results import MSG_TIME_BUDGET, MSG_UNREACHABLE
 from moro._ik.settings import IKSettings
 from moro._ik.solvers import Attempt, JointBox, Kernel, Task
 from moro._model.checks import random_generator, random_state
@@ -24,6 +26,17 @@ PROBE_GUESSES = 20
 PROBES = 3
 PROBE_ITERATIONS = 5
 RESTART_DAMPING = 0.1  # restart attempts and probes of LM start at damping * RESTART_DAMPING
+# The target looks unreachable (the lowest error stalls at the distance to the workspace
+# boundary) when over the last UNREACHABLE_WINDOW restarts the lowest error dropped by less
+# than the fraction UNREACHABLE_RTOL and at least UNREACHABLE_REPEATS attempts of them ended
+# within the fraction UNREACHABLE_NEAR of it, or when it dropped by less than UNREACHABLE_RTOL
+# over the last UNREACHABLE_LONG_WINDOW restarts (Newton wanders about an unreachable target
+# instead of settling on the boundary): restarting then stops early.
+UNREACHABLE_WINDOW = 16
+UNREACHABLE_LONG_WINDOW = 64
+UNREACHABLE_RTOL = 1e-3
+UNREACHABLE_NEAR = 1e-2
+UNREACHABLE_REPEATS = 4
 
 
 class Guesses:
@@ -61,7 +74,12 @@ class _Run:
         self.settings = settings
         self.restart_settings = settings.adjusted(damping=settings.damping * RESTART_DAMPING)
         self.best: Attempt | None = None
+        self.last: Attempt | None = None  # the latest attempt that was not a polish
+        self.polishes = 0
         self.total = 0
+        self.latest = math.inf  # the error of the latest attempt, probe or polish
+        self.best_errors: list[float] = []  # the lowest error after each restart
+        self.endings: list[float] = []  # the error each restart ended at (inf: no attempt)
 
     @functools.cached_property
     def probe_settings(self) -> IKSettings:
@@ -83,10 +101,33 @@ class _Run:
         except ValueError:
             return None
         self.total += attempt.iterations
+        self.latest = attempt.error
         best = self.best
         if best is None or attempt.converged or attempt.error < best.error:
             self.best = attempt
         return attempt
+
+    def stalled(self) -> bool:
+        """Record the restart that just ran; whether the target now looks unreachable (the
+        UNREACHABLE_* rule above)."""
+        best = self.best.error
+        self.best_errors.append(best)
+        self.endings.append(self.latest)
+        self.latest = math.inf
+        n, errors, keep = len(self.best_errors), self.best_errors, 1 - UNREACHABLE_RTOL
+        if n <= UNREACHABLE_WINDOW or not best > 0:
+            return False
+        if best < errors[n - 1 - UNREACHABLE_WINDOW] * keep:
+            return False
+        if n > UNREACHABLE_LONG_WINDOW and best >= errors[n - 1 - UNREACHABLE_LONG_WINDOW] * keep:
+            return True
+        near = best * (1 + UNREACHABLE_NEAR)
+        window = self.endings[n - UNREACHABLE_WINDOW :]
+        return sum(error <= near for error in window) >= UNREACHABLE_REPEATS
+
+    def finish(self) -> None:
+        """Run the kernel to the end (no giving up) from the best attempt before stopping."""
+        self.attempt(self.kernel, self.best.q, self.restart_settings, False)
 
     def probe_seed(self, guesses: Guesses) -> np.ndarray | None:
         """Where the best of the probes ended (``None`` if a probe converged or none ran)."""
@@ -103,6 +144,26 @@ class _Run:
         return seed
 
 
+def _step(run: _Run, restart: int, polish: Kernel | None, guesses: Guesses) -> None:
+    """Restart number ``restart``: a polish where the last attempt ended, or a new attempt from
+    random guesses (restart 1: the nearest of a few; later ones: the best of the probes)."""
+    settings, last = run.settings, run.last
+    give_up = restart < settings.restarts
+    polishing = polish is not None and run.polishes < MAX_POLISHES and last is not None
+    if polishing and last.error < POLISH_BELOW:
+        run.polishes += 1
+        run.attempt(polish, last.q, run.polish_settings, give_up=False)
+        run.last = None
+        return
+    if restart == 1:
+        seed = _closest(run.task, guesses.draw_many(run.box, FIRST_RESTART_GUESSES), 1)[0]
+    else:
+        seed = run.probe_seed(guesses)
+        if seed is None or run.best.converged:
+            return
+    run.last = run.attempt(run.kernel, seed, run.restart_settings, give_up)
+
+
 def solve_with_restarts(
     kernel: Kernel,
     polish: Kernel | None,
@@ -114,39 +175,35 @@ def solve_with_restarts(
 ) -> Attempt:
     """The first attempt from ``q``, then up to ``settings.restarts`` more by this module's policy.
 
-    ``polish`` is the Newton kernel for LM and Newton solves, ``None`` for CCD. Overflow and
-    invalid operations are reported through the result's message, so NumPy's warnings are
-    silenced. ``ValueError`` only if the model is not finite at ``q``.
+    ``polish`` is the Newton kernel for LM and Newton solves, ``None`` for CCD. The solve stops
+    when ``settings.max_time`` has passed (``MSG_TIME_BUDGET``) and, after
+    ``UNREACHABLE_WINDOW`` restarts, when the target looks unreachable (:meth:`_Run.stalled`,
+    ``MSG_UNREACHABLE``), returning the best attempt. Overflow and invalid operations are
+    reported through the result's message, so NumPy's warnings are silenced. ``ValueError``
+    only if the model is not finite at ``q``.
     """
-    restarts = settings.restarts
+    if settings.max_time is not None:
+        settings = settings.adjusted(deadline=time.monotonic() + settings.max_time)
+    deadline = settings.deadline
     with np.errstate(all="ignore"):
-        first = kernel(task, q, box, settings, restarts > 0)
-        if restarts == 0 or first.converged:
+        first = kernel(task, q, box, settings, settings.restarts > 0)
+        if settings.restarts == 0 or first.converged or first.message == MSG_TIME_BUDGET:
             return first
         run = _Run(kernel, task, box, settings)
-        run.best, run.total = first, first.iterations
-        last, polishes = first, 0  # last: the latest attempt that was not a polish
-        for restart in range(1, restarts + 1):
-            give_up = restart < restarts
-            if (
-                polish is not None
-                and polishes < MAX_POLISHES
-                and last is not None
-                and last.error < POLISH_BELOW
-            ):
-                polishes += 1
-                run.attempt(polish, last.q, run.polish_settings, give_up=False)
-                last = None
-            else:
-                if restart == 1:
-                    seed = _closest(task, guesses.draw_many(box, FIRST_RESTART_GUESSES), 1)[0]
-                else:
-                    seed = run.probe_seed(guesses)
-                    if run.best.converged:
-                        break
-                    if seed is None:
-                        continue
-                last = run.attempt(kernel, seed, run.restart_settings, give_up)
+        run.best, run.total, run.last = first, first.iterations, first
+        message = None
+        for restart in range(1, settings.restarts + 1):
+            if deadline is not None and time.monotonic() >= deadline:
+                message = MSG_TIME_BUDGET
+                break
+            _step(run, restart, polish, guesses)
             if run.best.converged:
                 break
-        return dataclasses.replace(run.best, iterations=run.total)
+            if run.stalled():
+                run.finish()
+                message = None if run.best.converged else MSG_UNREACHABLE
+                break
+        best = run.best
+        if message is not None and not best.converged:
+            best = dataclasses.replace(best, message=message)
+        return dataclasses.replace(best, iterations=run.total)

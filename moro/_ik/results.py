@@ -35,6 +35,11 @@ MSG_NUMERICAL_FK = "Numerical failure: forward kinematics returned non-finite va
 MSG_NUMERICAL_JACOBIAN = "Numerical failure: the Jacobian has non-finite entries."
 MSG_NUMERICAL_UPDATE = "Numerical failure: the joint update (step or damping) is not finite."
 MSG_NUMERICAL_CCD = "Numerical failure: a CCD joint update is not finite."
+MSG_TIME_BUDGET = "Time budget ran out (max_time) before convergence: the best attempt is returned."
+MSG_UNREACHABLE = (
+    "Target appears unreachable: restarts stopped lowering the error (it stalls at the "
+    "distance to the workspace boundary), so restarting stopped early."
+)
 MSG_TRAJECTORY_CONVERGED = "Trajectory solved: every target converged."
 MSG_TRAJECTORY_FAILED = "Trajectory failed at target index {index}: {reason}"
 

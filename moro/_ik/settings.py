@@ -21,6 +21,7 @@ from moro._model.checks import choice, integer, positive_number
 from moro.errors import InvalidValueError
 
 DEFAULT_MAX_ITER = {"newton": 100, "lm": 100, "ccd": 500}  # max_iter=None
+DEFAULT_MAX_TIME = 30.0  # s, the time budget of one solve (restarts included)
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,8 @@ class IKSettings:
     ``tolerances`` is ``(tol,)`` (m) for a position solve and ``(position_tol,
     orientation_tol)`` (m, rad) for a pose solve; ``weights`` is ``None`` or ``(position_weight,
     orientation_weight)``. ``stagnation_message`` is the message constant of a stalled error.
+    ``max_time`` is the time budget of one solve in s (``None``: no limit); ``deadline`` is the
+    ``time.monotonic()`` at which the running solve stops (``None`` until a solve sets it).
     """
 
     method: str
@@ -43,10 +46,18 @@ class IKSettings:
     weights: tuple[float, float] | None
     stagnation_message: str
     restarts: int
+    max_time: float | None = DEFAULT_MAX_TIME
+    deadline: float | None = None
 
-    def adjusted(self, *, damping: float | None = None, max_iter: int | None = None) -> IKSettings:
-        """These settings with another first damping or iteration limit (restart attempts,
-        probes and polishes; ``dataclasses.replace`` costs four times as much)."""
+    def adjusted(
+        self,
+        *,
+        damping: float | None = None,
+        max_iter: int | None = None,
+        deadline: float | None = None,
+    ) -> IKSettings:
+        """These settings with another first damping, iteration limit or deadline (restart
+        attempts, probes and polishes; ``dataclasses.replace`` costs four times as much)."""
         return IKSettings(
             self.method,
             self.max_iter if max_iter is None else max_iter,
@@ -59,14 +70,19 @@ class IKSettings:
             self.weights,
             self.stagnation_message,
             self.restarts,
+            self.max_time,
+            self.deadline if deadline is None else deadline,
         )
 
 
-def position_settings(method: Any, tol: Any, loop: tuple, restarts: Any) -> IKSettings:
+def position_settings(
+    method: Any, tol: Any, loop: tuple, restarts: Any, max_time: Any = DEFAULT_MAX_TIME
+) -> IKSettings:
     """The options of ``solve_position_ik`` checked into settings.
 
     ``loop`` is ``(max_iter, damping, damping_scale, step_tol, error_change_tol,
-    stagnation_iterations)``, the options of the iteration loop every solve shares.
+    stagnation_iterations)``, the options of the iteration loop every solve shares;
+    ``max_time`` is the time budget in s (``None``: no limit).
 
     Raises
     ------
@@ -81,16 +97,23 @@ def position_settings(method: Any, tol: Any, loop: tuple, restarts: Any) -> IKSe
         weights=None,
         stagnation_message=MSG_STAGNATED_ERROR,
         restarts=_count(restarts, "restarts", 0),
+        max_time=_time_budget(max_time),
     )
 
 
 def pose_settings(
-    method: Any, weights: tuple, tolerances: tuple, loop: tuple, restarts: Any
+    method: Any,
+    weights: tuple,
+    tolerances: tuple,
+    loop: tuple,
+    restarts: Any,
+    max_time: Any = DEFAULT_MAX_TIME,
 ) -> IKSettings:
     """The options of ``solve_pose_ik`` checked into settings.
 
     ``weights`` is ``(position_weight, orientation_weight)``, ``tolerances`` is
-    ``(position_tol, orientation_tol)``, ``loop`` as for :func:`position_settings`.
+    ``(position_tol, orientation_tol)``, ``loop`` and ``max_time`` as for
+    :func:`position_settings`.
 
     Raises
     ------
@@ -112,6 +135,7 @@ def pose_settings(
         ),
         stagnation_message=MSG_STAGNATED_POSE_ERROR,
         restarts=_count(restarts, "restarts", 0),
+        max_time=_time_budget(max_time),
     )
 
 
@@ -139,6 +163,11 @@ def _loop_options(
 
 def _positive(value: Any, name: str, allow_zero: bool = False) -> float:
     return positive_number(value, name, allow_zero=allow_zero, wrong_type=InvalidValueError)
+
+
+def _time_budget(value: Any) -> float | None:
+    """``max_time``: ``None`` (no limit) or a finite number of seconds ``> 0``."""
+    return None if value is None else _positive(value, "max_time")
 
 
 def _count(value: Any, name: str, minimum: int) -> int:

@@ -10,6 +10,7 @@ non-finite evaluation at the initial guess.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -24,6 +25,7 @@ from moro._ik.results import (
     MSG_NUMERICAL_JACOBIAN,
     MSG_NUMERICAL_UPDATE,
     MSG_STAGNATED_STEP,
+    MSG_TIME_BUDGET,
 )
 from moro._ik.settings import IKSettings
 from moro._model.checks import is_finite
@@ -139,13 +141,16 @@ GIVE_UP_ITERATIONS = 40
 
 
 class _StopRules:
-    """Stagnation counters and the iteration limit, checked after each completed iteration.
+    """Stagnation counters, the iteration limit and the deadline, checked after each completed
+    iteration.
 
     With ``give_up`` (an attempt that a restart follows) the attempt also stops, as stagnated,
-    by the GIVE_UP_* rule above (``best_error`` is the lowest error so far).
+    by the GIVE_UP_* rule above (``best_error`` is the lowest error so far). Past
+    ``settings.deadline`` (``time.monotonic()``) it stops with ``MSG_TIME_BUDGET``.
     """
 
     __slots__ = (
+        "deadline",
         "error_change_tol",
         "errors",
         "give_up",
@@ -166,6 +171,7 @@ class _StopRules:
             settings.max_iter,
         )
         self.stagnated = settings.stagnation_message
+        self.deadline = settings.deadline
         self.steps = self.errors = 0
         self.history = [start_error] if give_up else None
 
@@ -187,6 +193,8 @@ class _StopRules:
             return self.stagnated
         if iterations >= self.max_iter:
             return MSG_MAX_ITER
+        if self.deadline is not None and time.monotonic() >= self.deadline:
+            return MSG_TIME_BUDGET
         history = self.history
         if history is not None:
             history.append(best_error)
@@ -198,8 +206,16 @@ class _StopRules:
         return None
 
 
-def _initial(task: Task, q: np.ndarray, needs_jacobian: bool = True) -> tuple:
-    """Residual, error, convergence and Jacobian at the initial guess.
+def _jacobian_matrix(task: Task, dof: int) -> Callable[[], np.ndarray]:
+    """``task.jacobian`` as a ``(rows, dof)`` matrix, for one joint too (the engine may give the
+    single column of a 1-joint robot as a vector: hostile-inputs A1)."""
+    if dof > 1:
+        return task.jacobian
+    return lambda: np.reshape(task.jacobian(), (-1, 1))
+
+
+def _initial(task: Task, q: np.ndarray, jacobian: Callable[[], np.ndarray] | None) -> tuple:
+    """Residual, error, convergence and Jacobian (``jacobian()``, when given) at the initial guess.
 
     Raises :class:`~moro.errors.InvalidValueError` when they are not finite there.
     """
@@ -207,9 +223,9 @@ def _initial(task: Task, q: np.ndarray, needs_jacobian: bool = True) -> tuple:
     if not math.isfinite(error):
         message = f"the forward kinematics at the initial guess q0 = {q.tolist()} is not finite"
         raise InvalidValueError("q0", q.tolist(), "a guess with finite kinematics", message)
-    if converged or not needs_jacobian:
+    if converged or jacobian is None:
         return r, error, converged, None
-    J = task.jacobian()
+    J = jacobian()
     if not is_finite(J):
         message = f"the Jacobian at the initial guess q0 = {q.tolist()} is not finite"
         raise InvalidValueError("q0", q.tolist(), "a guess with a finite Jacobian", message)
@@ -255,11 +271,12 @@ def levenberg_marquardt(
     still an iteration) divides it. ``give_up``: see :class:`_StopRules`.
     """
     dposv = _lapack()[0]
-    r, error, converged, J = _initial(task, q)
+    jacobian = _jacobian_matrix(task, q.size)
+    r, error, converged, J = _initial(task, q, jacobian)
     if converged:
         return Attempt(q, True, 0, MSG_CONVERGED, error)
     rules = _StopRules(settings, True, give_up, error)
-    check, evaluate, jacobian, project = rules.check, task.evaluate, task.jacobian, box.project
+    check, evaluate, project = rules.check, task.evaluate, box.project
     identity = box.identity
     JtJ, g = J.T.dot(J), J.T.dot(r)
     if not g.dot(g) < _INF:  # NaN or inf in J always reaches g
@@ -312,7 +329,8 @@ def newton(
     Every step is taken. ``give_up``: see :class:`_StopRules`.
     """
     dgesv = _lapack()[1]
-    r, error, converged, J = _initial(task, q)
+    jacobian = _jacobian_matrix(task, q.size)
+    r, error, converged, J = _initial(task, q, jacobian)
     best_error = error
     if converged:
         return Attempt(q, True, 0, MSG_CONVERGED, error)
@@ -338,7 +356,7 @@ def newton(
         q, r, error = q_next, r_next, error_next
         if converged:
             return Attempt(q, True, iterations, MSG_CONVERGED, error)
-        J = task.jacobian()
+        J = jacobian()
         if not np.isfinite(J).all():
             return Attempt(q, False, iterations, MSG_NUMERICAL_JACOBIAN, error)
         best_error = min(best_error, error)
@@ -373,7 +391,7 @@ def cyclic_coordinate_descent(
     ``give_up``: see :class:`_StopRules`.
     """
     target = task.target
-    _, error, converged, _ = _initial(task, q, needs_jacobian=False)
+    _, error, converged, _ = _initial(task, q, None)
     best_error = error
     if converged:
         return Attempt(q, True, 0, MSG_CONVERGED, error)
