@@ -26,13 +26,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from threading import get_ident
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from moro._model import checks
-from moro._model.checks import chain_frame, is_finite_vector, is_plain_state
+from moro._model.checks import (
+    chain_frame,
+    is_finite_vector,
+    is_plain_finite_vector,
+    is_plain_state,
+)
 from moro._numeric.batch_kinematics import CHUNK_ROWS as BATCH_CHUNK_ROWS
 from moro._numeric.batch_kinematics import BatchKinematics
 from moro.chain import PRISMATIC, Chain
@@ -124,7 +130,7 @@ class NumericRobot:
         self.joint_limits.setflags(write=False)
         self._shape, self._square = (self.dof,), (self.dof, self.dof)
         # the calling thread's hot-call closures (a threading.local), for the per-call fast paths
-        self._calls = engine.calls
+        self._owner_thread, self._owner_calls = engine.owner_thread, engine.owner_calls
         # revolute joints only: poses and Jacobians are bounded, no overflow check needed
         self._bounded = _bounded_kinematics(chain)
 
@@ -183,8 +189,9 @@ class NumericRobot:
         InvalidTypeError
             For a state that is not an array of real numbers, or a frame of the wrong kind.
         """
-        if frame is None and is_plain_state(self._shape, q) and is_finite_vector(q):
-            T = self._calls.tool_pose(q)
+        if frame is None and is_plain_finite_vector(q, self._shape):
+            calls = self._owner_calls if get_ident() == self._owner_thread else self.engine.calls
+            T = calls.tool_pose(q)
             if self._bounded:
                 return T
             return _finite(T, "fk", "q")
@@ -240,8 +247,9 @@ class NumericRobot:
         InvalidValueError, InvalidTypeError
             For a bad state or frame (see :meth:`fk`).
         """
-        if frame is None and is_plain_state(self._shape, q) and is_finite_vector(q):
-            J = self._calls.tool_jacobian(q)
+        if frame is None and is_plain_finite_vector(q, self._shape):
+            calls = self._owner_calls if get_ident() == self._owner_thread else self.engine.calls
+            J = calls.tool_jacobian(q)
             if self._bounded:
                 return J
             return _finite(J, "jacobian", "q")
@@ -298,14 +306,15 @@ class NumericRobot:
         if self._dynamics_ready and is_plain_state(self._shape, q, qd, qdd):
             # A NaN or inf anywhere in the inputs reaches every torque it touches (0 * nan is
             # nan), so a finite result means finite inputs; otherwise the full check reports it.
-            tau = self._calls.rnea(q, qd, qdd)
+            calls = self._owner_calls if get_ident() == self._owner_thread else self.engine.calls
+            tau = calls.rnea_in_data(q, qd, qdd).copy()
             if is_finite_vector(tau):
                 return tau
         self._require_dynamics("inertials", "gravity")
         q, qd, qdd = checks.states(self.dof, q=q, qd=qd, qdd=qdd)
         if q.ndim == 2 and q.shape[0] >= PARALLEL_RNEA_BATCH:
             return _finite(self.engine.rnea_in_parallel(q, qd, qdd), "rnea", "q, qd, qdd")
-        return self._per_configuration(self._calls.rnea, "rnea", self._shape, q, qd, qdd)
+        return self._per_configuration(self.engine.calls.rnea, "rnea", self._shape, q, qd, qdd)
 
     def aba(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> np.ndarray:
         """Forward dynamics ``qdd = M(q)^-1 (tau - C qd - g)``: ``(dof,)`` or ``(N, dof)``.
@@ -326,12 +335,13 @@ class NumericRobot:
             As :meth:`rnea`.
         """
         if self._dynamics_ready and is_plain_state(self._shape, q, qd, tau):
-            qdd = self._calls.aba(q, qd, tau)
+            calls = self._owner_calls if get_ident() == self._owner_thread else self.engine.calls
+            qdd = calls.aba_in_data(q, qd, tau).copy()
             if is_finite_vector(qdd):
                 return qdd
         self._require_dynamics("inertials", "gravity")
         q, qd, tau = checks.states(self.dof, q=q, qd=qd, tau=tau)
-        return self._per_configuration(self._calls.aba, "aba", self._shape, q, qd, tau)
+        return self._per_configuration(self.engine.calls.aba, "aba", self._shape, q, qd, tau)
 
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """Joint-space inertia matrix ``M(q)``, symmetric: ``(dof, dof)`` or ``(N, dof, dof)``.

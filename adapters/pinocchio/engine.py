@@ -9,6 +9,7 @@ views of Pinocchio's ``data``. A Pinocchio exception becomes :class:`~moro.error
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 
@@ -31,14 +32,12 @@ from .pose_error import PoseErrorKernel
 CHUNK_ROWS = 8192  # rows per rneaInParallel call: a working set independent of the batch
 
 
-class ThreadCalls(threading.local):
+class ThreadCalls:
     """One thread's Pinocchio ``data`` and the hot-call closures over it.
 
-    An instance of this ``threading.local`` has its own attributes in every thread: the first
-    access from a thread runs ``__init__`` there (a fresh ``model.createData()``, some
-    microseconds), and a thread's data goes with the thread. ``tool_pose``, ``tool_position``,
-    ``tool_jacobian``, ``rnea``, ``aba`` and the per-frame ``poses``/``jacobians`` are the
-    functions of :mod:`moro.adapters.pinocchio.calls` bound to this thread's ``data``.
+    ``tool_pose``, ``tool_position``, ``tool_jacobian``, ``rnea``, ``aba`` and the per-frame
+    ``poses``/``jacobians`` are the functions of :mod:`moro.adapters.pinocchio.calls` bound to
+    this ``data``; a :class:`PinocchioEngine` gives every thread its own instance.
     """
 
     def __init__(self, model: pin.Model, frame_ids: dict[str, int], tool_id: int, dof: int):
@@ -51,6 +50,10 @@ class ThreadCalls(threading.local):
         self.tool_position = position_function(model, data, tool_id)
         self.rnea = rnea_function(model, data)
         self.aba = aba_function(model, data)
+        # C-level partials for the checked single-configuration paths (no Python frame): they
+        # return Pinocchio's own data.tau / data.ddq, which the next call overwrites: copy them.
+        self.rnea_in_data = functools.partial(pin.rnea, model, data)
+        self.aba_in_data = functools.partial(pin.aba, model, data)
 
 
 class PinocchioEngine:
@@ -72,7 +75,24 @@ class PinocchioEngine:
         self._pool = None
         self._pool_lock = threading.Lock()
         self._forward, self._placement = pin.forwardKinematics, pin.updateFramePlacement
-        self.calls = ThreadCalls(self.model, self.frame_ids, self.tool_id, self.dof)
+        # The thread that builds the engine calls through owner_calls (one integer comparison);
+        # every other thread gets its own ThreadCalls on its first call, kept in a thread-local.
+        self.owner_thread = threading.get_ident()
+        self.owner_calls = self._new_calls()
+        self._per_thread = threading.local()
+
+    def _new_calls(self) -> ThreadCalls:
+        return ThreadCalls(self.model, self.frame_ids, self.tool_id, self.dof)
+
+    @property
+    def calls(self) -> ThreadCalls:
+        """The calling thread's :class:`ThreadCalls` (made on the thread's first call)."""
+        if threading.get_ident() == self.owner_thread:
+            return self.owner_calls
+        calls = getattr(self._per_thread, "calls", None)
+        if calls is None:
+            calls = self._per_thread.calls = self._new_calls()
+        return calls
 
     @property
     def data(self) -> pin.Data:

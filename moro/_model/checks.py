@@ -38,6 +38,7 @@ from moro.errors import (
 
 T = TypeVar("T")
 FLOAT64 = np.dtype(np.float64)
+_isfinite = math.isfinite  # bound once: the hot paths call it
 SE3_TOLERANCE = 1e-9  # orthonormality and last-row tolerance of a numeric pose (se3_array)
 _NOT_NUMBERS = (bool, np.bool_, str, bytes)
 
@@ -408,6 +409,18 @@ def is_finite(array: np.ndarray) -> bool:
     elif math.isfinite(array.sum()):
         return True
     return bool(np.isfinite(array).all())
+
+
+def is_plain_finite_vector(array: Any, shape: tuple[int]) -> bool:
+    """True when ``array`` is a float64 ndarray of ``shape`` holding no NaN or inf: the
+    single-configuration hot paths' test, in one call (a float sum; one that overflows reports
+    False, and callers then run the exact check, :func:`state`)."""
+    return (
+        type(array) is np.ndarray
+        and array.shape == shape
+        and array.dtype is FLOAT64
+        and _isfinite(sum(array.tolist()))
+    )
 
 
 def is_plain_state(shape: tuple[int, ...], *arrays: Any) -> bool:
