@@ -184,10 +184,21 @@ def test_numeric_robot_single_batch_and_empty_batch(case):
         np.testing.assert_allclose(batch, single, atol=1e-10, err_msg=name)
         empty = call(*(np.empty((0, n)) for _ in args))
         assert empty.shape == (0, *shape), name
+        one_row = call(*(a[:1] for a in args))
+        assert one_row.shape == (1, *shape), name
+        strided = call(*(np.asfortranarray(np.repeat(a, 2, axis=0))[::2] for a in args))
+        np.testing.assert_allclose(strided, batch, atol=1e-12, err_msg=name)
+        listed = call(*(a[0].tolist() for a in args))
+        np.testing.assert_allclose(listed, batch[0], atol=1e-12, err_msg=name)
     # frame= of fk: every frame, and the tool frame by default
     frames = numeric.frames(Q[0])
-    for i in range(n + 1):
-        np.testing.assert_allclose(numeric.fk(Q[0], frame=i), frames[i], atol=1e-12)
+    for i, name in enumerate(numeric.frame_names):
+        frame = i if i <= n else name  # {0}..{n} by index, the tool by name
+        np.testing.assert_allclose(numeric.fk(Q[0], frame=frame), frames[i], atol=1e-12)
+        assert numeric.fk(np.empty((0, n)), frame=frame).shape == (0, 4, 4)
+        assert numeric.jacobian(np.empty((0, n)), frame=frame).shape == (0, 6, n)
+        assert numeric.jacobian(Q, frame=frame).shape == (3, 6, n)
+    np.testing.assert_allclose(numeric.fk(Q[0]), frames[-1], atol=1e-12)
     # identities of the dynamics on this robot
     M = numeric.mass_matrix(Q[0])
     np.testing.assert_allclose(M, M.T, atol=1e-12)
@@ -336,6 +347,18 @@ def test_inverse_forward_dynamics_and_short_simulation(case):
     assert result.q.shape == result.qd.shape == result.qdd.shape == (6, n)
     assert _finite(result.q, result.qd, result.qdd)
     np.testing.assert_allclose(result.q[0], q, atol=1e-12)
+    # a PD controller about q, on the numeric robot, and a constant torque
+    numeric = robot.numeric()
+    gains = numeric.mass_matrix(q).diagonal()
+
+    def controller(t, q_now, qd_now):
+        return numeric.gravity(q_now) - 20 * gains * (q_now - q) - 5 * gains * qd_now
+
+    for torque in (controller, tau):
+        result = simulate(numeric, (0.0, 0.05), q, qd, tau=torque)
+        assert result.success, result.message
+        assert result.q.shape[1] == n and _finite(result.q, result.qd, result.qdd)
+        np.testing.assert_allclose(result.t[[0, -1]], [0.0, 0.05], atol=1e-12)
 
 
 # --------------------------------------------------------------------------- workspace
@@ -435,6 +458,10 @@ def test_visualization_scene_matplotlib_and_threejs(case):
     )
     assert len(scene.joints) == count
     assert math.isfinite(scene.dimension) and scene.dimension >= 1.0
+    by_symbol = evaluate_robot(robot, dict(zip(robot.qs, q.tolist())))
+    np.testing.assert_allclose(
+        [f.T for f in by_symbol.frames], [f.T for f in scene.frames], atol=1e-12
+    )
     fig, ax = MatplotlibBackend.render(scene)
     assert len(ax.lines) == 1
     plt.close(fig)
@@ -442,10 +469,11 @@ def test_visualization_scene_matplotlib_and_threejs(case):
     plt.close(fig)
     page = ThreeJSBackend.render(scene)
     assert "<script" in page.data
-    path = joint_trajectory(q, _q(robot, rng), np.linspace(0, 1, 4)).q
+    trajectory = joint_trajectory(q, _q(robot, rng), np.linspace(0, 1, 4))
     style = VisualizationStyle(show_trajectory=True)
-    animation = RobotVisualizer(robot).animate(list(path), style=style)
-    animation._draw_next_frame(3, blit=False)
-    plt.close("all")
-    page = RobotVisualizer(robot).animate(list(path), backend="threejs")
+    for source in (trajectory, list(trajectory.q)):
+        animation = RobotVisualizer(robot).animate(source, style=style)
+        animation._draw_next_frame(3, blit=False)
+        plt.close("all")
+    page = RobotVisualizer(robot).animate(trajectory.q, backend="threejs")
     assert "<script" in page.data
