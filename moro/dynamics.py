@@ -8,11 +8,14 @@ forward dynamics. Joint positions are in rad (revolute) or m (prismatic), torque
 time in s. State vectors hold exactly ``dof`` values; histories are time-major ``(N, dof)``.
 
 Beyond the compatible API (not in ``__all__``): :func:`inverse_dynamics_batch` evaluates the
-torques along a whole ``(N, dof)`` trajectory in one call.
+torques along a whole ``(N, dof)`` trajectory in one call; :func:`simulate` bounds its number
+of solver steps (``max_steps``) and stops, not raising, when the computation overflows.
 """
 
 from __future__ import annotations
 
+import inspect
+import math
 import weakref
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -24,6 +27,7 @@ from sympy.core.function import AppliedUndef
 from moro._display.time_series import TimeSampled
 from moro._model import checks
 from moro._model.checks import (
+    integer,
     positive_number,
     real_array,
     real_number,
@@ -32,10 +36,14 @@ from moro._model.checks import (
 from moro._numeric.resolver import numeric_robot
 from moro.abc import t as TIME
 from moro.core import Robot
-from moro.errors import InvalidValueError
+from moro.errors import InvalidTypeError, InvalidValueError
 
 # ends the message of a state of the wrong shape
 BATCH_HINT = " (use inverse_dynamics_batch for (N, dof) trajectories)"
+# the method names of scipy.integrate.solve_ivp
+SCIPY_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+DEFAULT_MAX_STEPS = 1_000_000  # solver steps of one simulate call
+TAU_SIGNATURE = "tau(t, q, qd)"
 
 if TYPE_CHECKING:
     from moro.numeric import NumericRobot
@@ -71,16 +79,40 @@ def _dynamics_model(robot, parameters):
     return numeric_robot(robot, parameters)
 
 
+def _check_torque_signature(tau: Callable, dof: int) -> None:
+    """Refuse a callable ``tau`` that cannot be called as ``tau(t, q, qd)`` (its signature is
+    bound to sample arguments once; a signature that cannot be read is not checked)."""
+    try:
+        signature = inspect.signature(tau)
+    except (TypeError, ValueError):  # a builtin or an extension object: called as it is
+        return
+    try:
+        signature.bind(0.0, np.zeros(dof), np.zeros(dof))
+    except TypeError as error:
+        raise InvalidTypeError(
+            "tau",
+            tau,
+            f"a callable {TAU_SIGNATURE}",
+            f"tau must be a callable {TAU_SIGNATURE} taking the time (s), the joint positions "
+            f"and the joint velocities; {getattr(tau, '__name__', 'it')}{signature} cannot "
+            f"take these three arguments ({error})",
+        ) from None
+
+
 def _torque_source(tau, dof: int) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
-    """``tau(t, q, qd)`` from ``None`` (zero), a constant vector or a callable giving dof values."""
+    """``tau(t, q, qd)`` from ``None`` (zero), a constant vector or a callable giving dof values.
+
+    A callable gets its own copies of ``q`` and ``qd``: changing them changes nothing else.
+    """
     if tau is None:
         zero = np.zeros(dof)
         return lambda t, q, qd: zero
     if callable(tau):
+        _check_torque_signature(tau, dof)
 
         def controller(t, q, qd):
             return checks.joint_vector(
-                tau(t, q, qd), "tau (returned by the callable)", dof, BATCH_HINT
+                tau(t, q.copy(), qd.copy()), "tau (returned by the callable)", dof, BATCH_HINT
             )
 
         return controller
@@ -391,9 +423,28 @@ def _sample_times(t_eval, t0: float, tf: float) -> np.ndarray | None:
 
 
 def _check_method_name(method: Any) -> None:
-    """The name of a SciPy ``solve_ivp`` method: a non-empty string (SciPy checks the rest)."""
-    message = f"method must be the non-empty name of a SciPy solve_ivp method, got {method!r}"
+    """The name of a SciPy ``solve_ivp`` method, one of :data:`SCIPY_METHODS`."""
+    names = ", ".join(repr(name) for name in SCIPY_METHODS)
+    message = f"method must be the name of a SciPy solve_ivp method ({names}), got {method!r}"
     checks.text(method, "method", wrong_type=InvalidValueError, message=message)
+    if method not in SCIPY_METHODS:
+        raise InvalidValueError("method", method, f"one of {names}", message)
+
+
+def _step_budget(max_steps: Any, max_step: float | None, t0: float, tf: float) -> int:
+    """``max_steps`` checked (an int >= 1); refused up front when ``max_step`` alone needs more
+    steps than that over ``[t0, tf]``."""
+    budget = integer(max_steps, "max_steps", minimum=1)
+    if max_step is not None and (tf - t0) / max_step > budget:
+        steps = (tf - t0) / max_step
+        raise InvalidValueError(
+            "max_step",
+            max_step,
+            f"a max_step >= (tf - t0) / max_steps = {(tf - t0) / budget:g}",
+            f"max_step={max_step!r} over t_span ({t0}, {tf}) needs at least {steps:.3g} solver "
+            f"steps, more than max_steps={budget}: raise max_step or max_steps",
+        )
+    return budget
 
 
 def _solver_options(rtol, atol, max_step, dof: int) -> dict:
@@ -415,29 +466,84 @@ def _solver_options(rtol, atol, max_step, dof: int) -> dict:
     return options
 
 
+class _Overflow(Exception):
+    """The state or the accelerations stopped being finite at time ``t`` (inside ``_integrate``)."""
+
+    def __init__(self, t: float) -> None:
+        super().__init__(t)
+        self.t = float(t)
+
+
+class _StepCounter:
+    """A terminal ``solve_ivp`` event counting the solver's accepted steps: SciPy evaluates it
+    once per step at a new, later time (and inside the last step when it locates a root).
+
+    It stays positive until the step count passes ``budget``, then is ``t_stop - t``, zero at
+    the end of that step, where the integration stops. It keeps the accepted ``(t, y)`` too.
+    """
+
+    terminal = True
+
+    def __init__(self, t0: float, y0: np.ndarray, budget: int) -> None:
+        self.budget, self.steps, self.latest, self.t_stop = budget, 0, t0, math.inf
+        self.history = [(t0, y0)]
+
+    def __call__(self, t: float, y: np.ndarray) -> float:
+        if t > self.latest:  # an accepted step
+            self.latest, self.steps = t, self.steps + 1
+            self.history.append((t, y.copy()))
+            if self.steps > self.budget and self.t_stop == math.inf:
+                self.t_stop = t
+        return 1.0 if self.t_stop == math.inf else self.t_stop - t
+
+
 def _integrate(numeric, torque, t0: float, tf: float, y0: np.ndarray, method, times, options):
-    """``(t, y, result)`` of ``solve_ivp`` on ``[q, qd]``; ``y`` is ``(N, 2*dof)``, at least the
-    initial state (SciPy gives empty lists when no ``t_eval`` time was reached)."""
+    """``(t, y, success, message)`` of ``solve_ivp`` on ``[q, qd]``, at most ``max_steps``
+    steps (``options``); ``y`` is ``(N, 2*dof)``, at least the initial state (SciPy gives empty
+    lists when no ``t_eval`` time was reached). On an overflow the accepted steps so far."""
     from scipy.integrate import solve_ivp
 
-    dof = numeric.dof
+    dof, options = numeric.dof, dict(options)
+    counter = _StepCounter(t0, y0, options.pop("max_steps"))
 
     def rhs(t, y):
         q, qd = y[:dof].copy(), y[dof:].copy()
-        return np.concatenate((qd, _forward(numeric, q, qd, torque(t, q, qd))))
+        tau = torque(t, q, qd)  # a copy of its own: q, qd stay the solver's
+        try:
+            return np.concatenate((qd, _forward(numeric, q, qd, tau)))
+        except InvalidValueError:  # q or qd of a trial stage not finite, or ABA overflowed
+            raise _Overflow(t) from None
 
-    result = solve_ivp(rhs, (t0, tf), y0, method=method, t_eval=times, **options)
+    try:
+        result = solve_ivp(
+            rhs, (t0, tf), y0, method=method, t_eval=times, events=counter, **options
+        )
+    except _Overflow as overflow:
+        t, y = zip(*counter.history)
+        message = (
+            f"the computation overflowed at t = {overflow.t} s: the state or the joint "
+            f"accelerations are not finite (the history holds the solver steps before it)"
+        )
+        return np.array(t), np.array(y), False, message
+    success, message = bool(result.success), str(result.message)
+    if result.status == 1:  # the step counter stopped it
+        success = False
+        message = (
+            f"stopped after max_steps = {counter.budget} solver steps, at t = {counter.t_stop}"
+        )
     if len(result.t):
-        return np.asarray(result.t, dtype=float), np.asarray(result.y, dtype=float).T, result
-    return np.array([t0]), y0[None, :], result
+        return (
+            np.asarray(result.t, dtype=float),
+            np.asarray(result.y, dtype=float).T,
+            success,
+            message,
+        )
+    return np.array([t0]), y0[None, :], success, message
 
 
 def _accelerations(numeric, torque, t: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     """``(N, dof)`` model accelerations at the samples (a controller gets fresh copies)."""
-    qdd = [
-        _forward(numeric, q[k], qd[k], torque(float(t[k]), q[k].copy(), qd[k].copy()))
-        for k in range(t.size)
-    ]
+    qdd = [_forward(numeric, q[k], qd[k], torque(float(t[k]), q[k], qd[k])) for k in range(t.size)]
     return np.array(qdd).reshape(t.size, numeric.dof)
 
 
@@ -454,12 +560,16 @@ def simulate(
     rtol: float | None = None,
     atol: float | np.ndarray | None = None,
     max_step: float | None = None,
+    max_steps: int = DEFAULT_MAX_STEPS,
 ) -> DynamicsSolution:
     """Integrate ``M qdd + C qd + G = tau`` from ``(q0, qd0)`` over ``t_span = (t0, tf)`` (s).
 
     ``scipy.integrate.solve_ivp`` on ``[q, qd]`` (``rtol``, ``atol``, ``max_step`` only when
     given); joint limits are not enforced; ``qdd`` is the model's acceleration at every sample. A
-    failed integration returns ``success=False`` and the history so far (at least the start).
+    failed integration returns ``success=False`` and the history so far (at least the start):
+    also when the solver has taken ``max_steps`` steps, or when the computation overflowed
+    (then the history is the solver's steps before it). A callable ``tau`` gets copies of
+    ``q`` and ``qd``.
 
     Parameters
     ----------
@@ -473,7 +583,11 @@ def simulate(
     t_eval : array_like, optional
         Strictly increasing sample times inside ``t_span``.
     method, rtol, atol, max_step
-        The ``solve_ivp`` method and settings (each ``> 0``; ``atol`` may be ``2*dof`` values).
+        The ``solve_ivp`` method (one of :data:`SCIPY_METHODS`) and settings (each ``> 0``;
+        ``atol`` may be ``2*dof`` values).
+    max_steps : int
+        The most solver steps (default 1,000,000); a ``max_step`` that needs more over
+        ``t_span`` is refused up front.
 
     Returns
     -------
@@ -484,7 +598,11 @@ def simulate(
     numpy.linalg.LinAlgError
         When ``M(q0)`` is singular.
     ValueError
-        For a bad state, time span, sample times, method or setting.
+        For a bad state, time span, sample times, method or setting, or when the dynamics at
+        the initial state overflow.
+    TypeError
+        For a ``tau`` that cannot be called as ``tau(t, q, qd)`` or a ``max_steps`` that is
+        not an int.
     """
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
@@ -495,9 +613,24 @@ def simulate(
     times = _sample_times(t_eval, t0, tf)
     _check_method_name(method)
     options = _solver_options(rtol, atol, max_step, dof)
-    _forward(numeric, q0, qd0, np.zeros(dof))  # unset dynamics or a singular M fail first
+    options["max_steps"] = _step_budget(max_steps, options.get("max_step"), t0, tf)
+    _initial_dynamics(numeric, q0, qd0)
     y0 = np.concatenate((q0, qd0))
-    t, y, result = _integrate(numeric, torque, t0, tf, y0, method, times, options)
+    t, y, success, message = _integrate(numeric, torque, t0, tf, y0, method, times, options)
     q, qd = y[:, :dof].copy(), y[:, dof:].copy()
     qdd = _accelerations(numeric, torque, t, q, qd)
-    return DynamicsSolution(t, q, qd, qdd, bool(result.success), str(result.message), method)
+    return DynamicsSolution(t, q, qd, qdd, success, message, method)
+
+
+def _initial_dynamics(numeric, q0: np.ndarray, qd0: np.ndarray) -> None:
+    """Unset dynamics, a singular ``M(q0)`` or an overflow at the initial state fail first."""
+    try:
+        _forward(numeric, q0, qd0, np.zeros(numeric.dof))
+    except InvalidValueError as error:
+        raise InvalidValueError(
+            "q0, qd0",
+            [q0.tolist(), qd0.tolist()],
+            "an initial state whose dynamics are finite",
+            f"the computation overflowed at the initial state q0 = {q0.tolist()}, qd0 = "
+            f"{qd0.tolist()}: the joint accelerations are not finite ({error})",
+        ) from error

@@ -699,3 +699,117 @@ def test_argument_errors_are_moro_errors_naming_the_argument():
     with pytest.raises(InvalidTypeError) as error:
         state_derivative(robot, "0", np.zeros(6))
     assert error.value.argument == "t"
+
+
+# --------------------------------------------------------------------------- budgets and hostile inputs
+
+
+def test_a_wrong_tau_signature_is_named():
+    """Hostile inputs: ``tau=lambda t: 0`` failed with "takes 1 positional argument but 3 were
+    given" from deep inside the integration."""
+    from moro.errors import InvalidTypeError
+
+    robot = R3.robot()
+    for tau in (lambda t: 0, lambda t, q: 0, lambda t, q, qd, extra: 0):
+        with pytest.raises(InvalidTypeError, match=r"tau\(t, q, qd\)") as error:
+            simulate(robot, (0, 1), [0, 0, 0], tau=tau)
+        assert error.value.argument == "tau" and "three arguments" in str(error.value)
+        with pytest.raises(InvalidTypeError, match=r"tau\(t, q, qd\)"):
+            state_derivative(robot, 0.0, np.zeros(6), tau)
+    flexible = simulate(robot, (0, 0.1), [0, 0, 0], tau=lambda *args, **kwargs: [0, 0, 0])
+    assert flexible.success
+    assert simulate(slider(), (0, 0.1), [0.0], tau=max).success  # no signature: called as it is
+
+
+def test_tau_gets_copies_of_q_and_qd():
+    """Hostile inputs: a ``tau`` that changed its ``q``/``qd`` arguments in place changed the
+    integration."""
+    robot = R3.robot()
+    q0, qd0 = [0.1, 0.2, 0.3], [0.0, 0.5, 0.0]
+
+    def controller(t, q, qd):
+        return np.array([np.sin(3 * t), -2.0 * qd[1], 1.0 - q[2]])
+
+    def vandal(t, q, qd):
+        tau = controller(t, q, qd)
+        q[:], qd[:] = 1e3, -1e3  # changes its own copies only
+        return tau
+
+    options = {"t_eval": np.linspace(0, 0.5, 6), "method": "DOP853"}
+    expected = simulate(robot, (0, 0.5), q0, qd0, tau=controller, **options)
+    changed = simulate(robot, (0, 0.5), q0, qd0, tau=vandal, **options)
+    for name in ("t", "q", "qd", "qdd"):
+        np.testing.assert_array_equal(getattr(changed, name), getattr(expected, name))
+    state = np.array(q0 + qd0)
+    np.testing.assert_array_equal(
+        state_derivative(robot, 0.2, state, vandal), state_derivative(robot, 0.2, state, controller)
+    )
+    assert state.tolist() == q0 + qd0
+
+
+def test_an_unknown_method_lists_scipys_names():
+    robot = R3.robot()
+    with pytest.raises(ValueError) as error:
+        simulate(robot, (0, 1), [0, 0, 0], method="Euler")
+    message = str(error.value)
+    assert error.value.argument == "method" and "'Euler'" in message
+    assert all(f"'{name}'" in message for name in dynamics.SCIPY_METHODS)
+    assert "<class" not in message  # not SciPy's dict of classes
+    assert set(dynamics.SCIPY_METHODS) == set(scipy.integrate._ivp.ivp.METHODS)
+    for method in dynamics.SCIPY_METHODS:
+        assert simulate(robot, (0, 0.05), [0, 0, 0], method=method).success
+
+
+def test_an_overflowing_initial_state_says_so():
+    """Hostile inputs: ``[1e200, 0], [1e200, 0]`` said "q must be finite, got [nan, nan]"."""
+    from moro.errors import InvalidValueError
+
+    robot = RP.robot()
+    with pytest.raises(InvalidValueError, match="overflowed") as error:
+        simulate(robot, (0, 1), [1e200, 0], [1e200, 0])
+    assert "q0" in error.value.argument and "must be finite" not in str(error.value)
+
+
+def test_an_overflow_while_integrating_stops_it():
+    robot = slider(0.1)
+
+    def kick(t, q, qd):  # qdd = 1e308 / 0.1 overflows once t > 0.5
+        return [1e308 if t > 0.5 else 0.0]
+
+    sol = simulate(robot, (0, 1), [0.0], tau=kick)
+    assert sol.success is False and "overflowed" in sol.message
+    assert 0 < sol.t[-1] <= 0.5 + 1e-9 and sol.samples >= 2
+    assert np.isfinite(sol.q).all() and np.isfinite(sol.qdd).all()
+    np.testing.assert_allclose(sol.q[:, 0], -9.81 / 2 * sol.t**2, rtol=1e-9, atol=1e-12)
+
+
+def test_max_steps_bounds_the_integration():
+    """Hostile inputs: ``max_step=1e-12`` over 1 s ran unbounded."""
+    from moro.errors import InvalidTypeError, InvalidValueError
+
+    robot = R3.robot()
+    assert dynamics.DEFAULT_MAX_STEPS == 1_000_000
+    with pytest.raises(InvalidValueError, match="max_steps") as error:
+        simulate(robot, (0, 1), [0, 0, 0], max_step=1e-12)
+    assert error.value.argument == "max_step" and "1e+12" in str(error.value)
+    with pytest.raises(InvalidValueError, match="max_steps"):
+        simulate(robot, (0, 1), [0, 0, 0], max_step=0.01, max_steps=99)
+    assert simulate(robot, (0, 1), [0, 0, 0], max_step=0.01, max_steps=200).success
+    for bad in (0, -5):
+        with pytest.raises(InvalidValueError, match="max_steps"):
+            simulate(robot, (0, 1), [0, 0, 0], max_steps=bad)
+    for bad in (2.5, "10", True):
+        with pytest.raises(InvalidTypeError, match="max_steps"):
+            simulate(robot, (0, 1), [0, 0, 0], max_steps=bad)
+    q0, qd0 = [0.3, -0.5, 0.8], [1.0, -0.5, 0.7]
+    full = simulate(robot, (0, 1), q0, qd0, rtol=1e-9, atol=1e-9)
+    assert full.success and full.samples > 12
+    cut = simulate(robot, (0, 1), q0, qd0, rtol=1e-9, atol=1e-9, max_steps=10)
+    assert cut.success is False and "max_steps = 10" in cut.message
+    assert cut.samples == 12  # the start and 11 steps: the count passed 10
+    np.testing.assert_array_equal(cut.t, full.t[:12])
+    np.testing.assert_array_equal(cut.q, full.q[:12])
+    samples = np.linspace(0, 1, 101)
+    sampled = simulate(robot, (0, 1), q0, qd0, rtol=1e-9, atol=1e-9, max_steps=10, t_eval=samples)
+    assert sampled.success is False and sampled.t[-1] <= cut.t[-1]
+    np.testing.assert_array_equal(sampled.t, samples[: sampled.samples])
