@@ -102,7 +102,8 @@ def robots(draw, min_dof: int = 1, max_dof: int = 8, timed: bool | None = None):
     """``(robot, rng)``: a random DH robot with numeric inertials and a generator for its data.
 
     The joint mix is drawn first (all revolute, all prismatic, or each joint either), so every
-    size meets every mix; base and tool are random rigid transforms or absent. Joint variables
+    size meets every mix; base and tool are random rigid transforms or absent. One robot in five
+    is degenerate (all joint axes on one line, singular everywhere). Joint variables
     are plain symbols or, with ``timed`` (drawn when None), functions of time ``q_i(t)`` as the
     dynamics needs.
     """
@@ -114,6 +115,7 @@ def robots(draw, min_dof: int = 1, max_dof: int = 8, timed: bool | None = None):
     convention = draw(st.sampled_from(["standard", "modified"]))
     timed = draw(st.booleans()) if timed is None else timed
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    degenerate = draw(st.integers(0, 4)) == 0  # every axis on one line: singular everywhere
     rows = []
     for i, kind in enumerate(kinds):
         q = dynamicsymbols(f"q_{i + 1}") if timed else Symbol(f"q{i + 1}")
@@ -121,6 +123,8 @@ def robots(draw, min_dof: int = 1, max_dof: int = 8, timed: bool | None = None):
         alpha = float(rng.choice(ALPHAS)) if rng.random() < 0.6 else float(rng.uniform(-3, 3))
         d = float(rng.uniform(-0.4, 0.4)) if rng.random() < 0.6 else 0.0
         theta = float(rng.uniform(-np.pi, np.pi)) if rng.random() < 0.5 else 0.0
+        if degenerate:
+            a, alpha, d = 0.0, float(rng.choice([0.0, np.pi])), 0.0
         rows.append(
             (a, alpha, d, q + theta, kind) if kind == "r" else (a, alpha, q + d, theta, kind)
         )
@@ -432,15 +436,20 @@ def test_ik_along_trajectories_of_the_robot(case):
 @given(robots())
 def test_urdf_round_trip_keeps_fk(case):
     robot, rng = case
-    again = Robot.from_urdf(robot.to_urdf())
-    assert again.dof == robot.dof
-    assert [k.lower() for k in again.joint_types] == [k.lower() for k in robot.joint_types]
-    assert again.continuous_joints == robot.continuous_joints
-    np.testing.assert_allclose(
-        again.numeric().joint_limits, robot.numeric().joint_limits, atol=1e-12
-    )
+    text = robot.to_urdf()
     Q = _q(robot, rng, 4)
-    np.testing.assert_allclose(again.numeric().fk(Q), robot.numeric().fk(Q), atol=1e-9)
+    for convention in ("standard", "modified"):  # the DH fit of the import, either convention
+        again = Robot.from_urdf(text, convention=convention)
+        assert again.dof == robot.dof
+        assert [k.lower() for k in again.joint_types] == [k.lower() for k in robot.joint_types]
+        assert again.continuous_joints == robot.continuous_joints
+        np.testing.assert_allclose(
+            again.numeric().joint_limits, robot.numeric().joint_limits, atol=1e-12
+        )
+        np.testing.assert_allclose(again.numeric().fk(Q), robot.numeric().fk(Q), atol=1e-9)
+        np.testing.assert_allclose(  # the inertials travel too
+            again.numeric().mass_matrix(Q), robot.numeric().mass_matrix(Q), atol=1e-9
+        )
 
 
 # --------------------------------------------------------------------------- visualization
