@@ -497,7 +497,7 @@ class _StepCounter:
         return 1.0 if self.t_stop == math.inf else self.t_stop - t
 
 
-def _integrate(numeric, torque, t0: float, tf: float, y0: np.ndarray, method, times, options):
+def _integrate(numeric, torque, y0: np.ndarray, method, t0: float, tf: float, times, options):
     """``(t, y, success, message)`` of ``solve_ivp`` on ``[q, qd]``, at most ``max_steps``
     steps (``options``); ``y`` is ``(N, 2*dof)``, at least the initial state (SciPy gives empty
     lists when no ``t_eval`` time was reached). On an overflow the accepted steps so far."""
@@ -541,10 +541,13 @@ def _integrate(numeric, torque, t0: float, tf: float, y0: np.ndarray, method, ti
     return np.array([t0]), y0[None, :], success, message
 
 
-def _accelerations(numeric, torque, t: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-    """``(N, dof)`` model accelerations at the samples (a controller gets fresh copies)."""
+def _states(numeric, torque, t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``q``, ``qd`` and the model accelerations ``qdd`` at the samples ``y`` (each ``(N, dof)``;
+    a controller gets copies)."""
+    dof = numeric.dof
+    q, qd = y[:, :dof].copy(), y[:, dof:].copy()
     qdd = [_forward(numeric, q[k], qd[k], torque(float(t[k]), q[k], qd[k])) for k in range(t.size)]
-    return np.array(qdd).reshape(t.size, numeric.dof)
+    return q, qd, np.array(qdd).reshape(t.size, dof)
 
 
 def simulate(
@@ -566,10 +569,8 @@ def simulate(
 
     ``scipy.integrate.solve_ivp`` on ``[q, qd]`` (``rtol``, ``atol``, ``max_step`` only when
     given); joint limits are not enforced; ``qdd`` is the model's acceleration at every sample. A
-    failed integration returns ``success=False`` and the history so far (at least the start):
-    also when the solver has taken ``max_steps`` steps, or when the computation overflowed
-    (then the history is the solver's steps before it). A callable ``tau`` gets copies of
-    ``q`` and ``qd``.
+    failed integration (also past ``max_steps`` steps, or an overflow: then the solver's steps
+    before it) returns ``success=False`` and the history so far (at least the start).
 
     Parameters
     ----------
@@ -578,16 +579,14 @@ def simulate(
         ``(t0, tf)`` in s, ``tf > t0``.
     q0, qd0 : array_like, shape (dof,)
         Initial positions (rad or m) and velocities; ``qd0=None`` is rest.
-    tau : None, array_like of shape (dof,) or callable ``tau(t, q, qd)``
+    tau : None, array_like of shape (dof,) or callable ``tau(t, q, qd)`` (given copies)
     parameters : mapping, optional
     t_eval : array_like, optional
         Strictly increasing sample times inside ``t_span``.
-    method, rtol, atol, max_step
+    method, rtol, atol, max_step, max_steps
         The ``solve_ivp`` method (one of :data:`SCIPY_METHODS`) and settings (each ``> 0``;
-        ``atol`` may be ``2*dof`` values).
-    max_steps : int
-        The most solver steps (default 1,000,000); a ``max_step`` that needs more over
-        ``t_span`` is refused up front.
+        ``atol`` may be ``2*dof`` values); the most solver steps (an int, default 1,000,000),
+        a ``max_step`` that needs more over ``t_span`` being refused up front.
 
     Returns
     -------
@@ -598,32 +597,35 @@ def simulate(
     numpy.linalg.LinAlgError
         When ``M(q0)`` is singular.
     ValueError
-        For a bad state, time span, sample times, method or setting, or when the dynamics at
-        the initial state overflow.
-    TypeError
-        For a ``tau`` that cannot be called as ``tau(t, q, qd)`` or a ``max_steps`` that is
-        not an int.
+        For a bad state, time span, sample times, method or setting, or an initial state whose
+        dynamics overflow; ``TypeError`` for a ``tau`` not callable as ``tau(t, q, qd)``.
     """
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
     q0 = checks.joint_vector(q0, "q0", dof, BATCH_HINT)
     qd0 = np.zeros(dof) if qd0 is None else checks.joint_vector(qd0, "qd0", dof, BATCH_HINT)
     torque = _torque_source(tau, dof)
+    settings = _integration_settings(t_span, t_eval, method, (rtol, atol, max_step, max_steps), dof)
+    y0 = _initial_state(numeric, q0, qd0)
+    t, y, success, message = _integrate(numeric, torque, y0, method, *settings)
+    q, qd, qdd = _states(numeric, torque, t, y)
+    return DynamicsSolution(t, q, qd, qdd, success, message, method)
+
+
+def _integration_settings(t_span, t_eval, method, tolerances: tuple, dof: int) -> tuple:
+    """``(t0, tf, t_eval, options)`` checked; ``tolerances`` is ``(rtol, atol, max_step,
+    max_steps)``, the options only those given (and ``max_steps``)."""
+    rtol, atol, max_step, max_steps = tolerances
     t0, tf = _time_span(t_span)
     times = _sample_times(t_eval, t0, tf)
     _check_method_name(method)
     options = _solver_options(rtol, atol, max_step, dof)
     options["max_steps"] = _step_budget(max_steps, options.get("max_step"), t0, tf)
-    _initial_dynamics(numeric, q0, qd0)
-    y0 = np.concatenate((q0, qd0))
-    t, y, success, message = _integrate(numeric, torque, t0, tf, y0, method, times, options)
-    q, qd = y[:, :dof].copy(), y[:, dof:].copy()
-    qdd = _accelerations(numeric, torque, t, q, qd)
-    return DynamicsSolution(t, q, qd, qdd, success, message, method)
+    return t0, tf, times, options
 
 
-def _initial_dynamics(numeric, q0: np.ndarray, qd0: np.ndarray) -> None:
-    """Unset dynamics, a singular ``M(q0)`` or an overflow at the initial state fail first."""
+def _initial_state(numeric, q0: np.ndarray, qd0: np.ndarray) -> np.ndarray:
+    """``[q0, qd0]``; unset dynamics, a singular ``M(q0)`` or an overflow there fail first."""
     try:
         _forward(numeric, q0, qd0, np.zeros(numeric.dof))
     except InvalidValueError as error:
@@ -634,3 +636,4 @@ def _initial_dynamics(numeric, q0: np.ndarray, qd0: np.ndarray) -> None:
             f"the computation overflowed at the initial state q0 = {q0.tolist()}, qd0 = "
             f"{qd0.tolist()}: the joint accelerations are not finite ({error})",
         ) from error
+    return np.concatenate((q0, qd0))

@@ -511,16 +511,8 @@ step_tol, error_change_tol, stagnation_iterations, restarts, max_time
     """
     options = _point_options(locals())
     targets = _position_rows(target_positions)
-    return _solve_sequence(
-        solve_position_ik,
-        robot,
-        "target_position",
-        targets,
-        q0,
-        IKTrajectorySolution,
-        options,
-        progress,
-    )
+    solve, kind = solve_position_ik, IKTrajectorySolution
+    return _solve_sequence(solve, robot, "target_position", targets, q0, kind, options, progress)
 
 
 def solve_pose_trajectory(
