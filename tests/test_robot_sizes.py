@@ -408,6 +408,31 @@ def test_joint_cartesian_and_pose_trajectories(case):
         assert _finite(joint.q, joint.qd, joint.qdd, pose.R, pose.omega, pose.alpha)
         # the joint path through FK is a batch of poses of the robot
         assert numeric.fk(joint.q).shape == (7, 4, 4)
+    # boundary rates of the cubic and quintic, and qd, qdd the derivatives of q
+    qd0, qdf, qdd0, qddf = rng.uniform(-1, 1, (4, robot.dof))
+    dense = np.linspace(0.5, 2.5, 401)
+    cubic = joint_trajectory(q0, qf, dense, method="cubic", qd0=qd0, qdf=qdf)
+    quintic = joint_trajectory(
+        q0, qf, dense, method="quintic", qd0=qd0, qdf=qdf, qdd0=qdd0, qddf=qddf
+    )
+    for joint in (cubic, quintic):
+        np.testing.assert_allclose(joint.q[[0, -1]], [q0, qf], atol=1e-12)
+        np.testing.assert_allclose(joint.qd[[0, -1]], [qd0, qdf], atol=1e-12)
+        np.testing.assert_allclose(
+            np.gradient(joint.q, dense, axis=0)[1:-1], joint.qd[1:-1], atol=1e-3
+        )
+        np.testing.assert_allclose(
+            np.gradient(joint.qd, dense, axis=0)[1:-1], joint.qdd[1:-1], atol=1e-3
+        )
+    np.testing.assert_allclose(quintic.qdd[[0, -1]], [qdd0, qddf], atol=1e-12)
+    # omega of the pose profile is the angular velocity of its R: skew(omega) = Rdot R^T
+    pose = pose_trajectory(numeric.fk(q0), numeric.fk(qf), dense)
+    W = np.einsum("nij,nkj->nik", np.gradient(pose.R, dense, axis=0), pose.R)[1:-1]
+    omega = np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1)
+    np.testing.assert_allclose(omega, pose.omega[1:-1], atol=1e-3)
+    np.testing.assert_allclose(
+        np.gradient(pose.omega, dense, axis=0)[1:-1], pose.alpha[1:-1], atol=1e-2
+    )
 
 
 @_settings(12)
