@@ -12,6 +12,9 @@ full step, clipped to the limits, the same convergence test, up to 100 iteration
 and 10 random restarts) solves the first quarter of the targets in the same run, right after
 ours. The machine is shared: compare the columns of one run (``DLS it/solve`` is our median
 time per solve in DLS iterations), not runs.
+
+A last line times the budgets: ``solve_position_ik`` with ``restarts=10**6`` on an unreachable
+target of the planar 2R arm (each method), which stops early as "appears unreachable".
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ import time
 import numpy as np
 
 from moro import robots
-from moro.inverse_kinematics import solve_pose_ik
+from moro.inverse_kinematics import solve_pose_ik, solve_position_ik
 
 ROBOTS = {"UR5": robots.ur5, "Puma560": robots.puma560, "Panda": robots.panda}
 RESTARTS = 10
@@ -114,6 +117,19 @@ def bench(name: str, make, count: int, seed: int) -> dict:
     return row
 
 
+def unreachable() -> str:
+    """Seconds of ``solve_position_ik(planar_2r(1, 1), [5, 0, 0], restarts=10**6)`` per method."""
+    arm = robots.planar_2r(1, 1)
+    solve_position_ik(arm, [1.0, 0.5, 0.0])  # warm-up
+    cells = []
+    for method in ("lm", "newton", "ccd"):
+        start = time.perf_counter()
+        solution = solve_position_ik(arm, [5, 0, 0], restarts=10**6, method=method, random_state=0)
+        seconds = time.perf_counter() - start
+        cells.append(f"{method} {seconds:.3f} s ({solution.iterations} it, {solution.error:.4f} m)")
+    return "unreachable 2R target, restarts=10**6: " + ", ".join(cells)
+
+
 def main(count: int = 1000, names=tuple(ROBOTS)) -> None:
     print(
         f"solve_pose_ik, {count} random reachable targets per robot, tol {TOLERANCE:g} m / "
@@ -139,6 +155,7 @@ def main(count: int = 1000, names=tuple(ROBOTS)) -> None:
             f"{1e3 * ours['median_ms'] / dls['us_per_iter']:>13.1f}",
             flush=True,
         )
+    print(unreachable())
 
 
 if __name__ == "__main__":
