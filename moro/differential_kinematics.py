@@ -8,9 +8,9 @@ ordered sequence of row names; the task order is the row order of every result.
 ``task_jacobian`` and ``cartesian_velocity`` are symbolic (SymPy, exact input stays exact). The
 diagnostics (``singular_values``, ``jacobian_rank``, ``condition_number``, ``is_singular``,
 ``manipulability``) and ``solve_velocity_ik`` are numerical: a ``Robot`` is evaluated through
-``robot.numeric(parameters)``, any object with ``J``, ``qs`` and ``dof`` through its symbolic
-``J`` (lambdified once per object). The default rank threshold is
-``max(m, n) * eps(float64) * sigma_max``.
+``robot.numeric(parameters)``, a ``NumericRobot`` as it is (without ``parameters``), any object
+with ``J``, ``qs`` and ``dof`` through its symbolic ``J`` (lambdified once per object). The
+default rank threshold is ``max(m, n) * eps(float64) * sigma_max``.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from moro._numeric.resolver import (
     check_dimensions,
     check_interface,
     numeric_model,
+    numeric_robot,
 )
 from moro.core import Robot
 from moro.errors import EngineError, InvalidTypeError, InvalidValueError, MoroError
@@ -257,14 +258,22 @@ def cartesian_velocity(
 # ---------------------------------------------------------------------- numerical
 def _numeric_task_jacobian(robot, q, task, parameters) -> np.ndarray:
     """The task Jacobian at ``q`` as a finite float ``(m, n)`` array."""
-    dof = _checked_robot(robot)
-    rows = _task_rows(task)
-    values = checked_parameters(parameters)
-    q = _joint_numbers(q, dof, "q", values)
-    model = numeric_model(robot, parameters, DIFFERENTIAL_INTERFACE, _INTERFACE)
-    if hasattr(model, "resolve"):
-        model.resolve(("J",))
-    J = model.jacobian(q)[list(rows)]
+    from moro.numeric import NumericRobot
+
+    if isinstance(robot, NumericRobot):  # numbers already: no parameters, no symbolic J
+        rows = _task_rows(task)
+        numeric = numeric_robot(robot, parameters)
+        q = _joint_numbers(q, numeric.dof, "q", {})
+        J = numeric.jacobian(q)[list(rows)]
+    else:
+        dof = _checked_robot(robot)
+        rows = _task_rows(task)
+        values = checked_parameters(parameters)
+        q = _joint_numbers(q, dof, "q", values)
+        model = numeric_model(robot, parameters, DIFFERENTIAL_INTERFACE, _INTERFACE)
+        if hasattr(model, "resolve"):
+            model.resolve(("J",))
+        J = model.jacobian(q)[list(rows)]
     if not is_finite(J):
         raise InvalidValueError(
             "q",
@@ -306,8 +315,9 @@ def singular_values(
 
     Parameters
     ----------
-    robot : Robot or robot-like
-        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    robot : Robot, NumericRobot or robot-like
+        A ``Robot``, a ``NumericRobot`` (then no ``parameters``) or an object with ``J``, ``qs``
+        and ``dof``.
     q : sequence, shape (dof,)
         Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
     task : str or sequence of str
@@ -342,8 +352,9 @@ def jacobian_rank(
 
     Parameters
     ----------
-    robot : Robot or robot-like
-        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    robot : Robot, NumericRobot or robot-like
+        A ``Robot``, a ``NumericRobot`` (then no ``parameters``) or an object with ``J``, ``qs``
+        and ``dof``.
     q : sequence, shape (dof,)
         Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
     task : str or sequence of str
@@ -379,8 +390,9 @@ def condition_number(
 
     Parameters
     ----------
-    robot : Robot or robot-like
-        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    robot : Robot, NumericRobot or robot-like
+        A ``Robot``, a ``NumericRobot`` (then no ``parameters``) or an object with ``J``, ``qs``
+        and ``dof``.
     q : sequence, shape (dof,)
         Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
     task : str or sequence of str
@@ -418,8 +430,9 @@ def is_singular(
 
     Parameters
     ----------
-    robot : Robot or robot-like
-        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    robot : Robot, NumericRobot or robot-like
+        A ``Robot``, a ``NumericRobot`` (then no ``parameters``) or an object with ``J``, ``qs``
+        and ``dof``.
     q : sequence, shape (dof,)
         Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
     task : str or sequence of str
@@ -453,8 +466,9 @@ def manipulability(
 
     Parameters
     ----------
-    robot : Robot or robot-like
-        A ``Robot`` or an object with ``J``, ``qs`` and ``dof``.
+    robot : Robot, NumericRobot or robot-like
+        A ``Robot``, a ``NumericRobot`` (then no ``parameters``) or an object with ``J``, ``qs``
+        and ``dof``.
     q : sequence, shape (dof,)
         Joint values (rad or m); numbers or SymPy expressions resolved by ``parameters``.
     task : str or sequence of str

@@ -503,3 +503,31 @@ def test_argument_errors_are_moro_errors_naming_the_argument(arm):
     with pytest.raises(InvalidValueError) as error:
         dk.solve_velocity_ik(arm, Q, [0.1, 0.2], task=["vx", "vy"], joint_velocity_limits=[1, -1])
     assert error.value.argument == "joint_velocity_limits[1]"
+
+
+def test_numerical_functions_take_a_numeric_robot(arm):
+    """Regression: a ``NumericRobot`` (which ``moro.dynamics`` and ``moro.workspace`` take) was
+    refused by the numerical functions ("missing: J, qs"); it gives the answers of its Robot."""
+    numeric = robots.planar_2r(1.0, 1.0).numeric()
+    np.testing.assert_allclose(
+        floats(dk.singular_values(numeric, Q)),
+        np.linalg.svd(planar_jacobian(*Q), compute_uv=False),
+        atol=1e-12,
+    )
+    assert dk.jacobian_rank(numeric, Q) == 2
+    assert not dk.is_singular(numeric, Q, task=["vx", "vy"])
+    assert dk.manipulability(numeric, Q, task=["vx", "vy"]) == pytest.approx(abs(math.sin(Q[1])))
+    sigma = np.linalg.svd(planar_jacobian(*Q)[:2], compute_uv=False)
+    assert dk.condition_number(numeric, Q, task="angular") == math.inf  # rank 1 of 2
+    assert dk.condition_number(numeric, Q, task=["vx", "vy"]) == pytest.approx(sigma[0] / sigma[1])
+    solution = dk.solve_velocity_ik(numeric, Q, [0.1, -0.2], task=["vx", "vy"])
+    assert solution.success
+    np.testing.assert_allclose(
+        planar_jacobian(*Q)[:2] @ floats(solution.qd), [0.1, -0.2], atol=1e-12
+    )
+    with pytest.raises(ValueError, match="parameters only apply to a symbolic moro.Robot"):
+        dk.singular_values(numeric, Q, parameters={sympy.Symbol("l1"): 1.0})
+    with pytest.raises(ValueError, match="q"):
+        dk.singular_values(numeric, [0.1])
+    with pytest.raises(TypeError, match="differential-kinematics interface"):
+        dk.task_jacobian(numeric)  # symbolic: a NumericRobot has no J
