@@ -309,11 +309,20 @@ def test_velocity_ik_and_svd_diagnostics(case):
             assert solution.success or solution.message
             if method == "pinv" and kappa < 1e6:
                 assert solution.success, solution.message
-    # a task of named rows, in their order, and clipped joint rates
+    # a task of named rows, in their order, and clipped joint rates, on the numeric robot
     J_task = J[[5, 2]]
     desired = J_task @ rng.uniform(-1, 1, robot.dof)
     limits = [0.2] * robot.dof
-    solution = solve_velocity_ik(robot, q, desired, task=["wz", "vz"], joint_velocity_limits=limits)
+    numeric = robot.numeric()
+    solution = solve_velocity_ik(
+        numeric, q, desired, task=["wz", "vz"], joint_velocity_limits=limits
+    )
+    sigma = np.linalg.svd(J_task, compute_uv=False)
+    np.testing.assert_allclose(
+        np.array(singular_values(numeric, q, task=["wz", "vz"]), dtype=float).ravel(),
+        sigma,
+        atol=1e-10,
+    )
     qd = np.array(solution.qd, dtype=float).ravel()
     assert np.all(np.abs(qd) <= 0.2) and _finite(qd)
     np.testing.assert_allclose(
