@@ -143,15 +143,19 @@ def robots(draw, min_dof: int = 1, max_dof: int = 8, timed: bool | None = None):
     return robot, rng
 
 
-def _q(robot, rng, count: int | None = None) -> np.ndarray:
-    """Joint values inside the robot's limits, cut to (-pi, pi) rad and (-0.5, 0.5) m."""
-    shape = (count if count is not None else 1, robot.dof)
+def _cut_limits(robot) -> tuple[np.ndarray, np.ndarray]:
+    """The robot's joint limits cut to (-pi, pi) rad and (-0.5, 0.5) m (a locked joint kept)."""
     lower, upper = robot.numeric().joint_limits.T
     revolute = np.array([k == "r" for k in robot.joint_types])
     span = np.where(revolute, np.pi, 0.5)
     lower, upper = np.maximum(lower, -span), np.minimum(upper, span)
-    lower = np.minimum(lower, upper)  # a range beyond the cut: its end
-    Q = rng.uniform(lower, upper, shape)
+    return np.minimum(lower, upper), upper  # a range beyond the cut: its end
+
+
+def _q(robot, rng, count: int | None = None) -> np.ndarray:
+    """Joint values inside :func:`_cut_limits`, one ``(dof,)`` or ``(count, dof)``."""
+    shape = (count if count is not None else 1, robot.dof)
+    Q = rng.uniform(*_cut_limits(robot), shape)
     return Q if count is not None else Q[0]
 
 
@@ -217,6 +221,8 @@ def _check_ik(robot, solution, target_position, tol: float) -> None:
     q = np.asarray(solution.q, dtype=float)
     assert q.shape == (robot.dof,)
     assert _finite(q, solution.error)
+    lower, upper = robot.numeric().joint_limits.T  # the robot's limits are honoured
+    assert np.all(q >= lower - 1e-12) and np.all(q <= upper + 1e-12)
     if solution.converged:
         reached = robot.numeric().fk(q)[:3, 3]
         assert np.linalg.norm(reached - target_position) <= tol * (1 + 1e-6)
@@ -236,6 +242,32 @@ def test_position_ik_reaches_fk_targets_or_says_why(method, case):
     _check_ik(robot, solution, target, tol)
 
 
+@pytest.mark.parametrize("method", ["lm", "newton", "ccd"])
+@_settings(8)
+@given(case=robots())
+def test_position_ik_of_unreachable_targets_says_why(method, case):
+    """A target 100 m away, with restarts and joint limits (cut to 0.5 m) as an override: no
+    answer, no exception, no NaN, and a message."""
+    robot, rng = case
+    limits = list(zip(*(x.tolist() for x in _cut_limits(robot))))
+    target = rng.normal(size=3)
+    target *= 100 / np.linalg.norm(target)
+    solution = solve_position_ik(
+        robot,
+        target,
+        q0=_q(robot, rng),
+        method=method,
+        restarts=2,
+        random_state=1,
+        joint_limits=limits,
+    )
+    assert not solution.converged and solution.message
+    q = np.asarray(solution.q, dtype=float)
+    assert q.shape == (robot.dof,) and _finite(q, solution.error)
+    lower, upper = np.array(limits).T
+    assert np.all(q >= lower - 1e-12) and np.all(q <= upper + 1e-12)
+
+
 @pytest.mark.parametrize("method", ["lm", "newton"])
 @_settings(12)
 @given(case=robots())
@@ -252,6 +284,8 @@ def test_pose_ik_reaches_fk_targets_or_says_why(method, case):
     q = np.asarray(solution.q, dtype=float)
     assert q.shape == (robot.dof,)
     assert _finite(q, solution.position_error, solution.orientation_error)
+    lower, upper = numeric.joint_limits.T
+    assert np.all(q >= lower - 1e-12) and np.all(q <= upper + 1e-12)
     if solution.converged:
         reached = numeric.fk(q)
         assert np.linalg.norm(reached[:3, 3] - target[:3, 3]) <= tol * (1 + 1e-6)
