@@ -16,6 +16,8 @@ import matplotlib
 matplotlib.use("Agg")
 
 import math
+import tempfile
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -51,6 +53,7 @@ from moro.visualization import (
     ThreeJSBackend,
     VisualizationStyle,
     evaluate_robot,
+    plot_workspace,
 )
 from moro.workspace import sample_workspace
 
@@ -426,6 +429,8 @@ def test_workspace_sampling(case):
     assert np.all(workspace.configurations >= low) and np.all(workspace.configurations <= high)
     expected = robot.numeric().fk(workspace.configurations)[:, :3, 3]
     np.testing.assert_allclose(workspace.points, expected, atol=1e-12)
+    fig, _ = plot_workspace(workspace)
+    plt.close(fig)
 
 
 # --------------------------------------------------------------------------- trajectories
@@ -554,3 +559,9 @@ def test_visualization_scene_matplotlib_and_threejs(case):
         plt.close("all")
     page = RobotVisualizer(robot).animate(trajectory.q, backend="threejs")
     assert "<script" in page.data
+    with tempfile.TemporaryDirectory() as folder:
+        for name in ("robot.png", "robot.html"):
+            path = Path(folder) / name
+            RobotVisualizer(robot).save(path, q)
+            assert path.stat().st_size > 0
+    assert not plt.get_fignums()
