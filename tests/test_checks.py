@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -403,3 +404,57 @@ def test_inertia_tensor_round_off_asymmetry_is_accepted_and_kept():
 def test_inertia_tensor_of_no_shape():
     with pytest.raises(InvalidValueError, match="link 1 must be a 3x3 matrix, got shape"):
         checks.inertia_tensor("abc", 1)
+
+
+# ---------------------------------------------------------------------- names and matrix entries
+@pytest.mark.parametrize(
+    ("value", "bad"),
+    [
+        ("a\x00b", "\x00"),
+        ("line\n", "\n"),
+        ("tab\there", "\t"),
+        ("x\ud800", "\ud800"),
+        ("\x7f", "\x7f"),
+    ],
+)
+def test_printable_refuses_control_characters_and_lone_surrogates(value, bad):
+    with pytest.raises(InvalidValueError, match="joint_names\\[0\\] must be printable") as info:
+        checks.printable(value, "joint_names[0]")
+    assert info.value.argument == "joint_names[0]"
+    assert repr(bad) in str(info.value)
+
+
+def test_printable_accepts_unicode_text():
+    assert checks.printable("épaule_Ω", "name") == "épaule_Ω"
+
+
+def test_names_refuse_an_unprintable_name_by_its_index():
+    with pytest.raises(InvalidValueError, match=r"joint_names\[1\]") as info:
+        checks.names(["a", "b\x1b[31m"], 2, "joint_names")
+    assert info.value.argument == "joint_names[1]"
+
+
+@pytest.mark.parametrize(
+    ("entries", "where"),
+    [([1, nan, 0], "v[1, 0]"), ([oo, 0, 0], "v[0, 0]"), ([0, 0, -oo], "v[2, 0]"),
+     ([0, math.inf, 0], "v[1, 0]"), ([0, 0, math.nan], "v[2, 0]")],
+)  # fmt: skip
+def test_finite_entries_names_the_first_entry_that_is_not_finite(entries, where):
+    with pytest.raises(
+        InvalidValueError, match=re.escape(where) + " must be a finite real"
+    ) as info:
+        checks.finite_entries(Matrix(entries), "v")
+    assert info.value.argument == where
+
+
+def test_finite_entries_passes_symbols_and_finite_numbers_through():
+    matrix = Matrix([[x, 1.5], [pi, -2]])
+    assert checks.finite_entries(matrix, "M") is matrix
+
+
+def test_joint_limit_pairs_name_the_argument_and_the_joint():
+    with pytest.raises(
+        InvalidValueError, match=r"^joint_limits, joint 2: .*lower <= upper"
+    ) as info:
+        checks.joint_limit_pairs([(-1, 1), (2, 1)], 2, "joint_limits")
+    assert info.value.argument == "joint_limits, joint 2"

@@ -805,6 +805,22 @@ def short_sequence(value: Any, name: str, lengths: tuple[int, ...], entries: str
 
 
 # ---------------------------------------------------------------------- symbolic values
+def finite_entries(matrix: Matrix, name: str) -> Matrix:
+    """``matrix`` itself when none of its entries is ``nan``, ``oo``, ``-oo`` or ``zoo`` (symbols
+    and complex entries pass: their checks are the caller's).
+
+    Raises
+    ------
+    InvalidValueError
+        Naming the entry, ``"<name>[i, j]"``, and saying that it must be finite.
+    """
+    for k, entry in enumerate(matrix):
+        if entry.has(nan, oo, -oo, zoo) or (entry.is_Float and not entry.is_finite):
+            where = f"{name}[{k // matrix.cols}, {k % matrix.cols}]"
+            raise InvalidValueError(where, entry, "a finite real number")
+    return matrix
+
+
 def three_vector(value: Any, name: str) -> Matrix:
     """``value`` (list, tuple, (3,1) or (1,3) Matrix, 1-D array of 3) as a 3x1 column of finite
     real numbers or real expressions."""
@@ -891,7 +907,8 @@ def joint_limit_pairs(
     """``dof`` pairs ``(lower, upper)`` of real numbers with ``lower <= upper``.
 
     NaN is always refused; infinite bounds only with ``allow_infinite``. The original objects
-    are returned (not converted), as a list of tuples.
+    are returned (not converted), as a list of tuples. A bad pair is named
+    ``"<name>, joint k"`` (1-based), so that the message names the argument and the joint.
     """
     if isinstance(limits, str | bytes) or not isinstance(limits, Iterable):
         raise InvalidValueError(
@@ -910,7 +927,7 @@ def joint_limit_pairs(
         )
     checked = []
     for k, pair in enumerate(pairs, start=1):
-        where = f"joint {k}"
+        where = f"{name}, joint {k}"
         if isinstance(pair, np.ndarray):
             pair = tuple(pair.tolist()) if pair.ndim == 1 else pair
         if not isinstance(pair, list | tuple) or len(pair) != 2:
@@ -959,11 +976,31 @@ def names(values: Any, count: int, name: str) -> tuple[str, ...]:
             f"{count} non-empty strings",
             f"{name} must be {count} non-empty strings, got {values!r}",
         )
+    for k, value in enumerate(values):
+        printable(value, f"{name}[{k}]")
     if len(set(values)) != len(values):
         raise InvalidValueError(
             name, values, "distinct names", f"{name} must be distinct, got {values!r}"
         )
     return values
+
+
+def printable(value: str, name: str) -> str:
+    """``value`` (a string) if it can be written to a file: printable characters (no control
+    characters such as ``"\\x00"`` or line breaks) that UTF-8 can encode (no lone surrogates).
+
+    Raises
+    ------
+    InvalidValueError
+        Naming ``name`` and the first offending character.
+    """
+    expected = "printable text that UTF-8 can encode (no control characters, no lone surrogates)"
+    for char in value:
+        if not char.isprintable() or 0xD800 <= ord(char) <= 0xDFFF:
+            raise InvalidValueError(
+                name, value, expected, f"{name} must be {expected}, got {value!r} ({char!r})"
+            )
+    return value
 
 
 # ---------------------------------------------------------------------- parameters
