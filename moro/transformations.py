@@ -71,20 +71,22 @@ def _scalar(value: Any, name: str) -> Expr:
 def _angle(theta, deg: bool, name: str = "theta") -> Expr:
     """``theta`` in radians; from degrees the conversion is exact (evaluated for float input)."""
     theta = _scalar(theta, name)
-    if not deg:
+    if not checks.flag(deg, "deg"):
         return theta
     radians = theta * pi / 180
     return radians.evalf() if theta.has(Float) else radians
 
 
 def _matrix(value, name: str, expected: str = "convertible to a SymPy Matrix") -> Matrix:
-    """``value`` as a fresh SymPy Matrix; ``TypeError`` when it cannot become one."""
+    """``value`` as a fresh SymPy Matrix; ``TypeError`` when it cannot become one,
+    ``ValueError`` naming the entry when one is ``nan`` or infinite."""
     try:
-        return Matrix(value)
+        matrix = Matrix(value)
     except (TypeError, ValueError, SympifyError) as error:
         raise InvalidTypeError(
             name, value, expected, f"{name} must be {expected}, got {type(value).__name__}"
         ) from error
+    return checks.finite_entries(matrix, name)
 
 
 def _square(value, n: int, name: str) -> Matrix:
@@ -185,7 +187,7 @@ def _finish(expr, floating: bool) -> Expr:
 
 def _angle_out(angle, deg: bool) -> Expr:
     """An output angle, converted to degrees and evaluated as a float when ``deg``."""
-    return (angle * 180 / pi).evalf() if deg else angle
+    return (angle * 180 / pi).evalf() if checks.flag(deg, "deg") else angle
 
 
 # --- elementary rotations and transforms -------------------------------------------------------

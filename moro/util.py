@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 import sympy
-from sympy import Basic, Matrix, MatrixBase, eye, pi, sympify
+from sympy import Basic, Matrix, MatrixBase, eye, pi
 
-from moro._model.checks import three_vector
+from moro._model.checks import real_expression, three_vector
 from moro._symbolic.zero_test import zero_state
 from moro.errors import InvalidValueError
 from moro.transformations import is_homogeneous_transform, is_rotation_matrix
@@ -64,10 +64,10 @@ def deg2rad(theta: Any, evalf: bool = True) -> Any:
 
     Raises
     ------
-    SympifyError
-        When ``theta`` is not a SymPy-convertible scalar.
+    InvalidTypeError, InvalidValueError
+        When ``theta`` is not a finite real scalar (a number or a real SymPy expression).
     """
-    radians = sympify(theta) * pi / 180
+    radians = real_expression(theta, "theta") * pi / 180
     return radians.evalf() if evalf else radians
 
 
@@ -87,10 +87,10 @@ def rad2deg(theta: Any, evalf: bool = True) -> Any:
 
     Raises
     ------
-    SympifyError
-        When ``theta`` is not a SymPy-convertible scalar.
+    InvalidTypeError, InvalidValueError
+        When ``theta`` is not a finite real scalar (a number or a real SymPy expression).
     """
-    degrees = sympify(theta) * 180 / pi
+    degrees = real_expression(theta, "theta") * 180 / pi
     return degrees.evalf() if evalf else degrees
 
 
