@@ -533,7 +533,14 @@ def _segment_shapes(end: np.ndarray, radius: float, is_joint_link: bool):
                 ORANGE,
             )
         )
-    length = float(np.linalg.norm(end))
+    length = math.hypot(*end)  # scaled: finite for every finite end short of 1.8e308 m
+    if not math.isfinite(length):
+        raise InvalidValueError(
+            "robot",
+            end.tolist(),
+            "links shorter than 1.8e308 m",
+            f"to_urdf overflowed: a link from its joint to {end.tolist()} has no finite length",
+        )
     if length > 1e-9:
         H = np.eye(4)
         H[:3, :3] = rotation_taking_z_to(end / length)
@@ -644,7 +651,7 @@ def _joints(chain: Chain, link_names: list[str], tool: np.ndarray, tool_joint: s
 
 def _links(chain: Chain, link_names: list[str], first, frames, origins: list) -> list:
     """The yourdfpy links: the base, one per joint (inertial and shapes), the tool."""
-    reach = float(np.linalg.norm(first[:3, 3]) + sum(np.linalg.norm(H[:3, 3]) for H in frames))
+    reach = math.hypot(*first[:3, 3]) + sum(math.hypot(*H[:3, 3]) for H in frames)
     radius = round(min(max(0.03 * reach, 0.005), 0.05), 4)
     links = [_link(link_names[0], None, _segment_shapes(first[:3, 3], radius, False), origins)]
     for k, joint in enumerate(chain.joints):

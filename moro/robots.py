@@ -13,6 +13,7 @@ from pathlib import Path
 from sympy import Expr, diag, pi, rad
 from sympy.physics.vector import dynamicsymbols
 
+from moro._model import checks
 from moro.abc import q1, q2, q3, q4, q5, q6
 from moro.core import Robot
 from moro.errors import UnphysicalInertiaWarning
@@ -51,6 +52,7 @@ def planar_2r(l1: Expr | float = 1, l2: Expr | float = 1) -> Robot:
     ValueError, TypeError
         For a length that is not a finite real number or expression.
     """
+    l1, l2 = checks.real_expression(l1, "l1"), checks.real_expression(l2, "l2")
     return Robot((l1, 0, 0, q1, "r"), (l2, 0, 0, q2, "r"))
 
 

@@ -31,6 +31,7 @@ import os
 
 from moro._io import urdf_conversion
 from moro._io.dh_from_axes import DEFAULT_TOLERANCE
+from moro._model import checks
 from moro.core import Robot
 
 __all__ = ["robot_from_urdf", "robot_to_urdf"]
@@ -66,8 +67,10 @@ def robot_to_urdf(
     ValueError
         For a bad ``name`` or ``path``, or symbols left without a value (moro errors).
     TypeError
-        For a ``path`` that is not a file path.
+        For a ``robot`` that is not a :class:`~moro.core.Robot`, or a ``path`` that is not a
+        file path.
     """
+    checks.instance(robot, "robot", Robot)
     return urdf_conversion.robot_to_urdf(robot, path, parameters=parameters, name=name)
 
 

@@ -38,7 +38,7 @@ def _per_link(values: Any, name: str, dof: int, count: str) -> list:
             name,
             len(values),
             f"{dof} entries",
-            f"Number of {count} must equal the DOF ({dof}), got {len(values)}",
+            f"{name}: Number of {count} must equal the DOF ({dof}), got {len(values)}",
         )
     return values
 
