@@ -406,34 +406,7 @@ def test_inertia_tensor_of_no_shape():
         checks.inertia_tensor("abc", 1)
 
 
-# ---------------------------------------------------------------------- names and matrix entries
-@pytest.mark.parametrize(
-    ("value", "bad"),
-    [
-        ("a\x00b", "\x00"),
-        ("line\n", "\n"),
-        ("tab\there", "\t"),
-        ("x\ud800", "\ud800"),
-        ("\x7f", "\x7f"),
-    ],
-)
-def test_printable_refuses_control_characters_and_lone_surrogates(value, bad):
-    with pytest.raises(InvalidValueError, match="joint_names\\[0\\] must be printable") as info:
-        checks.printable(value, "joint_names[0]")
-    assert info.value.argument == "joint_names[0]"
-    assert repr(bad) in str(info.value)
-
-
-def test_printable_accepts_unicode_text():
-    assert checks.printable("épaule_Ω", "name") == "épaule_Ω"
-
-
-def test_names_refuse_an_unprintable_name_by_its_index():
-    with pytest.raises(InvalidValueError, match=r"joint_names\[1\]") as info:
-        checks.names(["a", "b\x1b[31m"], 2, "joint_names")
-    assert info.value.argument == "joint_names[1]"
-
-
+# ---------------------------------------------------------------------- matrix entries
 @pytest.mark.parametrize(
     ("entries", "where"),
     [([1, nan, 0], "v[1, 0]"), ([oo, 0, 0], "v[0, 0]"), ([0, 0, -oo], "v[2, 0]"),

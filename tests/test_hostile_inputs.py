@@ -224,21 +224,21 @@ CORE = [
     row("joint-names-int", lambda: Robot((1, 0, 0, q1), joint_names=[5]), VALUE, "joint_names"),
     row(
         "joint-names-control",
-        lambda: Robot((1, 0, 0, q1), joint_names=["a\x00b"]),
+        lambda: Robot((1, 0, 0, q1), joint_names=["a\x00b"]).to_urdf(),
         VALUE,
-        r"joint_names\[0\]",
+        r"joint 1 is named .*U\+0000",
     ),
     row(
         "joint-names-surrogate",
-        lambda: Robot((1, 0, 0, q1), joint_names=["a\ud800"]),
+        lambda: Robot((1, 0, 0, q1), joint_names=["a\ud800"]).to_urdf(),
         VALUE,
-        r"joint_names\[0\]",
+        r"joint 1 is named .*U\+D800",
     ),
     row(
         "joint-names-newline",
-        lambda: Robot((1, 0, 0, q1), (1, 0, 0, q2), joint_names=["a", "b\n"]),
+        lambda: Robot((1, 0, 0, q1), (1, 0, 0, q2), joint_names=["a", "b\n"]).to_urdf(),
         VALUE,
-        r"joint_names\[1\]",
+        r"joint 2 is named .*U\+000A",
     ),
 ]
 

@@ -976,31 +976,11 @@ def names(values: Any, count: int, name: str) -> tuple[str, ...]:
             f"{count} non-empty strings",
             f"{name} must be {count} non-empty strings, got {values!r}",
         )
-    for k, value in enumerate(values):
-        printable(value, f"{name}[{k}]")
     if len(set(values)) != len(values):
         raise InvalidValueError(
             name, values, "distinct names", f"{name} must be distinct, got {values!r}"
         )
     return values
-
-
-def printable(value: str, name: str) -> str:
-    """``value`` (a string) if it can be written to a file: printable characters (no control
-    characters such as ``"\\x00"`` or line breaks) that UTF-8 can encode (no lone surrogates).
-
-    Raises
-    ------
-    InvalidValueError
-        Naming ``name`` and the first offending character.
-    """
-    expected = "printable text that UTF-8 can encode (no control characters, no lone surrogates)"
-    for char in value:
-        if not char.isprintable() or 0xD800 <= ord(char) <= 0xDFFF:
-            raise InvalidValueError(
-                name, value, expected, f"{name} must be {expected}, got {value!r} ({char!r})"
-            )
-    return value
 
 
 # ---------------------------------------------------------------------- parameters
