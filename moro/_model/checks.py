@@ -907,8 +907,7 @@ def joint_limit_pairs(
     """``dof`` pairs ``(lower, upper)`` of real numbers with ``lower <= upper``.
 
     NaN is always refused; infinite bounds only with ``allow_infinite``. The original objects
-    are returned (not converted), as a list of tuples. A bad pair is named
-    ``"<name>, joint k"`` (1-based), so that the message names the argument and the joint.
+    are returned (not converted), as a list of tuples; a bad pair is named ``"<name>, joint k"``.
     """
     if isinstance(limits, str | bytes) or not isinstance(limits, Iterable):
         raise InvalidValueError(
