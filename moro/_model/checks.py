@@ -809,6 +809,18 @@ def finite_entries(matrix: Matrix, name: str) -> Matrix:
     """``matrix`` itself when none of its entries is ``nan``, ``oo``, ``-oo`` or ``zoo`` (symbols
     and complex entries pass: their checks are the caller's).
 
+    Parameters
+    ----------
+    matrix : sympy.Matrix
+        The matrix, as it came in.
+    name : str
+        The argument it came in as.
+
+    Returns
+    -------
+    sympy.Matrix
+        ``matrix`` itself.
+
     Raises
     ------
     InvalidValueError
