@@ -157,13 +157,21 @@ def _sampling_limits(joint_limits, numeric, parameters) -> tuple[np.ndarray, np.
         pairs = _override_pairs(joint_limits, parameters)
     pairs = joint_limit_pairs(pairs, numeric.dof)
     lower, upper = np.array([[float(lo), float(hi)] for lo, hi in pairs]).T
-    for k, (lo, hi) in enumerate(zip(lower, upper), start=1):
+    for k, (lo, hi) in enumerate(zip(lower.tolist(), upper.tolist()), start=1):
         if not lo < hi:
             raise InvalidValueError(
                 f"joint {k}",
                 (lo, hi),
                 "lower < upper",
                 f"joint {k}: sampling needs lower < upper, got ({lo}, {hi})",
+            )
+        if not checks.is_finite(np.array(hi - lo)):  # a float range wider than 1.8e308
+            raise InvalidValueError(
+                "joint_limits",
+                (lo, hi),
+                "a range upper - lower below 1.8e308",
+                f"joint_limits of joint {k}: the range ({lo}, {hi}) is too wide to sample "
+                "(upper - lower overflows)",
             )
     return lower, upper
 
@@ -209,6 +217,34 @@ def _tool_points(numeric, configurations: np.ndarray, executor, progress: bool) 
     return points
 
 
+def _checked_executor(executor: Executor | None) -> Executor | None:
+    """``executor`` when it is None or a ``concurrent.futures.Executor``."""
+    if executor is None:
+        return None
+    return checks.instance(
+        executor,
+        "executor",
+        Executor,
+        "executor must be a concurrent.futures.Executor (for Dask, client.get_executor()) or "
+        f"None, got {type(executor).__name__}",
+    )
+
+
+def _finite_points(points: np.ndarray, configurations: np.ndarray) -> np.ndarray:
+    """``points`` when every row is finite; else an error naming the first sample that is not."""
+    bad = ~np.isfinite(points).all(axis=1)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise InvalidValueError(
+            "robot",
+            points[k].tolist(),
+            "finite tool positions",
+            f"Workspace sample {k} gives a non-finite position {points[k].tolist()} at "
+            f"configuration {configurations[k].tolist()}",
+        )
+    return points
+
+
 def sample_workspace(
     robot: Robot | NumericRobot,
     *,
@@ -238,6 +274,7 @@ def sample_workspace(
     seed : int, optional
         Seed of ``numpy.random.default_rng`` (``None``: fresh entropy).
     executor : concurrent.futures.Executor, optional
+        Evaluates the chunks (a process pool, a Dask client's ``get_executor()``).
     progress : bool
         Show a progress bar over the chunks, on standard error.
 
@@ -251,22 +288,16 @@ def sample_workspace(
     ValueError
         For bad ``samples``, ``seed`` or limits (``lower < upper``), or unresolved symbols.
     TypeError
-        For a ``robot`` of another kind, or a ``seed`` that is not an integer.
+        For a ``robot`` of another kind, a ``seed`` that is not an integer or an ``executor``
+        that is not an ``Executor``.
     """
     samples = integer(samples, "samples", minimum=1, wrong_type=InvalidValueError)
     seed = checks.seed(seed)
+    executor = _checked_executor(executor)
     numeric = numeric_robot(robot, parameters)
     lower, upper = _sampling_limits(joint_limits, numeric, parameters)
     configurations = np.random.default_rng(seed).uniform(lower, upper, (samples, numeric.dof))
-    points = _tool_points(numeric, configurations, executor, progress)
-    bad = ~np.isfinite(points).all(axis=1)
-    if bad.any():
-        k = int(np.argmax(bad))
-        raise InvalidValueError(
-            "robot",
-            points[k].tolist(),
-            "finite tool positions",
-            f"Workspace sample {k} gives a non-finite position {points[k].tolist()} at "
-            f"configuration {configurations[k].tolist()}",
-        )
+    points = _finite_points(
+        _tool_points(numeric, configurations, executor, progress), configurations
+    )
     return Workspace(points, configurations, tuple(zip(lower.tolist(), upper.tolist())), seed)

@@ -281,3 +281,16 @@ def test_argument_errors_are_moro_errors_naming_the_argument():
     with pytest.raises(InvalidTypeError) as error:
         sample_workspace("robot", samples=5)
     assert error.value.argument == "robot"
+
+
+def test_limits_too_wide_to_sample_and_executors_of_another_kind_are_refused():
+    """Regression (hostile inputs): limits of +-1e308 raised NumPy's raw OverflowError ("Range
+    exceeds valid bounds") and ``executor="pool"`` an AttributeError on ``str.map``."""
+    with pytest.raises(ValueError, match="joint_limits of joint 1.*too wide") as error:
+        sample_workspace(planar_2r(), samples=4, joint_limits=[(-1e308, 1e308)] * 2)
+    assert isinstance(error.value, moro.errors.MoroError) and error.value.argument == "joint_limits"
+    ws = sample_workspace(planar_2r(), samples=4, seed=0, joint_limits=[(-1e300, 1e300)] * 2)
+    assert np.isfinite(ws.configurations).all()  # wide but representable: sampled
+    for executor in ("pool", object(), ThreadPoolExecutor):
+        with pytest.raises(TypeError, match="executor must be a concurrent.futures.Executor"):
+            sample_workspace(planar_2r(), samples=4, executor=executor)
