@@ -1177,3 +1177,10 @@ def test_a_long_finite_link_exports_finite_geometry():
     text = Robot((1e200, 0, 0, q1)).to_urdf()
     assert "inf" not in text and "nan" not in text
     assert 'length="1e+200"' in text
+
+
+def test_an_existing_urdf_file_named_by_a_string_is_read_as_a_file(tmp_path, monkeypatch):
+    """Poor item: an existing ``x.urdf`` passed as a ``str`` was once parsed as XML text."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "x.urdf").write_text(robots.planar_2r(1, 1).to_urdf())
+    assert Robot.from_urdf("x.urdf").dof == 2
