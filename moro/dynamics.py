@@ -479,32 +479,29 @@ class _StepCounter:
     once per step at a new, later time (and inside the last step when it locates a root).
 
     It stays positive until the step count passes ``budget``, then is ``t_stop - t``, zero at
-    the end of that step, where the integration stops. It keeps the accepted ``(t, y)`` too.
+    the end of that step, where the integration stops. With ``keep`` it keeps the accepted
+    ``(t, y)`` (the history of an overflow when there is no ``t_eval``).
     """
 
     terminal = True
 
-    def __init__(self, t0: float, y0: np.ndarray, budget: int) -> None:
+    def __init__(self, t0: float, y0: np.ndarray, budget: int, keep: bool) -> None:
         self.budget, self.steps, self.latest, self.t_stop = budget, 0, t0, math.inf
-        self.history = [(t0, y0)]
+        self.history = [(t0, y0)] if keep else None
 
     def __call__(self, t: float, y: np.ndarray) -> float:
         if t > self.latest:  # an accepted step
             self.latest, self.steps = t, self.steps + 1
-            self.history.append((t, y.copy()))
+            if self.history is not None:
+                self.history.append((t, y.copy()))
             if self.steps > self.budget and self.t_stop == math.inf:
                 self.t_stop = t
         return 1.0 if self.t_stop == math.inf else self.t_stop - t
 
 
-def _integrate(numeric, torque, y0: np.ndarray, method, t0: float, tf: float, times, options):
-    """``(t, y, success, message)`` of ``solve_ivp`` on ``[q, qd]``, at most ``max_steps``
-    steps (``options``); ``y`` is ``(N, 2*dof)``, at least the initial state (SciPy gives empty
-    lists when no ``t_eval`` time was reached). On an overflow the accepted steps so far."""
-    from scipy.integrate import solve_ivp
-
-    dof, options = numeric.dof, dict(options)
-    counter = _StepCounter(t0, y0, options.pop("max_steps"))
+def _right_hand_side(numeric, torque) -> Callable[[float, np.ndarray], np.ndarray]:
+    """``d/dt [q, qd]``; ``_Overflow`` when a trial state or the accelerations are not finite."""
+    dof = numeric.dof
 
     def rhs(t, y):
         q, qd = y[:dof].copy(), y[dof:].copy()
@@ -514,31 +511,60 @@ def _integrate(numeric, torque, y0: np.ndarray, method, t0: float, tf: float, ti
         except InvalidValueError:  # q or qd of a trial stage not finite, or ABA overflowed
             raise _Overflow(t) from None
 
+    return rhs
+
+
+def _integrate(numeric, torque, y0: np.ndarray, method, t0: float, tf: float, times, options):
+    """``(t, y, success, message)`` of ``solve_ivp`` on ``[q, qd]``, at most ``max_steps``
+    steps (``options``); ``y`` is ``(N, 2*dof)``, at least the initial state (SciPy gives empty
+    lists when no ``t_eval`` time was reached). On an overflow, the history before it."""
+    from scipy.integrate import solve_ivp
+
+    options = dict(options)
+    counter = _StepCounter(t0, y0, options.pop("max_steps"), keep=times is None)
+    rhs = _right_hand_side(numeric, torque)
     try:
         result = solve_ivp(
             rhs, (t0, tf), y0, method=method, t_eval=times, events=counter, **options
         )
     except _Overflow as overflow:
-        t, y = zip(*counter.history)
         message = (
             f"the computation overflowed at t = {overflow.t} s: the state or the joint "
-            f"accelerations are not finite (the history holds the solver steps before it)"
+            f"accelerations are not finite (the history stops at the solver's last step before)"
         )
-        return np.array(t), np.array(y), False, message
+        return (*_history_before_overflow(rhs, counter, y0, method, t0, times, options), message)
     success, message = bool(result.success), str(result.message)
     if result.status == 1:  # the step counter stopped it
         success = False
         message = (
             f"stopped after max_steps = {counter.budget} solver steps, at t = {counter.t_stop}"
         )
-    if len(result.t):
-        return (
-            np.asarray(result.t, dtype=float),
-            np.asarray(result.y, dtype=float).T,
-            success,
-            message,
-        )
-    return np.array([t0]), y0[None, :], success, message
+    if not len(result.t):
+        return np.array([t0]), y0[None, :], success, message
+    t, y = np.asarray(result.t, dtype=float), np.asarray(result.y, dtype=float).T
+    return t, y, success, message
+
+
+def _history_before_overflow(rhs, counter, y0, method, t0: float, times, options) -> tuple:
+    """``(t, y, False)`` up to the last step accepted before an overflow: the steps kept by
+    ``counter``, or (with ``t_eval``) the samples of a second run that ends at that step."""
+    from scipy.integrate import solve_ivp
+
+    if counter.history is not None:
+        t, y = zip(*counter.history)
+        return np.array(t), np.array(y), False
+    kept = times[times <= counter.latest]
+    if counter.latest > t0 and kept.size:
+        again = _StepCounter(t0, y0, counter.budget, keep=False)
+        try:
+            result = solve_ivp(
+                rhs, (t0, counter.latest), y0, method=method, t_eval=kept, events=again, **options
+            )
+        except _Overflow:  # not again in practice: the first run passed these steps
+            result = None
+        if result is not None and len(result.t):
+            return np.asarray(result.t, dtype=float), np.asarray(result.y, dtype=float).T, False
+    return np.array([t0]), y0[None, :], False
 
 
 def _states(numeric, torque, t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:

@@ -781,6 +781,11 @@ def test_an_overflow_while_integrating_stops_it():
     assert 0 < sol.t[-1] <= 0.5 + 1e-9 and sol.samples >= 2
     assert np.isfinite(sol.q).all() and np.isfinite(sol.qdd).all()
     np.testing.assert_allclose(sol.q[:, 0], -9.81 / 2 * sol.t**2, rtol=1e-9, atol=1e-12)
+    samples = np.linspace(0, 1, 11)
+    sampled = simulate(robot, (0, 1), [0.0], tau=kick, t_eval=samples)
+    assert sampled.success is False and "overflowed" in sampled.message
+    np.testing.assert_array_equal(sampled.t, samples[samples <= sol.t[-1]])  # no step history
+    np.testing.assert_allclose(sampled.q[:, 0], -9.81 / 2 * sampled.t**2, rtol=1e-9, atol=1e-12)
 
 
 def test_max_steps_bounds_the_integration():
