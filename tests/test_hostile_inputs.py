@@ -857,7 +857,6 @@ WORKSPACE = [
         lambda: workspace.sample_workspace(arm(), samples=4, joint_limits=[(-1e308, 1e308)] * 2),
         VALUE,
         "joint_limits",
-        xfail="moro/workspace.py: raw OverflowError from the sampler",
     ),
     row("ws-seed", lambda: workspace.sample_workspace(arm(), samples=4, seed=-1), VALUE, "seed"),
     row(
@@ -865,7 +864,6 @@ WORKSPACE = [
         lambda: workspace.sample_workspace(arm(), executor="pool"),
         TYPE,
         "executor",
-        xfail="moro/workspace.py: AttributeError 'str' object has no attribute 'map'",
     ),
     row("ws-robot", lambda: workspace.sample_workspace(None), TYPE, "robot"),
 ]
