@@ -189,7 +189,8 @@ def task_jacobian(
     Raises
     ------
     ValueError
-        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+        For a bad ``task`` or ``q`` (``nan``, ``oo``), unresolved symbols or a non-finite
+        Jacobian.
     TypeError
         For arguments of the wrong kind.
     """
@@ -198,7 +199,8 @@ def task_jacobian(
     values = checked_parameters(parameters)
     J = Matrix(robot.J).extract(list(rows), list(range(dof)))
     if q is not None:
-        J = J.xreplace(dict(zip(robot.qs, checks.joint_entries(q, dof, "q"))))
+        entries = checks.finite_entries(Matrix(checks.joint_entries(q, dof, "q")), "q")
+        J = J.xreplace(dict(zip(robot.qs, entries)))
     return J.xreplace(values) if values else J
 
 
@@ -234,14 +236,16 @@ def cartesian_velocity(
     Raises
     ------
     ValueError
-        For a bad ``task`` or ``q``, unresolved symbols or a non-finite Jacobian.
+        For a bad ``task``, ``q`` or ``qd`` (``nan``, ``oo``), unresolved symbols or a
+        non-finite Jacobian.
     TypeError
         For arguments of the wrong kind.
     """
     dof = _checked_robot(robot)
     values = checked_parameters(parameters)
     J = task_jacobian(robot, checks.joint_entries(q, dof, "q"), task=task, parameters=parameters)
-    velocity = J * Matrix(checks.joint_entries(qd, dof, "qd")).xreplace(values)
+    rates = checks.finite_entries(Matrix(checks.joint_entries(qd, dof, "qd")), "qd")
+    velocity = J * rates.xreplace(values)
     unresolved = set().union(*(variable_candidates(x) for x in velocity))
     if unresolved:
         names = ", ".join(sorted(map(str, unresolved)))

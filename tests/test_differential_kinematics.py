@@ -531,3 +531,20 @@ def test_numerical_functions_take_a_numeric_robot(arm):
         dk.singular_values(numeric, [0.1])
     with pytest.raises(TypeError, match="differential-kinematics interface"):
         dk.task_jacobian(numeric)  # symbolic: a NumericRobot has no J
+
+
+@pytest.mark.parametrize("bad", [math.inf, -math.inf, math.nan, sympy.oo, sympy.zoo, sympy.nan])
+def test_cartesian_velocity_refuses_rates_that_are_not_finite(arm, bad):
+    """Regression (hostile inputs): ``qd = [inf, 0]`` gave a velocity of ``oo`` and ``nan``."""
+    with pytest.raises(ValueError, match=r"qd\[0, 0\] must be a finite real number") as error:
+        dk.cartesian_velocity(arm, Q, [bad, 0])
+    assert error.value.argument == "qd[0, 0]"
+
+
+@pytest.mark.parametrize("bad", [math.inf, math.nan, sympy.oo, sympy.zoo])
+def test_symbolic_functions_refuse_joint_values_that_are_not_finite(arm, bad):
+    """Regression: ``q = [inf, 0.5]`` gave ``AccumBounds(-2, 2)`` entries, ``nan`` gave nan."""
+    with pytest.raises(ValueError, match=r"q\[0, 0\] must be a finite real number"):
+        dk.task_jacobian(arm, [bad, 0.5])
+    with pytest.raises(ValueError, match=r"q\[0, 0\] must be a finite real number"):
+        dk.cartesian_velocity(arm, [bad, 0.5], [1, 0])
