@@ -184,6 +184,9 @@ def test_bad_kinds_are_type_errors():
         evaluate_robot(moro.robots.planar_2r(), 0.5)
     with pytest.raises(TypeError, match="Expected a Robot instance"):
         evaluate_robot("robot", [0, 0])
+    with pytest.raises(TypeError, match="Expected a Robot instance") as error:
+        evaluate_robot(3, [0, 0])
+    assert "argument robot, got int" in str(error.value)  # the message names the argument
 
 
 def test_configuration_sequences():
@@ -208,6 +211,9 @@ def test_configuration_sequences():
         configuration_list(robot, [])
     with pytest.raises(ValueError, match=r"\(N, 2\)"):
         configuration_list(robot, np.zeros((4, 3)))
+    # regression (hostile inputs): a ragged list; the message names the argument
+    with pytest.raises(ValueError, match=r"num_vals_list has shape \(2,\), expected \(N, 2\)"):
+        configuration_list(robot, [[0, 0], [0]])
     with pytest.raises(ValueError, match="finite"):
         configuration_list(robot, [[0, 0], [0, np.nan]])
     with pytest.raises(ValueError, match="real"):

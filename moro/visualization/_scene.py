@@ -289,8 +289,8 @@ def configuration_list(
                 "num_vals_list",
                 num_vals_list,
                 f"shape (N, {robot.dof})",
-                f"configurations have shape {shape}, expected (N, {robot.dof}) for this "
-                f"{robot.dof}-joint robot",
+                f"num_vals_list has shape {shape}, expected (N, {robot.dof}) for this "
+                f"{robot.dof}-joint robot: one row of {robot.dof} joint values per configuration",
             )
     return [split_values(robot, item, parameters) for item in source]
 
@@ -353,7 +353,12 @@ def evaluate_robot(robot: Robot, num_vals: Any, *, parameters: Any = None) -> Sc
     """
     from moro.core import Robot
 
-    instance(robot, "robot", Robot, f"Expected a Robot instance, got {type(robot).__name__}")
+    instance(
+        robot,
+        "robot",
+        Robot,
+        f"Expected a Robot instance for the argument robot, got {type(robot).__name__}",
+    )
     q, values = split_values(robot, num_vals, parameters)
     numeric = numeric_robot(robot, values)
     return scene_from_poses(numeric.frames(q)[frame_indices(numeric)])
