@@ -940,8 +940,10 @@ class Robot:
         ------
         InvalidValueError
             When masses, centres of mass or inertia tensors are not defined.
+        InvalidTypeError
+            For a ``progress`` that is not a bool.
         """
-        return self._dynamics.inertia_matrix(progress)
+        return self._dynamics.inertia_matrix(checks.flag(progress, "progress"))
 
     def christoffel_symbols(self, i: int, j: int, k: int, M: Any = None) -> Expr:
         """Christoffel symbol ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``.
@@ -960,11 +962,13 @@ class Robot:
         Raises
         ------
         InvalidTypeError, InvalidIndexError
-            For a bad index.
+            For a bad index, or an ``M`` that is not a matrix.
         InvalidValueError
-            When ``M`` has the wrong shape.
+            When ``M`` has the wrong shape or an entry that is not a finite real.
         """
         i, j, k = (self._joint(x) for x in (i, j, k))
+        if M is not None:
+            M = checks.symbolic_matrix(M, "M", (self.dof, self.dof))
         return self._dynamics.christoffel_symbols(i, j, k, M)
 
     def coriolis_matrix(self, progress: bool = False) -> Matrix:
@@ -983,8 +987,10 @@ class Robot:
         ------
         InvalidValueError
             When masses, centres of mass or inertia tensors are not defined.
+        InvalidTypeError
+            For a ``progress`` that is not a bool.
         """
-        return self._dynamics.coriolis_matrix(progress)
+        return self._dynamics.coriolis_matrix(checks.flag(progress, "progress"))
 
     def gravity_vector(self) -> Matrix:
         """nx1 gravity torques ``G = ∂P/∂q`` (``P`` the potential energy).
@@ -1030,8 +1036,10 @@ class Robot:
         ------
         InvalidValueError
             When a dynamic parameter is not defined.
+        InvalidTypeError
+            For a ``progress`` that is not a bool.
         """
-        return self._dynamics.dynamic_model(progress)
+        return self._dynamics.dynamic_model(checks.flag(progress, "progress"))
 
     def dynamic_model_matrix_form(self) -> Eq:
         """Deprecated alias of :meth:`dynamic_model` (warns ``DeprecationWarning``).

@@ -431,3 +431,15 @@ def test_joint_limit_pairs_name_the_argument_and_the_joint():
     ) as info:
         checks.joint_limit_pairs([(-1, 1), (2, 1)], 2, "joint_limits")
     assert info.value.argument == "joint_limits, joint 2"
+
+
+def test_symbolic_matrix_checks_kind_shape_and_entries():
+    assert checks.symbolic_matrix([[x, 1], [0, 2]], "M", (2, 2)) == Matrix([[x, 1], [0, 2]])
+    with pytest.raises(InvalidTypeError, match="M must be a 2x2 matrix") as info:
+        checks.symbolic_matrix("x", "M", (2, 2))
+    assert info.value.argument == "M"
+    with pytest.raises(InvalidValueError, match=r"got shape \(3, 3\)"):
+        checks.symbolic_matrix(eye(3), "M", (2, 2))
+    with pytest.raises(InvalidValueError, match=r"M\[1, 0\]") as info:
+        checks.symbolic_matrix([[1, 0], [I, 1]], "M", (2, 2))
+    assert info.value.argument == "M[1, 0]"

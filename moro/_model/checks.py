@@ -833,6 +833,43 @@ def finite_entries(matrix: Matrix, name: str) -> Matrix:
     return matrix
 
 
+def symbolic_matrix(value: Any, name: str, shape: tuple[int, int]) -> Matrix:
+    """``value`` as a SymPy Matrix of ``shape`` whose entries are finite real expressions.
+
+    Parameters
+    ----------
+    value : matrix_like
+        A SymPy matrix, a nested sequence or an array.
+    name : str
+        The argument it came in as.
+    shape : tuple of int
+        The expected ``(rows, columns)``.
+
+    Returns
+    -------
+    sympy.Matrix
+
+    Raises
+    ------
+    InvalidTypeError
+        When ``value`` cannot become a matrix.
+    InvalidValueError
+        For another shape, or an entry that is complex, ``nan`` or infinite.
+    """
+    expected = f"a {shape[0]}x{shape[1]} matrix"
+    try:
+        matrix = Matrix(value)
+    except Exception as error:
+        message = f"{name} must be {expected}, got {shown(value)} ({type(value).__name__})"
+        raise InvalidTypeError(name, value, expected, message) from error
+    if matrix.shape != tuple(shape):
+        message = f"{name} must be {expected}, got shape {matrix.shape}"
+        raise InvalidValueError(name, matrix.shape, expected, message)
+    cols = matrix.cols
+    entries = [real_expression(x, f"{name}[{k // cols}, {k % cols}]") for k, x in enumerate(matrix)]
+    return Matrix(shape[0], cols, entries)
+
+
 def three_vector(value: Any, name: str) -> Matrix:
     """``value`` (list, tuple, (3,1) or (1,3) Matrix, 1-D array of 3) as a 3x1 column of finite
     real numbers or real expressions."""
