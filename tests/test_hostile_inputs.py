@@ -672,13 +672,7 @@ DIFFERENTIAL = [
     ),
     row("dk-tol", lambda: dk.jacobian_rank(arm(), Q, tol=-1), VALUE, "tol"),
     row("dk-is-singular-tol", lambda: dk.is_singular(arm(), Q, tol=NAN), VALUE, "tol"),
-    row(
-        "dk-qd-inf",
-        lambda: dk.cartesian_velocity(arm(), Q, [INF, 0]),
-        VALUE,
-        r"\bqd\b",
-        xfail="moro/differential_kinematics.py: cartesian_velocity takes qd=[inf, 0], returns nan",
-    ),
+    row("dk-qd-inf", lambda: dk.cartesian_velocity(arm(), Q, [INF, 0]), VALUE, r"\bqd\b"),
     row(
         "dk-parameters",
         lambda: dk.task_jacobian(symbolic_link(), [0], parameters={l1: INF}),
@@ -957,13 +951,7 @@ VISUALIZATION = [
     row("plot-backend", lambda: visualizer().plot([0, 0], backend="foo"), VALUE, "backend"),
     row("plot-inf", lambda: visualizer().plot([INF, 0]), VALUE, "num_vals"),
     row("save-backend", lambda: visualizer().save("x.html", [0, 0], backend=3), VALUE, "backend"),
-    row(
-        "animate-shape",
-        lambda: visualizer().animate([[0, 0], [0]]),
-        VALUE,
-        "num_vals_list",
-        xfail="moro/visualization: 'configurations have shape (2,) ...' does not name num_vals_list",
-    ),
+    row("animate-shape", lambda: visualizer().animate([[0, 0], [0]]), VALUE, "num_vals_list"),
     row(
         "plot-workspace-object",
         lambda: vis.plot_workspace("points"),
@@ -1066,8 +1054,47 @@ MORE_URDF = [
     ),
 ]
 
+MORE_CORE = [
+    row("inertia-matrix-progress", lambda: arm().inertia_matrix(progress=5), TYPE, "progress"),
+    row("coriolis-progress", lambda: arm().coriolis_matrix(progress="yes"), TYPE, "progress"),
+    row("dynamic-model-progress", lambda: arm().dynamic_model(progress=None), TYPE, "progress"),
+    row("christoffel-index", lambda: arm().christoffel_symbols(0, 1, 1), INDEX, "joint index"),
+    row("christoffel-M-string", lambda: arm().christoffel_symbols(1, 1, 1, M="x"), TYPE, r"\bM\b"),
+    row(
+        "christoffel-M-shape",
+        lambda: arm().christoffel_symbols(1, 1, 1, M=sp.eye(3)),
+        VALUE,
+        r"M must be a 2x2",
+    ),
+    row(
+        "christoffel-M-nan",
+        lambda: arm().christoffel_symbols(1, 1, 1, M=[[1, NAN], [0, 1]]),
+        VALUE,
+        r"M\[0, 1\]",
+    ),
+    row("J_point-complex", lambda: arm().J_point((1j, 0, 0), 1), VALUE, r"point\[0\]"),
+    row("gravity-bool", with_t("gravity", (True, 0, 0)), TYPE, r"gravity\[0\]"),
+    row("com-none", with_t("cm_positions", None), TYPE, "cm_positions"),
+    row("row-numpy-nan", lambda: Robot((np.float64("nan"), 0, 0, q1)), VALUE, r"row 1: a"),
+    row("row-numpy-complex", lambda: Robot((np.complex128(1), 0, 0, q1)), VALUE, r"row 1: a"),
+    row("row-float-overflow", lambda: Robot((1e400, 0, 0, q1)), VALUE, r"row 1: a"),
+    row(
+        "row-huge-int-overflows-in-fk",
+        lambda: Robot((10**400, 0, 0, q1)).numeric().fk([0.0]),
+        VALUE,
+        r"fk overflowed",
+    ),
+    row(
+        "inverse-dynamics-function-nan",
+        lambda: symbolic_link().inverse_dynamics_function({l1: NAN}),
+        VALUE,
+        r"parameters\[l_1\]",
+    ),
+]
+
 ROWS = (
-    MORE_URDF
+    MORE_CORE
+    + MORE_URDF
     + MORE_NUMERIC
     + CORE
     + SETTERS
