@@ -945,6 +945,7 @@ VISUALIZATION = [
         xfail="moro/visualization: 'Expected a Robot instance, got str' does "
         "not name the argument robot",
     ),
+    row("evaluate-robot", lambda: vis.evaluate_robot("arm", [0]), TYPE, "argument robot"),
     row("evaluate-length", evaluate([0.1]), VALUE, "num_vals"),
     row("evaluate-nan", evaluate([NAN, 0]), VALUE, "num_vals"),
     row("evaluate-parameters", evaluate([0, 0], parameters={l1: NAN}), VALUE, "parameters"),
