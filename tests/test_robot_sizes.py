@@ -167,7 +167,7 @@ def _finite(*arrays) -> bool:
 
 
 # --------------------------------------------------------------------------- NumericRobot
-@_settings(25)
+@_settings(40)
 @given(robots())
 def test_numeric_robot_single_batch_and_empty_batch(case):
     robot, rng = case
@@ -234,7 +234,7 @@ def _check_ik(robot, solution, target_position, tol: float) -> None:
 
 
 @pytest.mark.parametrize("method", ["lm", "newton", "ccd"])
-@_settings(12)
+@_settings(20)
 @given(case=robots())
 def test_position_ik_reaches_fk_targets_or_says_why(method, case):
     robot, rng = case
@@ -246,7 +246,7 @@ def test_position_ik_reaches_fk_targets_or_says_why(method, case):
 
 
 @pytest.mark.parametrize("method", ["lm", "newton", "ccd"])
-@_settings(8)
+@_settings(10)
 @given(case=robots())
 def test_position_ik_of_unreachable_targets_says_why(method, case):
     """A target 100 m away, with restarts and joint limits (cut to 0.5 m) as an override: no
@@ -272,7 +272,7 @@ def test_position_ik_of_unreachable_targets_says_why(method, case):
 
 
 @pytest.mark.parametrize("method", ["lm", "newton"])
-@_settings(12)
+@_settings(20)
 @given(case=robots())
 def test_pose_ik_reaches_fk_targets_or_says_why(method, case):
     robot, rng = case
@@ -312,7 +312,7 @@ def test_pose_ik_of_one_joint_robots(method, kind):
 
 
 # --------------------------------------------------------------------------- differential
-@_settings(20)
+@_settings(30)
 @given(robots())
 def test_velocity_ik_and_svd_diagnostics(case):
     robot, rng = case
@@ -383,7 +383,7 @@ def test_symbolic_task_jacobian_and_cartesian_velocity_equal_the_numeric_robot(c
 
 
 # --------------------------------------------------------------------------- dynamics
-@_settings(15)
+@_settings(25)
 @given(robots(timed=True))
 def test_inverse_forward_dynamics_and_short_simulation(case):
     robot, rng = case
@@ -412,7 +412,7 @@ def test_inverse_forward_dynamics_and_short_simulation(case):
 
 
 # --------------------------------------------------------------------------- workspace
-@_settings(20)
+@_settings(25)
 @given(robots())
 def test_workspace_sampling(case):
     robot, _ = case
@@ -434,7 +434,7 @@ def test_workspace_sampling(case):
 
 
 # --------------------------------------------------------------------------- trajectories
-@_settings(20)
+@_settings(25)
 @given(robots())
 def test_joint_cartesian_and_pose_trajectories(case):
     robot, rng = case
@@ -483,7 +483,7 @@ def test_joint_cartesian_and_pose_trajectories(case):
     )
 
 
-@_settings(12)
+@_settings(15)
 @given(robots())
 def test_ik_along_trajectories_of_the_robot(case):
     """Targets along FK of a joint trajectory: each solved from the previous one, or why not."""
@@ -505,7 +505,7 @@ def test_ik_along_trajectories_of_the_robot(case):
 
 
 # --------------------------------------------------------------------------- URDF
-@_settings(15)
+@_settings(20)
 @given(robots())
 def test_urdf_round_trip_keeps_fk(case):
     robot, rng = case
