@@ -110,7 +110,7 @@ def robots(draw, min_dof: int = 1, max_dof: int = 8, timed: bool | None = None):
     are plain symbols or, with ``timed`` (drawn when None), functions of time ``q_i(t)`` as the
     dynamics needs.
     """
-    dof = draw(st.integers(min_dof, max_dof))
+    dof = draw(st.sampled_from(range(min_dof, max_dof + 1)))  # uniform: no bias to 1 joint
     mix = MIXES[draw(st.sampled_from(sorted(MIXES)))]
     kinds = [draw(st.sampled_from(mix)) for _ in range(dof)]
     if mix == "rp" and dof > 1 and len(set(kinds)) == 1:
@@ -118,7 +118,7 @@ def robots(draw, min_dof: int = 1, max_dof: int = 8, timed: bool | None = None):
     convention = draw(st.sampled_from(["standard", "modified"]))
     timed = draw(st.booleans()) if timed is None else timed
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
-    degenerate = draw(st.integers(0, 4)) == 0  # every axis on one line: singular everywhere
+    degenerate = rng.random() < 0.2  # every axis on one line: singular everywhere
     rows = []
     for i, kind in enumerate(kinds):
         q = dynamicsymbols(f"q_{i + 1}") if timed else Symbol(f"q{i + 1}")
