@@ -964,6 +964,8 @@ VISUALIZATION = [
     row("plot-workspace-marker", plot_workspace(marker_size=-1), VALUE, "marker_size"),
 ]
 
+# ---------------------------------------------------------------------- overflow in a computation
+# a finite input whose result is not finite is reported as an overflow, never as "got nan"
 MORE_NUMERIC = [
     row(
         "fk-overflow",
@@ -985,6 +987,7 @@ MORE_NUMERIC = [
     ),
 ]
 
+# ---------------------------------------------------------------------- URDF documents and export
 MORE_URDF = [
     row(
         "to-urdf-overflow", lambda: Robot((1.5e308, 0, 1.5e308, q1)).to_urdf(), VALUE, r"overflowed"
@@ -1055,6 +1058,7 @@ MORE_URDF = [
     ),
 ]
 
+# ---------------------------------------------------------------------- Robot methods and entries
 MORE_CORE = [
     row("inertia-matrix-progress", lambda: arm().inertia_matrix(progress=5), TYPE, "progress"),
     row("coriolis-progress", lambda: arm().coriolis_matrix(progress="yes"), TYPE, "progress"),
