@@ -532,7 +532,7 @@ def is_rotation_matrix(R: MatrixLike, *, tol: float = 1e-9) -> bool | None:
     TypeError
         When ``tol`` is not a real number.
     ValueError
-        When ``tol <= 0``.
+        When ``tol <= 0``, or an entry of ``R`` is ``nan`` or infinite.
     """
     tol = _tol(tol)
     try:
@@ -563,6 +563,8 @@ def is_homogeneous_transform(T: MatrixLike, *, tol: float = 1e-9) -> bool | None
     ------
     TypeError
         When ``T`` cannot become a Matrix or ``tol`` is not a real number.
+    ValueError
+        When an entry of ``T`` is ``nan`` or infinite.
     """
     tol = _tol(tol)
     T = _matrix(T, "T")
