@@ -532,7 +532,7 @@ def is_rotation_matrix(R: MatrixLike, *, tol: float = 1e-9) -> bool | None:
     TypeError
         When ``tol`` is not a real number.
     ValueError
-        When ``tol <= 0``, or an entry of ``R`` is ``nan`` or infinite.
+        When ``tol <= 0``.
     """
     tol = _tol(tol)
     try:
@@ -546,8 +546,8 @@ def is_homogeneous_transform(T: MatrixLike, *, tol: float = 1e-9) -> bool | None
     """Whether ``T`` is in SE(3): True, False, or None when symbolic membership is undecidable.
 
     The rotation block follows :func:`is_rotation_matrix`; the last row must be ``[0, 0, 0, 1]``
-    (within ``tol`` for numbers). Non-4x4 or non-real numeric input gives False; input that
-    cannot become a Matrix raises ``TypeError``.
+    (within ``tol`` for numbers). Non-4x4, non-real or non-finite numeric input gives False;
+    input that cannot become a Matrix raises ``TypeError``.
 
     Parameters
     ----------
@@ -563,11 +563,12 @@ def is_homogeneous_transform(T: MatrixLike, *, tol: float = 1e-9) -> bool | None
     ------
     TypeError
         When ``T`` cannot become a Matrix or ``tol`` is not a real number.
-    ValueError
-        When an entry of ``T`` is ``nan`` or infinite.
     """
     tol = _tol(tol)
-    T = _matrix(T, "T")
+    try:
+        T = _matrix(T, "T")
+    except InvalidValueError:  # a nan or infinite entry: not a transform
+        return False
     if T.shape != (4, 4) or _has_nonreal(T):
         return False
     last_row = (T[3, 0], T[3, 1], T[3, 2], T[3, 3] - 1)

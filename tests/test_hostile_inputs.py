@@ -1214,3 +1214,9 @@ def test_an_existing_urdf_file_named_by_a_string_is_read_as_a_file(tmp_path, mon
     monkeypatch.chdir(tmp_path)
     (tmp_path / "x.urdf").write_text(robots.planar_2r(1, 1).to_urdf())
     assert Robot.from_urdf("x.urdf").dof == 2
+
+
+def test_the_membership_predicates_answer_false_for_a_nan_matrix():
+    """A predicate answers: a matrix holding NaN is no rotation and no transform (no error)."""
+    assert tr.is_rotation_matrix(np.full((3, 3), NAN)) is False
+    assert tr.is_homogeneous_transform(tool((0, 3), NAN)) is False
