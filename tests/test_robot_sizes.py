@@ -38,7 +38,7 @@ from moro.differential_kinematics import (
     solve_velocity_ik,
     task_jacobian,
 )
-from moro.dynamics import forward_dynamics, inverse_dynamics, simulate
+from moro.dynamics import forward_dynamics, inverse_dynamics, simulate, state_derivative
 from moro.errors import InvalidValueError
 from moro.inverse_kinematics import (
     solve_pose_ik,
@@ -392,6 +392,8 @@ def test_inverse_forward_dynamics_and_short_simulation(case):
     tau = inverse_dynamics(robot, q, qd, qdd)
     assert tau.shape == (n,) and _finite(tau)
     np.testing.assert_allclose(forward_dynamics(robot, q, qd, tau), qdd, atol=1e-7)
+    derivative = state_derivative(robot, 0.0, np.concatenate([q, qd]), tau)
+    np.testing.assert_allclose(derivative, np.concatenate([qd, qdd]), atol=1e-7)
     result = simulate(robot, (0.0, 0.05), q, qd, t_eval=np.linspace(0, 0.05, 6))
     assert result.success, result.message
     assert result.q.shape == result.qd.shape == result.qdd.shape == (6, n)
