@@ -475,6 +475,14 @@ def test_joint_cartesian_and_pose_trajectories(case):
             np.gradient(joint.qd, dense, axis=0)[1:-1], joint.qdd[1:-1], atol=1e-3
         )
     np.testing.assert_allclose(quintic.qdd[[0, -1]], [qdd0, qddf], atol=1e-12)
+    # the Cartesian quintic between two tool positions, with end velocities and accelerations
+    p0, pf = numeric.fk(q0)[:3, 3], numeric.fk(qf)[:3, 3]
+    v0, vf, a0, af = rng.uniform(-1, 1, (4, 3))
+    path = position_trajectory(p0, pf, dense, v0=v0, vf=vf, a0=a0, af=af)
+    np.testing.assert_allclose(path.p[[0, -1]], [p0, pf], atol=1e-12)
+    np.testing.assert_allclose(path.v[[0, -1]], [v0, vf], atol=1e-12)
+    np.testing.assert_allclose(path.a[[0, -1]], [a0, af], atol=1e-12)
+    np.testing.assert_allclose(np.gradient(path.p, dense, axis=0)[1:-1], path.v[1:-1], atol=1e-3)
     # omega of the pose profile is the angular velocity of its R: skew(omega) = Rdot R^T
     pose = pose_trajectory(numeric.fk(q0), numeric.fk(qf), dense)
     W = np.einsum("nij,nkj->nik", np.gradient(pose.R, dense, axis=0), pose.R)[1:-1]
