@@ -557,6 +557,13 @@ def test_visualization_scene_matplotlib_and_threejs(case):
     fig, ax = MatplotlibBackend.render(scene)
     assert len(ax.lines) == 1
     plt.close(fig)
+    bare = VisualizationStyle(
+        show_frames=False, show_links=False, show_joints=False, show_base=False, show_grid=False
+    )
+    fig, ax = MatplotlibBackend.render(scene, style=bare)
+    assert not ax.lines
+    plt.close(fig)
+    assert "<script" in ThreeJSBackend.render(scene, style=bare).data
     fig, _ = RobotVisualizer(robot).plot(q)
     plt.close(fig)
     page = ThreeJSBackend.render(scene)
