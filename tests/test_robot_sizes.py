@@ -1,9 +1,10 @@
 """Every public numerical function on random robots of every size and joint mix.
 
 Random robots (hypothesis, derandomized so CI is reproducible): 1 to 8 joints, all revolute,
-all prismatic or mixed, standard and modified DH, random twists, offsets, base and tool, and
-physical numeric inertials (mass > 0, inertia about the CoM positive definite with the triangle
-inequality). Truth comes from identities that hold on any robot: batches equal single calls,
+all prismatic or mixed, standard and modified DH, random twists, offsets, base and tool, custom
+or locked joint limits, continuous joints, plain or time-dependent joint symbols, one robot in
+five degenerate (all axes on one line), and physical numeric inertials (mass > 0, inertia about
+the CoM positive definite with the triangle inequality). Truth comes from identities that hold on any robot: batches equal single calls,
 empty batches keep their trailing shape, FK of an IK answer hits the target, ``J qd`` is the
 achieved velocity, ``aba(rnea(a)) = a``, trajectories meet their end conditions, a URDF round
 trip keeps FK, the drawn scene is the robot's frames.
