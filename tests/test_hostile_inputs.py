@@ -942,8 +942,6 @@ VISUALIZATION = [
         lambda: vis.RobotVisualizer("arm"),
         TYPE,
         "robot",
-        xfail="moro/visualization: 'Expected a Robot instance, got str' does "
-        "not name the argument robot",
     ),
     row("evaluate-robot", lambda: vis.evaluate_robot("arm", [0]), TYPE, "argument robot"),
     row("evaluate-length", evaluate([0.1]), VALUE, "num_vals"),

@@ -76,7 +76,7 @@ class RobotVisualizer:
     def __init__(self, robot: Any) -> None:
         from moro.core import Robot
 
-        message = f"Expected a Robot instance, got {type(robot).__name__}"
+        message = f"Expected a Robot instance for the argument robot, got {type(robot).__name__}"
         self.robot = instance(robot, "robot", Robot, message)
         self._live = None
 
