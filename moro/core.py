@@ -16,6 +16,7 @@ whenever a dynamic parameter, the joint limits or the continuous joints are set.
 
 from __future__ import annotations
 
+import threading
 import warnings
 from collections import OrderedDict
 from collections.abc import Callable
@@ -36,6 +37,7 @@ from moro.errors import InvalidValueError
 
 __all__ = ["Robot"]
 
+_NUMERIC_CACHE_LOCK = threading.Lock()
 NUMERIC_CACHE_SIZE = 32  # numeric models kept per robot, most recently used parameter sets
 
 
@@ -428,18 +430,20 @@ class Robot:
         values = {
             k: v for k, v in checked_parameters(parameters).items() if k not in joint_variables
         }
-        models = self._derived.setdefault("numeric", OrderedDict())
         key = frozenset(values.items())
-        if key in models:
-            models.move_to_end(key)
-        else:
+        with _NUMERIC_CACHE_LOCK:  # threads share the cache: look up, build and evict as one step
+            models = self._derived.setdefault("numeric", OrderedDict())
+            model = models.get(key)
+            if model is not None:
+                models.move_to_end(key)
+                return model
             from moro._model.robot_chain import robot_chain
             from moro.numeric import NumericRobot
 
-            models[key] = NumericRobot(*robot_chain(self, values))
+            model = models[key] = NumericRobot(*robot_chain(self, values))
             if len(models) > NUMERIC_CACHE_SIZE:
                 models.popitem(last=False)
-        return models[key]
+            return model
 
     def to_urdf(self, path: Any = None, *, parameters: Any = None, name: str | None = None) -> str:
         """URDF text of this robot, also written to ``path`` if given (see :mod:`moro.urdf`).

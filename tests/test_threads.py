@@ -111,3 +111,30 @@ def test_every_thread_has_its_own_pinocchio_data(ur5):
     assert seen[0] is not numeric.data
     assert numeric.data is numeric.data  # one per thread, kept
     assert numeric.model is numeric.engine.model
+
+
+def test_numeric_models_of_one_robot_built_from_threads():
+    """Threads asking one Robot for numeric models of more parameter sets than its cache keeps
+    get the model of their own parameters every time. (The old unlocked cache could raise a
+    KeyError between look-up and eviction; that window is too narrow for this test to hit, so
+    it guards the results rather than reproducing the race.)"""
+    from moro.abc import l1, l2
+    from moro.core import NUMERIC_CACHE_SIZE
+
+    arm = robots.planar_2r(l1, l2)
+    lengths = [(1.0 + k / 10, 0.5 + k / 20) for k in range(NUMERIC_CACHE_SIZE + 8)]
+    q = np.array([0.3, -0.4])
+
+    def work(k: int) -> list:
+        return [
+            arm.numeric({l1: a, l2: b}).fk(q)[:2, 3] for a, b in lengths[k::2] + lengths[: k % 5]
+        ]
+
+    expected_tip = {
+        (a, b): np.array([a * np.cos(0.3) + b * np.cos(-0.1), a * np.sin(0.3) + b * np.sin(-0.1)])
+        for a, b in lengths
+    }
+    results = _run_threads(work)
+    for k, got in enumerate(results):
+        wanted = [expected_tip[pair] for pair in lengths[k::2] + lengths[: k % 5]]
+        assert np.allclose(got, wanted, atol=1e-12)
