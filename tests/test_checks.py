@@ -443,3 +443,19 @@ def test_symbolic_matrix_checks_kind_shape_and_entries():
     with pytest.raises(InvalidValueError, match=r"M\[1, 0\]") as info:
         checks.symbolic_matrix([[1, 0], [I, 1]], "M", (2, 2))
     assert info.value.argument == "M[1, 0]"
+
+
+def test_random_state_is_checked_without_a_generator():
+    assert checks.random_state(None) is None and checks.random_state(3) == 3
+    with pytest.raises(InvalidValueError, match="random_state.*>= 0"):
+        checks.random_state(-1)
+    with pytest.raises(InvalidTypeError, match="random_state"):
+        checks.random_state("seed")
+
+
+def test_a_negative_seed_is_refused_even_when_no_guess_is_drawn():
+    from moro import robots
+    from moro.inverse_kinematics import solve_position_ik
+
+    with pytest.raises(InvalidValueError, match="random_state"):
+        solve_position_ik(robots.planar_2r(1, 1), [1, 1, 0], q0=[0.1, 0.2], random_state=-1)

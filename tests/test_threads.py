@@ -19,7 +19,7 @@ from moro.inverse_kinematics import solve_pose_ik
 
 THREADS = 8
 CALLS = 2_000  # fk (tool and frame 3), jacobian, rnea, mass_matrix per thread
-IK_CALLS = 250  # solve_pose_ik per thread (a solve costs some 100 kinematics calls)
+IK_CALLS = 2_000  # solve_pose_ik per thread (a solve costs some 100 kinematics calls)
 BATCH_CALLS = 20  # batch fk (50 rows) and parallel rnea (80 rows) per thread
 
 

@@ -287,19 +287,20 @@ def fraction(value: Any, name: str) -> float:
 
 
 def random_state(value: Any, name: str = "random_state") -> Any:
-    """``value`` when it is ``None``, an integer or a ``numpy.random.Generator``.
+    """``value`` when it is ``None``, an integer ``>= 0`` or a ``numpy.random.Generator``
+    (checked without making the generator).
 
     Raises
     ------
     InvalidValueError
-        For a bool.
+        For a bool or a negative integer.
     InvalidTypeError
         For any other kind of object.
     """
-    expected = "None, an int or a numpy.random.Generator"
+    expected = "None, an int >= 0 or a numpy.random.Generator"
     if value is None or isinstance(value, np.random.Generator):
         return value
-    if isinstance(value, bool | np.bool_):
+    if isinstance(value, bool | np.bool_) or (isinstance(value, numbers.Integral) and value < 0):
         raise InvalidValueError(name, value, expected)
     if not isinstance(value, numbers.Integral):
         raise InvalidTypeError(name, value, expected)
