@@ -791,31 +791,44 @@ def check_mesh_path(
 
 
 def mesh_files(
-    urdf: str | os.PathLike, package_dirs: Sequence[str | os.PathLike] = (), allow_any: bool = False
+    urdf: str | os.PathLike,
+    package_dirs: Sequence[str | os.PathLike] = (),
+    allow_any: bool = False,
+    *,
+    trusted_dirs: bool = True,
 ) -> list[Path]:
     """The mesh files of the URDF file ``urdf``, each checked by :func:`check_mesh_path`.
 
     ``package://NAME/REST`` is ``DIR/NAME/REST`` for the first of ``package_dirs`` where it
     exists (allowed under ``DIR/NAME`` only); other paths are relative to the URDF's folder
-    (allowed under it or a package directory).
+    (allowed under it or a package directory). With ``trusted_dirs=False`` (folders guessed,
+    not given by the caller, such as every folder above the URDF) a package must hold the URDF
+    file itself, and other paths must stay under the URDF's folder.
 
     Raises
     ------
     InvalidFileError
         Naming the mesh, for one outside the allowed folders or a package mesh found nowhere.
     """
-    folder = Path(os.fspath(urdf)).resolve().parent
+    urdf_file = Path(os.fspath(urdf)).resolve()
+    folder = urdf_file.parent
     dirs = [Path(os.fspath(d)) for d in package_dirs]
+    roots = [folder, *dirs] if trusted_dirs else [folder]
     root = _safe_root(read_document(urdf), os.fspath(urdf))
     files = []
     for element in root.iter("mesh"):
         written = element.get("filename", "")
         if not written.startswith("package://"):
             local = written[len("file://") :] if written.startswith("file://") else written
-            files.append(check_mesh_path(folder / local, [folder, *dirs], allow_any, name=written))
+            files.append(check_mesh_path(folder / local, roots, allow_any, name=written))
             continue
         package, _, rest = written[len("package://") :].partition("/")
-        found = [(d / package, d / package / rest) for d in dirs if (d / package / rest).exists()]
+        found = [
+            (d / package, d / package / rest)
+            for d in dirs
+            if (d / package / rest).exists()
+            and (trusted_dirs or urdf_file.is_relative_to((d / package).resolve()))
+        ]
         if not found:
             raise InvalidFileError(
                 "mesh",

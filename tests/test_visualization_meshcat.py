@@ -36,7 +36,7 @@ from moro import Robot
 from moro._io.example_robot_data import urdf_path
 from moro.abc import q1, q2
 from moro.adapters import meshcat as meshcat_adapter
-from moro.errors import EngineError
+from moro.errors import EngineError, InvalidFileError
 from moro.visualization import RobotVisualizer, VisualizationStyle, _meshcat, evaluate_robot
 from moro.visualization._scene import frame_indices
 
@@ -472,3 +472,22 @@ def test_live_server_ends_with_its_python_process():
         time.sleep(0.1)
     assert not Path(f"/proc/{pid}").exists(), "the meshcat server outlived its parent"
     assert not set(ports) & listening_ports()
+
+
+@pytest.mark.parametrize(
+    "mesh",
+    ["file:///etc/passwd", "/etc/hostname", "../outside.stl", "package://etc/passwd"],
+)
+def test_meshes_outside_the_urdf_package_are_refused(two_link_urdf, mesh):
+    """A URDF drawn in meshcat reads meshes only under its folder and its package (a shared
+    page would otherwise embed any file of the disk), unless the caller opts in."""
+    (two_link_urdf.parent.parent / "outside.stl").write_bytes(binary_stl(0.1))
+    hostile = two_link_urdf.with_name("hostile.urdf")
+    hostile.write_text(URDF.replace("package://two_link/meshes/cube.stl", mesh), encoding="utf-8")
+    viz = RobotVisualizer(Robot.from_urdf(str(two_link_urdf)))
+    with pytest.raises(InvalidFileError, match="mesh") as error:
+        viz.plot([0.0, 0.0], backend="meshcat", urdf=hostile)
+    assert error.value.argument == "mesh"
+    if mesh == "../outside.stl":  # a real mesh: drawn once the caller allows any path
+        page = viz.plot([0.0, 0.0], backend="meshcat", urdf=hostile, allow_any_mesh_path=True)
+        assert "set_object" in str(decoded_commands(page.html))

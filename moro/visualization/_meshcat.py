@@ -249,13 +249,19 @@ def robot_drawing(
 
 
 def build_scene(
-    viewer: Any, drawing: RobotDrawing, urdf: Any = None, package_dirs: Sequence[Any] | None = None
+    viewer: Any,
+    drawing: RobotDrawing,
+    urdf: Any = None,
+    package_dirs: Sequence[Any] | None = None,
+    allow_any_mesh_path: bool = False,
 ) -> MeshcatScene:
     """The meshcat scene of a drawing: primitives on its numeric model, or ``urdf``'s meshes.
 
     ``package_dirs`` are the folders in which ``package://`` mesh paths of the URDF resolve (by
-    default every folder above the URDF file); URDF joints match the robot's by name. The camera
-    sits at ``0.85 dimension (1, -1, 0.8)`` (world frame, m).
+    default every folder above the URDF file, for packages that hold the URDF); meshes are read
+    only under the URDF's folder and those package folders unless ``allow_any_mesh_path``; URDF
+    joints match the robot's by name. The camera sits at ``0.85 dimension (1, -1, 0.8)`` (world
+    frame, m).
     """
     camera = 0.85 * drawing.dimension * np.array([1.0, -1.0, 0.8])
     if urdf is None:
@@ -263,8 +269,13 @@ def build_scene(
         shapes = primitives(numeric.chain, drawing.frame_names, drawing.dimension, drawing.style)
         return MeshcatScene(viewer, numeric.model, geometry_model(shapes), None, camera)
     path = urdf_file(urdf)
-    if package_dirs is None:  # package://NAME/... resolves in a folder above the file
+    checks.flag(allow_any_mesh_path, "allow_any_mesh_path")
+    given = package_dirs is not None
+    if not given:  # package://NAME/... resolves in a folder above the file
         package_dirs = Path(path).parents
+    from moro.adapters.urdf import mesh_files  # lxml: only when a URDF is drawn
+
+    mesh_files(path, package_dirs, allow_any_mesh_path, trusted_dirs=given)
     model, visual = urdf_models(path, tuple(os.fspath(d) for d in package_dirs))
     configuration = urdf_configuration_map(model, drawing.joint_names)
     return MeshcatScene(viewer, model, visual, configuration, camera)
@@ -277,6 +288,7 @@ def play(
     animated: bool,
     urdf: Any = None,
     package_dirs: Sequence[Any] | None = None,
+    allow_any_mesh_path: bool = False,
     interval: float = 100,
     autoplay: bool = True,
     repetitions: int = 1,
@@ -284,7 +296,7 @@ def play(
     """Draw ``drawing`` in ``viewer``: its first configuration, or (``animated``) a meshcat
     animation of all of them, ``interval`` ms apart, played ``repetitions`` times."""
     checks.positive_number(interval, "interval", wrong_type=InvalidValueError)
-    scene = build_scene(viewer, drawing, urdf, package_dirs)
+    scene = build_scene(viewer, drawing, urdf, package_dirs, allow_any_mesh_path)
     if animated:
         scene.animate(drawing.qs, fps=1000.0 / interval, play=autoplay, repetitions=repetitions)
     else:
