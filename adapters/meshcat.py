@@ -21,6 +21,7 @@ import base64
 import contextlib
 import html
 import os
+import re
 import secrets
 import signal
 import socket
@@ -30,6 +31,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 from typing import Any, Self
 
 import numpy as np
@@ -97,20 +99,32 @@ def geometry_model(primitives: Iterable[Primitive]) -> Any:
     return model
 
 
+# A <limit> without effort: moro's URDF import accepts it, Pinocchio's URDF parser refuses it.
+_LIMIT_WITHOUT_EFFORT = re.compile(r"<limit\b(?![^>]*\beffort\s*=)")
+
+
 @lru_cache(maxsize=8)
 def urdf_models(path: str, package_dirs: tuple[str, ...]) -> tuple[Any, Any]:
     """Pinocchio's model and visual ``GeometryModel`` of the URDF file ``path`` (cached).
 
-    ``package://`` mesh paths resolve in ``package_dirs``. A file, or a mesh, that Pinocchio or
-    coal cannot load raises :class:`URDFGeometryError`.
+    ``package://`` mesh paths resolve in ``package_dirs``. A ``<limit>`` without ``effort``
+    (which moro's import accepts) gets ``effort="0"`` for Pinocchio. A file, or a mesh, that
+    Pinocchio or coal cannot load raises :class:`URDFGeometryError`.
     """
     import pinocchio as pin
 
+    dirs = list(package_dirs)
+    text = Path(path).read_text(encoding="utf-8", errors="replace")
     try:
-        model = pin.buildModelFromUrdf(path)
-        visual = pin.buildGeomFromUrdf(
-            model, path, pin.GeometryType.VISUAL, package_dirs=list(package_dirs)
-        )
+        if _LIMIT_WITHOUT_EFFORT.search(text):
+            text = _LIMIT_WITHOUT_EFFORT.sub('<limit effort="0"', text)
+            model = pin.buildModelFromXML(text)
+            visual = pin.buildGeomFromUrdfString(
+                model, text, pin.GeometryType.VISUAL, package_dirs=dirs
+            )
+        else:
+            model = pin.buildModelFromUrdf(path)
+            visual = pin.buildGeomFromUrdf(model, path, pin.GeometryType.VISUAL, package_dirs=dirs)
     except (ValueError, RuntimeError) as error:
         raise URDFGeometryError(
             "urdf",

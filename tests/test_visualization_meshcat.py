@@ -491,3 +491,23 @@ def test_meshes_outside_the_urdf_package_are_refused(two_link_urdf, mesh):
     if mesh == "../outside.stl":  # a real mesh: drawn once the caller allows any path
         page = viz.plot([0.0, 0.0], backend="meshcat", urdf=hostile, allow_any_mesh_path=True)
         assert "set_object" in str(decoded_commands(page.html))
+
+
+def test_a_urdf_limit_without_effort_is_drawn(tmp_path):
+    """moro's import accepts a <limit> without effort; the meshcat path must draw it too (it
+    used to fail in Pinocchio's URDF parser, with C++ messages on stderr)."""
+    path = tmp_path / "no_effort.urdf"
+    path.write_text(
+        '<robot name="a"><link name="base"/><link name="l1"><visual><geometry>'
+        '<box size="0.1 0.1 0.1"/></geometry></visual></link><joint name="j1" type="revolute">'
+        '<parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" velocity="1"/></joint></robot>',
+        encoding="utf-8",
+    )
+    page = RobotVisualizer(Robot.from_urdf(str(path))).plot([0.1], backend="meshcat", urdf=path)
+    boxes = [
+        c
+        for c in decoded_commands(page.html)
+        if c["type"] == "set_object" and "geometries" in c["object"]
+    ]
+    assert boxes
