@@ -209,7 +209,7 @@ def _tool_points(numeric, configurations: np.ndarray, executor, progress: bool) 
         chunks = min(samples, max(_MIN_EXECUTOR_CHUNKS, chunks))
         parts = executor.map(
             _tool_positions,
-            itertools.repeat(numeric, chunks),
+            [numeric] * chunks,  # Dask's executor takes sized iterables only (B29)
             np.array_split(configurations, chunks),
         )
     with ProgressBar(chunks, f"sampling {samples} configurations", progress) as bar:

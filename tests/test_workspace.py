@@ -7,6 +7,7 @@ expression of the contract written out.
 
 from __future__ import annotations
 
+import concurrent.futures
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
@@ -294,3 +295,25 @@ def test_limits_too_wide_to_sample_and_executors_of_another_kind_are_refused():
     for executor in ("pool", object(), ThreadPoolExecutor):
         with pytest.raises(TypeError, match="executor must be a concurrent.futures.Executor"):
             sample_workspace(planar_2r(), samples=4, executor=executor)
+
+
+class _SizedOnlyExecutor(concurrent.futures.Executor):
+    """An executor that, like Dask's ``client.get_executor()``, calls ``len`` on every iterable
+    it maps (``itertools.repeat`` has no length: B29 of the hostile-input findings)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = concurrent.futures.Future()
+        future.set_result(fn(*args, **kwargs))
+        return future
+
+    def map(self, fn, *iterables, timeout=None, chunksize=1):
+        sizes = [len(iterable) for iterable in iterables]
+        assert len(set(sizes)) == 1
+        return map(fn, *iterables)
+
+
+def test_an_executor_of_sized_iterables_only_equals_serial():
+    robot = planar_2r()
+    serial = sample_workspace(robot, samples=500, seed=4)
+    spread = sample_workspace(robot, samples=500, seed=4, executor=_SizedOnlyExecutor())
+    assert np.array_equal(spread.points, serial.points)
