@@ -308,20 +308,10 @@ def random_state(value: Any, name: str = "random_state") -> Any:
 
 
 def random_generator(value: Any, name: str = "random_state") -> np.random.Generator:
-    """``None``, a non-negative int or a ``numpy.random.Generator`` as a Generator.
-
-    A bool raises :class:`~moro.errors.InvalidValueError`; another kind of object
-    :class:`~moro.errors.InvalidTypeError`. The global NumPy generator is never used.
-    """
-    if isinstance(value, np.random.Generator):
-        return value
-    if value is None:
-        return np.random.default_rng()
-    if isinstance(value, bool | np.bool_):
-        raise InvalidValueError(name, value, "None, an integer >= 0 or a numpy.random.Generator")
-    if not isinstance(value, numbers.Integral):
-        raise InvalidTypeError(name, value, "None, an integer >= 0 or a numpy.random.Generator")
-    return np.random.default_rng(integer(value, name, minimum=0))
+    """``None``, a non-negative int or a ``numpy.random.Generator`` (checked by
+    :func:`random_state`) as a Generator. The global NumPy generator is never used."""
+    value = random_state(value, name)
+    return value if isinstance(value, np.random.Generator) else np.random.default_rng(value)
 
 
 def function(value: Any, name: str, signature: str) -> Callable:
@@ -405,9 +395,9 @@ def is_finite(array: np.ndarray) -> bool:
     """True when a float array holds no NaN or inf (a float sum first: cheaper, and exact
     unless it overflows, in which case the element-wise test decides)."""
     if array.ndim == 1 and array.size <= 64:
-        if math.isfinite(sum(array.tolist())):
+        if is_finite_vector(array):
             return True
-    elif math.isfinite(array.sum()):
+    elif _isfinite(array.sum()):
         return True
     return bool(np.isfinite(array).all())
 
@@ -438,7 +428,7 @@ def is_finite_vector(array: np.ndarray) -> bool:
     The per-call fast paths' test (``is_finite`` without its guards, some 4% of a UR5 fk call);
     a sum that overflows reports False, and callers then run the exact check (:func:`state`).
     """
-    return math.isfinite(sum(array.tolist()))
+    return _isfinite(sum(array.tolist()))
 
 
 def chain_frame(frame: Any, dof: int, names: Sequence[str], default: str) -> str:
@@ -585,9 +575,6 @@ def index(i: Any, dof: int, kind: str) -> int:
             f"{kind} index", i, f"1 to {dof}", f"{kind} index {i} out of range: expected 1 to {dof}"
         )
     return i
-
-
-check_index = index  # the name the facade has used
 
 
 def frame_index(i: Any, dof: int) -> int:
@@ -946,9 +933,6 @@ def symbolic_transform(value: Any, name: str, joint_variables: Iterable = ()) ->
             f"{name} must not depend on joint variables, got {sorted(map(str, used))}",
         )
     return ImmutableMatrix(H)
-
-
-homogeneous_transform = symbolic_transform  # the name the facade has used
 
 
 def joint_limit_pairs(
