@@ -146,15 +146,7 @@ def _joint_numbers(value, dof: int, name: str, values: dict, what: str = "joint"
             raise InvalidValueError(
                 where, entry, "a number", f"{where} = {entry} has unresolved symbols {unresolved}"
             )
-        number = complex(entry.evalf())
-        if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
-            raise InvalidValueError(
-                where,
-                number,
-                "a real number",
-                f"{where} must be real, got the complex value {number}",
-            )
-        numbers_out.append(real_number(number.real, where))
+        numbers_out.append(real_number(checks.evaluated_real(entry, where), where))
     return np.array(numbers_out, dtype=float)
 
 

@@ -350,6 +350,20 @@ def real_expression(value: Any, name: str) -> Expr:
     return expression
 
 
+def evaluated_real(expression: Any, name: str) -> float:
+    """A numeric SymPy ``expression`` evaluated to a float; an imaginary part above 1e-12 of
+    its size (``sqrt(-1)``, not round-off) is an :class:`~moro.errors.InvalidValueError`."""
+    number = complex(expression.evalf())
+    if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
+        raise InvalidValueError(
+            name,
+            number,
+            "a real number",
+            f"{name} evaluates to the complex number {number}; expected a real number",
+        )
+    return number.real
+
+
 # ---------------------------------------------------------------------- arrays
 def real_array(
     value: Any, name: str, *, wrong_type: type[MoroError] = InvalidTypeError

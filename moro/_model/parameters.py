@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from sympy import Matrix, sympify
 
+from moro._model import checks
 from moro._model.checks import parameter_mapping
 from moro._model.dh_rows import variable_candidates
 from moro.errors import InvalidValueError, MissingParameterError, MoroError
@@ -49,15 +50,7 @@ class NumericSubstitution:
         if unresolved:
             self.missing |= unresolved
             return math.nan
-        number = complex(value.evalf())
-        if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
-            raise InvalidValueError(
-                what,
-                number,
-                "a real number",
-                f"{what} evaluates to the complex number {number}; expected a real number",
-            )
-        return number.real
+        return checks.evaluated_real(value, what)
 
     def array(self, matrix: Any, what: str = "value") -> np.ndarray:
         """A SymPy matrix (or nested sequence) as a float64 array of the same shape."""
