@@ -34,8 +34,6 @@ from moro.errors import InvalidValueError
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
-DEFAULT_VELOCITY_LIMIT = 10.0  # rad/s or m/s, used when a robot states none
-DEFAULT_EFFORT_LIMIT = 1000.0  # N m or N, used when a robot states none
 
 
 @dataclass(frozen=True)
@@ -73,9 +71,12 @@ class Joint:
     axis: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     lower: float = -np.inf
     upper: float = np.inf
-    velocity: float = DEFAULT_VELOCITY_LIMIT
-    effort: float = DEFAULT_EFFORT_LIMIT
+    velocity: float = np.inf  # velocity limit, rad/s or m/s; inf: none
+    effort: float = np.inf  # effort limit, N m or N; inf: none
     inertial: Inertial | None = None
+    armature: float = 0.0  # reflected rotor inertia, kg m^2 (revolute) or kg (prismatic)
+    viscous_friction: float = 0.0  # tau gains viscous_friction * qd: N m s/rad or N s/m
+    coulomb_friction: float = 0.0  # tau gains coulomb_friction * sign(qd): N m or N
 
 
 @dataclass(frozen=True)
@@ -251,6 +252,9 @@ def dh_chain(
     limits: list[tuple[float, float]],
     inertials: list[Inertial] | None,
     gravity: np.ndarray,
+    joint_coefficients: list[tuple[float, float, float]] | None = None,
+    velocity_limits: list[float] | None = None,
+    effort_limits: list[float] | None = None,
 ) -> Chain:
     """The chain of numeric DH rows, base to tip; inertials are given in the DH link frames {i}.
 
@@ -270,6 +274,11 @@ def dh_chain(
         Per link, in DH frame {i}; ``None`` for a chain without dynamics.
     gravity : numpy.ndarray, shape (3,)
         Gravitational acceleration in the world frame, m/s^2.
+    joint_coefficients : list of (float, float, float), optional
+        Per joint ``(armature, viscous_friction, coulomb_friction)`` (the :class:`Joint`
+        fields); zeros by default.
+    velocity_limits, effort_limits : list of float, optional
+        Per joint, rad/s or m/s and N m or N; ``inf`` (the default) for none.
 
     Returns
     -------
@@ -283,8 +292,23 @@ def dh_chain(
         inertial = inertials[i].transformed(post) if inertials is not None else None
         kind = REVOLUTE if row.joint_type == "r" else PRISMATIC
         lower, upper = limits[i]
+        armature, viscous, coulomb = (
+            joint_coefficients[i] if joint_coefficients is not None else (0.0, 0.0, 0.0)
+        )
         joints.append(
-            Joint(names[i], kind, previous_post @ pre, lower=lower, upper=upper, inertial=inertial)
+            Joint(
+                names[i],
+                kind,
+                previous_post @ pre,
+                lower=lower,
+                upper=upper,
+                inertial=inertial,
+                armature=armature,
+                viscous_friction=viscous,
+                coulomb_friction=coulomb,
+                velocity=velocity_limits[i] if velocity_limits is not None else np.inf,
+                effort=effort_limits[i] if effort_limits is not None else np.inf,
+            )
         )
         frames.append(Frame(f"frame{i + 1}", i + 1, post))
         previous_post = post

@@ -16,6 +16,8 @@ whenever a dynamic parameter, the joint limits or the continuous joints are set.
 
 from __future__ import annotations
 
+import copy
+import math
 import threading
 import warnings
 from collections import OrderedDict
@@ -26,6 +28,7 @@ from sympy import Eq, Expr, ImmutableMatrix, Matrix, Symbol, pi
 
 from moro._display.robot_display import dh_table_html, dh_table_latex
 from moro._model import checks
+from moro._model.dh_columns import rows_from_columns
 from moro._model.dh_geometry import CONVENTIONS
 from moro._model.dh_rows import DHRow, parse_rows
 from moro._model.dynamic_parameters import DynamicParameters
@@ -89,6 +92,7 @@ class Robot:
             self._joint_names = checks.names(joint_names, self.dof, "joint_names")
         self._joint_limits: tuple | None = None
         self._continuous_joints: tuple[int, ...] = ()
+        self._velocity_limits = self._effort_limits = (math.inf,) * self.dof
         self._qis_range = None
         self._parameters = DynamicParameters(self.dof)
         self._derived: dict = {}  # the dynamics and the numeric models; see _invalidate
@@ -470,6 +474,41 @@ class Robot:
 
         return robot_to_urdf(self, path, parameters=parameters, name=name)
 
+    def generate_code(
+        self,
+        path: Any,
+        functions: Any = ("T", "J", "M", "C", "G", "rnea", "regressor"),
+        language: str = "numpy",
+        *,
+        parameters: Any = None,
+    ) -> tuple:
+        """Write ``functions`` as a standalone NumPy module or C file (see :mod:`moro.codegen`).
+
+        Parameters
+        ----------
+        path : str or path-like
+            A ``.py`` module (``"numpy"``) or a ``.c`` file (``"c"``, its ``.h`` beside it).
+        functions : sequence of str
+            Among ``T``, ``J``, ``M``, ``C``, ``G``, ``rnea``, ``regressor``, each once.
+        language : str
+            ``"numpy"`` (arrays ``(dof,)`` or ``(N, dof)``) or ``"c"`` (C99, row-major outputs).
+        parameters : mapping, optional
+            Numbers for every non-joint symbol, baked into the code.
+
+        Returns
+        -------
+        tuple of pathlib.Path
+            The files written.
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError, MissingParameterError
+            See :func:`moro.codegen.generate_code`.
+        """
+        from moro.codegen import generate_code
+
+        return generate_code(self, path, functions, language, parameters=parameters)
+
     @classmethod
     def from_urdf(
         cls,
@@ -517,6 +556,115 @@ class Robot:
             max_elements=max_elements,
         )
 
+    @classmethod
+    def from_dh(
+        cls,
+        *,
+        a: Any,
+        alpha: Any,
+        d: Any,
+        theta: Any,
+        joint_types: Any = None,
+        convention: str = "standard",
+        base: Any = None,
+        tool: Any = None,
+        joint_names: Any = None,
+    ) -> Robot:
+        """The robot of a DH table given by columns: one sequence per parameter, named.
+
+        ``Robot.from_dh(a=[l1, l2], alpha=[0, 0], d=[0, 0], theta=[0, 0])`` is
+        ``Robot((l1, 0, 0, q1), (l2, 0, 0, q2))``: the keywords remove the row-order trap of
+        ``(a, alpha, d, theta)``. The joint-variable entry (``theta`` of a revolute joint, ``d``
+        of a prismatic one) is the joint offset, to which the joint variable ``q_i(t)``
+        (``moro.abc.q<i>``) is added, or an expression holding the joint variable
+        (``q2 + pi/2``), read as in a positional row.
+
+        Parameters
+        ----------
+        a, alpha, d, theta : sequence of number or SymPy expression
+            One entry per joint (metres, radians); ``a`` sets the number of joints.
+        joint_types : str or sequence of str, optional
+            ``"r"`` (revolute) or ``"p"`` (prismatic) per joint, e.g. ``"rrp"``; all revolute
+            by default.
+        convention, base, tool, joint_names
+            As for :class:`Robot`.
+
+        Returns
+        -------
+        Robot
+
+        Raises
+        ------
+        InvalidTypeError, InvalidValueError
+            Naming the column (``theta``, ``joint_types``, ``d of joint 3``) for a column that is
+            not a sequence, a length that differs from that of ``a`` or a bad entry; as
+            :class:`Robot` for the rows, convention, transforms and names.
+        """
+        rows = rows_from_columns(a, alpha, d, theta, joint_types)
+        return cls(*rows, convention=convention, base=base, tool=tool, joint_names=joint_names)
+
+    def with_base(self, base: Any) -> Robot:
+        """A new robot equal to this one but for its base: frame {0} at ``base`` in the world.
+
+        Everything else is kept: rows, convention, tool, joint names, types and limits,
+        continuous joints and every dynamic parameter. Gravity stays the same vector in the
+        world frame. This robot is not changed.
+
+        Parameters
+        ----------
+        base : 4x4 matrix or None
+            Homogeneous transform (SymPy or numeric) of frame {0} in the world frame; ``None``
+            is the identity.
+
+        Returns
+        -------
+        Robot
+
+        Raises
+        ------
+        InvalidTypeError, InvalidValueError
+            When ``base`` is not a 4x4 rigid transform free of joint variables.
+        """
+        return self._with_transforms(base, self.tool)
+
+    def with_tool(self, tool: Any) -> Robot:
+        """A new robot equal to this one but for its tool: the tool frame at ``tool`` in {n}.
+
+        Everything else is kept, as by :meth:`with_base`. This robot is not changed.
+
+        Parameters
+        ----------
+        tool : 4x4 matrix or None
+            Homogeneous transform (SymPy or numeric) of the tool frame in frame {n}; ``None``
+            is the identity.
+
+        Returns
+        -------
+        Robot
+
+        Raises
+        ------
+        InvalidTypeError, InvalidValueError
+            When ``tool`` is not a 4x4 rigid transform free of joint variables.
+        """
+        return self._with_transforms(self.base, tool)
+
+    def _with_transforms(self, base: Any, tool: Any) -> Robot:
+        """A copy of this robot's whole stored state with new kinematics and no derived models."""
+        variables = set(self.qs)
+        kinematics = RobotKinematics(
+            self._rows,
+            self._convention,
+            checks.symbolic_transform(base, "base", variables),
+            checks.symbolic_transform(tool, "tool", variables),
+        )
+        state = {k: v for k, v in vars(self).items() if k not in ("_kinematics", "_derived")}
+        robot = copy.copy(self)
+        vars(robot).update(copy.deepcopy(state))  # parameters and limits: no shared mutables
+        robot._kinematics = kinematics
+        robot._derived = {}
+        return robot
+
     # ------------------------------------------------------------------ limits
     @property
     def joint_limits(self) -> list[tuple]:
@@ -556,6 +704,42 @@ class Robot:
                     "unbounded",
                 )
         self._continuous_joints = joints
+        self._invalidate()
+
+    @property
+    def velocity_limits(self) -> list[float]:
+        """Largest joint speed per joint (rad/s revolute, m/s prismatic); ``math.inf``: none.
+
+        Default: all ``math.inf``. Setting takes ``dof`` numbers, each ``> 0`` or ``math.inf``
+        (or ``None`` for all ``math.inf``); anything else raises a moro error naming
+        ``velocity_limits[k]`` (0-based). ``to_urdf`` writes them as ``<limit velocity>`` and
+        ``from_urdf`` reads them back (see :mod:`moro.urdf`).
+        """
+        return list(self._velocity_limits)
+
+    @velocity_limits.setter
+    def velocity_limits(self, limits: Any) -> None:
+        self._velocity_limits = checks.joint_rate_limits(
+            limits, self.dof, "velocity_limits", "rad/s or m/s"
+        )
+        self._invalidate()
+
+    @property
+    def effort_limits(self) -> list[float]:
+        """Largest joint effort per joint (N m revolute, N prismatic); ``math.inf``: none.
+
+        Default: all ``math.inf``. Setting takes ``dof`` numbers, each ``> 0`` or ``math.inf``
+        (or ``None`` for all ``math.inf``); anything else raises a moro error naming
+        ``effort_limits[k]`` (0-based). ``to_urdf`` writes them as ``<limit effort>`` and
+        ``from_urdf`` reads them back (see :mod:`moro.urdf`).
+        """
+        return list(self._effort_limits)
+
+    @effort_limits.setter
+    def effort_limits(self, limits: Any) -> None:
+        self._effort_limits = checks.joint_rate_limits(
+            limits, self.dof, "effort_limits", "N m or N"
+        )
         self._invalidate()
 
     @property
@@ -620,6 +804,51 @@ class Robot:
     @gravity.setter
     def gravity(self, gravity: Any) -> None:
         self._parameters.set_gravity(gravity)
+        self._invalidate()
+
+    @property
+    def armature(self) -> list:
+        """Reflected rotor inertia of each joint (``Ia_i = Jm G^2``, Pinocchio's ``armature``), a
+        new list: kg m^2 (revolute) or kg (prismatic), zero by default; it adds to ``M_ii``.
+
+        Setting takes one number (finite, ``>= 0``) or real expression per joint, or ``None``
+        for real symbols ``Ia_1 .. Ia_n``; errors name the joint.
+        """
+        return self._parameters.joint_coefficients("armature")
+
+    @armature.setter
+    def armature(self, values: Any) -> None:
+        self._parameters.set_joint_coefficients("armature", values)
+        self._invalidate()
+
+    @property
+    def viscous_friction(self) -> list:
+        """Viscous friction coefficient ``Fv_i`` of each joint, a new list: N m s/rad (revolute)
+        or N s/m (prismatic), zero by default; joint i's torque gains ``Fv_i qd_i``.
+
+        Setting takes one number (finite, ``>= 0``) or real expression per joint, or ``None``
+        for real symbols ``Fv_1 .. Fv_n``; errors name the joint.
+        """
+        return self._parameters.joint_coefficients("viscous_friction")
+
+    @viscous_friction.setter
+    def viscous_friction(self, values: Any) -> None:
+        self._parameters.set_joint_coefficients("viscous_friction", values)
+        self._invalidate()
+
+    @property
+    def coulomb_friction(self) -> list:
+        """Coulomb friction ``Fc_i`` of each joint, a new list: N m (revolute) or N (prismatic),
+        zero by default; joint i's torque gains ``Fc_i sign(qd_i)``, with ``sign(0) = 0``.
+
+        Setting takes one number (finite, ``>= 0``) or real expression per joint, or ``None``
+        for real symbols ``Fc_1 .. Fc_n``; errors name the joint.
+        """
+        return self._parameters.joint_coefficients("coulomb_friction")
+
+    @coulomb_friction.setter
+    def coulomb_friction(self, values: Any) -> None:
+        self._parameters.set_joint_coefficients("coulomb_friction", values)
         self._invalidate()
 
     def model_summary(self) -> str:

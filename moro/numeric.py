@@ -59,6 +59,7 @@ _STATE_NAMES = {
 _DYNAMICS_ARGUMENTS = {
     "inertials": "robot.masses, robot.cm_positions, robot.inertia_tensors",
     "gravity": "robot.gravity",
+    "friction": "robot.armature, robot.viscous_friction, robot.coulomb_friction",
 }
 
 
@@ -310,7 +311,7 @@ class NumericRobot:
             tau = calls.rnea_in_data(q, qd, qdd).copy()
             if is_finite_vector(tau):
                 return tau
-        self._require_dynamics("inertials", "gravity")
+        self._require_dynamics("inertials", "gravity", "friction")
         q, qd, qdd = checks.states(self.dof, q=q, qd=qd, qdd=qdd)
         if q.ndim == 2 and q.shape[0] >= PARALLEL_RNEA_BATCH:
             return _finite(self.engine.rnea_in_parallel(q, qd, qdd), "rnea", "q, qd, qdd")
@@ -339,7 +340,7 @@ class NumericRobot:
             qdd = calls.aba_in_data(q, qd, tau).copy()
             if is_finite_vector(qdd):
                 return qdd
-        self._require_dynamics("inertials", "gravity")
+        self._require_dynamics("inertials", "gravity", "friction")
         q, qd, tau = checks.states(self.dof, q=q, qd=qd, tau=tau)
         return self._per_configuration(self.engine.calls.aba, "aba", self._shape, q, qd, tau)
 
@@ -361,7 +362,7 @@ class NumericRobot:
         InvalidValueError, InvalidTypeError
             As :meth:`rnea`.
         """
-        self._require_dynamics("inertials")
+        self._require_dynamics("inertials", "friction")
         (q,) = checks.states(self.dof, q=q)
         return self._per_configuration(self.engine.mass_matrix, "mass_matrix", self._square, q)
 

@@ -459,3 +459,55 @@ def test_a_negative_seed_is_refused_even_when_no_guess_is_drawn():
 
     with pytest.raises(InvalidValueError, match="random_state"):
         solve_position_ik(robots.planar_2r(1, 1), [1, 1, 0], q0=[0.1, 0.2], random_state=-1)
+
+
+def test_joint_coefficient_accepts_non_negative_reals_and_symbols_and_refuses_the_rest():
+    assert checks.joint_coefficient(0, "armature of joint 1", "kg m^2") == 0
+    assert checks.joint_coefficient(x, "armature of joint 1", "kg m^2") == x
+    half = Rational(1, 2)
+    assert checks.joint_coefficient(half, "armature of joint 1", "kg m^2") == half
+    with pytest.raises(InvalidValueError, match=r"armature of joint 2.*>= 0 \(kg m\^2\)") as info:
+        checks.joint_coefficient(-0.1, "armature of joint 2", "kg m^2")
+    assert info.value.argument == "armature of joint 2" and info.value.value == -0.1
+    with pytest.raises(InvalidValueError, match="finite"):
+        checks.joint_coefficient(math.inf, "viscous friction of joint 1", "N m s/rad")
+    with pytest.raises(InvalidTypeError, match="Coulomb friction of joint 1"):
+        checks.joint_coefficient("0.1", "Coulomb friction of joint 1", "N m")
+    with pytest.raises(InvalidValueError, match="real"):
+        checks.joint_coefficient(1 + 2j, "Coulomb friction of joint 1", "N m")
+
+
+def test_joint_rate_limits_take_positive_numbers_or_inf_per_joint():
+    assert checks.joint_rate_limits([1, np.float32(0.5), math.inf], 3, "v", "rad/s") == (
+        1.0,
+        0.5,
+        math.inf,
+    )
+    assert checks.joint_rate_limits(np.array([2.0, 3.0]), 2, "v", "rad/s") == (2.0, 3.0)
+    assert checks.joint_rate_limits(None, 2, "v", "rad/s") == (math.inf, math.inf)
+    for values, error, argument in [
+        ([1.0, 0.0], InvalidValueError, "v[1]"),
+        ([1.0, -2.0], InvalidValueError, "v[1]"),
+        ([math.nan, 1.0], InvalidValueError, "v[0]"),
+        ([1.0, True], InvalidTypeError, "v[1]"),
+        ([1.0, "2"], InvalidTypeError, "v[1]"),
+        ([1.0], InvalidValueError, "v"),
+        (5.0, InvalidTypeError, "v"),
+        ("12", InvalidTypeError, "v"),
+    ]:
+        with pytest.raises(error) as info:
+            checks.joint_rate_limits(values, 2, "v", "rad/s")
+        assert info.value.argument == argument, values
+    with pytest.raises(InvalidValueError, match=r"v\[1\] must be a number > 0 \(rad/s\)"):
+        checks.joint_rate_limits([1.0, 0.0], 2, "v", "rad/s")
+
+
+@pytest.mark.parametrize("bad", ["\x00", "\t", "\n", "\x7f", "\ud800", "\uffff"])
+def test_xml_name_refuses_control_characters_and_lone_surrogates(bad):
+    with pytest.raises(InvalidValueError, match=f"joint 2 is named .*U\\+{ord(bad):04X}"):
+        checks.xml_name(f"elbow{bad}", "joint_names", "joint 2")
+
+
+def test_xml_name_keeps_other_names():
+    for name in ["elbow", "Ellbogen gelenk", "肘", "\U0001f916", "a-b.c_d"]:
+        assert checks.xml_name(name, "joint_names", "joint 2") is name

@@ -1168,3 +1168,86 @@ def centre_of_mass(value: Any, link: int) -> ImmutableMatrix:
 def gravity_vector(value: Any) -> ImmutableMatrix:
     """Gravitational acceleration in the world frame (m/s^2): a 3x1 of finite real entries."""
     return ImmutableMatrix(three_vector(value, "gravity"))
+
+
+def joint_coefficient(value: Any, name: str, unit: str) -> Expr:
+    """A per-joint actuator or friction coefficient ``name`` (in ``unit``): a real expression;
+    a number must be finite and ``>= 0`` (armature, viscous or Coulomb friction of a joint)."""
+    coefficient = real_expression(value, name)
+    if coefficient.is_number and coefficient < 0:
+        raise InvalidValueError(name, value, f"a coefficient >= 0 ({unit})")
+    return coefficient
+
+
+def joint_rate_limits(values: Any, dof: int, name: str, unit: str) -> tuple[float, ...]:
+    """``dof`` velocity or effort limits (in ``unit``), one per joint, as floats: each a real
+    number ``> 0``, or ``math.inf`` for a joint without that limit; ``None`` is all ``inf``.
+
+    Raises
+    ------
+    InvalidTypeError
+        For a value that is not a sequence, or an entry that is not a real number (named
+        ``"<name>[k]"``, 0-based).
+    InvalidValueError
+        For a count other than ``dof``, or an entry that is NaN, zero or negative.
+    """
+    if values is None:
+        return (math.inf,) * dof
+    if isinstance(values, np.ndarray):
+        values = values.tolist() if values.ndim == 1 else values
+    collection(values, name, f"{name} must be a sequence of {dof} numbers, got {shown(values)}")
+    if len(values) != dof:
+        raise InvalidValueError(
+            name,
+            len(values),
+            f"{dof} entries",
+            f"{name} must have exactly {dof} entries (one per joint), got {len(values)}",
+        )
+    limits = []
+    for k, value in enumerate(values):
+        number = real_number(value, f"{name}[{k}]", finite=False)
+        if not number > 0:  # NaN, zero and negative numbers
+            raise InvalidValueError(
+                f"{name}[{k}]", value, f"a number > 0 ({unit}) or math.inf (no limit)"
+            )
+        limits.append(number)
+    return tuple(limits)
+
+
+_NOT_XML_CHARACTER = frozenset(
+    [*range(0x00, 0x20), 0x7F, *range(0xD800, 0xE000), 0xFFFE, 0xFFFF]
+)  # control characters, lone surrogates and non-characters: no XML attribute holds them
+
+
+def xml_name(name: str, argument: str, what: str) -> str:
+    """``name`` when an XML attribute (a URDF or MJCF name) can hold it.
+
+    Parameters
+    ----------
+    name : str
+        The name to check.
+    argument : str
+        The argument it came in as (``"joint_names"``).
+    what : str
+        What it names, for the message (``"joint 2"``).
+
+    Returns
+    -------
+    str
+        ``name``.
+
+    Raises
+    ------
+    InvalidValueError
+        Naming ``what`` and the first control character or lone surrogate.
+    """
+    bad = next((c for c in name if ord(c) in _NOT_XML_CHARACTER), None)
+    if bad is not None:
+        raise InvalidValueError(
+            argument,
+            name,
+            "a name without control characters or lone surrogates",
+            f"{what} is named {name!r}, which holds the character U+{ord(bad):04X} (a control "
+            "character or a lone surrogate); an XML name cannot hold it",
+        )
+    return name

@@ -1,8 +1,12 @@
-"""Dynamic parameters of a robot's links: masses, centres of mass, inertia tensors, gravity.
+"""Dynamic parameters of a robot: link masses, centres of mass, inertia tensors, gravity, and
+per joint the armature and the viscous and Coulomb friction coefficients.
 
 Conventions: the centre of mass of link i is given in frame {i}; its inertia tensor is about
 the centre of mass with axes parallel to {i}; gravity is the acceleration vector in the world
-frame (frame {0} unless the robot has a base).
+frame (frame {0} unless the robot has a base). Joint i's armature ``Ia_i`` (reflected rotor
+inertia, kg m^2 for a revolute joint, kg for a prismatic one) adds to ``M_ii``; its friction adds
+``Fv_i qd_i + Fc_i sign(qd_i)`` to the joint torque (N m s/rad and N m, or N s/m and N). They are
+zero until set.
 Generated symbols are ``real=True`` (``m_i`` equals ``moro.abc.m<i>``).
 """
 
@@ -10,13 +14,19 @@ from __future__ import annotations
 
 from typing import Any
 
-from sympy import ImmutableMatrix, Matrix, Symbol, diag
+from sympy import ImmutableMatrix, Matrix, S, Symbol, diag
 
 from moro._model import checks
 from moro.errors import InvalidValueError
 
 EXPLICIT = "explicit"
 NOT_SET = "NOT SET"
+# per-joint coefficient: (name in messages, unit, prefix of the generated symbols)
+JOINT_COEFFICIENTS = {
+    "armature": ("armature", "kg m^2, or kg for a prismatic joint", "Ia"),
+    "viscous_friction": ("viscous friction", "N m s/rad, or N s/m for a prismatic joint", "Fv"),
+    "coulomb_friction": ("Coulomb friction", "N m, or N for a prismatic joint", "Fc"),
+}
 
 
 def generated_masses(dof: int) -> list[Symbol]:
@@ -29,9 +39,10 @@ def generated_inertia(i: int) -> ImmutableMatrix:
     return ImmutableMatrix(diag(*(Symbol(f"I_{{{a}_{i}{a}_{i}}}", real=True) for a in "xyz")))
 
 
-def _per_link(values: Any, name: str, dof: int, count: str) -> list:
-    """``values`` as a list of ``dof`` entries; ``count`` names them in the length error."""
-    message = f"{name} must be a sequence with one entry per link, got {values!r}"
+def _per_link(values: Any, name: str, dof: int, count: str, per: str = "link") -> list:
+    """``values`` as a list of ``dof`` entries, one per ``per``; ``count`` names them in the
+    length error."""
+    message = f"{name} must be a sequence with one entry per {per}, got {values!r}"
     values = list(checks.collection(values, name, message))
     if len(values) != dof:
         raise InvalidValueError(
@@ -64,6 +75,8 @@ class DynamicParameters:
             "cm_positions": NOT_SET,
             "gravity": NOT_SET,
         }
+        self._joint_coefficients = {name: (S.Zero,) * dof for name in JOINT_COEFFICIENTS}
+        self.sources.update({name: "default (zero)" for name in JOINT_COEFFICIENTS})
 
     # masses
     @property
@@ -159,3 +172,24 @@ class DynamicParameters:
                 error.argument, gravity, error.expected, f"Gravity acceleration: {error}"
             ) from error
         self._gravity, self.sources["gravity"] = vector, EXPLICIT
+
+    # per-joint armature and friction
+    def joint_coefficients(self, name: str) -> list:
+        """The ``dof`` coefficients ``name`` (a key of ``JOINT_COEFFICIENTS``), a new list."""
+        return list(self._joint_coefficients[name])
+
+    def set_joint_coefficients(self, name: str, values: Any) -> None:
+        """``dof`` coefficients ``name`` (finite, real, ``>= 0`` when numeric), or ``None`` for
+        real symbols (``Ia_i``, ``Fv_i``, ``Fc_i``)."""
+        label, unit, prefix = JOINT_COEFFICIENTS[name]
+        if values is None:
+            generated = (Symbol(f"{prefix}_{i}", real=True) for i in range(1, self.dof + 1))
+            self._joint_coefficients[name] = tuple(generated)
+            self.sources[name] = f"assumed (symbolic {prefix}_i)"
+            return
+        values = _per_link(values, name, self.dof, f"{label} coefficients", per="joint")
+        self._joint_coefficients[name] = tuple(
+            checks.joint_coefficient(value, f"{label} of joint {k}", unit)
+            for k, value in enumerate(values, start=1)
+        )
+        self.sources[name] = EXPLICIT

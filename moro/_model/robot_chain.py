@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from moro._model import checks
+from moro._model.dynamic_parameters import JOINT_COEFFICIENTS
 from moro._model.parameters import NumericSubstitution
 from moro.chain import Chain, Inertial, NumericDHRow, dh_chain
 
@@ -47,6 +49,26 @@ def _inertials(
     return inertials, None
 
 
+def _joint_coefficients(
+    robot, substitution: NumericSubstitution
+) -> tuple[list[tuple[float, float, float]] | None, str | None]:
+    """Per joint ``(armature, viscous friction, Coulomb friction)`` in numbers, or the reason;
+    a coefficient that ``parameters`` makes negative is refused (``InvalidValueError``)."""
+    dynamics = NumericSubstitution(substitution.values)
+    columns = []
+    for name, (label, unit, _) in JOINT_COEFFICIENTS.items():
+        numbers = []
+        for k, value in enumerate(getattr(robot, name), start=1):
+            number = dynamics.number(value, f"{label} of joint {k}")
+            if not dynamics.missing:
+                checks.joint_coefficient(number, f"{label} of joint {k}", unit)
+            numbers.append(number)
+        columns.append(numbers)
+    if dynamics.missing:
+        return None, str(dynamics.missing_error())
+    return list(zip(*columns)), None
+
+
 def _gravity(robot, substitution: NumericSubstitution) -> tuple[np.ndarray, str | None]:
     try:
         gravity = robot.gravity
@@ -64,7 +86,9 @@ def robot_chain(
 ) -> tuple[Chain, dict[str, str | None]]:
     """The chain of ``robot`` under ``parameters`` and the reasons dynamics are unavailable.
 
-    The second value maps ``"inertials"`` and ``"gravity"`` to an error message or ``None``.
+    The second value maps ``"inertials"``, ``"gravity"`` and ``"friction"`` (armature and
+    friction coefficients) to an error message or ``None``; unresolved coefficients are zero on
+    the chain's joints.
     """
     substitution = NumericSubstitution(parameters)
     rows = _numeric_rows(robot, substitution)
@@ -82,6 +106,7 @@ def robot_chain(
     substitution.raise_if_missing()
     inertials, inertials_error = _inertials(robot, substitution)
     gravity, gravity_error = _gravity(robot, substitution)
+    coefficients, friction_error = _joint_coefficients(robot, substitution)
     chain = dh_chain(
         rows,
         robot.convention,
@@ -91,5 +116,9 @@ def robot_chain(
         limits=limits,
         inertials=inertials,
         gravity=gravity,
+        joint_coefficients=coefficients,
+        velocity_limits=robot.velocity_limits,
+        effort_limits=robot.effort_limits,
     )
-    return chain, {"inertials": inertials_error, "gravity": gravity_error}
+    errors = {"inertials": inertials_error, "gravity": gravity_error}
+    return chain, {**errors, "friction": friction_error}
