@@ -1,20 +1,22 @@
 """A catalogue of serial robots with published Denavit-Hartenberg tables.
 
-Each function returns a fresh :class:`~moro.Robot` with symbolic joints (``moro.abc.q1..q6`` and
-``q_7(t)``) and numeric geometry in metres and radians, with its joint limits. Sources are cited
-per robot; see ``shared/spec/reference-robots.md`` for the values the tests check.
+Each function returns a fresh :class:`~moro.Robot` with symbolic joints (``moro.abc.q1..q7``)
+and numeric geometry in metres and radians, with its joint limits. Each takes ``base=`` (pose of
+frame {0} in the world frame) and ``tool=`` (pose of the tool frame in the last DH frame {n}),
+4x4 transforms as for :class:`~moro.Robot`. Sources are cited per robot; see
+``shared/spec/reference-robots.md`` for the values the tests check.
 """
 
 from __future__ import annotations
 
 import warnings
 from pathlib import Path
+from typing import Any
 
 from sympy import Expr, diag, pi, rad
-from sympy.physics.vector import dynamicsymbols
 
 from moro._model import checks
-from moro.abc import q1, q2, q3, q4, q5, q6
+from moro.abc import q1, q2, q3, q4, q5, q6, q7
 from moro.core import Robot
 from moro.errors import UnphysicalInertiaWarning
 from moro.transformations import htmtra
@@ -32,16 +34,20 @@ __all__ = [
     "urdf_path",
 ]
 
-q7 = dynamicsymbols("q_7")
 
-
-def planar_2r(l1: Expr | float = 1, l2: Expr | float = 1) -> Robot:
+def planar_2r(
+    l1: Expr | float = 1, l2: Expr | float = 1, *, base: Any = None, tool: Any = None
+) -> Robot:
     """Planar RR arm in the xy-plane with link lengths ``l1``, ``l2`` (numbers or symbols, m).
 
     Parameters
     ----------
     l1, l2 : number or SymPy expression
         Link lengths (m).
+    base : 4x4 matrix, optional
+        Pose of frame {0} in the world frame (SymPy or numeric), identity by default.
+    tool : 4x4 matrix, optional
+        Pose of the tool frame in frame {2}, identity by default.
 
     Returns
     -------
@@ -50,21 +56,33 @@ def planar_2r(l1: Expr | float = 1, l2: Expr | float = 1) -> Robot:
     Raises
     ------
     ValueError, TypeError
-        For a length that is not a finite real number or expression.
+        For a length that is not a finite real number or expression, or a bad transform.
     """
     l1, l2 = checks.real_expression(l1, "l1"), checks.real_expression(l2, "l2")
-    return Robot((l1, 0, 0, q1, "r"), (l2, 0, 0, q2, "r"))
+    return Robot((l1, 0, 0, q1, "r"), (l2, 0, 0, q2, "r"), base=base, tool=tool)
 
 
-def puma560() -> Robot:
+def puma560(*, base: Any = None, tool: Any = None) -> Robot:
     """Puma 560, standard DH (Corke and Armstrong-Helouvry), rigid-body dynamics, no pedestal.
 
-    Gravity is ``(0, 0, -9.81)`` in the base frame; add the 0.67183 m pedestal as
-    ``base=htmtra(z=0.67183)`` if wanted.
+    Gravity is ``(0, 0, -9.81)`` in the world frame; add the 0.67183 m pedestal as
+    ``puma560(base=htmtra(z=0.67183))`` if wanted.
+
+    Parameters
+    ----------
+    base : 4x4 matrix, optional
+        Pose of frame {0} in the world frame (SymPy or numeric), identity by default.
+    tool : 4x4 matrix, optional
+        Pose of the tool frame in frame {6}, identity by default.
 
     Returns
     -------
     Robot
+
+    Raises
+    ------
+    ValueError, TypeError
+        When ``base`` or ``tool`` is not a 4x4 rigid transform.
     """
     robot = Robot(
         (0, pi / 2, 0, q1),
@@ -73,6 +91,8 @@ def puma560() -> Robot:
         (0, pi / 2, 0.4318, q4),
         (0, -pi / 2, 0, q5),
         (0, 0, 0, q6),
+        base=base,
+        tool=tool,
     )
     robot.joint_limits = [(rad(-a), rad(a)) for a in (160, 110, 135, 266, 100, 266)]
     robot.masses = [0, 17.4, 4.8, 0.82, 0.34, 0.09]
@@ -103,12 +123,24 @@ _PUMA560_INERTIAS = (
 )
 
 
-def stanford() -> Robot:
+def stanford(*, base: Any = None, tool: Any = None) -> Robot:
     """Stanford arm, standard DH; joint 3 is prismatic with ``d3`` in [0.3048, 1.27] m.
+
+    Parameters
+    ----------
+    base : 4x4 matrix, optional
+        Pose of frame {0} in the world frame (SymPy or numeric), identity by default.
+    tool : 4x4 matrix, optional
+        Pose of the tool frame in frame {6}, identity by default.
 
     Returns
     -------
     Robot
+
+    Raises
+    ------
+    ValueError, TypeError
+        When ``base`` or ``tool`` is not a 4x4 rigid transform.
     """
     robot = Robot(
         (0, -pi / 2, 0.412, q1),
@@ -117,13 +149,16 @@ def stanford() -> Robot:
         (0, -pi / 2, 0, q4),
         (0, pi / 2, 0, q5),
         (0, 0, 0, q6),
+        base=base,
+        tool=tool,
     )
     robot.joint_limits = [(-pi, pi), (-pi, pi), (0.3048, 1.27), (-pi, pi), (-pi, pi), (-pi, pi)]
     return robot
 
 
-def _universal_robot(a, d) -> Robot:
-    """A Universal Robots arm from its published standard-DH ``a`` and ``d`` (limits +-2 pi)."""
+def _universal_robot(a, d, base: Any, tool: Any) -> Robot:
+    """A Universal Robots arm from its published standard-DH ``a`` and ``d`` (limits +-2 pi),
+    placed by ``base`` and ``tool``."""
     alphas = (pi / 2, 0, 0, pi / 2, -pi / 2, 0)
     joints = (q1, q2, q3, q4, q5, q6)
     names = [
@@ -134,49 +169,102 @@ def _universal_robot(a, d) -> Robot:
         "wrist_2_joint",
         "wrist_3_joint",
     ]
-    robot = Robot(*zip(a, alphas, d, joints), joint_names=names)
+    robot = Robot(*zip(a, alphas, d, joints), joint_names=names, base=base, tool=tool)
     robot.joint_limits = [(-2 * pi, 2 * pi)] * 6
     return robot
 
 
-def ur5() -> Robot:
+def ur5(*, base: Any = None, tool: Any = None) -> Robot:
     """Universal Robots UR5 (CB3), manufacturer's standard DH; the tip is the ``tool0`` flange.
+
+    Parameters
+    ----------
+    base : 4x4 matrix, optional
+        Pose of frame {0} in the world frame (SymPy or numeric), identity by default.
+    tool : 4x4 matrix, optional
+        Pose of the tool frame in frame {6}, identity by default.
 
     Returns
     -------
     Robot
+
+    Raises
+    ------
+    ValueError, TypeError
+        When ``base`` or ``tool`` is not a 4x4 rigid transform.
     """
     return _universal_robot(
-        (0, -0.425, -0.39225, 0, 0, 0), (0.089159, 0, 0, 0.10915, 0.09465, 0.0823)
+        (0, -0.425, -0.39225, 0, 0, 0), (0.089159, 0, 0, 0.10915, 0.09465, 0.0823), base, tool
     )
 
 
-def ur5e() -> Robot:
+def ur5e(*, base: Any = None, tool: Any = None) -> Robot:
     """Universal Robots UR5e, manufacturer's standard DH.
 
+    Parameters
+    ----------
+    base : 4x4 matrix, optional
+        Pose of frame {0} in the world frame (SymPy or numeric), identity by default.
+    tool : 4x4 matrix, optional
+        Pose of the tool frame in frame {6}, identity by default.
+
     Returns
     -------
     Robot
+
+    Raises
+    ------
+    ValueError, TypeError
+        When ``base`` or ``tool`` is not a 4x4 rigid transform.
     """
-    return _universal_robot((0, -0.425, -0.3922, 0, 0, 0), (0.1625, 0, 0, 0.1333, 0.0997, 0.0996))
+    return _universal_robot(
+        (0, -0.425, -0.3922, 0, 0, 0), (0.1625, 0, 0, 0.1333, 0.0997, 0.0996), base, tool
+    )
 
 
-def ur10() -> Robot:
+def ur10(*, base: Any = None, tool: Any = None) -> Robot:
     """Universal Robots UR10 (CB3), manufacturer's standard DH.
 
+    Parameters
+    ----------
+    base : 4x4 matrix, optional
+        Pose of frame {0} in the world frame (SymPy or numeric), identity by default.
+    tool : 4x4 matrix, optional
+        Pose of the tool frame in frame {6}, identity by default.
+
     Returns
     -------
     Robot
+
+    Raises
+    ------
+    ValueError, TypeError
+        When ``base`` or ``tool`` is not a 4x4 rigid transform.
     """
-    return _universal_robot((0, -0.612, -0.5723, 0, 0, 0), (0.1273, 0, 0, 0.163941, 0.1157, 0.0922))
+    return _universal_robot(
+        (0, -0.612, -0.5723, 0, 0, 0), (0.1273, 0, 0, 0.163941, 0.1157, 0.0922), base, tool
+    )
 
 
-def panda() -> Robot:
+def panda(*, base: Any = None, tool: Any = None) -> Robot:
     """Franka Emika Panda, manufacturer's modified (Craig) DH, the flange (0.107 m) as tool.
 
+    Parameters
+    ----------
+    base : 4x4 matrix, optional
+        Pose of frame {0} in the world frame (SymPy or numeric), identity by default.
+    tool : 4x4 matrix, optional
+        Pose of the tool frame in frame {7}; by default the flange, ``htmtra(z=0.107)``. A
+        hand mounted on the flange at ``H`` is ``tool=htmtra(z=0.107) * H``.
+
     Returns
     -------
     Robot
+
+    Raises
+    ------
+    ValueError, TypeError
+        When ``base`` or ``tool`` is not a 4x4 rigid transform.
     """
     robot = Robot(
         (0, 0, 0.333, q1),
@@ -187,7 +275,8 @@ def panda() -> Robot:
         (0, pi / 2, 0, q6),
         (0.088, pi / 2, 0, q7),
         convention="modified",
-        tool=htmtra(z=0.107),
+        base=base,
+        tool=htmtra(z=0.107) if tool is None else tool,
         joint_names=[f"panda_joint{i}" for i in range(1, 8)],
     )
     robot.joint_limits = [
