@@ -31,7 +31,7 @@ import numpy as np
 from lxml import etree
 
 from moro._numeric.batch_kinematics import rotation_taking_z_to
-from moro.chain import DEFAULT_EFFORT_LIMIT, DEFAULT_VELOCITY_LIMIT, PRISMATIC, Chain, Inertial
+from moro.chain import PRISMATIC, Chain, Inertial
 from moro.errors import EngineError, InvalidFileError, InvalidValueError
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
@@ -351,6 +351,19 @@ def _joint_link(joint, children: dict, role: str, name: str, source: str) -> str
     return element.get("link")
 
 
+def _rate_limit(limit, key: str, where: str, source: str) -> float:
+    """``<limit velocity>`` or ``<limit effort>``: ``inf`` (no limit) when absent or 0."""
+    value = _floats(limit, key, 1, "0", source)[0] if limit is not None else 0.0
+    if value < 0:
+        raise InvalidValueError(
+            source,
+            value,
+            f"a {key} limit >= 0",
+            f"{where} has the negative {key} limit {value}; expected a number > 0, or 0 (none)",
+        )
+    return value if value > 0 else math.inf
+
+
 def _joint(element, source: str) -> UrdfJoint:
     name = _named(element, "joint", source)
     kind = element.get("type")
@@ -381,10 +394,7 @@ def _joint(element, source: str) -> UrdfJoint:
         axis = axis / norm
     limit = children.get("limit")
     lower, upper = -math.inf, math.inf
-    velocity, effort = DEFAULT_VELOCITY_LIMIT, DEFAULT_EFFORT_LIMIT
-    if limit is not None:
-        velocity = float(_floats(limit, "velocity", 1, str(DEFAULT_VELOCITY_LIMIT), source)[0])
-        effort = float(_floats(limit, "effort", 1, str(DEFAULT_EFFORT_LIMIT), source)[0])
+    velocity, effort = (_rate_limit(limit, key, where, source) for key in ("velocity", "effort"))
     if kind in ("revolute", "prismatic"):
         if limit is None:
             raise InvalidValueError(
@@ -615,6 +625,11 @@ def _set_origin(element, H: np.ndarray) -> None:
     element.set("rpy", _numbers(matrix_rpy(H[:3, :3])))
 
 
+def _rate(limit: float) -> float:
+    """A velocity or effort limit as URDF writes it: ``0`` for none (``inf``)."""
+    return float(limit) if math.isfinite(limit) else 0.0
+
+
 def _joints(chain: Chain, link_names: list[str], tool: np.ndarray, tool_joint: str) -> list:
     """The yourdfpy joints of ``chain`` between ``link_names``, and the fixed joint to the tool."""
     import yourdfpy
@@ -622,7 +637,7 @@ def _joints(chain: Chain, link_names: list[str], tool: np.ndarray, tool_joint: s
     joints = []
     for k, joint in enumerate(chain.joints):
         kind = _joint_type(joint)
-        limit = yourdfpy.Limit(effort=float(joint.effort), velocity=float(joint.velocity))
+        limit = yourdfpy.Limit(effort=_rate(joint.effort), velocity=_rate(joint.velocity))
         if kind != "continuous":
             limit.lower, limit.upper = float(joint.lower), float(joint.upper)
         joints.append(

@@ -3,11 +3,12 @@
 Export (:func:`robot_to_urdf`, also ``robot.to_urdf``): the robot's numeric chain becomes a
 URDF written with yourdfpy: ``base_link`` is the world frame, link ``k`` the frame of joint ``k``
 (for standard DH that is frame {k-1} turned by ``q_k``), ``tool0`` the tool frame on a fixed
-joint. Position limits come from ``robot.joint_limits``; velocity and effort limits are
-``moro.chain.DEFAULT_VELOCITY_LIMIT`` (10 rad/s or m/s) and ``DEFAULT_EFFORT_LIMIT`` (1000 N m or
-N). Inertials are written when masses, centres of mass and inertia tensors are all set and
-numeric. Cylinders along the links and spheres at the joints give every viewer something to
-show. Only the file ``path`` is written.
+joint. Position limits come from ``robot.joint_limits``, velocity and effort limits from
+``robot.velocity_limits`` and ``robot.effort_limits``; URDF requires both attributes and has no
+word for "no limit", so a joint without one (``math.inf``) is written ``0``. Inertials are
+written when masses, centres of mass and inertia tensors are all set and numeric. Cylinders
+along the links and spheres at the joints give every viewer something to show. Only the file
+``path`` is written.
 
 Import (:func:`robot_from_urdf`, also ``Robot.from_urdf``): the serial chain from ``base_link``
 to ``tip_link`` becomes DH rows (standard, or modified on request) by the line-geometry
@@ -18,8 +19,10 @@ a UR's ``base`` frame can be the base. ``base`` is frame {0} in the ``base_link`
 ``tool`` the ``tip_link`` frame in {n}. The joint variables ``q_1(t) .. q_n(t)`` mean what the
 URDF's joint positions mean (same zero, same sign). Joint names and position limits are kept;
 continuous joints get the limits ``(-pi, pi)`` (every angle once) and are listed, 1-based, in
-``robot.continuous_joints``; the numeric model leaves them unbounded. The inertials of the links
-rigidly attached to each moving link are merged and moved into DH frame {k}; links behind
+``robot.continuous_joints``; the numeric model leaves them unbounded. Velocity and effort limits
+go to ``robot.velocity_limits`` and ``robot.effort_limits`` (``0`` or absent: ``math.inf``, no
+limit; a negative one is refused). The inertials of the links rigidly attached to each moving
+link are merged and moved into DH frame {k}; links behind
 movable joints off the chain (fingers) are left out; gravity is ``(0, 0, -9.81)`` in the world,
 i.e. the ``base_link`` frame (URDF worlds are z-up). Floating and planar joints, and mimic joints,
 are errors only on the chain itself.

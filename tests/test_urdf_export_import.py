@@ -9,6 +9,7 @@ robots, hypothesis, derandomized: both conventions, prismatic joints, base, tool
 from __future__ import annotations
 
 import io
+import math
 
 import _reference_values as ref
 import numpy as np
@@ -67,8 +68,10 @@ def test_every_catalogue_export_loads_in_pinocchio_and_yourdfpy_with_the_same_fk
         assert _close(_pinocchio_pose(model, data, q, "tool0"), numeric.fk(q))
     np.testing.assert_allclose(model.lowerPositionLimit, numeric.joint_limits[:, 0])
     np.testing.assert_allclose(model.upperPositionLimit, numeric.joint_limits[:, 1])
-    np.testing.assert_allclose(model.velocityLimit, 10.0)  # the documented default
-    np.testing.assert_allclose(model.effortLimit, 1000.0)
+    # catalogue robots state no velocity or effort limit: URDF's "0", read back as none (inf)
+    np.testing.assert_array_equal(model.velocityLimit, 0.0)
+    np.testing.assert_array_equal(model.effortLimit, 0.0)
+    assert Robot.from_urdf(text).velocity_limits == robot.velocity_limits == [math.inf] * robot.dof
 
 
 def test_puma_export_carries_the_inertials_pinocchio_rnea_agrees():

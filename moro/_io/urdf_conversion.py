@@ -465,5 +465,7 @@ def robot_from_urdf(
     robot.continuous_joints = tuple(
         k for k, j in enumerate(joints, start=1) if j.type == "continuous"
     )
+    robot.velocity_limits = [joint.velocity for joint in joints]
+    robot.effort_limits = [joint.effort for joint in joints]
     _set_inertials(robot, tree, joints, poses, fit.frames[1:])
     return robot
