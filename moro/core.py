@@ -449,6 +449,22 @@ class Robot:
                 models.popitem(last=False)
             return model
 
+    @property
+    def ik_family(self) -> str | None:
+        """The closed-form IK family: ``"spherical_wrist"``, ``"three_parallel"`` or ``None``.
+
+        See :func:`moro.inverse_kinematics.ik_family` (which takes ``parameters`` for symbolic
+        geometry; this property uses none).
+
+        Raises
+        ------
+        MissingParameterError
+            When the geometry keeps a symbol without a value.
+        """
+        from moro.inverse_kinematics import ik_family
+
+        return ik_family(self)
+
     def to_urdf(self, path: Any = None, *, parameters: Any = None, name: str | None = None) -> str:
         """URDF text of this robot, also written to ``path`` if given (see :mod:`moro.urdf`).
 

@@ -93,7 +93,7 @@ from moro._ik.solvers import (
 )
 from moro._model import checks
 from moro._model.checks import joint_limit_pairs, se3_array, vector
-from moro._numeric.resolver import numeric_model
+from moro._numeric.resolver import numeric_model, numeric_robot
 from moro.errors import InvalidValueError, UnsupportedRobotError
 
 if TYPE_CHECKING:
@@ -108,6 +108,8 @@ __all__ = [
     "IKTrajectorySolution",
     "PoseIKSolution",
     "PoseIKTrajectorySolution",
+    "analytic_pose_ik",
+    "ik_family",
     "solve_pose_ik",
     "solve_pose_trajectory",
     "solve_position_ik",
@@ -378,6 +380,80 @@ def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> 
     if not position_error + orientation_error < math.inf:  # NaN too: let the checks report it
         return PoseIKSolution(**fields, target_pose=target, achieved_pose=achieved)
     return PoseIKSolution.from_solver(**fields, _target_pose=target, _achieved_pose=achieved)
+
+
+# ---------------------------------------------------------------------- closed form
+def ik_family(robot: Robot, *, parameters: Mapping | None = None) -> str | None:
+    """The closed-form family of ``robot``: ``"spherical_wrist"``, ``"three_parallel"`` or None.
+
+    ``"spherical_wrist"`` (Pieper): 6 joints, joints 4-6 revolute with axes meeting in one
+    point, and axes 1 and 2 meeting (joint 3 revolute or prismatic) or axes 2 and 3 parallel;
+    ``"three_parallel"`` (UR-type): 6 revolute joints, axes 2, 3, 4 parallel, axes 5 and 6
+    meeting. Read from the joint axes of the numeric model (base and tool do not matter).
+
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+        The robot.
+    parameters : mapping, optional
+        Values of the robot's symbols other than the joint variables.
+
+    Returns
+    -------
+    str or None
+        ``None`` for a robot in neither family (:func:`analytic_pose_ik` says why).
+
+    Raises
+    ------
+    MissingParameterError
+        When the geometry keeps a symbol without a value.
+    """
+    from moro._ik.analytic import closed_form
+
+    return closed_form(numeric_robot(robot, parameters)).family.name
+
+
+def analytic_pose_ik(
+    robot: Robot, target: ArrayLike, *, parameters: Mapping | None = None
+) -> np.ndarray:
+    """Every joint solution placing the tool at ``target``, in closed form (see :func:`ik_family`).
+
+    Each solution lies inside the robot's joint limits (a revolute angle is taken in
+    ``[-pi, pi)``, else shifted by the multiple of 2 pi that brings it into its limits) and is
+    verified by forward kinematics to 1e-9 (m and rad). Solutions come in the order of the 8
+    branches (see :mod:`moro._ik.analytic`: shoulder, elbow, wrist root choices), each
+    solution once. At a singular pose the free angle takes the formula's value.
+
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+        A robot of a closed-form family.
+    target : array_like, shape (4, 4) or (N, 4, 4)
+        World pose(s) of the tool, SE(3), m.
+    parameters : mapping, optional
+        Values of the robot's symbols other than the joint variables.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(k, dof)`` for one target (``k <= 8``, ``k = 0`` when none is reachable within the
+        limits); ``(N, 8, dof)`` for ``N`` targets, branch ``b`` in row ``b`` and NaN rows
+        where that branch has no solution (rad, m for a prismatic joint).
+
+    Raises
+    ------
+    UnsupportedRobotError
+        For a robot in neither family, saying which condition fails.
+    InvalidValueError
+        For a target that is not a numeric pose (or stack of poses) in SE(3).
+    """
+    from moro._ik.analytic import closed_form, distinct
+
+    solver = closed_form(numeric_robot(robot, parameters))
+    solver.check_supported()
+    targets, single = checks.se3_stack(target, "target")
+    branches = solver.solve(targets)
+    return distinct(branches[0]) if single else branches
 
 
 # ---------------------------------------------------------------------- trajectories

@@ -511,3 +511,31 @@ def test_xml_name_refuses_control_characters_and_lone_surrogates(bad):
 def test_xml_name_keeps_other_names():
     for name in ["elbow", "Ellbogen gelenk", "肘", "\U0001f916", "a-b.c_d"]:
         assert checks.xml_name(name, "joint_names", "joint 2") is name
+
+
+# ---------------------------------------------------------------------- se3_stack
+def test_se3_stack_accepts_one_pose_or_a_stack():
+    pose = np.eye(4)
+    pose[:3, 3] = (1.0, 2.0, 3.0)
+    single, is_single = checks.se3_stack(pose.tolist(), "target")
+    assert is_single and single.shape == (1, 4, 4) and np.array_equal(single[0], pose)
+    stack, is_single = checks.se3_stack(np.stack([pose, np.eye(4)]), "target")
+    assert not is_single and stack.shape == (2, 4, 4)
+    assert checks.se3_stack(Matrix(pose), "target")[1]
+
+
+@pytest.mark.parametrize(
+    ("value", "argument", "words"),
+    [
+        (np.zeros((2, 3, 3)), "target", "shape (4, 4) or (N, 4, 4)"),
+        (np.zeros((0, 4, 4)), "target", "N >= 1"),
+        (np.stack([np.eye(4), np.full((4, 4), np.inf)]), "target[1]", "finite"),
+        (np.stack([np.eye(4), np.eye(4), 2 * np.eye(4)]), "target[2]", "SE(3)"),
+        ([[1, 2], [3]], "target", "stack of them"),
+        (eye(4) * x, "target", "free symbols x"),
+    ],
+)
+def test_se3_stack_names_the_bad_pose(value, argument, words):
+    with pytest.raises(InvalidValueError) as info:
+        checks.se3_stack(value, "target")
+    assert info.value.argument == argument and words in str(info.value)

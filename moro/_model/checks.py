@@ -1251,3 +1251,48 @@ def xml_name(name: str, argument: str, what: str) -> str:
             "character or a lone surrogate); an XML name cannot hold it",
         )
     return name
+
+
+def se3_stack(value: Any, name: str) -> tuple[np.ndarray, bool]:
+    """``value`` as new float ``(N, 4, 4)`` rigid transforms, and whether it was one ``(4, 4)``.
+
+    A single pose is checked by :func:`se3_array`; a stack ``(N, 4, 4)``, ``N >= 1``, is
+    checked at once to the same tolerance, the message naming the first bad pose ``name[k]``.
+
+    Raises
+    ------
+    InvalidValueError
+        With "shape", "numerical", "finite" or "homogeneous" in the message.
+    """
+    expected = "a numerical 4x4 homogeneous transform or an (N, 4, 4) stack of them"
+    if getattr(value, "free_symbols", None) or getattr(value, "is_Matrix", False):
+        return se3_array(value, name)[None], True
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        message = f"{name} must be {expected}, got {shown(value)}"
+        raise InvalidValueError(name, value, expected, message) from None
+    if array.ndim == 2:
+        return se3_array(array, name)[None], True
+    if array.ndim != 3 or array.shape[1:] != (4, 4) or len(array) == 0:
+        message = f"{name} must have shape (4, 4) or (N, 4, 4) with N >= 1, got {array.shape}"
+        raise InvalidValueError(name, value, expected, message)
+    if not is_finite(array):
+        k = int(np.flatnonzero(~np.isfinite(array).all(axis=(1, 2)))[0])
+        message = f"{name}[{k}] must be finite, got {array[k].tolist()}"
+        raise InvalidValueError(f"{name}[{k}]", array[k].tolist(), expected, message)
+    R = array[:, :3, :3]
+    deviation = np.maximum(
+        np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)).max(axis=(1, 2)),
+        np.abs(np.linalg.det(R) - 1.0),
+    )
+    deviation = np.maximum(deviation, np.abs(array[:, 3] - (0.0, 0.0, 0.0, 1.0)).max(axis=1))
+    bad = np.flatnonzero(~(deviation <= SE3_TOLERANCE))
+    if bad.size:
+        k = int(bad[0])
+        message = (
+            f"{name}[{k}] must be a homogeneous transform in SE(3) (orthonormal rotation with "
+            f"det +1, last row [0, 0, 0, 1], to {SE3_TOLERANCE:g}), got {array[k].tolist()}"
+        )
+        raise InvalidValueError(f"{name}[{k}]", array[k].tolist(), expected, message)
+    return array, False

@@ -1,0 +1,282 @@
+"""Tests of the closed-form pose IK (moro.inverse_kinematics.analytic_pose_ik, ik_family).
+
+Independent answers: Pinocchio's forward kinematics of every returned solution (the numeric
+robot, not the solver's own check), the joint values the targets were made from (found among
+the solutions), and the converged results of the numeric solver from 200 random seeds (the same
+set as the closed form's for generic UR5 and Puma 560 targets).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+from sympy import pi, symbols
+
+from moro import Robot, robots
+from moro.abc import q1, q2, q3, q4, q5, q6
+from moro.errors import InvalidValueError, MissingParameterError, UnsupportedRobotError
+from moro.inverse_kinematics import analytic_pose_ik, ik_family, solve_pose_ik
+from moro.transformations import htmtra
+
+CATALOGUE = {
+    "puma560": "spherical_wrist",
+    "stanford": "spherical_wrist",
+    "ur5": "three_parallel",
+    "ur5e": "three_parallel",
+    "ur10": "three_parallel",
+}
+
+
+def _angle_difference(a: np.ndarray, b: np.ndarray, revolute: np.ndarray) -> np.ndarray:
+    """``|a - b|`` per joint, revolute joints modulo 2 pi."""
+    difference = np.abs(a - b)
+    wrapped = np.abs(np.angle(np.exp(1j * (a - b))))
+    return np.where(revolute, wrapped, difference)
+
+
+def _revolute(robot) -> np.ndarray:
+    return np.array([kind == "revolute" for kind in (j.kind for j in robot.numeric().chain.joints)])
+
+
+def _check_solutions(robot, q_true: np.ndarray, targets: np.ndarray) -> None:
+    """Every solution hits its target by Pinocchio's FK to 1e-9, lies within the limits, and
+    the joint values a target was made from are among its solutions."""
+    numeric = robot.numeric()
+    lower, upper = numeric.joint_limits.T
+    revolute = _revolute(robot)
+    branches = analytic_pose_ik(robot, targets)
+    assert branches.shape == (len(targets), 8, 6)
+    for q_star, target, rows in zip(q_true, targets, branches):
+        solutions = rows[~np.isnan(rows).any(axis=1)]
+        assert np.isnan(rows[np.isnan(rows).any(axis=1)]).all()  # whole rows, never entries
+        assert len(solutions) >= 1
+        reached = numeric.fk(solutions)
+        assert np.abs(reached - target).max() <= 1e-9
+        assert ((solutions >= lower) & (solutions <= upper)).all()
+        gaps = _angle_difference(solutions, q_star, revolute).max(axis=1)
+        assert gaps.min() < 1e-7
+
+
+@pytest.mark.parametrize("name", sorted(CATALOGUE))
+def test_catalogue_robots(name):
+    robot = getattr(robots, name)()
+    assert robot.ik_family == CATALOGUE[name] == ik_family(robot)
+    rng = np.random.default_rng(7)
+    lower, upper = robot.numeric().joint_limits.T
+    q_true = rng.uniform(lower, upper, (40, 6))
+    _check_solutions(robot, q_true, robot.numeric().fk(q_true))
+
+
+def _random_rows(rng, family: str, convention: str, prismatic_3: bool) -> list:
+    """Random DH rows of a robot in ``family`` (the conditions written per convention)."""
+    a = rng.uniform(-0.6, 0.6, 6)
+    d = rng.uniform(-0.4, 0.4, 6)
+    alpha = rng.choice([-1, 1], 6) * rng.uniform(0.3, 2.8, 6)
+    offsets = rng.uniform(-math.pi, math.pi, 6)
+    # row k (0-based) carries the a, alpha of link k (standard) or of link k - 1 (modified)
+    link = (lambda k: k) if convention == "standard" else (lambda k: k + 1)
+    if family == "intersecting_12":
+        a[link(0)] = 0.0
+    if family == "parallel_23":
+        alpha[link(1)] = 0.0
+    if family == "three_parallel":
+        alpha[link(1)] = alpha[link(2)] = 0.0
+        a[link(4)] = 0.0
+    else:  # spherical wrist: axes 4, 5, 6 meet
+        a[link(3)] = a[link(4)] = 0.0
+        d[4] = 0.0
+    rows, joints = [], (q1, q2, q3, q4, q5, q6)
+    for k in range(6):
+        if k == 2 and prismatic_3:
+            rows.append((a[k], alpha[k], joints[k], offsets[k], "p"))
+        else:
+            rows.append((a[k], alpha[k], d[k], joints[k] + offsets[k]))
+    return rows
+
+
+def _random_pose(rng) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = Rotation.random(random_state=rng).as_matrix()
+    T[:3, 3] = rng.uniform(-1, 1, 3)
+    return T
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+@pytest.mark.parametrize(
+    ("family", "variant", "prismatic_3"),
+    [
+        ("spherical_wrist", "intersecting_12", False),
+        ("spherical_wrist", "intersecting_12", True),
+        ("spherical_wrist", "parallel_23", False),
+        ("three_parallel", "three_parallel", False),
+    ],
+)
+def test_random_robots_of_each_family(family, variant, prismatic_3, convention):
+    rng = np.random.default_rng([len(variant), prismatic_3, len(convention)])
+    for _ in range(3):
+        rows = _random_rows(rng, variant, convention, prismatic_3)
+        robot = Robot(*rows, convention=convention, base=_random_pose(rng), tool=_random_pose(rng))
+        if prismatic_3:
+            robot.joint_limits = [(-pi, pi)] * 2 + [(-1, 1)] + [(-pi, pi)] * 3
+        assert robot.ik_family == family
+        lower, upper = robot.numeric().joint_limits.T
+        q_true = rng.uniform(lower, upper, (15, 6))
+        _check_solutions(robot, q_true, robot.numeric().fk(q_true))
+
+
+def _numeric_solution_set(robot, target, seeds: int) -> list[np.ndarray]:
+    """The distinct converged results of the numeric solver from ``seeds`` random guesses."""
+    found: list[np.ndarray] = []
+    revolute = _revolute(robot)
+    for seed in range(seeds):
+        solution = solve_pose_ik(robot, target, random_state=seed, restarts=0, max_iter=200)
+        if not solution.converged:
+            continue
+        q = np.array(solution.q)
+        if all(_angle_difference(q, other, revolute).max() > 1e-4 for other in found):
+            found.append(q)
+    return found
+
+
+@pytest.mark.parametrize(
+    ("name", "q_star"),
+    [
+        ("ur5", [0.4, -1.1, 1.3, -0.7, 1.2, 0.3]),
+        ("puma560", [0.3, -0.5, 0.4, 0.7, 0.9, -0.4]),
+    ],
+)
+def test_closed_form_set_equals_the_numeric_solutions_from_200_seeds(name, q_star):
+    robot = getattr(robots, name)()
+    robot.joint_limits = [(-pi, pi)] * 6  # every branch inside the limits: 8 solutions
+    target = robot.numeric().fk(q_star)
+    closed = analytic_pose_ik(robot, target)
+    numeric = _numeric_solution_set(robot, target, 200)
+    revolute = _revolute(robot)
+    assert len(closed) == len(numeric) == 8
+    for q in numeric:
+        assert min(_angle_difference(q, c, revolute).max() for c in closed) < 1e-5
+
+
+def test_single_target_gives_the_distinct_branches_in_order():
+    robot = robots.ur5()
+    target = robot.numeric().fk([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    single = analytic_pose_ik(robot, target)
+    branches = analytic_pose_ik(robot, target[None])[0]
+    kept = branches[~np.isnan(branches).any(axis=1)]
+    np.testing.assert_array_equal(single, kept)
+    assert single.shape == (8, 6)
+    np.testing.assert_allclose(single[0], [0.1, 0.2, 0.3, 0.4, 0.5, 0.6], atol=1e-9)
+
+
+def test_unreachable_and_outside_the_limits():
+    robot = robots.ur5()
+    assert analytic_pose_ik(robot, htmtra(x=3.0)).shape == (0, 6)
+    far = analytic_pose_ik(robot, np.stack([np.asarray(htmtra(x=3.0), dtype=float)] * 2))
+    assert far.shape == (2, 8, 6) and np.isnan(far).all()
+    q_star = np.array([0.5, -1.0, 1.2, -0.3, 0.8, 0.2])
+    target = robot.numeric().fk(q_star)
+    robot.joint_limits = [(0.0, 1.0)] + [(-2 * pi, 2 * pi)] * 5  # keeps the shoulder at 0.5
+    solutions = analytic_pose_ik(robot, target)
+    assert 1 <= len(solutions) < 8 and (solutions[:, 0] >= 0).all()
+
+
+def test_angles_are_shifted_into_the_limits():
+    robot = robots.puma560()
+    robot.joint_limits = [(0, 2 * pi)] * 6
+    q_star = np.array([0.3, -0.5, 0.4, 0.7, 0.9, -0.4])
+    target = robot.numeric().fk(q_star)
+    solutions = analytic_pose_ik(robot, target)
+    assert len(solutions) and ((solutions >= 0) & (solutions <= 2 * math.pi)).all()
+    assert np.abs(solutions - np.mod(q_star, 2 * math.pi)).max(axis=1).min() < 1e-9
+
+
+@pytest.mark.parametrize(
+    ("name", "q_star"),
+    [
+        ("ur5", [0.4, -1.1, 1.3, -0.7, 0.0, 0.3]),  # wrist singular: axis 6 parallel to axes 2-4
+        ("puma560", [0.3, -0.5, 0.4, 0.7, 0.0, -0.4]),  # wrist singular: axes 4 and 6 aligned
+        ("stanford", [0.3, -0.5, 0.8, 0.7, 0.0, -0.4]),
+    ],
+)
+def test_singular_poses_still_give_verified_solutions(name, q_star):
+    robot = getattr(robots, name)()
+    target = robot.numeric().fk(q_star)
+    solutions = analytic_pose_ik(robot, target)
+    assert len(solutions) >= 1 and not np.isnan(solutions).any()
+    assert np.abs(robot.numeric().fk(solutions) - target).max() <= 1e-9
+
+
+def test_symbolic_geometry_through_parameters():
+    d1, a2 = symbols("d1 a2")
+    robot = Robot(
+        (0, pi / 2, d1, q1),
+        (a2, 0, 0, q2),
+        (-0.39, 0, 0, q3),
+        (0, pi / 2, 0.11, q4),
+        (0, -pi / 2, 0.09, q5),
+        (0, 0, 0.08, q6),
+    )
+    values = {d1: 0.089, a2: -0.425}
+    assert ik_family(robot, parameters=values) == "three_parallel"
+    q_star = np.array([0.2, -0.8, 0.9, 0.1, 0.6, -0.2])
+    target = robot.numeric(values).fk(q_star)
+    solutions = analytic_pose_ik(robot, target, parameters=values)
+    assert np.abs(robot.numeric(values).fk(solutions) - target).max() <= 1e-9
+    with pytest.raises(MissingParameterError, match="a2, d1"):
+        analytic_pose_ik(robot, target)
+
+
+def test_a_numeric_robot_is_accepted():
+    numeric = robots.puma560().numeric()
+    target = numeric.fk([0.3, -0.5, 0.4, 0.7, 0.9, -0.4])
+    assert ik_family(numeric) == "spherical_wrist"
+    assert len(analytic_pose_ik(numeric, target)) >= 1
+
+
+@pytest.mark.parametrize(
+    ("robot", "words"),
+    [
+        (robots.panda(), ["7 joints, not 6"]),
+        (
+            Robot(*[(0.3, 1.0, 0.2, q) for q in (q1, q2, q3, q4, q5, q6)]),
+            ["not a spherical wrist", "axes 4 and 5 pass", "not UR-type", "axes 2, 3, 4 are not"],
+        ),
+        (
+            Robot(
+                (0, pi / 2, 0.2, q1),
+                (0.4, 0, 0, q2),
+                (0.3, 0, 0, q3),
+                (0.1, pi / 2, 0.1, q4),
+                (0.2, -pi / 2, 0.1, q5),
+                (0, 0, 0.1, q6),
+            ),
+            ["axes 5 and 6 do not meet"],
+        ),
+    ],
+)
+def test_unsupported_robots_say_which_condition_fails(robot, words):
+    assert robot.ik_family is None
+    with pytest.raises(UnsupportedRobotError) as caught:
+        analytic_pose_ik(robot, np.eye(4))
+    for word in words:
+        assert word in str(caught.value)
+    assert isinstance(caught.value, ValueError)
+
+
+@pytest.mark.parametrize(
+    ("target", "word"),
+    [
+        (np.eye(3), "shape"),
+        (np.full((4, 4), np.nan), "finite"),
+        (2 * np.eye(4), "homogeneous"),
+        (np.stack([np.eye(4), 2 * np.eye(4)]), "target[1]"),
+        (np.zeros((0, 4, 4)), "N >= 1"),
+        ("pose", "target"),
+    ],
+)
+def test_bad_targets_are_refused(target, word):
+    with pytest.raises(InvalidValueError, match=word.replace("[", r"\[").replace("]", r"\]")):
+        analytic_pose_ik(robots.ur5(), target)
