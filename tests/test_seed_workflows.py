@@ -1,12 +1,12 @@
 """The two seed documents run as written: every code snippet, in order, in one namespace.
 
-``tests/seeds/`` holds verbatim copies of ``../shared/seeds/`` (checked when that directory
-exists). ``planar-2r-example.md`` is stored on a single line (its line breaks were lost), so its
-```` ```python ```` fences are compared after collapsing whitespace; ``quick-start.md`` lost its
-fences, so its code lines are listed here by hand and each snippet must be a verbatim substring of
-the document, in document order. Visualization snippets are marked ``VISUAL``: they are left out
-of the kinematics run and executed by :func:`test_visualization_snippets` once
-``moro.visualization`` exists.
+``tests/seeds/`` holds the two seed documents as the project received them: they are the source,
+kept in the repository, so the tests read nothing outside it. ``planar-2r-example.md`` is stored
+on a single line (its line breaks were lost), so its ```` ```python ```` fences are compared after
+collapsing whitespace; ``quick-start.md`` lost its fences, so its code lines are listed here by
+hand and each snippet must be a verbatim substring of the document, in document order.
+Visualization snippets are marked ``VISUAL``: they are left out of the kinematics run and
+executed by :func:`test_visualization_snippets`.
 """
 
 from __future__ import annotations
@@ -17,12 +17,9 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import pytest
 from sympy import Matrix, cos, sin
 
 SEEDS = Path(__file__).parent / "seeds"
-SHARED_SEEDS = Path(__file__).resolve().parents[1].parent / "shared" / "seeds"
-SEED_NAMES = ["planar-2r-example.md", "quick-start.md"]
 VISUAL = "visual"
 
 PLANAR_SNIPPETS = [
@@ -106,7 +103,7 @@ def run_snippets(snippets, namespace: dict, include_visual: bool = False) -> dic
     outputs = {}
     for code, kind in snippets:
         if kind == VISUAL and not include_visual:
-            # visualization lands with the visualization issue: test_visualization_snippets
+            # run by test_visualization_snippets
             continue
         tree = ast.parse(code)
         last = tree.body.pop() if tree.body and isinstance(tree.body[-1], ast.Expr) else None
@@ -117,14 +114,7 @@ def run_snippets(snippets, namespace: dict, include_visual: bool = False) -> dic
     return outputs
 
 
-# ---------------------------------------------------------------------------- the copies
-@pytest.mark.parametrize("name", SEED_NAMES)
-def test_seed_copies_are_verbatim(name):
-    if not SHARED_SEEDS.is_dir():
-        pytest.skip(f"{SHARED_SEEDS} is not available outside the project workspace")
-    assert (SEEDS / name).read_bytes() == (SHARED_SEEDS / name).read_bytes()
-
-
+# ---------------------------------------------------------------------------- the documents
 def test_planar_snippets_are_every_python_fence_in_order():
     fences = re.findall(r"```python (.*?) ```", seed_text("planar-2r-example.md"), flags=re.DOTALL)
     assert [collapsed(f) for f in fences] == [collapsed(code) for code, _ in PLANAR_SNIPPETS]
@@ -250,14 +240,13 @@ def test_quick_start_runs_and_states_the_truth():
 
 
 def test_visualization_snippets():
-    """The visualization lines of both documents (they run once ``moro.visualization`` lands)."""
-    visualization = pytest.importorskip("moro.visualization")
-    if getattr(visualization, "__file__", None) is None:
-        pytest.skip("moro.visualization is still a namespace package without __init__.py")
+    """The visualization lines of both documents, in each document's namespace."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from moro import visualization
 
     try:
         for snippets in (PLANAR_SNIPPETS, QUICK_START_SNIPPETS):
