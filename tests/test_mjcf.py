@@ -1,0 +1,261 @@
+"""MJCF export, checked by MuJoCo itself against the numeric (Pinocchio) model.
+
+Truth comes from outside the writer: MuJoCo compiles every document
+(``MjModel.from_xml_string``) and computes, at random states, the pose of every DH frame and
+the tool (sites, ``mj_kinematics``), the mass matrix (``mj_fullM``) and inverse dynamics
+(``mj_inverse``, no contacts); the numeric model (``robot.numeric()``: ``fk``, ``mass_matrix``,
+``rnea``) must agree to 1e-9. Random robots come from the strategy of ``test_robot_sizes``
+(hypothesis, derandomized): 1-7 joints, revolute, prismatic and mixed, both DH conventions,
+base and tool, physical random inertials, random gravity, limits and continuous joints.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import given
+from sympy import Matrix, symbols
+from test_robot_sizes import _settings, robots
+
+from moro import Robot
+from moro import robots as catalogue
+from moro._io.mjcf import MINIMUM_INERTIAL, robot_to_mjcf
+from moro.errors import MissingParameterError
+
+TOL = 1e-9
+
+
+def _model(robot: Robot, **options) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    model = mujoco.MjModel.from_xml_string(robot_to_mjcf(robot, **options))
+    return model, mujoco.MjData(model)
+
+
+def _site_pose(model, data, name: str) -> np.ndarray:
+    site = model.site(name).id
+    H = np.eye(4)
+    H[:3, :3], H[:3, 3] = data.site_xmat[site].reshape(3, 3), data.site_xpos[site]
+    return H
+
+
+def _unlocked(robot: Robot) -> Robot:
+    """``robot`` with each locked joint (``lower == upper``) given a range: MuJoCo needs one."""
+    robot.joint_limits = [(lo, lo + 1.0) if lo == hi else (lo, hi) for lo, hi in robot.joint_limits]
+    return robot
+
+
+def _errors(robot: Robot, rng, states: int = 3, **options) -> dict[str, float]:
+    """Largest differences of MuJoCo's frames, mass matrix and inverse dynamics from moro's."""
+    model, data = _model(robot, **options)
+    numeric = robot.numeric(options.get("parameters"))
+    lower, upper = numeric.joint_limits.T
+    lower, upper = np.maximum(lower, -np.pi), np.minimum(upper, np.pi)
+    errors = dict.fromkeys(("pose", "mass matrix", "inverse dynamics"), 0.0)
+    M = np.zeros((robot.dof, robot.dof))
+    for _ in range(states):
+        q = rng.uniform(lower, upper)
+        qd, qdd = rng.uniform(-2, 2, (2, robot.dof))
+        data.qpos[:], data.qvel[:], data.qacc[:] = q, qd, qdd
+        mujoco.mj_inverse(model, data)  # runs kinematics and the mass matrix first
+        for k in range(robot.dof + 1):
+            difference = _site_pose(model, data, f"frame{k}") - numeric.fk(q, k)
+            errors["pose"] = max(errors["pose"], np.abs(difference).max())
+        difference = _site_pose(model, data, "tool") - numeric.fk(q)
+        errors["pose"] = max(errors["pose"], np.abs(difference).max())
+        mujoco.mj_fullM(model, data, M)
+        difference = M - numeric.mass_matrix(q)
+        errors["mass matrix"] = max(errors["mass matrix"], np.abs(difference).max())
+        difference = data.qfrc_inverse - numeric.rnea(q, qd, qdd)
+        errors["inverse dynamics"] = max(errors["inverse dynamics"], np.abs(difference).max())
+    return errors
+
+
+# ---------------------------------------------------------------------- random robots
+@_settings(40)
+@given(robots(max_dof=7))
+def test_mujoco_frames_mass_matrix_and_inverse_dynamics_equal_the_numeric_model(case):
+    robot, rng = case
+    errors = _errors(_unlocked(robot), rng)
+    assert max(errors.values()) < TOL, errors
+
+
+def test_the_document_has_the_joints_limits_gravity_and_inertials_of_the_robot():
+    robot = catalogue.stanford()
+    robot.masses = [1.0, 2.0, 3.0, 0.5, 0.4, 0.3]
+    robot.cm_positions = [(0.1, 0, 0.05)] * 6
+    robot.inertia_tensors = [Matrix.diag(0.02, 0.03, 0.04)] * 6
+    robot.gravity = (0.5, -0.2, -9.7)
+    robot.continuous_joints = [6]
+    model, _ = _model(robot, name="stanford")
+    assert mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, 0) == "world"
+    assert [model.joint(k).name for k in range(6)] == robot.joint_names
+    hinge, slide = mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE
+    assert list(model.jnt_type) == [hinge if k == "r" else slide for k in robot.joint_types]
+    limits = np.array(robot.numeric().joint_limits, float)
+    np.testing.assert_array_equal(model.jnt_limited, [1, 1, 1, 1, 1, 0])
+    np.testing.assert_array_equal(model.jnt_range[:5], limits[:5])
+    np.testing.assert_array_equal(model.opt.gravity, [0.5, -0.2, -9.7])
+    np.testing.assert_allclose(model.body_mass[1:], [1.0, 2.0, 3.0, 0.5, 0.4, 0.3], rtol=1e-15)
+    assert model.ngeom > 0 and not model.geom_contype.any() and not model.geom_conaffinity.any()
+
+
+# ---------------------------------------------------------------------- joint dynamics
+@_settings(10)
+@given(robots(max_dof=7))
+def test_armature_and_damping_enter_mujoco_as_in_the_numeric_model(case):
+    robot, rng = case
+    robot = _unlocked(robot)
+    armature, damping = rng.uniform(0.01, 0.5, (2, robot.dof))
+    robot.armature, robot.viscous_friction = armature.tolist(), damping.tolist()
+    errors = _errors(robot, rng)
+    assert max(errors.values()) < TOL, errors
+    model, data = _model(robot)
+    np.testing.assert_array_equal(model.dof_armature, armature)
+    np.testing.assert_array_equal(model.dof_damping, damping)
+    data.qpos[:], data.qvel[:] = 0.1, rng.uniform(-2, 2, robot.dof)
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(data.qfrc_passive, -damping * data.qvel, rtol=1e-15, atol=0)
+    robot.armature = [0.0] * robot.dof  # MuJoCo's own mass matrix grows by the armature
+    rigid, _ = _model(robot)
+    M, M_rigid = np.zeros((2, robot.dof, robot.dof))
+    mujoco.mj_fullM(model, data, M)
+    mujoco.mj_forward(rigid, rigid_data := mujoco.MjData(rigid))
+    rigid_data.qpos[:] = data.qpos
+    mujoco.mj_forward(rigid, rigid_data)
+    mujoco.mj_fullM(rigid, rigid_data, M_rigid)
+    np.testing.assert_allclose(M - M_rigid, np.diag(armature), atol=1e-12)
+
+
+def test_coulomb_friction_is_frictionloss_and_only_set_coefficients_are_written():
+    robot = catalogue.planar_2r(1.0, 0.8)
+    robot.coulomb_friction = [0.0, 1.5]
+    robot.viscous_friction = [0.3, 0.0]
+    text = robot_to_mjcf(robot)
+    joints = ET.fromstring(text).findall(".//joint")
+    assert [sorted(j.attrib) for j in joints] == [
+        ["axis", "damping", "name", "range", "type"],
+        ["axis", "frictionloss", "name", "range", "type"],
+    ]
+    model = mujoco.MjModel.from_xml_string(text)
+    np.testing.assert_array_equal(model.dof_frictionloss, [0.0, 1.5])
+    np.testing.assert_array_equal(model.dof_damping, [0.3, 0.0])
+
+
+def test_finite_effort_limits_are_the_actuator_force_range():
+    robot = catalogue.planar_2r(1.0, 0.8)
+    robot.effort_limits = [40.0, float("inf")]
+    model, _ = _model(robot)
+    np.testing.assert_array_equal(model.jnt_actfrclimited, [1, 0])
+    np.testing.assert_array_equal(model.jnt_actfrcrange[0], [-40.0, 40.0])
+
+
+# ---------------------------------------------------------------------- inertials MuJoCo refuses
+def _planar_3r(convention: str = "standard") -> Robot:
+    q1, q2, q3 = symbols("q1:4")
+    return Robot((0.5, 0, 0, q1), (0.4, 0, 0, q2), (0.3, 0, 0, q3), convention=convention)
+
+
+def test_massless_links_and_robots_without_masses_get_the_least_mass():
+    robot = catalogue.puma560()
+    robot.masses = [0, 17.4, 4.8, 0.0, 0.34, 0.0]
+    robot.cm_positions = [(0, 0, 0)] * 6
+    robot.inertia_tensors = [Matrix.zeros(3)] + [Matrix.diag(0.1, 0.2, 0.25)] * 5
+    model, _ = _model(robot)
+    masses = [MINIMUM_INERTIAL, 17.4, 4.8, MINIMUM_INERTIAL, 0.34, MINIMUM_INERTIAL]
+    np.testing.assert_array_equal(model.body_mass[1:], masses)
+    assert model.body_inertia[1].min() >= MINIMUM_INERTIAL * (1 - 1e-9)
+    errors = _errors(robot, np.random.default_rng(5))
+    assert max(errors.values()) < TOL, errors
+    text = robot_to_mjcf(catalogue.ur5())  # no dynamic parameters: kinematics only
+    assert "no dynamic parameters (masses are not defined" in text
+    model = mujoco.MjModel.from_xml_string(text)
+    np.testing.assert_array_equal(model.body_mass[1:], MINIMUM_INERTIAL)
+    np.testing.assert_array_equal(model.opt.gravity, [0, 0, -9.81])  # MuJoCo's: none given
+    assert "gravity" not in text
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_idealised_inertias_of_links_turning_about_one_axis_are_completed(convention):
+    # Planar links (every axis parallel) feel only Izz: diag(0, 0, Izz) breaks the triangle
+    # inequality MuJoCo demands, yet the written tensor keeps every force and torque.
+    robot = _planar_3r(convention)
+    robot.masses = [2.0, 1.5, 0.0]
+    robot.cm_positions = [(-0.25, 0, 0), (-0.2, 0.01, 0), (0, 0, 0)]
+    robot.inertia_tensors = [Matrix.diag(0, 0, 0.05), Matrix.diag(0, 0, 0.02), Matrix.zeros(3)]
+    robot.gravity = (0, -9.81, 0)
+    errors = _errors(robot, np.random.default_rng(1), states=5)
+    assert max(errors.values()) < TOL, errors
+    model, _ = _model(robot)
+    np.testing.assert_allclose(model.body_inertia[1], [0.05, 0.05, 0.05], rtol=1e-12)
+
+
+def test_an_idealised_inertia_on_a_link_that_turns_about_several_axes_is_refused():
+    robot = catalogue.puma560()
+    robot.masses = [1.0] * 6
+    robot.cm_positions = [(0, 0, 0)] * 6
+    robot.inertia_tensors = [Matrix.diag(0, 0, 0.35)] + [Matrix.diag(0.1, 0.1, 0.1)] * 5
+    model, _ = _model(robot)  # link 1 turns about joint 1's axis only: completed
+    errors = _errors(robot, np.random.default_rng(2))
+    assert max(errors.values()) < TOL, errors
+    robot.inertia_tensors = [Matrix.diag(0.1, 0.1, 0.1)] * 2 + [Matrix.diag(0, 0.01, 0.3)] * 4
+    with pytest.raises(ValueError, match=r"inertia tensor of link 3 .* I1 \+ I2 < I3") as info:
+        robot_to_mjcf(robot)
+    assert info.value.argument == "inertia tensor of link 3"
+
+
+def test_a_locked_joint_is_refused_naming_it():
+    robot = catalogue.planar_2r(1.0, 0.8)
+    robot.joint_limits = [(-1, 1), (0.5, 0.5)]
+    with pytest.raises(ValueError, match=r"joint 2 \('joint2'\) is locked \(lower == upper == 0.5"):
+        robot_to_mjcf(robot)
+
+
+# ---------------------------------------------------------------------- arguments and files
+def test_symbolic_geometry_needs_parameters_and_then_matches_the_closed_form():
+    from moro.abc import l1, l2
+
+    robot = catalogue.planar_2r(l1, l2)
+    with pytest.raises(MissingParameterError, match="no numerical value for l_1, l_2") as info:
+        robot_to_mjcf(robot)
+    assert info.value.symbols == (l1, l2)
+    model, data = _model(robot, parameters={l1: 1.0, l2: 0.8})
+    data.qpos[:] = np.pi / 4, -np.pi / 6
+    mujoco.mj_kinematics(model, data)
+    tip = [
+        np.cos(np.pi / 4) + 0.8 * np.cos(np.pi / 12),
+        np.sin(np.pi / 4) + 0.8 * np.sin(np.pi / 12),
+    ]
+    np.testing.assert_allclose(_site_pose(model, data, "tool")[:3, 3], [*tip, 0], atol=1e-15)
+
+
+def test_export_writes_only_the_file_asked_for_and_returns_its_text(tmp_path):
+    target = tmp_path / "arm.xml"
+    text = robot_to_mjcf(catalogue.stanford(), target, name="stanford")
+    assert target.read_text(encoding="utf-8") == text and '<mujoco model="stanford">' in text
+    assert [p.name for p in tmp_path.iterdir()] == ["arm.xml"]
+    assert mujoco.MjModel.from_xml_path(str(target)).nq == 6
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        ({"name": ""}, ValueError, "name must be a non-empty string"),
+        ({"name": 3}, ValueError, "name must be a non-empty string, got 3"),
+        ({"name": "arm\x00"}, ValueError, r"the robot is named .*U\+0000"),
+        ({"path": 3}, TypeError, "path must be a file path"),
+        ({"parameters": 3}, TypeError, "parameters"),
+    ],
+)
+def test_export_argument_errors(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        robot_to_mjcf(catalogue.planar_2r(), **kwargs)
+
+
+def test_a_joint_name_xml_cannot_hold_is_refused_and_nothing_is_written(tmp_path):
+    q1, q2 = symbols("q1 q2")
+    robot = Robot((1, 0, 0, q1), (1, 0, 0, q2), joint_names=["shoulder", "elbow\x1b"])
+    with pytest.raises(ValueError, match=r"joint 2 is named 'elbow\\x1b'.*U\+001B"):
+        robot_to_mjcf(robot, tmp_path / "arm.xml")
+    assert list(tmp_path.iterdir()) == []
