@@ -844,22 +844,18 @@ def test_version():
 
 
 def test_import_moro_leaves_heavy_modules_unloaded():
+    # What `import moro` loads is the cause of its cost; the time itself is a benchmark's
+    # business (bench_memory.py), not a unit test's: it varies tenfold with the machine's load.
+    heavy = ["matplotlib.pyplot", "pinocchio", "IPython", "yourdfpy", "meshcat", "mujoco", "dask"]
     code = (
-        "import json, sys, time\n"
-        "start = time.perf_counter()\n"
+        "import json, sys\n"
         "import moro, moro.core, moro.abc\n"
-        "elapsed = time.perf_counter() - start\n"
-        "heavy = ['matplotlib.pyplot', 'pinocchio', 'IPython', 'yourdfpy', 'meshcat']\n"
-        "loaded = [m for m in heavy if m in sys.modules]\n"
-        "print(json.dumps({'loaded': loaded, 'seconds': elapsed}))\n"
+        f"print(json.dumps([m for m in {heavy!r} if m in sys.modules]))\n"
     )
     result = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     )
-    report = json.loads(result.stdout)
-    print(f"import moro took {report['seconds']:.3f} s")
-    assert report["loaded"] == []
-    assert report["seconds"] < 5  # DESIGN.md asks well under a second; generous for a busy machine
+    assert json.loads(result.stdout) == []
 
 
 # ---------------------------------------------------------------------------- 3. moro.abc
