@@ -490,6 +490,40 @@ class Robot:
 
         return robot_to_urdf(self, path, parameters=parameters, name=name)
 
+    def to_mjcf(self, path: Any = None, *, parameters: Any = None, name: str | None = None) -> str:
+        """MJCF (MuJoCo XML) text of this robot, also written to ``path`` if given.
+
+        One body per joint (``link1``..``link{n}``, the base transform in ``link1``'s ``pos``
+        and ``quat``), hinge or slide joints with the joint limits as ``range``, ``armature``,
+        ``damping`` (viscous friction), ``frictionloss`` (Coulomb friction) and
+        ``actuatorfrcrange`` (effort limit) where set, explicit inertials, sites ``frame0``..
+        ``frame{n}`` and ``tool``, the robot's gravity; SI units, radians. Massless links get
+        a negligible mass (MuJoCo needs one); the MJCF page of the user guide has the details.
+
+        Parameters
+        ----------
+        path : str or path-like, optional
+            File to write (atomically).
+        parameters : mapping, optional
+            Values of the non-joint symbols.
+        name : str, optional
+            The model name (default ``"moro_robot"``).
+
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        ValueError
+            When a symbol is left without a value (``MissingParameterError``), an argument is
+            invalid, a joint is locked (``lower == upper``) or a link's inertia breaks the
+            triangle inequality MuJoCo demands.
+        """
+        from moro._io.mjcf import robot_to_mjcf
+
+        return robot_to_mjcf(self, path, parameters=parameters, name=name)
+
     def generate_code(
         self,
         path: Any,

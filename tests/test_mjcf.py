@@ -22,14 +22,14 @@ from test_robot_sizes import _settings, robots
 
 from moro import Robot
 from moro import robots as catalogue
-from moro._io.mjcf import MINIMUM_INERTIAL, robot_to_mjcf
+from moro._io.mjcf import MINIMUM_INERTIAL
 from moro.errors import MissingParameterError
 
 TOL = 1e-9
 
 
 def _model(robot: Robot, **options) -> tuple[mujoco.MjModel, mujoco.MjData]:
-    model = mujoco.MjModel.from_xml_string(robot_to_mjcf(robot, **options))
+    model = mujoco.MjModel.from_xml_string(robot.to_mjcf(**options))
     return model, mujoco.MjData(model)
 
 
@@ -132,7 +132,7 @@ def test_coulomb_friction_is_frictionloss_and_only_set_coefficients_are_written(
     robot = catalogue.planar_2r(1.0, 0.8)
     robot.coulomb_friction = [0.0, 1.5]
     robot.viscous_friction = [0.3, 0.0]
-    text = robot_to_mjcf(robot)
+    text = robot.to_mjcf()
     joints = ET.fromstring(text).findall(".//joint")
     assert [sorted(j.attrib) for j in joints] == [
         ["axis", "damping", "name", "range", "type"],
@@ -168,7 +168,7 @@ def test_massless_links_and_robots_without_masses_get_the_least_mass():
     assert model.body_inertia[1].min() >= MINIMUM_INERTIAL * (1 - 1e-9)
     errors = _errors(robot, np.random.default_rng(5))
     assert max(errors.values()) < TOL, errors
-    text = robot_to_mjcf(catalogue.ur5())  # no dynamic parameters: kinematics only
+    text = catalogue.ur5().to_mjcf()  # no dynamic parameters: kinematics only
     assert "no dynamic parameters (masses are not defined" in text
     model = mujoco.MjModel.from_xml_string(text)
     np.testing.assert_array_equal(model.body_mass[1:], MINIMUM_INERTIAL)
@@ -201,7 +201,7 @@ def test_an_idealised_inertia_on_a_link_that_turns_about_several_axes_is_refused
     assert max(errors.values()) < TOL, errors
     robot.inertia_tensors = [Matrix.diag(0.1, 0.1, 0.1)] * 2 + [Matrix.diag(0, 0.01, 0.3)] * 4
     with pytest.raises(ValueError, match=r"inertia tensor of link 3 .* I1 \+ I2 < I3") as info:
-        robot_to_mjcf(robot)
+        robot.to_mjcf()
     assert info.value.argument == "inertia tensor of link 3"
 
 
@@ -209,7 +209,7 @@ def test_a_locked_joint_is_refused_naming_it():
     robot = catalogue.planar_2r(1.0, 0.8)
     robot.joint_limits = [(-1, 1), (0.5, 0.5)]
     with pytest.raises(ValueError, match=r"joint 2 \('joint2'\) is locked \(lower == upper == 0.5"):
-        robot_to_mjcf(robot)
+        robot.to_mjcf()
 
 
 # ---------------------------------------------------------------------- arguments and files
@@ -218,7 +218,7 @@ def test_symbolic_geometry_needs_parameters_and_then_matches_the_closed_form():
 
     robot = catalogue.planar_2r(l1, l2)
     with pytest.raises(MissingParameterError, match="no numerical value for l_1, l_2") as info:
-        robot_to_mjcf(robot)
+        robot.to_mjcf()
     assert info.value.symbols == (l1, l2)
     model, data = _model(robot, parameters={l1: 1.0, l2: 0.8})
     data.qpos[:] = np.pi / 4, -np.pi / 6
@@ -232,7 +232,7 @@ def test_symbolic_geometry_needs_parameters_and_then_matches_the_closed_form():
 
 def test_export_writes_only_the_file_asked_for_and_returns_its_text(tmp_path):
     target = tmp_path / "arm.xml"
-    text = robot_to_mjcf(catalogue.stanford(), target, name="stanford")
+    text = catalogue.stanford().to_mjcf(target, name="stanford")
     assert target.read_text(encoding="utf-8") == text and '<mujoco model="stanford">' in text
     assert [p.name for p in tmp_path.iterdir()] == ["arm.xml"]
     assert mujoco.MjModel.from_xml_path(str(target)).nq == 6
@@ -250,12 +250,12 @@ def test_export_writes_only_the_file_asked_for_and_returns_its_text(tmp_path):
 )
 def test_export_argument_errors(kwargs, error, match):
     with pytest.raises(error, match=match):
-        robot_to_mjcf(catalogue.planar_2r(), **kwargs)
+        catalogue.planar_2r().to_mjcf(**kwargs)
 
 
 def test_a_joint_name_xml_cannot_hold_is_refused_and_nothing_is_written(tmp_path):
     q1, q2 = symbols("q1 q2")
     robot = Robot((1, 0, 0, q1), (1, 0, 0, q2), joint_names=["shoulder", "elbow\x1b"])
     with pytest.raises(ValueError, match=r"joint 2 is named 'elbow\\x1b'.*U\+001B"):
-        robot_to_mjcf(robot, tmp_path / "arm.xml")
+        robot.to_mjcf(tmp_path / "arm.xml")
     assert list(tmp_path.iterdir()) == []

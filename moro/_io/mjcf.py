@@ -127,9 +127,8 @@ def chain_to_mjcf(chain: Chain, name: str, reasons: Mapping[str, str | None]) ->
             )
         )
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
-    option = ET.SubElement(root, "option")
     if reasons.get("gravity") is None:
-        option.set("gravity", _numbers(chain.gravity))
+        ET.SubElement(root, "option", gravity=_numbers(chain.gravity))
     ET.SubElement(ET.SubElement(root, "default"), "geom", contype="0", conaffinity="0")
     world = ET.SubElement(root, "worldbody")
     _site(world, "frame0", chain.frame("frame0").placement)
