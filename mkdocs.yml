@@ -83,6 +83,7 @@ nav:
       - Visualization: user-guide/visualization.md
       - URDF Import and Export: user-guide/urdf.md
       - Pinocchio Backend and Batches: user-guide/numeric-backend.md
+      - Code Generation: user-guide/code-generation.md
       - Command Line: user-guide/command-line.md
   - Examples:
       - Planar 2R Manipulator: examples/planar-2r.md
@@ -113,6 +114,7 @@ nav:
       - moro.workspace: api/workspace.md
       - moro.robots: api/robots.md
       - moro.urdf: api/urdf.md
+      - moro.codegen: api/codegen.md
       - moro.visualization: api/visualization.md
       - moro.cli: api/cli.md
       - moro.errors: api/errors.md

@@ -103,7 +103,7 @@ def _numpy_function(program: Program) -> str:
     lines = [
         "",
         f"def {program.name}({', '.join(arguments)}):",
-        f'    """{program.summary}',
+        textwrap.fill(program.summary, 99, initial_indent='    """', subsequent_indent="    "),
         "",
         f"    Arguments {', '.join(arguments)}: arrays of shape (DOF,) or (N, DOF), one shape "
         "for all.",

@@ -186,8 +186,8 @@ def _expressions(robot: Any, name: str) -> tuple[list, list, tuple[int, ...]]:
 
 
 def _shared(lines: list, outputs: list) -> tuple[list, list]:
-    """A straight-line program with atoms (and ``-atom``) folded into their uses and the lines no
-    output needs dropped."""
+    """A straight-line program with atoms (and ``number * atom``) folded into their uses, the lines
+    no output needs dropped and the others renamed ``x0, x1, ...``."""
     folded: dict = {}
     kept = []
     for symbol, expression in lines:
@@ -203,7 +203,10 @@ def _shared(lines: list, outputs: list) -> tuple[list, list]:
         if symbol in needed:
             used.append((symbol, expression))
             needed |= expression.free_symbols
-    return used[::-1], outputs
+    names = numbered_symbols("x", real=True)
+    renaming = {symbol: next(names) for symbol, _ in reversed(used)}
+    lines = [(renaming[s], e.xreplace(renaming)) for s, e in reversed(used)]
+    return lines, [e.xreplace(renaming) for e in outputs]
 
 
 def _is_trivial(expression: Expr) -> bool:
