@@ -1,8 +1,9 @@
 """The ``moro`` command line (also ``python -m moro``).
 
 ``moro info ROBOT`` prints the DH table, limits, base, tool and masses; ``moro urdf ROBOT -o
-FILE`` writes the URDF (to standard output without ``-o``); ``moro fk ROBOT --q Q1 Q2 ...``
-prints the pose of the tool (or ``--frame``) in the world frame; ``moro list`` lists the robots.
+FILE`` writes the URDF (to standard output without ``-o``), ``moro mjcf ROBOT -o FILE`` the
+MJCF (MuJoCo XML) likewise; ``moro fk ROBOT --q Q1 Q2 ...`` prints the pose of the tool (or
+``--frame``) in the world frame; ``moro list`` lists the robots.
 ROBOT is a name of the DH catalogue (``moro.robots``), the name of an example-robot-data arm
 (write ``erd:NAME`` when the catalogue has the same name, e.g. ``erd:ur5``) or a URDF file (a
 name wins over a file of that name in the working folder: write ``./NAME`` for the file);
@@ -221,6 +222,11 @@ def _parser() -> _Parser:
     urdf = commands.add_parser("urdf", parents=[robot_options], help="write the robot as URDF")
     urdf.add_argument("-o", "--output", help="file to write (default: standard output)")
     urdf.add_argument("--name", help="URDF robot name (default: the robot's name)")
+    mjcf = commands.add_parser(
+        "mjcf", parents=[robot_options], help="write the robot as MJCF (MuJoCo XML)"
+    )
+    mjcf.add_argument("-o", "--output", help="file to write (default: standard output)")
+    mjcf.add_argument("--name", help="MJCF model name (default: the robot's name)")
     fk = commands.add_parser("fk", parents=[robot_options], help="pose at the joint values --q")
     fk.add_argument(
         "--q", nargs="+", required=True, metavar="Q", help="joint values, rad or m (commas allowed)"
@@ -270,7 +276,7 @@ def _run(args) -> None:
         print(_fk(robot, name, args))
     else:
         name = name if args.name is None else args.name
-        text = robot.to_urdf(name=name)
+        text = robot.to_mjcf(name=name) if args.command == "mjcf" else robot.to_urdf(name=name)
         if args.output is None:
             print(text, end="")
         else:

@@ -259,3 +259,31 @@ def test_a_joint_name_xml_cannot_hold_is_refused_and_nothing_is_written(tmp_path
     with pytest.raises(ValueError, match=r"joint 2 is named 'elbow\\x1b'.*U\+001B"):
         robot.to_mjcf(tmp_path / "arm.xml")
     assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------- command line
+def test_the_mjcf_command_writes_a_file_mujoco_reads(capsys, tmp_path):
+    from moro.cli import main
+
+    target = tmp_path / "stanford.xml"
+    assert main(["mjcf", "stanford", "-o", str(target), "--name", "arm"]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and out == f"wrote {target}: 6 joints, robot 'arm'\n"
+    model = mujoco.MjModel.from_xml_path(str(target))
+    assert model.nq == 6 and [p.name for p in tmp_path.iterdir()] == ["stanford.xml"]
+
+
+def test_the_mjcf_command_prints_an_imported_urdf_arm_and_refuses_in_one_line(capsys):
+    from moro.cli import main
+    from moro.urdf import robot_from_urdf
+
+    assert main(["mjcf", "erd:so101"]) == 0
+    out, _ = capsys.readouterr()
+    assert out.startswith('<mujoco model="so101">')
+    model = mujoco.MjModel.from_xml_string(out)
+    errors = _errors(robot_from_urdf("so101"), np.random.default_rng(3))
+    assert model.nq == 5 and max(errors.values()) < TOL, errors
+    assert main(["mjcf", "puma560"]) == 1  # the published link 3 breaks I1 + I2 >= I3
+    _, err = capsys.readouterr()
+    assert err.startswith("moro: error: inertia tensor of link 3 has the principal moments")
+    assert err.count("\n") == 1

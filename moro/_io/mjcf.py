@@ -326,9 +326,9 @@ def mujoco_inertial(
             moments.tolist(),
             "principal moments with I1 + I2 >= I3",
             f"inertia tensor of link {link} has the principal moments "
-            f"{', '.join(f'{m:.6g}' for m in moments)}, with I1 + I2 < I3 (an idealised body "
-            "such as diag(0, 0, Izz)), on a link that turns about several axes; MuJoCo refuses "
-            "it: give a tensor with I1 + I2 >= I3",
+            f"{', '.join(f'{m:.6g}' for m in moments)}, with I1 + I2 < I3 (no rigid body, or "
+            "an idealised one such as diag(0, 0, Izz)), on a link that turns about several "
+            "axes; MuJoCo refuses it: give a tensor with I1 + I2 >= I3",
         )
     mass = max(float(inertial.mass), MINIMUM_INERTIAL)
     return mass, np.asarray(inertial.com, float), inertia + delta * np.eye(3)
