@@ -14,6 +14,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from IPython.display import display
 from sympy import pi, pprint, simplify
 
 from moro import Robot
@@ -37,6 +38,7 @@ arm = Robot(
     (a2, 0, 0, q2),
     (a3, 0, 0, q3),
 )
+display(arm)  # in a notebook: the DH table (HTML and LaTeX)
 pprint(arm.T[:3, 3])
 
 # %% [markdown]
@@ -48,6 +50,7 @@ pprint(determinant)
 
 lengths = {a2: 0.5, a3: 0.4}
 numeric = arm.numeric(lengths)
+display(numeric)
 q3_values = np.linspace(-np.pi, np.pi, 121)
 w = [
     manipulability(arm, [0.0, 0.3, angle], task="linear", parameters=lengths) for angle in q3_values
@@ -86,6 +89,7 @@ for q in closed_form_ik(target):
     print("closed form:", q.round(4))
 solution = solve_position_ik(arm, target, q0=[0.9, 0.5, -1.0], parameters=lengths)
 print("numerical:  ", np.round(solution.q, 4), solution.converged)
+display(solution)
 
 # %% [markdown]
 # ## Workspace: a spherical shell between |a2 - a3| and a2 + a3
@@ -94,6 +98,7 @@ print("numerical:  ", np.round(solution.q, 4), solution.converged)
 workspace = sample_workspace(arm, samples=3000, seed=2, parameters=lengths)
 radii = np.linalg.norm(workspace.points, axis=1)
 print(workspace, "radii from", radii.min().round(3), "to", radii.max().round(3))
+display(workspace)
 
 # %% [markdown]
 # ## Pictures
@@ -112,6 +117,5 @@ ax.set_xlabel("q3 (rad), with q1 = 0, q2 = 0.3")
 ax.set_ylabel("manipulability (m³)")
 fig.tight_layout()
 fig.savefig(OUT / "anthropomorphic_rrr_manipulability.png", dpi=80)
-plt.close("all")
 for path in sorted(OUT.glob("anthropomorphic_rrr*")):
     print("wrote", path)

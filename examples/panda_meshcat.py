@@ -14,6 +14,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from IPython.display import display
 
 from moro import robots
 from moro.trajectory import joint_trajectory
@@ -39,6 +40,8 @@ flange = panda.numeric().fk(q_ready)
 assert np.abs(imported.numeric().fk(q_ready) - flange).max() < 1e-9
 assert np.allclose(flange[:3, 3], [0.30689, 0, 0.59028], atol=5e-5)
 print(panda, "flange at the ready pose:", flange[:3, 3].round(5))
+display(panda)  # in a notebook: the DH table (HTML and LaTeX)
+display(imported.numeric())
 
 # %% [markdown]
 # ## Static pages: primitives, URDF meshes, a motion
@@ -56,6 +59,7 @@ written = [
 ]
 for path in written:
     print("wrote", path)
+fig, ax = viz.plot(q_ready)  # shown inline in a notebook
 
 # %% [markdown]
 # ## The live viewer (only with --live): a meshcat server on 127.0.0.1

@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from IPython.display import display
 from sympy import pi, pprint
 
 from moro import Robot
@@ -35,6 +36,7 @@ robot = Robot(
 )
 print(robot, "with", robot.dof, "joints:", robot.qs)
 pprint(robot.dh_table)
+display(robot)  # in a notebook: the DH table (HTML and LaTeX)
 
 # %% [markdown]
 # ## Forward kinematics and end-effector position
@@ -63,6 +65,7 @@ pprint(robot.J.subs(values).evalf(6))
 
 # The numeric (Pinocchio) model gives the same numbers.
 numeric = robot.numeric({l1: 1.0, l2: 0.8})
+display(numeric)
 q = np.array([np.pi / 4, -np.pi / 6])
 assert np.allclose(numeric.fk(q), np.array(robot.T.subs(values), dtype=float))
 assert np.allclose(numeric.jacobian(q), np.array(robot.J.subs(values), dtype=float))
@@ -72,6 +75,7 @@ assert np.allclose(numeric.jacobian(q), np.array(robot.J.subs(values), dtype=flo
 
 # %%
 viz = RobotVisualizer(robot)
+fig, ax = viz.plot(values)  # shown inline in a notebook
 motion = joint_trajectory([0.0, 0.0], [np.pi / 4, -np.pi / 6], np.linspace(0, 1, 16))
 written = [
     viz.save(OUT / "planar_2r.png", values, dpi=80),

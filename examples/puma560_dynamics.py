@@ -14,6 +14,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from IPython.display import display
 from sympy import lambdify
 
 from moro import robots
@@ -31,6 +32,8 @@ OUT.mkdir(parents=True, exist_ok=True)
 # %%
 puma = robots.puma560()
 numeric = puma.numeric()
+display(puma)  # in a notebook: the DH table (HTML and LaTeX)
+display(numeric)
 qn = np.array([0, np.pi / 4, np.pi, 0, np.pi / 4, 0])
 published = np.array([0, 31.6399, 6.0351, 0, 0.0283, 0])
 print("numeric G(qn): ", numeric.gravity(qn).round(4))
@@ -61,6 +64,7 @@ t = np.linspace(0, 2, 101)
 motion = joint_trajectory(np.zeros(6), qr, t)
 torques = inverse_dynamics_batch(puma, motion.q, motion.qd, motion.qdd)
 print("peak |tau| per joint (N m):", np.abs(torques).max(axis=0).round(2))
+display(motion)
 
 # %% [markdown]
 # ## Computed-torque control along the same reference
@@ -91,6 +95,7 @@ def computed_torque(time, q, qd):
 start = np.array([0.05, -0.05, 0.05, 0, 0, 0])
 run = simulate(puma, (0, 3), start, tau=computed_torque, t_eval=np.linspace(0, 3, 61))
 print(run, "final error:", np.abs(run.q[-1] - qr).max())
+display(run)
 tracking = np.array([np.abs(q - reference(time)[0]).max() for time, q in zip(run.t, run.q)])
 
 # %% [markdown]
@@ -114,6 +119,5 @@ ax.set_ylabel("max |q_d - q| (rad)")
 ax.set_title("Computed-torque control: tracking error")
 fig.tight_layout()
 fig.savefig(OUT / "puma560_tracking.png", dpi=80)
-plt.close("all")
 for path in sorted(OUT.glob("puma560_*")):
     print("wrote", path)

@@ -14,6 +14,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from IPython.display import display
 from sympy import pi, pprint
 
 from moro import Robot
@@ -26,6 +27,7 @@ robot = Robot(
     (l2, 0, 0, q2, "r"),
 )
 print(robot, "with", robot.dof, "joints:", robot.qs)
+display(robot)  # in a notebook: the DH table (HTML and LaTeX)
 print("\nForward kinematics T (frame {2} in the base frame):")
 pprint(robot.T)
 print("\nGeometric Jacobian J (rows vx, vy, vz, wx, wy, wz):")
@@ -41,6 +43,7 @@ pprint(robot.J.subs(values).evalf(6))
 
 # %%
 numeric = robot.numeric({l1: 1.0, l2: 0.8})
+display(numeric)
 q = np.array([np.pi / 4, -np.pi / 6])
 print("\nThe numeric robot (Pinocchio) agrees:")
 print("fk(q) position:", numeric.fk(q)[:3, 3].round(6))
@@ -48,6 +51,9 @@ print(
     "max |J_numeric - J_symbolic|:",
     np.abs(numeric.jacobian(q) - np.array(robot.J.subs(values), dtype=float)).max(),
 )
+
+# %%
+fig, ax = RobotVisualizer(robot).plot(values)  # shown inline in a notebook
 
 
 # %%

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from IPython.display import display
 
 from moro import robots
 from moro.differential_kinematics import manipulability, solve_velocity_ik
@@ -33,6 +34,8 @@ OUT.mkdir(parents=True, exist_ok=True)
 # %%
 ur5 = robots.ur5()
 numeric = ur5.numeric()
+display(ur5)  # in a notebook: the DH table (HTML and LaTeX)
+display(numeric)
 q_home = np.array([0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0])
 T_home = numeric.fk(q_home)
 T_goal = T_home.copy()
@@ -40,7 +43,7 @@ T_goal[:3, 3] += [0.1, 0.25, -0.15]
 T_goal[:3, :3] = np.array(rotx(0.5), dtype=float) @ T_home[:3, :3]
 
 goal = solve_pose_ik(ur5, T_goal, q0=q_home)
-print(goal)
+display(goal)
 assert goal.converged and np.abs(numeric.fk(goal.q) - T_goal).max() < 1e-6
 
 # %% [markdown]
@@ -52,6 +55,7 @@ path = pose_trajectory(T_home, T_goal, t)
 solution = solve_pose_trajectory(ur5, path.poses, q_home)
 qs = np.array(solution.qs)
 print(path, solution)
+display(solution)
 assert solution.converged and np.abs(numeric.fk(qs) - path.poses).max() < 1e-6
 
 # %% [markdown]
@@ -86,7 +90,6 @@ bottom.set_xlabel("time (s)")
 bottom.set_ylabel("manipulability")
 fig.tight_layout()
 fig.savefig(OUT / "ur5_joint_path.png", dpi=80)
-plt.close(fig)
 
 viz = RobotVisualizer(ur5)
 written = [

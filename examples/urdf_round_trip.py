@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pinocchio as pin
 import yourdfpy
+from IPython.display import display
 
 from moro import Robot, robots
 from moro.visualization import RobotVisualizer
@@ -30,6 +31,7 @@ OUT.mkdir(parents=True, exist_ok=True)
 
 # %%
 puma = robots.puma560()
+display(puma)  # in a notebook: the DH table (HTML and LaTeX)
 puma_file = OUT / "puma560.urdf"
 text = puma.to_urdf(puma_file, name="puma560")
 print(text.count("<joint "), "joints,", text.count("<inertial>"), "inertials in", puma_file)
@@ -42,6 +44,7 @@ model = pin.buildModelFromXML(text)
 data = model.createData()
 tool = model.getFrameId("tool0")
 numeric = puma.numeric()
+display(numeric)
 rng = np.random.default_rng(3)
 q, qd, qdd = rng.uniform(-1, 1, (3, 6))
 pin.framesForwardKinematics(model, data, q)
@@ -88,7 +91,6 @@ for index, (robot, title) in enumerate(
     RobotVisualizer(robot).plot(q, ax=ax)
     ax.set_title(title)
 fig.savefig(OUT / "puma560_round_trip.png", dpi=80)
-plt.close(fig)
 page = RobotVisualizer(back).plot(q, backend="meshcat", urdf=puma_file)
 written = [OUT / "puma560_round_trip.png", page.save(OUT / "puma560_urdf_meshcat.html")]
 for path in written:
