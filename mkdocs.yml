@@ -82,6 +82,7 @@ nav:
       - Dynamics: user-guide/dynamics.md
       - Visualization: user-guide/visualization.md
       - URDF Import and Export: user-guide/urdf.md
+      - MuJoCo (MJCF) Export: user-guide/mjcf.md
       - Pinocchio Backend and Batches: user-guide/numeric-backend.md
       - Code Generation: user-guide/code-generation.md
       - Command Line: user-guide/command-line.md
