@@ -3,7 +3,9 @@
 ``moro info ROBOT`` prints the DH table, limits, base, tool and masses; ``moro urdf ROBOT -o
 FILE`` writes the URDF (to standard output without ``-o``), ``moro mjcf ROBOT -o FILE`` the
 MJCF (MuJoCo XML) likewise; ``moro fk ROBOT --q Q1 Q2 ...`` prints the pose of the tool (or
-``--frame``) in the world frame; ``moro list`` lists the robots.
+``--frame``) in the world frame; ``moro codegen ROBOT -o FILE [--functions ...] [--language
+...]`` writes ``robot.generate_code`` (a NumPy module, or a C file and header for ``.c``);
+``moro list`` lists the robots.
 ROBOT is a name of the DH catalogue (``moro.robots``), the name of an example-robot-data arm
 (write ``erd:NAME`` when the catalogue has the same name, e.g. ``erd:ur5``) or a URDF file (a
 name wins over a file of that name in the working folder: write ``./NAME`` for the file);
@@ -233,8 +235,31 @@ def _parser() -> _Parser:
     )
     fk.add_argument("--deg", action="store_true", help="revolute joint values in degrees")
     fk.add_argument("--frame", help="DH frame index 0..n or a frame name (default: the tool)")
+    codegen = commands.add_parser(
+        "codegen", parents=[robot_options], help="write T, J, M, ... as a NumPy module or C file"
+    )
+    codegen.add_argument("-o", "--output", required=True, help="the .py module or .c file")
+    codegen.add_argument(
+        "--functions", nargs="+", metavar="NAME", help="T J M C G rnea regressor (default: all)"
+    )
+    codegen.add_argument(
+        "--language", choices=("numpy", "c"), help="default: c for a .c file, else numpy"
+    )
     commands.add_parser("list", help="list the robots by name")
     return parser
+
+
+def _codegen(robot, name: str, args) -> str:
+    """Write the generated code (``moro.codegen``) and say what was written."""
+    from moro.codegen import FUNCTIONS
+
+    functions = FUNCTIONS
+    if args.functions is not None:
+        functions = [x for token in args.functions for x in token.replace(",", " ").split()]
+    language = args.language or ("c" if args.output.endswith(".c") else "numpy")
+    paths = robot.generate_code(args.output, functions, language)
+    written = ", ".join(str(path) for path in paths)
+    return f"wrote {written}: {', '.join(functions)} of {name} ({robot.dof} joints)"
 
 
 def _write(path: str, content: str) -> None:
@@ -274,6 +299,8 @@ def _run(args) -> None:
         print(_info(robot, name))
     elif args.command == "fk":
         print(_fk(robot, name, args))
+    elif args.command == "codegen":
+        print(_codegen(robot, name, args))
     else:
         name = name if args.name is None else args.name
         text = robot.to_mjcf(name=name) if args.command == "mjcf" else robot.to_urdf(name=name)
