@@ -363,8 +363,56 @@ def test_dynamics_need_the_dynamic_parameters(tmp_path):
     np.testing.assert_allclose(load(path).J([0.3, 0.2]), robot.numeric().jacobian([0.3, 0.2]))
 
 
+def test_a_one_joint_robot_and_a_single_function_name(tmp_path):
+    robot = moro.Robot((0.5, 0, 0, q1, "r"))
+    (path,) = robot.generate_code(tmp_path / "one.py", "J")
+    np.testing.assert_allclose(
+        load(path).J([[0.3], [0.4]]), robot.numeric().jacobian([[0.3], [0.4]])
+    )
+    source, _ = robot.generate_code(tmp_path / "one.c", ["T"], "c")
+    pose = c_function(compiled(source, tmp_path), "one", "T", (4, 4))
+    np.testing.assert_allclose(pose([0.3]), robot.numeric().fk([0.3]), atol=TOLERANCE)
+
+
 def test_the_default_functions_are_every_function():
     import inspect
 
     default = inspect.signature(moro.Robot.generate_code).parameters["functions"].default
     assert default == FUNCTIONS
+
+
+# --------------------------------------------------------------------------- command line
+def test_command_line_writes_a_module_and_a_c_file(capsys, tmp_path):
+    from moro.cli import main
+
+    target = tmp_path / "puma.py"
+    assert main(["codegen", "puma560", "-o", str(target), "--functions", "T,J", "G"]) == 0
+    assert capsys.readouterr().out == f"wrote {target}: T, J, G of puma560 (6 joints)\n"
+    module = load(target)
+    q = random_states(6, 3, seed=7)[0]
+    np.testing.assert_allclose(module.G(q), puma560().numeric().gravity(q), atol=TOLERANCE)
+    source = tmp_path / "puma.c"
+    assert main(["codegen", "puma560", "-o", str(source), "--functions", "T"]) == 0
+    assert f"wrote {source}, {tmp_path / 'puma.h'}: T of" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("argv", "status", "message"),
+    [
+        (["codegen", "puma560", "--functions", "T"], 2, "required: -o/--output"),
+        (["codegen", "puma560", "-o", "p.py", "--functions", "K"], 1, "functions"),
+        (["codegen", "puma560", "-o", "p.txt", "--functions", "T"], 1, r"must end in .py"),
+        (["codegen", "ur5", "-o", "u.py", "--functions", "M"], 1, "not defined"),
+    ],
+)
+def test_command_line_errors_are_one_line(capsys, tmp_path, monkeypatch, argv, status, message):
+    from moro.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as stop:
+        code = stop.code
+    out, err = capsys.readouterr()
+    assert code == status and out == "" and err.count("\n") == 1 and message in err
+    assert list(tmp_path.iterdir()) == []
