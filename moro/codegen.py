@@ -91,11 +91,11 @@ def generate_code(
     names = _function_names(functions)
     language = checks.choice(language, "language", LANGUAGES)
     target = _target(path, language)
+    header = checks.output_path(target.with_suffix(".h"), "path") if language == "c" else None
     programs = robot_programs(robot, names, parameters)
     label = f"{robot} ({robot.dof} joints)"
-    if language == "numpy":
+    if header is None:
         return (write_atomically(target, code_printers.numpy_module(label, robot.dof, programs)),)
-    header = target.with_suffix(".h")
     prefix = _c_identifier(target.stem)
     source, header_text = code_printers.c_files(label, prefix, header.name, programs)
     return write_atomically(target, source), write_atomically(header, header_text, name="path")

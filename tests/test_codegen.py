@@ -339,6 +339,15 @@ def test_bad_arguments_are_refused_naming_them(arguments, error, pattern, tmp_pa
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_header_that_cannot_be_written_is_refused_before_anything_is_written(tmp_path):
+    (tmp_path / "arm.h").mkdir()
+    with pytest.raises(InvalidValueError, match="is a directory"):
+        anthropomorphic().generate_code(
+            tmp_path / "arm.c", ("T",), "c", parameters=ANTHROPOMORPHIC_VALUES
+        )
+    assert [p.name for p in tmp_path.iterdir()] == ["arm.h"]
+
+
 def test_a_robot_that_is_not_a_robot_is_refused(tmp_path):
     with pytest.raises(InvalidTypeError, match="robot"):
         generate_code("RRR", tmp_path / "model.py", ("T",))
