@@ -191,6 +191,23 @@ def test_idealised_inertias_of_links_turning_about_one_axis_are_completed(conven
     np.testing.assert_allclose(model.body_inertia[1], [0.05, 0.05, 0.05], rtol=1e-12)
 
 
+def test_links_that_never_turn_get_an_isotropic_inertia_of_the_same_trace():
+    d1, d2, q3 = symbols("d1 d2 q3")
+    robot = Robot((0, -np.pi / 2, d1, 0, "p"), (0.1, np.pi / 2, d2, 0.3, "p"), (0.3, 0, 0, q3))
+    robot.masses = [3.0, 2.0, 1.0]
+    robot.cm_positions = [(0, 0.1, 0), (0.05, 0, 0), (-0.15, 0, 0.02)]
+    robot.inertia_tensors = [
+        Matrix.diag(0, 0, 0.3),
+        Matrix.diag(0, 0.2, 0),
+        Matrix.diag(0, 0, 0.01),
+    ]
+    robot.gravity = (0.3, -1.0, -9.81)
+    errors = _errors(robot, np.random.default_rng(4), states=5)
+    assert max(errors.values()) < TOL, errors
+    model, _ = _model(robot)
+    np.testing.assert_allclose(model.body_inertia[1:3], [[0.1] * 3, [0.2 / 3] * 3], rtol=1e-12)
+
+
 def test_an_idealised_inertia_on_a_link_that_turns_about_several_axes_is_refused():
     robot = catalogue.puma560()
     robot.masses = [1.0] * 6
@@ -273,6 +290,7 @@ def test_the_mjcf_command_writes_a_file_mujoco_reads(capsys, tmp_path):
     assert model.nq == 6 and [p.name for p in tmp_path.iterdir()] == ["stanford.xml"]
 
 
+@pytest.mark.filterwarnings("ignore::moro.errors.DroppedMassWarning")  # its moving jaw
 def test_the_mjcf_command_prints_an_imported_urdf_arm_and_refuses_in_one_line(capsys):
     from moro.cli import main
     from moro.urdf import robot_from_urdf
