@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 import pytest
 from hypothesis import given
-from sympy import Matrix, symbols
+from sympy import Matrix, Symbol, symbols
 from test_robot_sizes import _settings, robots
 
 from moro import Robot
@@ -305,3 +305,16 @@ def test_the_mjcf_command_prints_an_imported_urdf_arm_and_refuses_in_one_line(ca
     _, err = capsys.readouterr()
     assert err.startswith("moro: error: inertia tensor of link 3 has the principal moments")
     assert err.count("\n") == 1
+
+
+def test_what_the_document_lacks_is_said_in_comments_that_stay_comments():
+    robot = catalogue.planar_2r(1.0, 0.8)
+    robot.armature = [Symbol("Ia--1"), 0]  # "--" would end an XML comment
+    text = robot.to_mjcf()
+    comments = [line.strip() for line in text.splitlines() if line.strip().startswith("<!--")]
+    assert len(comments) == 3 and all(c.count("--") == 2 for c in comments), comments
+    assert "no armature or friction written (no numerical value for Ia- -1" in comments[1]
+    assert "no gravity given" in comments[2]
+    assert mujoco.MjModel.from_xml_string(text).dof_armature.tolist() == [0.0, 0.0]
+    robot.armature = [0.2, 0]
+    assert robot.to_mjcf(parameters={}).count("<!--") == 2

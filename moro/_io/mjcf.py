@@ -119,13 +119,7 @@ def chain_to_mjcf(chain: Chain, name: str, reasons: Mapping[str, str | None]) ->
     for k, joint in enumerate(chain.joints, start=1):
         checks.xml_name(joint.name, "joint_names", f"joint {k}")
     root = ET.Element("mujoco", model=name)
-    if reasons.get("inertials") is not None:
-        root.append(
-            ET.Comment(
-                f" no dynamic parameters ({reasons['inertials']}): every link has the "
-                f"placeholder mass {MINIMUM_INERTIAL} kg "
-            )
-        )
+    _notes(root, reasons)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
     if reasons.get("gravity") is None:
         ET.SubElement(root, "option", gravity=_numbers(chain.gravity))
@@ -143,6 +137,22 @@ def chain_to_mjcf(chain: Chain, name: str, reasons: Mapping[str, str | None]) ->
     _site(parent, "tool", chain.frame(chain.tool_frame).placement)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
+
+
+NOTES = {
+    "inertials": "no dynamic parameters ({}): every link has the placeholder mass "
+    f"{MINIMUM_INERTIAL} kg",
+    "friction": "no armature or friction written ({})",
+    "gravity": "no gravity given ({}): MuJoCo's default 0 0 -9.81 applies",
+}
+
+
+def _notes(root: ET.Element, reasons: Mapping[str, str | None]) -> None:
+    """An XML comment for each part of the robot the document lacks, saying why."""
+    for key, note in NOTES.items():
+        if reasons.get(key) is not None:
+            text = note.format(reasons[key]).replace("--", "- -")  # "--" ends a comment
+            root.append(ET.Comment(f" {text} "))
 
 
 def _numbers(values) -> str:
