@@ -173,7 +173,7 @@ def test_massless_links_and_robots_without_masses_get_the_least_mass():
     model = mujoco.MjModel.from_xml_string(text)
     np.testing.assert_array_equal(model.body_mass[1:], MINIMUM_INERTIAL)
     np.testing.assert_array_equal(model.opt.gravity, [0, 0, -9.81])  # MuJoCo's: none given
-    assert "gravity" not in text
+    assert "<option" not in text and "no gravity given" in text
 
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])
