@@ -55,6 +55,7 @@ _STATE_NAMES = {
     "coriolis_matrix": "q, qd",
     "gravity": "q",
     "nle": "q, qd",
+    "regressor": "q, qd, qdd",
 }
 _DYNAMICS_ARGUMENTS = {
     "inertials": "robot.masses, robot.cm_positions, robot.inertia_tensors",
@@ -134,6 +135,11 @@ class NumericRobot:
         self._owner_thread, self._owner_calls = engine.owner_thread, engine.owner_calls
         # revolute joints only: poses and Jacobians are bounded, no overflow check needed
         self._bounded = _bounded_kinematics(chain)
+        # per-joint viscous and Coulomb friction coefficients, None when the chain has none
+        viscous = np.array([joint.viscous_friction for joint in chain.joints], dtype=float)
+        coulomb = np.array([joint.coulomb_friction for joint in chain.joints], dtype=float)
+        self._friction = (viscous, coulomb) if viscous.any() or coulomb.any() else None
+        self._link_frames: np.ndarray | None = None  # regressor maps, made on first use
 
     @property
     def data(self) -> Any:
@@ -284,8 +290,41 @@ class NumericRobot:
                 result[k] = method(*row)
         return _finite(result, call, _STATE_NAMES[call])
 
+    def friction(self, qd: ArrayLike) -> np.ndarray:
+        """Joint friction torques ``Fv qd + Fc sign(qd)`` (``sign(0) = 0``): ``(dof,)`` or
+        ``(N, dof)``, N m or N.
+
+        Parameters
+        ----------
+        qd : array_like, shape (dof,) or (N, dof)
+            Joint velocities, rad/s or m/s.
+
+        Returns
+        -------
+        numpy.ndarray, shape (dof,) or (N, dof)
+            Zero when the chain has no friction.
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            For a bad state (see :meth:`rnea`).
+        """
+        self._require_dynamics("friction")
+        (qd,) = checks.states(self.dof, qd=qd)
+        if self._friction is None:
+            return np.zeros_like(qd)
+        return _finite(self._friction_torque(qd), "friction", "qd")
+
+    def _friction_torque(self, qd: np.ndarray) -> np.ndarray:
+        viscous, coulomb = self._friction
+        return viscous * qd + coulomb * np.sign(qd)
+
     def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
-        """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)``.
+        """Inverse dynamics ``tau = M(q) qdd + C(q, qd) qd + g(q) + Fv qd + Fc sign(qd)``:
+        ``(dof,)`` or ``(N, dof)``.
+
+        ``M`` includes the joints' armature on its diagonal; the friction terms are those of
+        :meth:`friction` (``sign(0) = 0``).
 
         Parameters
         ----------
@@ -309,16 +348,26 @@ class NumericRobot:
             # nan), so a finite result means finite inputs; otherwise the full check reports it.
             calls = self._owner_calls if get_ident() == self._owner_thread else self.engine.calls
             tau = calls.rnea_in_data(q, qd, qdd).copy()
+            if self._friction is not None:
+                tau += self._friction_torque(qd)
             if is_finite_vector(tau):
                 return tau
         self._require_dynamics("inertials", "gravity", "friction")
         q, qd, qdd = checks.states(self.dof, q=q, qd=qd, qdd=qdd)
         if q.ndim == 2 and q.shape[0] >= PARALLEL_RNEA_BATCH:
-            return _finite(self.engine.rnea_in_parallel(q, qd, qdd), "rnea", "q, qd, qdd")
-        return self._per_configuration(self.engine.calls.rnea, "rnea", self._shape, q, qd, qdd)
+            tau = _finite(self.engine.rnea_in_parallel(q, qd, qdd), "rnea", "q, qd, qdd")
+        else:
+            tau = self._per_configuration(self.engine.calls.rnea, "rnea", self._shape, q, qd, qdd)
+        if self._friction is None:
+            return tau
+        return _finite(tau + self._friction_torque(qd), "rnea", "q, qd, qdd")
 
     def aba(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> np.ndarray:
-        """Forward dynamics ``qdd = M(q)^-1 (tau - C qd - g)``: ``(dof,)`` or ``(N, dof)``.
+        """Forward dynamics ``qdd = M(q)^-1 (tau - C qd - g - Fv qd - Fc sign(qd))``: ``(dof,)``
+        or ``(N, dof)``.
+
+        ``M`` includes the joints' armature; friction is :meth:`friction` (``sign(0) = 0``: a
+        joint at rest feels no Coulomb friction, stiction is not modelled).
 
         Parameters
         ----------
@@ -337,15 +386,20 @@ class NumericRobot:
         """
         if self._dynamics_ready and is_plain_state(self._shape, q, qd, tau):
             calls = self._owner_calls if get_ident() == self._owner_thread else self.engine.calls
-            qdd = calls.aba_in_data(q, qd, tau).copy()
+            net = tau if self._friction is None else tau - self._friction_torque(qd)
+            qdd = calls.aba_in_data(q, qd, net).copy()
             if is_finite_vector(qdd):
                 return qdd
         self._require_dynamics("inertials", "gravity", "friction")
         q, qd, tau = checks.states(self.dof, q=q, qd=qd, tau=tau)
+        if self._friction is not None:
+            tau = tau - self._friction_torque(qd)
         return self._per_configuration(self.engine.calls.aba, "aba", self._shape, q, qd, tau)
 
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """Joint-space inertia matrix ``M(q)``, symmetric: ``(dof, dof)`` or ``(N, dof, dof)``.
+
+        It includes each joint's armature on its diagonal (Pinocchio's ``crba``).
 
         Parameters
         ----------
@@ -414,6 +468,9 @@ class NumericRobot:
     def nle(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
         """Nonlinear effects ``C(q, qd) qd + g(q)``: ``(dof,)`` or ``(N, dof)`` (N m or N).
 
+        Rigid-body terms only, like :meth:`coriolis_matrix` and :meth:`gravity`: the friction
+        of :meth:`friction` is not included.
+
         Parameters
         ----------
         q, qd : array_like, shape (dof,) or (N, dof), one shape for both
@@ -431,3 +488,55 @@ class NumericRobot:
         self._require_dynamics("inertials", "gravity")
         q, qd = checks.states(self.dof, q=q, qd=qd)
         return self._per_configuration(self.engine.nle, "nle", self._shape, q, qd)
+
+    # ------------------------------------------------------------------ regressor
+    def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> np.ndarray:
+        """Dynamic regressor ``Y(q, qd, qdd)`` with ``rnea(q, qd, qdd) = Y @ π``: ``(dof, 13 dof)``
+        or ``(N, dof, 13 dof)``.
+
+        ``π`` is ``robot.dynamic_parameters_vector()``: per link ``[m, m cx, m cy, m cz, Ixx,
+        Ixy, Iyy, Ixz, Iyz, Izz]`` about the origin of the DH link frame {i} in its axes (frame
+        ``frame{i}`` of the chain; the joint frame for a chain without it), then per joint
+        ``[Ia, Fv, Fc]`` with columns ``[qdd_j, qd_j, sign(qd_j)]``. The rigid-body columns are
+        Pinocchio's ``computeJointTorqueRegressor`` mapped from its joint frames to {i}.
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, shape (dof,) or (N, dof), one shape for all
+            Joint positions (rad or m), velocities and accelerations.
+
+        Returns
+        -------
+        numpy.ndarray, shape (dof, 13 dof) or (N, dof, 13 dof)
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            For bad states, or a gravity without numerical values.
+        """
+        self._require_dynamics("gravity")
+        q, qd, qdd = checks.states(self.dof, q=q, qd=qd, qdd=qdd)
+        if self._link_frames is None:
+            self._link_frames = self._frame_change_matrices()
+        shape = (self.dof, 13 * self.dof)
+        return self._per_configuration(self._regressor, "regressor", shape, q, qd, qdd)
+
+    def _frame_change_matrices(self) -> np.ndarray:
+        """Per link the 10 x 10 map from parameters about {i} to parameters about joint i."""
+        from moro._numeric.regressor import frame_change_matrix
+
+        names = set(self.frame_names)
+        placements = [
+            self.chain.frame(f"frame{i}").placement if f"frame{i}" in names else np.eye(4)
+            for i in range(1, self.dof + 1)
+        ]
+        return np.array([frame_change_matrix(placement) for placement in placements])
+
+    def _regressor(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        n = self.dof
+        rigid = self.engine.torque_regressor(q, qd, qdd).reshape(n, n, 10)
+        Y = np.zeros((n, 13 * n))
+        Y[:, : 10 * n] = np.einsum("jil,ilk->jik", rigid, self._link_frames).reshape(n, 10 * n)
+        rows, first = np.arange(n), 10 * n + 3 * np.arange(n)
+        Y[rows, first], Y[rows, first + 1], Y[rows, first + 2] = qdd, qd, np.sign(qd)
+        return Y

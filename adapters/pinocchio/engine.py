@@ -181,6 +181,15 @@ class PinocchioEngine:
         except ENGINE_ERRORS as error:
             raise engine_error("computeGeneralizedGravity", q, error) from error
 
+    def torque_regressor(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """Pinocchio's joint torque regressor ``Y``, ``(dof, 10 dof)``: the rigid-body RNEA is
+        ``Y π`` with each body's ``dynamicParameters`` about its joint frame (no armature)."""
+        try:
+            Y = pin.computeJointTorqueRegressor(self.model, self.calls.data, q, qd, qdd)
+        except ENGINE_ERRORS as error:
+            raise engine_error("computeJointTorqueRegressor", q, error) from error
+        return np.array(Y).reshape(self.dof, 10 * self.dof)
+
     def nle(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Nonlinear effects ``C(q, qd) qd + g(q)``, ``(dof,)``."""
         try:

@@ -2,7 +2,10 @@
 
 Revolute and prismatic joints about a coordinate axis use Pinocchio's aligned joint models
 (``JointModelRZ``, ``JointModelPX``, ...); other axes use the unaligned ones. Every named frame of
-the chain becomes an ``OP_FRAME``, every joint also gets its joint frame. Gravity is the chain's.
+the chain becomes an ``OP_FRAME``, every joint also gets its joint frame. Gravity is the chain's;
+each joint's ``armature`` (reflected rotor inertia) is Pinocchio's ``model.armature``, which
+``crba``, ``rnea`` and ``aba`` add to the diagonal of the mass matrix. Friction is not part of
+the Pinocchio model: the numeric robot adds it.
 """
 
 from __future__ import annotations
@@ -92,6 +95,7 @@ def build_model(chain: Chain) -> tuple[pin.Model, dict[str, int]]:
                 pin.Frame(frame.name, joint_ids[frame.parent], placement, pin.FrameType.OP_FRAME)
             )
         model.gravity = pin.Motion(np.asarray(chain.gravity, dtype=float), np.zeros(3))
+        model.armature = np.array([float(joint.armature) for joint in chain.joints])
     except InvalidValueError:
         raise
     except ENGINE_ERRORS as error:

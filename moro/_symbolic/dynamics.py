@@ -5,7 +5,9 @@ when a dynamic parameter changes. Conventions: the centre of mass of link ``i`` 
 {i}, its inertia tensor about the centre of mass with axes of {i}, gravity as the acceleration
 vector in frame {0}; vectors and Jacobians are expressed in the world frame, which is frame {0}
 unless the robot has a ``base`` (then, like ``robot.numeric()``, gravity is taken in world axes).
-The model is ``τ = M(q) q̈ + C(q, q̇) q̇ + G(q)``.
+The model is ``τ = M(q) q̈ + C(q, q̇) q̇ + G(q) + F(q̇)``: ``M`` includes each joint's armature
+``Ia_i`` on its diagonal (so the kinetic energy has ``½ Ia_i q̇_i²``), ``F_i = Fv_i q̇_i + Fc_i
+sign(q̇_i)`` is the joint friction (``sign(0) = 0``); ``C`` and ``G`` are rigid-body terms.
 
 ``M`` and ``C`` are built in canonical product-to-sum trigonometric form (``cos(2*q2 + q3)``
 rather than products of cosines, see :mod:`moro._symbolic.trig_polynomial`), which is reduced by
@@ -29,14 +31,22 @@ from sympy import (
     Matrix,
     Rational,
     Symbol,
+    diag,
     expand_mul,
     numbered_symbols,
+    sign,
 )
 
 from moro._display.progress import ProgressBar
-from moro._model.dynamic_parameters import DynamicParameters
+from moro._model.dynamic_parameters import JOINT_COEFFICIENTS, DynamicParameters
 from moro._symbolic.kinematics import sum_of_products_derivative
 from moro._symbolic.lagrangian import InertiaTerms, JointSymbols, joint_symbols
+from moro._symbolic.regressor import (
+    DynamicRegressorExpression,
+    joint_columns,
+    link_parameters,
+    rigid_body_regressor,
+)
 from moro._symbolic.rnea import InverseDynamicsExpression, inverse_dynamics_program, numpy_function
 from moro._symbolic.robot_kinematics import RobotKinematics
 from moro.abc import t
@@ -160,6 +170,16 @@ class SymbolicDynamics:
             finally:
                 self._progress_bar = None
 
+    def _with_armature(self, M: ImmutableMatrix) -> ImmutableMatrix:
+        """The rigid-body ``M`` plus ``diag(Ia_1 .. Ia_n)``."""
+        return ImmutableMatrix(M + diag(*self._parameters.joint_coefficients("armature")))
+
+    def _friction(self, qd: list) -> list[Expr]:
+        """Per joint ``Fv_i qd_i + Fc_i sign(qd_i)`` for the rates ``qd``."""
+        viscous = self._parameters.joint_coefficients("viscous_friction")
+        coulomb = self._parameters.joint_coefficients("coulomb_friction")
+        return [b * v + c * sign(v) for b, c, v in zip(viscous, coulomb, qd)]
+
     # ------------------------------------------------------------------ link CoM kinematics
     def I_cm0(self, i: int) -> Matrix:
         """3x3 inertia tensor of link ``i`` about its centre of mass in world axes, ``R I Rᵀ``."""
@@ -216,7 +236,13 @@ class SymbolicDynamics:
 
     def _kinetic_energy(self) -> Expr:
         terms = self._inertia_terms
-        return self._cached("K", lambda: self._poly_to_sympy(terms.kinetic_energy(terms.inertia)))
+        armature = self._parameters.joint_coefficients("armature")
+        rotors = sum(
+            (Rational(1, 2) * a * v**2 for a, v in zip(armature, self._rates)), Rational(0)
+        )
+        return self._cached(
+            "K", lambda: self._poly_to_sympy(terms.kinetic_energy(terms.inertia)) + rotors
+        )
 
     def link_potential_energy(self, i: int) -> Matrix:
         """1x1 potential energy of link ``i``: ``−m_i gᵀ r_cm(i)`` (``g`` the gravity)."""
@@ -251,8 +277,8 @@ class SymbolicDynamics:
         terms = self._inertia_terms
         return self._cached(
             "M",
-            lambda: ImmutableMatrix(
-                [[self._poly_to_sympy(x) for x in row] for row in terms.inertia]
+            lambda: self._with_armature(
+                ImmutableMatrix([[self._poly_to_sympy(x) for x in row] for row in terms.inertia])
             ),
         )
 
@@ -314,7 +340,7 @@ class SymbolicDynamics:
         def d(expression, variable):
             return sum_of_products_derivative(expression, variable)
 
-        equations = []
+        equations, friction = [], self._friction(self._rates)
         for i, tau in enumerate(tau_symbols(self._dof)):
             momentum = expand_mul(d(L, symbols.qd[i]))
             rate_of_momentum = sum(
@@ -323,7 +349,7 @@ class SymbolicDynamics:
                 for k in range(self._dof)
             )
             left = expand_mul(rate_of_momentum - d(L, symbols.q[i]))
-            equations.append(Eq(left.xreplace(back), tau))
+            equations.append(Eq(left.xreplace(back) + friction[i], tau))
         return equations
 
     def dynamic_model(self, progress: bool = False) -> Eq:
@@ -335,11 +361,15 @@ class SymbolicDynamics:
             )
         qd = ImmutableMatrix(self._rates)
         qdd = ImmutableMatrix([rate.diff(t) for rate in self._rates])
-        lhs = MatAdd(
+        terms = [
             MatMul(self.inertia_matrix(), qdd),
             MatMul(self._coriolis_matrix(), qd),
             self._gravity_vector(),
-        )
+        ]
+        friction = ImmutableMatrix(self._friction(self._rates))
+        if not friction.is_zero_matrix:
+            terms.append(friction)
+        lhs = MatAdd(*terms)
         return Eq(lhs, ImmutableMatrix(tau_symbols(self._dof)), evaluate=False)
 
     # ------------------------------------------------------------------ recursive Newton-Euler
@@ -348,12 +378,20 @@ class SymbolicDynamics:
             symbols, parameters = self._symbols, self._parameters
             masses, gravity = parameters.masses, parameters.gravity
             cm_positions, inertias = parameters.cm_positions, parameters.inertia_tensors
+            joint_terms = [
+                a * acceleration + f
+                for a, acceleration, f in zip(
+                    parameters.joint_coefficients("armature"),
+                    symbols.qdd,
+                    self._friction(symbols.qd),
+                )
+            ]
             used = set().union(
-                *(x.free_symbols for x in [*masses, *gravity]),
+                *(x.free_symbols for x in [*masses, *gravity, *joint_terms]),
                 *(M.free_symbols for M in [*cm_positions, *inertias]),
                 *(entry.free_symbols for row in self._rows for entry in row.entries),
             )
-            return inverse_dynamics_program(
+            program = inverse_dynamics_program(
                 self._rows,
                 self._kinematics.convention,
                 symbols.q,
@@ -365,6 +403,8 @@ class SymbolicDynamics:
                 Matrix(self._kinematics.base[:3, :3]).T * gravity,
                 numbered_symbols("x", exclude=used),
             )
+            tau = program.tau + ImmutableMatrix(joint_terms)
+            return InverseDynamicsExpression(program.subexpressions, ImmutableMatrix(tau))
 
         return self._cached("rnea", build)
 
@@ -382,17 +422,82 @@ class SymbolicDynamics:
 
         Symbols left without a value raise the "no numerical value" error naming them.
         """
-        from moro._model.parameters import missing_values_error
 
         def build():
             program, symbols = self._inverse_dynamics_program(), self._symbols
-            lines = tuple((s, e.xreplace(values)) for s, e in program.subexpressions)
-            tau = program.tau.xreplace(values)
-            known = {*symbols.q, *symbols.qd, *symbols.qdd, *(s for s, _ in lines)}
-            missing = set().union(tau.free_symbols, *(e.free_symbols for _, e in lines)) - known
-            if missing:
-                raise missing_values_error(missing)
-            expression = InverseDynamicsExpression(lines, tau)
+            expression = InverseDynamicsExpression(
+                *self._numeric_program(program.subexpressions, program.tau, values)
+            )
             return numpy_function(expression, symbols.q, symbols.qd, symbols.qdd)
 
         return self._cached(("tau_function", frozenset(values.items())), build)
+
+    def _numeric_program(self, subexpressions, matrix, values: dict) -> tuple:
+        """``(lines, matrix)`` of a program under ``values``; symbols other than the joint
+        dummies left without a value raise the "no numerical value" error naming them."""
+        from moro._model.parameters import missing_values_error
+
+        symbols = self._symbols
+        lines = tuple((s, e.xreplace(values)) for s, e in subexpressions)
+        matrix = matrix.xreplace(values)
+        known = {*symbols.q, *symbols.qd, *symbols.qdd, *(s for s, _ in lines)}
+        missing = set().union(matrix.free_symbols, *(e.free_symbols for _, e in lines)) - known
+        if missing:
+            raise missing_values_error(missing)
+        return lines, matrix
+
+    # ------------------------------------------------------------------ dynamic regressor
+    def _regressor_program(self) -> DynamicRegressorExpression:
+        def build():
+            symbols = self._symbols
+            gravity = Matrix(self._kinematics.base[:3, :3]).T * self._parameters.gravity
+            used = set().union(
+                gravity.free_symbols, *(e.free_symbols for row in self._rows for e in row.entries)
+            )
+            rigid = rigid_body_regressor(
+                self._rows,
+                self._kinematics.convention,
+                (symbols.q, symbols.qd, symbols.qdd),
+                gravity,
+                numbered_symbols("y", exclude=used),
+            )
+            Y = rigid.Y.row_join(joint_columns(symbols.qd, symbols.qdd))
+            return DynamicRegressorExpression(rigid.subexpressions, ImmutableMatrix(Y))
+
+        return self._cached("regressor", build)
+
+    def dynamic_regressor(self) -> DynamicRegressorExpression:
+        """``n x 13 n`` regressor ``Y(q, q̇, q̈)`` with ``τ = Y π`` as ``(subexpressions, Y)``
+        (layout in :mod:`moro._symbolic.regressor`), in the robot's joint variables."""
+        self.warn_if_static("dynamic_regressor")
+        program, back = self._regressor_program(), self._from_dummies()
+        lines = tuple((s, e.xreplace(back)) for s, e in program.subexpressions)
+        return DynamicRegressorExpression(lines, program.Y.xreplace(back))
+
+    def dynamic_regressor_function(self, values: dict) -> Callable:
+        """NumPy ``Y(q, qd, qdd)``, ``(n, 13 n)`` or ``(N, n, 13 n)``, under ``values``."""
+
+        def build():
+            program, symbols = self._regressor_program(), self._symbols
+            lines, Y = self._numeric_program(program.subexpressions, program.Y, values)
+            flat = InverseDynamicsExpression(lines, ImmutableMatrix(list(Y)))
+            entries = numpy_function(flat, symbols.q, symbols.qd, symbols.qdd)
+            shape = Y.shape
+
+            def regressor(q, qd, qdd):
+                values = entries(q, qd, qdd)
+                return values.reshape(*values.shape[:-1], *shape)
+
+            regressor.__doc__ = f"Dynamic regressor Y(q, qd, qdd) {shape}; arrays (n,) or (N, n)."
+            return regressor
+
+        return self._cached(("regressor_function", frozenset(values.items())), build)
+
+    def dynamic_parameters_vector(self) -> ImmutableMatrix:
+        """``13 n x 1`` standard parameters ``π`` of the robot, in the regressor's layout."""
+        parameters = self._parameters
+        links = zip(parameters.masses, parameters.cm_positions, parameters.inertia_tensors)
+        coefficients = zip(*(parameters.joint_coefficients(name) for name in JOINT_COEFFICIENTS))
+        values = [x for link in links for x in link_parameters(*link)]
+        values += [x for triple in coefficients for x in triple]
+        return ImmutableMatrix([expand_mul(x) for x in values])

@@ -75,6 +75,9 @@ class _Program:
         return [self.assign(x) for x in values]
 
 
+StraightLineProgram = _Program  # the public name, for the other program kernels (regressor)
+
+
 def _rotate(R: Matrix, v) -> list:
     return matrix_vector(R.tolist(), v)
 
