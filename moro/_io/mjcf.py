@@ -21,9 +21,12 @@ with ``I1 + I2 < I3``. A mass below :data:`MINIMUM_INERTIAL` is written as that 
 inertia as ``I + delta * eye(3)`` with the least ``delta >= 0`` that makes every principal moment
 and the margin ``I1 + I2 - I3`` at least :data:`MINIMUM_INERTIAL`; a massless link (or a robot
 without dynamic parameters, whose every link is then written so) thus moves as a body of
-negligible mass. An inertia that would need more than rounding noise (an idealised
-``diag(0, 0, Izz)``) is refused, as is a locked joint (``lower == upper``), which MuJoCo cannot
-limit.
+negligible mass. A body whose revolute joints up to it are all parallel turns about one axis
+only (:func:`rotation_directions`): its moments about the other axes never act, and an
+idealised tensor (``diag(0, 0, Izz)``) is completed into a physical one with the same ``I a``
+(:func:`_completed`). Elsewhere an inertia that would need more than rounding noise is refused,
+as is a locked joint (``lower == upper``), which MuJoCo cannot limit. What the document lacks
+(dynamic parameters, armature and friction, gravity) is said in an XML comment with the reason.
 """
 
 from __future__ import annotations
