@@ -33,6 +33,7 @@ from moro._model.dh_geometry import CONVENTIONS
 from moro._model.dh_rows import DHRow, parse_rows
 from moro._model.dynamic_parameters import DynamicParameters
 from moro._symbolic.dynamics import SymbolicDynamics
+from moro._symbolic.regressor import DynamicRegressorExpression
 from moro._symbolic.rnea import InverseDynamicsExpression
 from moro._symbolic.robot_kinematics import RobotKinematics
 from moro.abc import t
@@ -1384,6 +1385,111 @@ class Robot:
         from moro._model.parameters import checked_parameters
 
         return self._dynamics.inverse_dynamics_function(checked_parameters(parameters))
+
+    # ------------------------------------------------------------------ dynamic regressor
+    def dynamic_regressor(self) -> DynamicRegressorExpression:
+        """Regressor ``Y(q, q̇, q̈)``, ``dof x 13 dof``, with ``τ = Y π`` for the ``π`` of
+        :meth:`dynamic_parameters_vector`, as a program ``(subexpressions, Y)``.
+
+        Like :meth:`inverse_dynamics_expression`: ``subexpressions`` are ``(symbol,
+        expression)`` pairs in evaluation order, ``Y`` is in terms of them and
+        ``.substituted()`` gives the full matrix. Columns ``10 (i-1) .. 10 i - 1`` belong to link
+        i (``m, MX, MY, MZ, XX, XY, YY, XZ, YZ, ZZ``: mass, first moment and inertia about the
+        origin of frame {i}); columns ``10 dof + 3 (j-1) ..`` to joint j (``Ia, Fv, Fc``:
+        ``q̈_j, q̇_j, sign(q̇_j)`` on row j). It needs only the geometry and the gravity.
+
+        Returns
+        -------
+        DynamicRegressorExpression
+
+        Raises
+        ------
+        InvalidValueError
+            When gravity is not defined.
+        """
+        return self._dynamics.dynamic_regressor()
+
+    def dynamic_regressor_function(self, parameters: Any = None) -> Callable:
+        """NumPy ``Y(q, qd, qdd)`` from :meth:`dynamic_regressor`: arrays ``(dof,)`` give
+        ``(dof, 13 dof)``, ``(N, dof)`` give ``(N, dof, 13 dof)``.
+
+        Parameters
+        ----------
+        parameters : mapping, optional
+            The geometry and gravity symbols to numbers.
+
+        Returns
+        -------
+        callable
+            Cached per parameter set until a dynamic parameter changes.
+
+        Raises
+        ------
+        InvalidTypeError, InvalidValueError
+            For a bad ``parameters`` mapping or an unset gravity; symbols left without a value
+            raise ``ValueError`` ("no numerical value") naming them.
+        """
+        from moro._model.parameters import checked_parameters
+
+        return self._dynamics.dynamic_regressor_function(checked_parameters(parameters))
+
+    def dynamic_parameters_vector(self) -> ImmutableMatrix:
+        """``13 dof x 1`` standard dynamic parameters ``π`` in the layout of the regressor.
+
+        Per link i: ``[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]``, with the centre of
+        mass ``c`` in frame {i} and the inertia about the origin of {i} in its axes, ``I_c + m
+        (cᵀc 1 − c cᵀ)`` (Pinocchio's ``dynamicParameters`` order, ``I_c`` the tensor of
+        :attr:`inertia_tensors`); then per joint ``[Ia, Fv, Fc]`` (:attr:`armature`,
+        :attr:`viscous_friction`, :attr:`coulomb_friction`).
+
+        Returns
+        -------
+        ImmutableMatrix, shape (13 dof, 1)
+
+        Raises
+        ------
+        InvalidValueError
+            When masses, centres of mass or inertia tensors are not defined.
+        """
+        return self._dynamics.dynamic_parameters_vector()
+
+    def base_parameters(self, parameters: Any = None, *, random_state: Any = 0) -> Any:
+        """The base (identifiable) parameters and the reduced regressor, by the QR method.
+
+        The numeric regressor under ``parameters`` is stacked over random states and factored
+        by QR with column pivoting (Gautier 1991, see :mod:`moro._symbolic.base_parameters`);
+        the result unpacks as ``expressions, regressor``: each base parameter as a combination
+        of the standard parameter symbols (``m_1, MX_1, .., ZZ_1, .., Ia_1, Fv_1, Fc_1, ..``)
+        and the program of the kept columns of :meth:`dynamic_regressor`, with ``τ = Y_b π_b``.
+        It also has ``columns`` (the kept indices of ``π``) and ``combination`` (``π_b =
+        combination @ π`` in numbers).
+
+        Parameters
+        ----------
+        parameters : mapping, optional
+            The geometry and gravity symbols to numbers (the combination depends on them).
+        random_state : None, int >= 0 or numpy.random.Generator
+            The random states' source (default 0: the same answer every call).
+
+        Returns
+        -------
+        BaseParameters
+
+        Raises
+        ------
+        InvalidTypeError, InvalidValueError
+            For bad ``parameters`` or ``random_state``, or an unset gravity.
+        """
+        from moro._symbolic.base_parameters import base_parameters, random_states
+        from moro._symbolic.regressor import parameter_symbols
+
+        generator = checks.random_generator(random_state)
+        stacked = self.numeric(parameters).regressor(*random_states(self.dof, generator))
+        return base_parameters(
+            stacked.reshape(-1, 13 * self.dof),
+            parameter_symbols(self.dof),
+            self.dynamic_regressor(),
+        )
 
     # ------------------------------------------------------------------ display
     def __str__(self) -> str:
