@@ -168,17 +168,20 @@ def _joint_replacements(qs: Sequence[Expr], symbols: dict) -> dict:
 
 def _expressions(robot: Any, name: str) -> tuple[list, list, tuple[int, ...]]:
     """``(lines, row-major outputs, shape)`` of function ``name`` from the robot's symbolic
-    model; ``lines`` is empty unless the model is itself a straight-line program (RNEA)."""
+    model; ``lines`` is empty unless the model is itself a straight-line program (the RNEA, the
+    regressor)."""
     if name == "rnea":
         program = robot.inverse_dynamics_expression()
         return list(program.subexpressions), list(program.tau), (robot.dof,)
+    if name == "regressor":
+        program = robot.dynamic_regressor()
+        return list(program.subexpressions), list(program.Y), tuple(program.Y.shape)
     builders: dict[str, Callable] = {
         "T": lambda: robot.T,
         "J": lambda: robot.J,
         "M": lambda: robot.inertia_matrix(),
         "C": lambda: robot.coriolis_matrix(),
         "G": lambda: robot.gravity_vector(),
-        "regressor": lambda: robot.dynamic_regressor(),
     }
     matrix = builders[name]()
     shape = (robot.dof,) if name in _VECTORS else tuple(matrix.shape)
