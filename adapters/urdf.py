@@ -31,7 +31,7 @@ import numpy as np
 from lxml import etree
 
 from moro._numeric.batch_kinematics import rotation_taking_z_to
-from moro.chain import PRISMATIC, Chain, Inertial
+from moro.chain import MESH_KINDS, PRISMATIC, Chain, Inertial, Mesh
 from moro.errors import EngineError, InvalidFileError, InvalidValueError
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
@@ -42,17 +42,31 @@ DEFAULT_MAX_ELEMENTS = 100_000
 
 
 @dataclass(frozen=True)
-class UrdfLink:
-    """A ``<link>``: its name, inertial in the link frame (or ``None``) and source line."""
+class UrdfMesh:
+    """A ``<mesh>`` of a ``<visual>`` or ``<collision>`` (``kind``): ``filename`` as written,
+    ``origin`` (4x4, the mesh frame in the link frame), ``scale`` (3 factors), source line."""
 
-    name: str
-    inertial: Inertial | None
+    kind: str
+    filename: str
+    origin: np.ndarray
+    scale: tuple[float, float, float]
     line: int
 
 
 @dataclass(frozen=True)
+class UrdfLink:
+    """A ``<link>``: its name, inertial in the link frame (or ``None``), source line, meshes."""
+
+    name: str
+    inertial: Inertial | None
+    line: int
+    meshes: tuple[UrdfMesh, ...] = ()
+
+
+@dataclass(frozen=True)
 class UrdfJoint:
-    """A ``<joint>``: origin (4x4, child frame in the parent frame at q = 0), unit axis, limits."""
+    """A ``<joint>``: origin (4x4, child frame in the parent frame at q = 0), unit axis, limits
+    (``velocity`` and ``effort`` ``inf`` when the file states none, or 0), ``<dynamics>``."""
 
     name: str
     type: str
@@ -66,6 +80,8 @@ class UrdfJoint:
     effort: float
     mimic: str | None
     line: int
+    damping: float = 0.0
+    friction: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -351,17 +367,59 @@ def _joint_link(joint, children: dict, role: str, name: str, source: str) -> str
     return element.get("link")
 
 
-def _rate_limit(limit, key: str, where: str, source: str) -> float:
-    """``<limit velocity>`` or ``<limit effort>``: ``inf`` (no limit) when absent or 0."""
-    value = _floats(limit, key, 1, "0", source)[0] if limit is not None else 0.0
+def _non_negative(element, key: str, where: str, source: str) -> float:
+    """The number ``key`` of ``element`` (``<limit>``, ``<dynamics>``; 0 when either is absent),
+    refused when negative."""
+    value = _floats(element, key, 1, "0", source)[0] if element is not None else 0.0
     if value < 0:
         raise InvalidValueError(
             source,
             value,
-            f"a {key} limit >= 0",
-            f"{where} has the negative {key} limit {value}; expected a number > 0, or 0 (none)",
+            f"a {key} >= 0",
+            f"{where} has the negative {key} {value}; expected a number >= 0",
         )
-    return value if value > 0 else math.inf
+    return value
+
+
+def _axis(children: dict, kind: str, where: str, source: str) -> np.ndarray:
+    """The joint's ``<axis xyz>`` (default x), a unit vector for a movable joint."""
+    element = children.get("axis")
+    axis = np.array(
+        _floats(element, "xyz", 3, "1 0 0", source) if element is not None else [1.0, 0, 0]
+    )
+    if kind not in ("revolute", "continuous", "prismatic"):
+        return axis
+    norm = np.linalg.norm(axis)
+    if norm < 1e-12:
+        raise InvalidValueError(
+            source,
+            axis.tolist(),
+            "a nonzero axis",
+            f"{where} has the zero axis {axis.tolist()}; expected a nonzero direction",
+        )
+    return axis / norm
+
+
+def _position_limits(limit, kind: str, name: str, where: str, source: str) -> tuple[float, float]:
+    """``(lower, upper)`` of a revolute or prismatic joint, infinite for the other types."""
+    if kind not in ("revolute", "prismatic"):
+        return -math.inf, math.inf
+    if limit is None:
+        raise InvalidValueError(
+            source,
+            name,
+            "a <limit> element",
+            f"{where} is {kind} but has no <limit lower=... upper=...>; URDF requires one",
+        )
+    lower, upper = (float(_floats(limit, key, 1, "0", source)[0]) for key in ("lower", "upper"))
+    if lower > upper:
+        raise InvalidValueError(
+            source,
+            (lower, upper),
+            "lower <= upper",
+            f"{where} has the limits lower={lower} > upper={upper}; expected lower <= upper",
+        )
+    return lower, upper
 
 
 def _joint(element, source: str) -> UrdfJoint:
@@ -376,49 +434,43 @@ def _joint(element, source: str) -> UrdfJoint:
             f"{where} has the type {kind!r}; expected one of {', '.join(JOINT_TYPES)}",
         )
     children = _children(element)
-    axis_element = children.get("axis")
-    axis = np.array(
-        _floats(axis_element, "xyz", 3, "1 0 0", source)
-        if axis_element is not None
-        else [1.0, 0, 0]
-    )
-    if kind in ("revolute", "continuous", "prismatic"):
-        norm = np.linalg.norm(axis)
-        if norm < 1e-12:
-            raise InvalidValueError(
-                source,
-                axis.tolist(),
-                "a nonzero axis",
-                f"{where} has the zero axis {axis.tolist()}; expected a nonzero direction",
-            )
-        axis = axis / norm
-    limit = children.get("limit")
-    lower, upper = -math.inf, math.inf
-    velocity, effort = (_rate_limit(limit, key, where, source) for key in ("velocity", "effort"))
-    if kind in ("revolute", "prismatic"):
-        if limit is None:
-            raise InvalidValueError(
-                source,
-                name,
-                "a <limit> element",
-                f"{where} is {kind} but has no <limit lower=... upper=...>; URDF requires one",
-            )
-        lower, upper = (float(_floats(limit, key, 1, "0", source)[0]) for key in ("lower", "upper"))
-        if lower > upper:
-            raise InvalidValueError(
-                source,
-                (lower, upper),
-                "lower <= upper",
-                f"{where} has the limits lower={lower} > upper={upper}; expected lower <= upper",
-            )
-    mimic = children.get("mimic")
+    limit, dynamics, mimic = (children.get(tag) for tag in ("limit", "dynamics", "mimic"))
+    velocity, effort = (
+        _non_negative(limit, key, where, source) or math.inf for key in ("velocity", "effort")
+    )  # 0 or absent: no limit
     return UrdfJoint(
         name, kind,
         _joint_link(element, children, "parent", name, source),
         _joint_link(element, children, "child", name, source),
-        _origin(element, source, children.get("origin")), axis, lower, upper, velocity, effort,
+        _origin(element, source, children.get("origin")), _axis(children, kind, where, source),
+        *_position_limits(limit, kind, name, where, source), velocity, effort,
         mimic.get("joint") if mimic is not None else None, element.sourceline,
+        *(_non_negative(dynamics, key, where, source) for key in ("damping", "friction")),
     )  # fmt: skip
+
+
+def _meshes(link, source: str) -> tuple[UrdfMesh, ...]:
+    """The ``<mesh>`` geometries of ``link``'s ``<visual>`` and ``<collision>`` elements."""
+    meshes = []
+    for kind in ("visual", "collision"):
+        for element in link.iterchildren(kind):
+            mesh = element.find("geometry/mesh")
+            if mesh is None:
+                continue
+            filename = mesh.get("filename")
+            if not filename:
+                raise InvalidValueError(
+                    source,
+                    link.get("name"),
+                    "a <mesh filename=...>",
+                    f"{source} line {mesh.sourceline}: a <mesh> of link {link.get('name')!r} "
+                    "has no filename",
+                )
+            scale = tuple(_floats(mesh, "scale", 3, "1 1 1", source))
+            meshes.append(
+                UrdfMesh(kind, filename, _origin(element, source), scale, mesh.sourceline)
+            )
+    return tuple(meshes)
 
 
 def _links_of(root, source: str) -> dict[str, UrdfLink]:
@@ -434,7 +486,9 @@ def _links_of(root, source: str) -> dict[str, UrdfLink]:
                 f"{source} line {element.sourceline}: link {name!r} is defined twice (first at "
                 f"line {links[name].line})",
             )
-        links[name] = UrdfLink(name, _inertial(element, source), element.sourceline)
+        links[name] = UrdfLink(
+            name, _inertial(element, source), element.sourceline, _meshes(element, source)
+        )
     return links
 
 
@@ -561,7 +615,9 @@ def _segment_shapes(end: np.ndarray, radius: float, is_joint_link: bool):
     return shapes
 
 
-def _link(name: str, inertial: Inertial | None, shapes, origins: list) -> object:
+def _link(name: str, inertial: Inertial | None, visual, collision, origins: list) -> object:
+    """A yourdfpy link; ``visual`` and ``collision`` are ``(origin, geometry, rgba)`` shapes
+    (``rgba`` ``None`` for a mesh, whose file has its own colours)."""
     import yourdfpy
 
     urdf_inertial = None
@@ -572,23 +628,50 @@ def _link(name: str, inertial: Inertial | None, shapes, origins: list) -> object
         H = np.eye(4)
         H[:3, 3] = inertial.com
         origins.append(H)
-    visuals, collisions = [], []
-    for k, (H, geometry, rgba) in enumerate(shapes):
-        material = yourdfpy.Material(
-            name=f"moro_{'orange' if rgba == ORANGE else 'grey'}",
-            color=yourdfpy.Color(rgba=np.array(rgba)),
-        )
+    visuals = []
+    for k, (H, geometry, rgba) in enumerate(visual):
+        material = None
+        if rgba is not None:
+            material = yourdfpy.Material(
+                name=f"moro_{'orange' if rgba == ORANGE else 'grey'}",
+                color=yourdfpy.Color(rgba=np.array(rgba)),
+            )
         visuals.append(
             yourdfpy.Visual(
                 name=f"{name}_visual{k}", origin=H, geometry=geometry, material=material
             )
         )
-    for k, (H, geometry, _) in enumerate(shapes):
-        collisions.append(
-            yourdfpy.Collision(name=f"{name}_collision{k}", origin=H, geometry=geometry)
-        )
-    origins.extend([H for H, _, _ in shapes] * 2)
+    collisions = [
+        yourdfpy.Collision(name=f"{name}_collision{k}", origin=H, geometry=geometry)
+        for k, (H, geometry, _) in enumerate(collision)
+    ]
+    origins.extend([H for H, _, _ in [*visual, *collision]])
     return yourdfpy.Link(name=name, inertial=urdf_inertial, visuals=visuals, collisions=collisions)
+
+
+def mesh_filename(mesh: Mesh, folder: str | os.PathLike | None) -> str:
+    """What ``<mesh filename>`` to write for ``mesh``: a ``package://`` name as it is; a found
+    file relative to ``folder`` (the output file's; its absolute path without one); else the
+    name as read."""
+    if mesh.filename.startswith("package://") or mesh.path is None:
+        return mesh.filename
+    if folder is None:
+        return os.path.abspath(mesh.path)
+    return Path(os.path.relpath(mesh.path, os.path.abspath(folder))).as_posix()
+
+
+def _mesh_shapes(chain: Chain, body: int, kind: str, folder) -> list:
+    """``(origin, geometry, None)`` of the chain's ``kind`` meshes on ``body`` (0: the world)."""
+    import yourdfpy
+
+    shapes = []
+    for mesh in chain.meshes:
+        if mesh.parent == body and mesh.kind == kind:
+            filename = check_xml_name(mesh_filename(mesh, folder), "meshes", "a mesh file")
+            scale = None if mesh.scale == (1.0, 1.0, 1.0) else np.array(mesh.scale, float)
+            geometry = yourdfpy.Geometry(mesh=yourdfpy.Mesh(filename=filename, scale=scale))
+            shapes.append((np.asarray(mesh.placement, float), geometry, None))
+    return shapes
 
 
 def _joint_type(joint) -> str:
@@ -630,6 +713,14 @@ def _rate(limit: float) -> float:
     return float(limit) if math.isfinite(limit) else 0.0
 
 
+def _dynamics(joint) -> object | None:
+    """``<dynamics damping friction>``: the joint's viscous and Coulomb friction, if any."""
+    import yourdfpy
+
+    damping, friction = float(joint.viscous_friction), float(joint.coulomb_friction)
+    return yourdfpy.Dynamics(damping=damping, friction=friction) if damping or friction else None
+
+
 def _joints(chain: Chain, link_names: list[str], tool: np.ndarray, tool_joint: str) -> list:
     """The yourdfpy joints of ``chain`` between ``link_names``, and the fixed joint to the tool."""
     import yourdfpy
@@ -649,6 +740,7 @@ def _joints(chain: Chain, link_names: list[str], tool: np.ndarray, tool_joint: s
                 origin=np.asarray(joint.placement, float),
                 axis=np.asarray(joint.axis, float),
                 limit=limit,
+                dynamics=_dynamics(joint),
             )
         )
     joints.append(
@@ -664,31 +756,44 @@ def _joints(chain: Chain, link_names: list[str], tool: np.ndarray, tool_joint: s
     return joints
 
 
-def _links(chain: Chain, link_names: list[str], first, frames, origins: list) -> list:
-    """The yourdfpy links: the base, one per joint (inertial and shapes), the tool."""
+def _links(chain: Chain, link_names: list[str], first, frames, origins: list, folder) -> list:
+    """The yourdfpy links: the base, one per joint (inertial and shapes), the tool. A chain with
+    meshes of a kind (visual, collision) has those in place of the primitive shapes of that kind.
+    """
     reach = math.hypot(*first[:3, 3]) + sum(math.hypot(*H[:3, 3]) for H in frames)
     radius = round(min(max(0.03 * reach, 0.005), 0.05), 4)
-    links = [_link(link_names[0], None, _segment_shapes(first[:3, 3], radius, False), origins)]
-    for k, joint in enumerate(chain.joints):
-        inertial = joint.inertial if chain.has_inertials else None
-        shapes = _segment_shapes(frames[k][:3, 3], radius, True)
-        links.append(_link(link_names[k + 1], inertial, shapes, origins))
-    links.append(_link(link_names[-1], None, [], origins))
+    has_meshes = {kind: any(m.kind == kind for m in chain.meshes) for kind in MESH_KINDS}
+    ends = [first[:3, 3], *(H[:3, 3] for H in frames)]
+    links = []
+    for k in range(chain.dof + 1):  # 0: the world's link, k: joint k's
+        joint = chain.joints[k - 1] if k else None
+        inertial = joint.inertial if joint is not None and chain.has_inertials else None
+        shapes = _segment_shapes(ends[k], radius, k > 0)
+        visual, collision = (
+            _mesh_shapes(chain, k, kind, folder) if has_meshes[kind] else shapes
+            for kind in MESH_KINDS
+        )
+        links.append(_link(link_names[k], inertial, visual, collision, origins))
+    links.append(_link(link_names[-1], None, [], [], origins))
     return links
 
 
-def chain_to_urdf(chain: Chain, name: str) -> bytes:
+def chain_to_urdf(chain: Chain, name: str, folder: str | os.PathLike | None = None) -> bytes:
     """URDF text (UTF-8, with XML declaration) of ``chain`` named ``name`` (module docstring).
 
     Link ``k`` (1-based) is the frame of joint ``k`` in the chain, so its inertial is the
-    chain's. Velocity and effort limits are the chain's; a revolute joint with infinite limits
-    becomes ``continuous``.
+    chain's. Velocity and effort limits are the chain's (``0`` for none), and so are the
+    ``<dynamics>`` damping (viscous friction) and friction (Coulomb friction) of a joint that
+    has any; a revolute joint with infinite limits becomes ``continuous``. The chain's meshes
+    are written as :func:`mesh_filename` says, with ``folder`` the output file's folder.
 
     Parameters
     ----------
     chain : Chain
     name : str
         The URDF robot name.
+    folder : str or os.PathLike, optional
+        The folder of the file written, to which mesh files are relative.
 
     Returns
     -------
@@ -718,11 +823,16 @@ def chain_to_urdf(chain: Chain, name: str) -> bytes:
         for n in ["base_link", *(f"link{k}" for k in range(1, chain.dof + 1)), "tool0"]
     ]
     origins: list[np.ndarray] = []  # every <origin> in document order, written after yourdfpy
-    links = _links(chain, link_names, first, frames, origins)
+    links = _links(chain, link_names, first, frames, origins, folder)
     joints = _joints(chain, link_names, frames[-1], tool_joint)
     robot = yourdfpy.Robot(name=name, links=links, joints=joints)
     try:
-        tree = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False).write_xml()
+        tree = yourdfpy.URDF(
+            robot=robot,
+            build_scene_graph=False,
+            load_meshes=False,
+            filename_handler=yourdfpy.filename_handler_null,  # names written as given
+        ).write_xml()
     except Exception as error:  # yourdfpy raises assorted types for a document it cannot write
         raise EngineError(
             "chain",
@@ -805,18 +915,20 @@ def check_mesh_path(
     return resolved
 
 
-def mesh_files(
-    urdf: str | os.PathLike,
+def resolve_mesh(
+    written: str,
+    urdf: str | os.PathLike | None,
     package_dirs: Sequence[str | os.PathLike] = (),
     allow_any: bool = False,
     *,
     trusted_dirs: bool = True,
-) -> list[Path]:
-    """The mesh files of the URDF file ``urdf``, each checked by :func:`check_mesh_path`.
+) -> Path:
+    """The file of the mesh ``written`` (a ``<mesh filename>``) of the URDF file ``urdf``.
 
     ``package://NAME/REST`` is ``DIR/NAME/REST`` for the first of ``package_dirs`` where it
     exists (allowed under ``DIR/NAME`` only); other paths are relative to the URDF's folder
-    (allowed under it or a package directory). With ``trusted_dirs=False`` (folders guessed,
+    (allowed under it or a package directory; ``urdf=None``, URDF text, has no folder: only
+    absolute paths under a package directory). With ``trusted_dirs=False`` (folders guessed,
     not given by the caller, such as every folder above the URDF) a package must hold the URDF
     file itself, and other paths must stay under the URDF's folder.
 
@@ -825,33 +937,61 @@ def mesh_files(
     InvalidFileError
         Naming the mesh, for one outside the allowed folders or a package mesh found nowhere.
     """
-    urdf_file = Path(os.fspath(urdf)).resolve()
-    folder = urdf_file.parent
+    urdf_file = Path(os.fspath(urdf)).resolve() if urdf is not None else None
     dirs = [Path(os.fspath(d)) for d in package_dirs]
-    roots = [folder, *dirs] if trusted_dirs else [folder]
-    root = _safe_root(read_document(urdf), os.fspath(urdf))
-    files = []
-    for element in root.iter("mesh"):
-        written = element.get("filename", "")
-        if not written.startswith("package://"):
-            local = written[len("file://") :] if written.startswith("file://") else written
-            files.append(check_mesh_path(folder / local, roots, allow_any, name=written))
-            continue
-        package, _, rest = written[len("package://") :].partition("/")
-        found = [
-            (d / package, d / package / rest)
-            for d in dirs
-            if (d / package / rest).exists()
-            and (trusted_dirs or urdf_file.is_relative_to((d / package).resolve()))
-        ]
-        if not found:
+    if not written.startswith("package://"):
+        local = written[len("file://") :] if written.startswith("file://") else written
+        folders = [urdf_file.parent] if urdf_file is not None else []
+        if urdf_file is None and not Path(local).is_absolute():
             raise InvalidFileError(
                 "mesh",
                 written,
-                "a mesh in a package directory",
-                f"the mesh {written!r} is in none of the package directories "
-                f"({', '.join(str(d) for d in dirs) or 'none given'})",
+                "a mesh path relative to a URDF file",
+                f"the mesh {written!r} is relative to the URDF's folder, and URDF text has none",
             )
-        package_folder, file = found[0]
-        files.append(check_mesh_path(file, [package_folder], allow_any, name=written))
-    return files
+        base = urdf_file.parent if urdf_file is not None else Path("/")
+        roots = [*folders, *dirs] if trusted_dirs else folders
+        return check_mesh_path(base / local, roots, allow_any, name=written)
+    package, _, rest = written[len("package://") :].partition("/")
+    found = [
+        (d / package, d / package / rest)
+        for d in dirs
+        if (d / package / rest).exists()
+        and (
+            trusted_dirs
+            or (urdf_file is not None and urdf_file.is_relative_to((d / package).resolve()))
+        )
+    ]
+    if not found:
+        raise InvalidFileError(
+            "mesh",
+            written,
+            "a mesh in a package directory",
+            f"the mesh {written!r} is in none of the package directories "
+            f"({', '.join(str(d) for d in dirs) or 'none given'})",
+        )
+    package_folder, file = found[0]
+    return check_mesh_path(file, [package_folder], allow_any, name=written)
+
+
+def mesh_files(
+    urdf: str | os.PathLike,
+    package_dirs: Sequence[str | os.PathLike] = (),
+    allow_any: bool = False,
+    *,
+    trusted_dirs: bool = True,
+) -> list[Path]:
+    """The mesh files of the URDF file ``urdf``, each found and checked by :func:`resolve_mesh`.
+
+    Raises
+    ------
+    InvalidFileError
+        Naming the mesh, for one outside the allowed folders or a package mesh found nowhere.
+    """
+    root = _safe_root(read_document(urdf), os.fspath(urdf))
+    return [
+        resolve_mesh(
+            element.get("filename", ""), urdf, package_dirs, allow_any, trusted_dirs=trusted_dirs
+        )
+        for element in root.iter("mesh")
+    ]

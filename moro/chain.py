@@ -17,7 +17,7 @@ joint i; the tool is ``post_n tool`` on joint n.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -34,6 +34,7 @@ from moro.errors import InvalidValueError
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
+MESH_KINDS = ("visual", "collision")  # what a mesh file on a link is for
 
 
 @dataclass(frozen=True)
@@ -89,14 +90,33 @@ class Frame:
 
 
 @dataclass(frozen=True)
+class Mesh:
+    """A mesh file fixed to joint ``parent`` (1-based; 0 is the world) at ``placement``.
+
+    ``kind`` is ``"visual"`` or ``"collision"``; ``filename`` the mesh as a URDF writes it,
+    ``path`` the file found for it (``None``: not found or not trusted, never read); ``scale``
+    the factors along the mesh's axes.
+    """
+
+    kind: str
+    filename: str
+    path: str | None
+    parent: int
+    placement: np.ndarray
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True)
 class Chain:
-    """A serial robot in numbers: joints base-to-tip, named frames, gravity (m/s^2, world)."""
+    """A serial robot in numbers: joints base-to-tip, named frames, gravity (m/s^2, world),
+    mesh files on the links."""
 
     joints: tuple[Joint, ...]
     frames: tuple[Frame, ...]
     tool_frame: str
     gravity: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
     has_inertials: bool = False
+    meshes: tuple[Mesh, ...] = ()
 
     @property
     def dof(self) -> int:
@@ -255,6 +275,7 @@ def dh_chain(
     joint_coefficients: list[tuple[float, float, float]] | None = None,
     velocity_limits: list[float] | None = None,
     effort_limits: list[float] | None = None,
+    meshes: list[Mesh] | None = None,
 ) -> Chain:
     """The chain of numeric DH rows, base to tip; inertials are given in the DH link frames {i}.
 
@@ -279,6 +300,9 @@ def dh_chain(
         fields); zeros by default.
     velocity_limits, effort_limits : list of float, optional
         Per joint, rad/s or m/s and N m or N; ``inf`` (the default) for none.
+    meshes : list of Mesh, optional
+        Given in the DH frames: ``parent`` 0 with its ``placement`` in frame {0} (the base),
+        ``parent`` k in frame {k}; the chain holds them on the world and the joints.
 
     Returns
     -------
@@ -313,10 +337,15 @@ def dh_chain(
         frames.append(Frame(f"frame{i + 1}", i + 1, post))
         previous_post = post
     frames.append(Frame("tool", len(rows), previous_post @ tool))
+    dh_frames = [frame.placement for frame in frames[:-1]]  # {k} on its joint (or the world)
     return Chain(
         tuple(joints),
         tuple(frames),
         "tool",
         np.asarray(gravity, dtype=float),
         inertials is not None,
+        tuple(
+            replace(mesh, placement=dh_frames[mesh.parent] @ mesh.placement)
+            for mesh in meshes or ()
+        ),
     )

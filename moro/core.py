@@ -94,6 +94,7 @@ class Robot:
         self._joint_limits: tuple | None = None
         self._continuous_joints: tuple[int, ...] = ()
         self._velocity_limits = self._effort_limits = (math.inf,) * self.dof
+        self._meshes: tuple = ()
         self._qis_range = None
         self._parameters = DynamicParameters(self.dof)
         self._derived: dict = {}  # the dynamics and the numeric models; see _invalidate
@@ -570,6 +571,7 @@ class Robot:
         convention: str = "standard",
         max_bytes: int | None = None,
         max_elements: int | None = None,
+        package_dirs: Any = None,
     ) -> Robot:
         """The DH robot of a URDF serial chain: path, URDF text or arm name (see :mod:`moro.urdf`).
 
@@ -584,6 +586,8 @@ class Robot:
         max_bytes, max_elements : int, optional
             Limits on the document (defaults in :func:`moro.urdf.robot_from_urdf`: 50 MB and
             100,000 links and joints); a larger one is refused before it is parsed.
+        package_dirs : sequence of path, optional
+            Folders where ``package://`` meshes are found (see :func:`moro.urdf.robot_from_urdf`).
 
         Returns
         -------
@@ -605,6 +609,7 @@ class Robot:
             robot_class=cls,
             max_bytes=max_bytes,
             max_elements=max_elements,
+            package_dirs=package_dirs,
         )
 
     @classmethod
@@ -791,6 +796,23 @@ class Robot:
         self._effort_limits = checks.joint_rate_limits(
             limits, self.dof, "effort_limits", "N m or N"
         )
+        self._invalidate()
+
+    @property
+    def meshes(self) -> list:
+        """Mesh files on the links (:class:`moro.urdf.LinkMesh`, origins in the DH frames).
+
+        Empty by default; ``from_urdf`` fills it with the file's ``<visual>`` and
+        ``<collision>`` meshes, the meshcat viewer draws the visual ones and ``to_urdf`` writes
+        them back. Setting takes a sequence of ``LinkMesh`` on links ``0..dof`` (or ``None``).
+        """
+        return list(self._meshes)
+
+    @meshes.setter
+    def meshes(self, meshes: Any) -> None:
+        from moro._model.link_meshes import checked_meshes
+
+        self._meshes = checked_meshes(meshes, self.dof)
         self._invalidate()
 
     @property

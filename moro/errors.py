@@ -21,6 +21,7 @@ from __future__ import annotations
 from typing import Any
 
 __all__ = [
+    "DroppedMassWarning",
     "EngineError",
     "InvalidFileError",
     "InvalidIndexError",
@@ -132,3 +133,9 @@ class EngineError(MoroError, RuntimeError):
 class UnphysicalInertiaWarning(UserWarning):
     """Inertia data no rigid body can have (principal moments violating ``I1 + I2 >= I3``),
     kept as given: published tables (the Puma 560's, Armstrong et al. 1986) contain such values."""
+
+
+class DroppedMassWarning(UserWarning):
+    """Links with mass that a URDF import leaves out: they hang on a moving link of the chain
+    behind a movable joint that is not on it (the Panda's fingers when the tip is ``panda_link8``,
+    links beyond the tip). The message names them; the DH robot's dynamics lack their mass."""

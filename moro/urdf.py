@@ -31,13 +31,15 @@ are errors only on the chain itself.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 
 from moro._io import urdf_conversion
 from moro._io.dh_from_axes import DEFAULT_TOLERANCE
 from moro._model import checks
+from moro._model.link_meshes import LinkMesh
 from moro.core import Robot
 
-__all__ = ["robot_from_urdf", "robot_to_urdf"]
+__all__ = ["LinkMesh", "robot_from_urdf", "robot_to_urdf"]
 
 
 def robot_to_urdf(
@@ -86,6 +88,7 @@ def robot_from_urdf(
     tolerance: float = DEFAULT_TOLERANCE,
     max_bytes: int | None = None,
     max_elements: int | None = None,
+    package_dirs: Sequence[str | os.PathLike] | None = None,
 ) -> Robot:
     """The DH robot of the serial chain from ``base_link`` to ``tip_link`` of a URDF.
 
@@ -111,6 +114,10 @@ def robot_from_urdf(
     max_elements : int, optional
         The most ``<link>`` and ``<joint>`` elements (default 100,000; the document may hold 20
         times as many XML elements in all), counted before it is parsed.
+    package_dirs : sequence of str or os.PathLike, optional
+        Folders in which ``package://NAME/...`` meshes are found (as ``DIR/NAME/...``) and
+        trusted. By default: an example-robot-data arm's ``share`` folder; for a file, the
+        folders above it whose package holds the file; none for text.
 
     Returns
     -------
@@ -134,4 +141,5 @@ def robot_from_urdf(
         robot_class=Robot,
         max_bytes=max_bytes,
         max_elements=max_elements,
+        package_dirs=package_dirs,
     )

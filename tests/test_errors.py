@@ -37,8 +37,10 @@ def test_every_error_is_a_moro_error_and_its_built_in(cls, built_in):
 
 
 def test_public_names():
-    names = ["MoroError", "UnphysicalInertiaWarning", *(cls.__name__ for cls, _ in BUILT_INS)]
+    warnings = ["UnphysicalInertiaWarning", "DroppedMassWarning"]
+    names = ["MoroError", *warnings, *(cls.__name__ for cls, _ in BUILT_INS)]
     assert sorted(errors.__all__) == sorted(names)
+    assert all(issubclass(getattr(errors, name), UserWarning) for name in warnings)
 
 
 def test_default_message_names_argument_value_and_expected():

@@ -100,6 +100,8 @@ def test_rnea_equals_pinocchio_where_the_whole_tree_is_the_chain(name):
         velocity, acceleration = np.zeros(model.nv), np.zeros(model.nv)
         velocity[columns], acceleration[columns] = qd, qdd
         expected = pin.rnea(model, data, configuration, velocity, acceleration)[columns]
+        # the file's <dynamics damping friction>, as Pinocchio reads them (its RNEA omits them)
+        expected += model.damping[columns] * qd + model.friction[columns] * np.sign(qd)
         assert np.abs(robot.numeric().rnea(q, qd, qdd) - expected).max() < 1e-6 * max(
             1, np.abs(expected).max()
         )

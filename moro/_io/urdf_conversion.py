@@ -10,15 +10,16 @@ round), so there is no import cycle. The conventions are stated in :mod:`moro.ur
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 from sympy import Float, Integer, Matrix, pi
 from sympy.physics.vector import dynamicsymbols
 
 from moro._io.dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
+from moro._io.urdf_bodies import link_meshes, rigid_bodies, warn_dropped_masses
 from moro._model import checks
 from moro._model.checks import choice, positive_number
 from moro.chain import Inertial
@@ -57,7 +58,7 @@ def robot_to_urdf(
     )
     target = checks.output_path(path) if path is not None else None
     chain, _ = robot_chain(robot, parameters)
-    document = chain_to_urdf(chain, name)
+    document = chain_to_urdf(chain, name, target.parent if target is not None else None)
     if target is not None:  # a temporary file renamed over the target: all or nothing
         write_atomically(target, document)
     return document.decode("utf-8")
@@ -74,21 +75,36 @@ def _names_a_path(source: str) -> bool:
     )
 
 
-def _read_source(source, max_bytes: int) -> tuple[bytes, str, str | None, str | None]:
-    """``(document, label, default base_link, default tip_link)`` of a path, text or arm name.
+class _Source(NamedTuple):
+    """A URDF read: its bytes, its name in messages, the default ends of the chain, the file
+    (``None`` for text) and the default folders of its meshes (``trusted``: given, not guessed).
+    """
+
+    document: bytes | str
+    label: str
+    base_link: str | None
+    tip_link: str | None
+    file: Path | None
+    mesh_dirs: tuple[Path, ...]
+    trusted: bool
+
+
+def _read_source(source, max_bytes: int) -> _Source:
+    """The :class:`_Source` of a path, text or arm name.
 
     Text is bytes, or a string starting with ``<`` (after white space). A string without a
     separator or a URDF suffix that names an example-robot-data arm is that arm, even when a
     file of that name exists in the working directory (write ``./ur5`` for the file); any other
-    string, and any ``os.PathLike``, is a file path.
+    string, and any ``os.PathLike``, is a file path. The meshes of an arm are in the package's
+    ``share`` folder; those of a file in a package above it that holds it (guessed folders).
     """
     from moro._io import example_robot_data as erd
     from moro.adapters.urdf import read_document
 
     if isinstance(source, (bytes, bytearray)):
-        return bytes(source), "URDF text", None, None
+        return _Source(bytes(source), "URDF text", None, None, None, (), True)
     if isinstance(source, str) and source.lstrip().startswith("<"):
-        return source, "URDF text", None, None
+        return _Source(source, "URDF text", None, None, None, (), True)
     if not isinstance(source, (str, os.PathLike)):
         raise InvalidTypeError(
             "source",
@@ -97,9 +113,11 @@ def _read_source(source, max_bytes: int) -> tuple[bytes, str, str | None, str | 
             f"source must be a path, URDF text or a robot name, got {type(source).__name__}",
         )
     if isinstance(source, str) and source in erd.ROBOTS:
-        entry = erd.example_robot(source)
-        document = read_document(erd.urdf_path(source), max_bytes)
-        return document, f"{source} ({entry.file})", entry.base_link, entry.tip_link
+        entry, file = erd.example_robot(source), erd.urdf_path(source)
+        label = f"{source} ({entry.file})"
+        folders = (erd.package_directory(),)
+        document = read_document(file, max_bytes)
+        return _Source(document, label, entry.base_link, entry.tip_link, file, folders, True)
     if isinstance(source, str) and not _names_a_path(source) and not Path(source).is_file():
         raise InvalidFileError(
             "source",
@@ -108,7 +126,9 @@ def _read_source(source, max_bytes: int) -> tuple[bytes, str, str | None, str | 
             f"source {source!r}: no such file, and not URDF text (starting with '<') or the "
             f"name of an example-robot-data arm ({', '.join(erd.ROBOTS)})",
         )
-    return read_document(source, max_bytes), os.fspath(source), None, None
+    document, file = read_document(source, max_bytes), Path(os.fspath(source))
+    folders = tuple(file.resolve().parents)
+    return _Source(document, os.fspath(source), None, None, file, folders, False)
 
 
 # ---------------------------------------------------------------------- the serial chain
@@ -271,17 +291,17 @@ def _physical(inertial: Inertial, link: str, tree: _Tree) -> Inertial:
     return inertial
 
 
-def _rigid_body(tree: _Tree, link: str, pose: np.ndarray) -> tuple[Inertial | None, bool]:
-    """Inertial (world frame at q = 0) of ``link`` and all links fixed to it below; any declared?"""
-    bodies, declared, stack = [], False, [(link, pose)]
-    while stack:
-        current, H = stack.pop()
-        inertial = tree.links[current].inertial
-        if inertial is not None:
-            declared = True
-            bodies.append(_physical(inertial, current, tree).transformed(H))
-        stack += [(j.child, H @ j.origin) for j in tree.child_joints[current] if j.type == "fixed"]
-    return (_combined(bodies) if bodies else Inertial(0.0, np.zeros(3), np.zeros((3, 3)))), declared
+def _rigid_body(tree: _Tree, group) -> tuple[Inertial | None, bool]:
+    """Inertial (base_link frame at q = 0) of a body's links ``group`` (``(link, pose)``
+    pairs); any declared?"""
+    bodies = [
+        _physical(tree.links[link].inertial, link, tree).transformed(H)
+        for link, H in group
+        if tree.links[link].inertial is not None
+    ]
+    return (_combined(bodies) if bodies else Inertial(0.0, np.zeros(3), np.zeros((3, 3)))), bool(
+        bodies
+    )
 
 
 def _walk(tree: _Tree, base: str, tip: str):
@@ -382,9 +402,10 @@ def _chain_ends(tree: _Tree, base_link, tip_link, defaults: tuple) -> tuple[str,
     return base, tree.check_link(tip_link if tip_link is not None else default_tip, "tip_link")
 
 
-def _set_inertials(robot, tree: _Tree, joints, poses, frames) -> None:
-    """Masses, centres of mass and inertias in the DH frames, when the URDF declares any."""
-    bodies = [_rigid_body(tree, joint.child, pose) for joint, pose in zip(joints, poses)]
+def _set_inertials(robot, tree: _Tree, groups, frames) -> None:
+    """Masses, centres of mass and inertias of the moving bodies ``groups`` in the DH frames
+    ``frames`` (q = 0, base_link frame), when the URDF declares any."""
+    bodies = [_rigid_body(tree, group) for group in groups]
     if not any(declared for _, declared in bodies):
         return
     in_dh_frames = [body.transformed(np.linalg.inv(F)) for (body, _), F in zip(bodies, frames)]
@@ -436,19 +457,22 @@ def robot_from_urdf(
     robot_class: type[RobotT],
     max_bytes: int | None = None,
     max_elements: int | None = None,
+    package_dirs: Sequence | None = None,
 ) -> RobotT:
     """The DH robot (a ``robot_class``) of the serial chain from ``base_link`` to ``tip_link``.
 
     ``source`` is a URDF file path, URDF text or the name of an example-robot-data arm (its own
     base and tip are the defaults); ``max_bytes`` and ``max_elements`` (``None``: the defaults
-    of :mod:`moro.adapters.urdf`) limit the document; see :func:`moro.urdf.robot_from_urdf`.
+    of :mod:`moro.adapters.urdf`) limit the document; ``package_dirs`` (``None``: the arm's
+    package, or guessed folders above a file) are where ``package://`` meshes are found; see
+    :func:`moro.urdf.robot_from_urdf`.
     """
     from moro.adapters.urdf import parse_urdf
 
     convention, limits = _options(convention, tolerance, max_bytes, max_elements)
-    document, label, *defaults = _read_source(source, limits["max_bytes"])
-    tree = _Tree(parse_urdf(document, label, **limits), label)
-    base, tip = _chain_ends(tree, base_link, tip_link, defaults)
+    read = _read_source(source, limits["max_bytes"])
+    tree = _Tree(parse_urdf(read.document, read.label, **limits), read.label)
+    base, tip = _chain_ends(tree, base_link, tip_link, (read.base_link, read.tip_link))
     joints, axes, poses, tip_pose = _walk(tree, base, tip)
     fit = fit_dh(axes, tip_pose, convention, tolerance)
     qs = [dynamicsymbols(f"q_{k}") for k in range(1, len(joints) + 1)]
@@ -459,6 +483,28 @@ def robot_from_urdf(
         tool=_transform(fit.tool),
         joint_names=[joint.name for joint in joints],
     )
+    _set_joint_data(robot, joints)
+    bodies = rigid_bodies(tree, base, joints, poses)
+    _set_inertials(robot, tree, bodies[1:], fit.frames[1:])
+    warn_dropped_masses(tree, bodies, joints)
+    given = _package_dirs(package_dirs)
+    dirs, trusted = (read.mesh_dirs, read.trusted) if given is None else (given, True)
+    robot.meshes = link_meshes(tree, bodies, fit.frames, read.file, dirs, trusted)
+    return robot
+
+
+def _package_dirs(value: Any) -> tuple[Path, ...] | None:
+    """``package_dirs`` as paths (``None`` kept): a sequence of ``str`` or path-like folders."""
+    if value is None:
+        return None
+    checks.collection(value, "package_dirs")
+    for k, folder in enumerate(value):
+        checks.instance(folder, f"package_dirs[{k}]", (str, os.PathLike))
+    return tuple(Path(os.fspath(folder)) for folder in value)
+
+
+def _set_joint_data(robot, joints) -> None:
+    """Position, velocity and effort limits, continuous joints, ``<dynamics>`` friction."""
     robot.joint_limits = [
         (-pi, pi) if j.type == "continuous" else (j.lower, j.upper) for j in joints
     ]
@@ -467,5 +513,6 @@ def robot_from_urdf(
     )
     robot.velocity_limits = [joint.velocity for joint in joints]
     robot.effort_limits = [joint.effort for joint in joints]
-    _set_inertials(robot, tree, joints, poses, fit.frames[1:])
-    return robot
+    if any(joint.damping or joint.friction for joint in joints):
+        robot.viscous_friction = [Float(joint.damping) for joint in joints]
+        robot.coulomb_friction = [Float(joint.friction) for joint in joints]

@@ -16,7 +16,7 @@ import numpy as np
 from moro._model import checks
 from moro._model.dynamic_parameters import JOINT_COEFFICIENTS
 from moro._model.parameters import NumericSubstitution
-from moro.chain import Chain, Inertial, NumericDHRow, dh_chain
+from moro.chain import Chain, Inertial, Mesh, NumericDHRow, dh_chain
 
 
 def _numeric_rows(robot, substitution: NumericSubstitution) -> list[NumericDHRow]:
@@ -119,6 +119,9 @@ def robot_chain(
         joint_coefficients=coefficients,
         velocity_limits=robot.velocity_limits,
         effort_limits=robot.effort_limits,
+        meshes=[
+            Mesh(m.kind, m.filename, m.path, m.link, m.origin, m.scale) for m in robot.meshes
+        ],
     )
     errors = {"inertials": inertials_error, "gravity": gravity_error}
     return chain, {**errors, "friction": friction_error}
