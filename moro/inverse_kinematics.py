@@ -10,8 +10,9 @@ joint, infinite bounds allowed. A revolute value outside them is wrapped by a mu
 when that lands inside, and clipped otherwise; this applies to ``q0`` and to every trial point.
 
 Restarts (an extension of the contract): one *attempt* is one solve by the contract's rules
-(Newton, LM or CCD) from one initial guess. With ``restarts=0`` (the default) only the first
-attempt runs, from ``q0``. With ``restarts=k`` up to ``k`` more follow while none converged:
+(Newton, LM or CCD) from one initial guess. With ``restarts=0`` (the default of position IK)
+only the first attempt runs, from ``q0``. With ``restarts=k`` up to ``k`` more follow while none
+converged:
 
 - every attempt but the last gives up early, as stagnated, when its best error has not dropped
   by a factor 1.5 within 4 iterations, or after 40 iterations;
@@ -28,6 +29,13 @@ attempt runs, from ``q0``. With ``restarts=k`` up to ``k`` more follow while non
 converged attempt, else the one with the lowest error, with its message. Random guesses are
 uniform within the limits, drawn from ``numpy.random.default_rng(random_state)`` (a passed
 ``Generator`` is used directly); an unbounded revolute joint is drawn in [-pi, pi].
+
+The default of pose IK, ``restarts=None``, is automatic: on a robot with a closed form
+(:func:`ik_family`) the first attempt starts from the solution of :func:`analytic_pose_ik`
+within the limits nearest to ``q0`` (the first in branch order when ``q0`` is None) and only
+polishes it (it usually converges with 0 iterations); on another robot, or when the closed form
+has no solution within the limits, it starts from ``q0`` and up to 50 restarts follow
+(``restarts=50``), within ``max_time``.
 
 Budgets (an extension of the contract): a solve stops, not converged, with the best attempt so
 far and the message ``MSG_TIME_BUDGET`` once ``max_time`` seconds (default 30 s, ``None`` for no
@@ -303,7 +311,7 @@ def solve_pose_ik(
     step_tol: float = 1e-12,
     error_change_tol: float = 1e-12,
     stagnation_iterations: int = 5,
-    restarts: int = 0,
+    restarts: int | None = None,
     max_time: float | None = DEFAULT_MAX_TIME,
 ) -> PoseIKSolution:
     """Joint values placing the tool frame at the 4x4 pose ``target`` (world frame).
@@ -350,11 +358,40 @@ def _solve_pose(
     target = se3_array(target, "target")
     model = _model(robot, parameters)
     box = _joint_box(joint_limits, model)
-    q = _start(q0, box, guesses, model.dof)
+    q = None if settings.automatic else _start(q0, box, guesses, model.dof)
+    if settings.automatic:
+        seed = None if q0 is None else box.project(_initial_guess(q0, model.dof))
+        q = _closed_form_start(robot, parameters, model, target, box, seed)
+        if q is None:
+            q = _start(q0, box, guesses, model.dof) if seed is None else seed
     kernel = levenberg_marquardt if settings.method == "lm" else newton
     task = model.pose_task(target, settings.weights, settings.tolerances)
     attempt = solve_with_restarts(kernel, newton, task, q, box, settings, guesses)
     return _pose_solution(model, target, attempt, settings.method)
+
+
+def _closed_form_start(robot, parameters, model, target, box, seed) -> np.ndarray | None:
+    """The closed-form solution (within ``box``) nearest to ``seed``, or the first in branch
+    order when ``seed`` is None; None for a robot without closed form or without a solution.
+
+    The solver is kept on ``model`` (``False`` for a robot without closed form)."""
+    closed = getattr(model, "closed_form", None)
+    if closed is None:
+        from moro._ik.analytic import closed_form
+        from moro.core import Robot
+
+        numeric = robot.numeric(parameters) if isinstance(robot, Robot) else None
+        closed = False if numeric is None else closed_form(numeric)
+        model.closed_form = closed = closed if closed and closed.family.name else False
+    if closed is False:
+        return None
+    rows = closed.solve_one(target, (box.lower, box.upper), verify=False)  # the polish checks
+    if not len(rows):
+        return None
+    if seed is None:
+        return rows[0]
+    gaps = rows - seed
+    return rows[int(np.argmin((gaps * gaps).sum(axis=1)))]
 
 
 def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> PoseIKSolution:
@@ -447,13 +484,12 @@ def analytic_pose_ik(
     InvalidValueError
         For a target that is not a numeric pose (or stack of poses) in SE(3).
     """
-    from moro._ik.analytic import closed_form, distinct
+    from moro._ik.analytic import closed_form
 
     solver = closed_form(numeric_robot(robot, parameters))
     solver.check_supported()
     targets, single = checks.se3_stack(target, "target")
-    branches = solver.solve(targets)
-    return distinct(branches[0]) if single else branches
+    return solver.solve_one(targets[0]) if single else solver.solve(targets)
 
 
 # ---------------------------------------------------------------------- trajectories
@@ -500,12 +536,12 @@ def _pose_rows(target_poses: Any) -> list[np.ndarray]:
 _NOT_FORWARDED = ("robot", "target_positions", "target_poses", "q0", "progress")
 
 
-def _point_options(arguments: dict[str, Any]) -> dict[str, Any]:
+def _point_options(arguments: dict[str, Any], default_restarts: int | None = 0) -> dict[str, Any]:
     """The options of a trajectory call (its ``locals()`` on entry) passed on to each point's
-    solve: every option as given, by keyword, ``restarts`` only when non-zero and ``max_time``
-    only when not the default."""
+    solve: every option as given, by keyword, ``restarts`` only when not ``default_restarts``
+    (the point solver's default) and ``max_time`` only when not the default."""
     options = {name: value for name, value in arguments.items() if name not in _NOT_FORWARDED}
-    if options["restarts"] == 0:
+    if options["restarts"] == default_restarts:
         del options["restarts"]
     if options["max_time"] == DEFAULT_MAX_TIME:
         del options["max_time"]
@@ -610,7 +646,7 @@ def solve_pose_trajectory(
     step_tol: float = 1e-12,
     error_change_tol: float = 1e-12,
     stagnation_iterations: int = 5,
-    restarts: int = 0,
+    restarts: int | None = None,
     max_time: float | None = DEFAULT_MAX_TIME,
     progress: bool = False,
 ) -> PoseIKTrajectorySolution:
@@ -643,7 +679,7 @@ stagnation_iterations, restarts, max_time
     ValueError
         For invalid poses, a missing ``q0`` or an option :func:`solve_pose_ik` refuses.
     """
-    options = _point_options(locals())
+    options = _point_options(locals(), default_restarts=None)
     targets = _pose_rows(target_poses)
     return _solve_sequence(
         solve_pose_ik, robot, "target", targets, q0, PoseIKTrajectorySolution, options, progress

@@ -67,7 +67,12 @@ def test_catalogue_robots(name):
     rng = np.random.default_rng(7)
     lower, upper = robot.numeric().joint_limits.T
     q_true = rng.uniform(lower, upper, (40, 6))
-    _check_solutions(robot, q_true, robot.numeric().fk(q_true))
+    targets = robot.numeric().fk(q_true)
+    _check_solutions(robot, q_true, targets)
+    for target, rows in zip(targets, analytic_pose_ik(robot, targets)):  # the compiled path
+        single = analytic_pose_ik(robot, target)
+        np.testing.assert_allclose(single, rows[~np.isnan(rows).any(axis=1)], atol=1e-9)
+        assert np.abs(robot.numeric().fk(single) - target).max() <= 1e-9
 
 
 def _random_rows(rng, family: str, convention: str, prismatic_3: bool) -> list:
@@ -166,7 +171,7 @@ def test_single_target_gives_the_distinct_branches_in_order():
     single = analytic_pose_ik(robot, target)
     branches = analytic_pose_ik(robot, target[None])[0]
     kept = branches[~np.isnan(branches).any(axis=1)]
-    np.testing.assert_array_equal(single, kept)
+    np.testing.assert_allclose(single, kept, atol=1e-9)  # compiled floats against NumPy
     assert single.shape == (8, 6)
     np.testing.assert_allclose(single[0], [0.1, 0.2, 0.3, 0.4, 0.5, 0.6], atol=1e-9)
 

@@ -223,13 +223,26 @@ def test_signatures_defaults_and_keyword_only_markers():
         ("stagnation_iterations", 5, K), ("restarts", 0, K), ("max_time", 30.0, K),
     ]  # fmt: skip
     assert shape(solve_pose_ik) == [
-        ("robot", empty, P), ("target", empty, P), ("q0", None, P), ("method", "lm", K),
-        ("position_weight", 1.0, K), ("orientation_weight", 1.0, K), ("position_tol", 1e-6, K),
-        ("orientation_tol", 1e-6, K), ("joint_limits", None, K), ("parameters", None, K),
-        ("max_iter", None, K), ("damping", 1.0, K), ("damping_scale", 0.5, K),
-        ("random_state", None, K), ("step_tol", 1e-12, K), ("error_change_tol", 1e-12, K),
-        ("stagnation_iterations", 5, K), ("restarts", 0, K), ("max_time", 30.0, K),
-    ]  # fmt: skip
+        ("robot", empty, P),
+        ("target", empty, P),
+        ("q0", None, P),
+        ("method", "lm", K),
+        ("position_weight", 1.0, K),
+        ("orientation_weight", 1.0, K),
+        ("position_tol", 1e-6, K),
+        ("orientation_tol", 1e-6, K),
+        ("joint_limits", None, K),
+        ("parameters", None, K),
+        ("max_iter", None, K),
+        ("damping", 1.0, K),
+        ("damping_scale", 0.5, K),
+        ("random_state", None, K),
+        ("step_tol", 1e-12, K),
+        ("error_change_tol", 1e-12, K),
+        ("stagnation_iterations", 5, K),
+        ("restarts", None, K),
+        ("max_time", 30.0, K),
+    ]  # fmt: skip  (restarts=None: the automatic default of issue 13, was 0)
     assert shape(solve_position_trajectory) == [
         ("robot", empty, P), ("target_positions", empty, P), ("q0", empty, P),
         ("parameters", None, K), ("method", "lm", K), ("joint_limits", None, K), ("tol", 1e-6, K),
@@ -239,7 +252,7 @@ def test_signatures_defaults_and_keyword_only_markers():
         ("progress", False, K),
     ]  # fmt: skip
     assert shape(solve_pose_trajectory)[-3:] == [
-        ("restarts", 0, K), ("max_time", 30.0, K), ("progress", False, K),
+        ("restarts", None, K), ("max_time", 30.0, K), ("progress", False, K),
     ]  # fmt: skip
     assert [name for name, _, kind in shape(solve_pose_trajectory) if kind == P] == [
         "robot",
@@ -342,7 +355,9 @@ def test_options_reach_the_kernels_as_one_frozen_settings_object(arm, monkeypatc
         arm, [3.0, 0.5, 0.0], [0.1, 0.2], tol=1e-8, max_iter=7, damping=2, damping_scale=0.25,
         step_tol=0, stagnation_iterations=3,
     )  # fmt: skip
-    solve_pose_ik(arm, htmtra(x=1.5), [0.1, 0.2], method=" Newton", position_weight=2)
+    solve_pose_ik(
+        arm, htmtra(x=1.5), [0.1, 0.2], method=" Newton", position_weight=2, restarts=0
+    )  # one attempt (the automatic default would restart on this unreachable target)
     position, pose = seen
     assert isinstance(position, IKSettings) and isinstance(pose, IKSettings)
     assert (
@@ -593,8 +608,9 @@ def test_stagnation_counters(arm):
     )
     assert newton.message == ik.MSG_STAGNATED_STEP and newton.iterations == 2
     pose = solve_pose_ik(
-        arm, symbolic_pose(arm, [0.3, 0.4]), [1.0, -1.0], step_tol=0.0, error_change_tol=10.0
-    )
+        arm, symbolic_pose(arm, [0.3, 0.4]), [1.0, -1.0], step_tol=0.0, error_change_tol=10.0,
+        restarts=0,
+    )  # fmt: skip
     assert pose.message == ik.MSG_STAGNATED_POSE_ERROR and pose.iterations == 5
 
 
@@ -750,7 +766,8 @@ def test_pose_weights_change_steps_not_the_convergence_test():
     ur5 = robots.ur5()
     q_star = [0.2, -1.2, 1.4, -0.6, 1.1, 0.4]
     target = symbolic_pose(ur5, q_star)
-    plain = solve_pose_ik(ur5, target, np.add(q_star, 0.2), max_iter=3, **NO_STAGNATION)
+    # restarts=0: the plain iteration (the automatic default starts at the closed form)
+    plain = solve_pose_ik(ur5, target, np.add(q_star, 0.2), max_iter=3, restarts=0, **NO_STAGNATION)
     weighted = solve_pose_ik(
         ur5,
         target,
@@ -758,6 +775,7 @@ def test_pose_weights_change_steps_not_the_convergence_test():
         position_weight=5.0,
         orientation_weight=0.5,
         max_iter=3,
+        restarts=0,
         **NO_STAGNATION,
     )
     assert not np.allclose(plain.q, weighted.q)
@@ -794,6 +812,7 @@ def test_pose_lm_matches_a_world_frame_reference():
             ur5,
             target,
             q_star + 0.3,
+            restarts=0,
             position_weight=2.0,
             orientation_weight=0.5,
             max_iter=k,
@@ -882,7 +901,7 @@ def _failing_puma_case():
     target = symbolic_pose(puma, rng.uniform(lower, upper))
     for _ in range(20):
         q0 = rng.uniform(lower, upper)
-        if not solve_pose_ik(puma, target, q0).converged:
+        if not solve_pose_ik(puma, target, q0, restarts=0).converged:
             return puma, target, q0, lower, upper
     pytest.fail("no failing start found")
 
@@ -986,8 +1005,8 @@ def test_restarts_follow_the_documented_policy(monkeypatch):
 
 def test_restarts_help_and_zero_restarts_is_the_plain_solve(monkeypatch):
     puma, target, q0, _, _ = _failing_puma_case()
-    plain = solve_pose_ik(puma, target, q0)
-    assert not plain.converged and solve_pose_ik(puma, target, q0, restarts=0) == plain
+    plain = solve_pose_ik(puma, target, q0, restarts=0)
+    assert not plain.converged and solve_pose_ik(puma, target, q0).converged  # the closed form
     _, runs = _recorded_solve(monkeypatch, puma, target, q0, restarts=0)
     assert [(run[0], run[3]) for run in runs] == [("levenberg_marquardt", False)]
     for method in ("lm", "newton"):
@@ -1088,7 +1107,7 @@ def test_max_time_none_is_no_limit_and_the_default_is_in_the_settings(arm, monke
     assert DEFAULT_MAX_TIME == 30.0
     plain = solve_position_ik(arm, TARGET, [0.1, 0.1])
     assert solve_position_ik(arm, TARGET, [0.1, 0.1], max_time=None) == plain
-    solve_pose_ik(arm, htmtra(x=1.5), [0.1, 0.2], max_time=2)
+    solve_pose_ik(arm, htmtra(x=1.5), [0.1, 0.2], max_time=2, restarts=0)
     assert [s.max_time for s in seen] == [30.0, None, 2.0]
     assert seen[1].deadline is None and seen[0].deadline is not None
 

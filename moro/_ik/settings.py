@@ -22,6 +22,7 @@ from moro.errors import InvalidValueError
 
 DEFAULT_MAX_ITER = {"newton": 100, "lm": 100, "ccd": 500}  # max_iter=None
 DEFAULT_MAX_TIME = 30.0  # s, the time budget of one solve (restarts included)
+AUTO_RESTARTS = 50  # restarts=None on a robot without closed form: at most this many restarts
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,8 @@ class IKSettings:
     ``tolerances`` is ``(tol,)`` (m) for a position solve and ``(position_tol,
     orientation_tol)`` (m, rad) for a pose solve; ``weights`` is ``None`` or ``(position_weight,
     orientation_weight)``. ``stagnation_message`` is the message constant of a stalled error.
+    ``automatic`` is True for ``restarts=None`` (pose IK: start from the closed form when the
+    robot has one, else restart up to ``restarts`` = :data:`AUTO_RESTARTS` times).
     ``max_time`` is the time budget of one solve in s (``None``: no limit); ``deadline`` is the
     ``time.monotonic()`` at which the running solve stops (``None`` until a solve sets it).
     """
@@ -48,6 +51,7 @@ class IKSettings:
     restarts: int
     max_time: float | None = DEFAULT_MAX_TIME
     deadline: float | None = None
+    automatic: bool = False
 
     def adjusted(
         self,
@@ -72,6 +76,7 @@ class IKSettings:
             self.restarts,
             self.max_time,
             self.deadline if deadline is None else deadline,
+            self.automatic,
         )
 
 
@@ -113,7 +118,7 @@ def pose_settings(
 
     ``weights`` is ``(position_weight, orientation_weight)``, ``tolerances`` is
     ``(position_tol, orientation_tol)``, ``loop`` and ``max_time`` as for
-    :func:`position_settings`.
+    :func:`position_settings`; ``restarts`` is an int ``>= 0`` or ``None`` (automatic).
 
     Raises
     ------
@@ -134,8 +139,9 @@ def pose_settings(
             _positive(orientation_tol, "orientation_tol"),
         ),
         stagnation_message=MSG_STAGNATED_POSE_ERROR,
-        restarts=_count(restarts, "restarts", 0),
+        restarts=AUTO_RESTARTS if restarts is None else _count(restarts, "restarts", 0),
         max_time=_time_budget(max_time),
+        automatic=restarts is None,
     )
 
 
