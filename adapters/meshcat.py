@@ -41,6 +41,7 @@ from moro.errors import EngineError, InvalidValueError
 
 __all__ = [
     "LiveMeshcatViewer",
+    "MeshFile",
     "MeshcatScene",
     "Primitive",
     "RecordingWindow",
@@ -79,9 +80,23 @@ class Primitive:
     rgba: tuple[float, float, float, float]
 
 
+@dataclass(frozen=True)
+class MeshFile:
+    """A mesh file (``.dae``, ``.obj`` or ``.stl`` at ``path``) fixed to joint ``body`` of the
+    Pinocchio model (0: the world) at ``placement`` (4x4, body frame), its coordinates scaled by
+    ``scale``. The viewer reads the file as it is (never parsed here) and embeds it."""
+
+    name: str
+    body: int
+    path: str
+    scale: tuple[float, float, float]
+    placement: np.ndarray
+
+
 # ---------------------------------------------------------------------------- geometry
-def geometry_model(primitives: Iterable[Primitive]) -> Any:
-    """A Pinocchio ``GeometryModel`` of ``primitives`` (coal shapes), in their order."""
+def geometry_model(primitives: Iterable[Primitive], meshes: Iterable[MeshFile] = ()) -> Any:
+    """A Pinocchio ``GeometryModel`` of ``primitives`` (coal shapes), then ``meshes`` (by file
+    name only: no collision geometry is built), in their order."""
     import coal
     import pinocchio as pin
 
@@ -96,6 +111,12 @@ def geometry_model(primitives: Iterable[Primitive]) -> Any:
         )
         geometry.meshColor = np.array(primitive.rgba, dtype=float)
         model.addGeometryObject(geometry)
+    for mesh in meshes:
+        placement = pin.SE3(np.asarray(mesh.placement, dtype=float))
+        scale = np.array(mesh.scale, dtype=float)
+        model.addGeometryObject(
+            pin.GeometryObject(mesh.name, mesh.body, placement, None, mesh.path, scale)
+        )
     return model
 
 

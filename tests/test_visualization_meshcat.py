@@ -511,3 +511,46 @@ def test_a_urdf_limit_without_effort_is_drawn(tmp_path):
         if c["type"] == "set_object" and "geometries" in c["object"]
     ]
     assert boxes
+
+
+def _stl_meshes(commands: list[dict]) -> list[dict]:
+    return [
+        c
+        for c in commands
+        if c["type"] == "set_object"
+        and "geometries" in c["object"]
+        and c["object"]["geometries"][0].get("format") == "stl"
+    ]
+
+
+def test_a_robot_imported_with_meshes_is_drawn_with_them_without_the_urdf(two_link_urdf):
+    """robot.meshes (kept by from_urdf) on the numeric model's bodies: each mesh where
+    Pinocchio's model of the file puts its link, times the visual origin and scale."""
+    robot = Robot.from_urdf(two_link_urdf)
+    assert [m.path is not None for m in robot.meshes] == [True, True]
+    q = [0.7, -1.1]
+    commands = decoded_commands(RobotVisualizer(robot).plot(q, backend="meshcat").html)
+    assert len(_stl_meshes(commands)) == 2
+    assert not any(c["type"] == "set_object" and "cylinder" in str(c) for c in commands)
+    model = pin.buildModelFromUrdf(str(two_link_urdf))
+    data = model.createData()
+    pin.forwardKinematics(model, data, np.array([q[0], np.cos(q[1]), np.sin(q[1])]))
+    arm = data.oMi[model.getJointId("shoulder")].homogeneous
+    arm = arm @ np.array([[2.5, 0, 0, 0.25], [0, 0.5, 0, 0], [0, 0, 0.5, 0], [0, 0, 0, 1]])
+    expected = {"mesh0": arm, "mesh1": data.oMi[model.getJointId("elbow")].homogeneous}
+    transforms = {
+        c["path"].rsplit("/", 1)[-1]: np.array(c["matrix"]).reshape(4, 4).T
+        for c in commands
+        if c["type"] == "set_transform" and "/visuals/mesh" in c["path"]
+    }
+    assert sorted(transforms) == ["mesh0", "mesh1"]
+    for name, H in expected.items():
+        np.testing.assert_allclose(transforms[name], H, atol=1e-9)
+
+
+def test_meshes_without_a_trusted_file_are_named_and_not_drawn(two_link_urdf):
+    robot = Robot.from_urdf(two_link_urdf.read_text())  # text: package:// found nowhere
+    assert [m.path for m in robot.meshes] == [None, None]
+    with pytest.warns(UserWarning, match="meshcat draws no file for the meshes.*cube.stl"):
+        page = RobotVisualizer(robot).plot([0.0, 0.0], backend="meshcat")
+    assert _stl_meshes(decoded_commands(page.html)) == []  # the primitives instead

@@ -2,8 +2,9 @@
 
 A DH robot is drawn with primitives attached to the bodies of its numeric (Pinocchio) model:
 cylinders for the links between consecutive frame origins, spheres for the joints, a box for the
-base and thin red/green/blue cylinders for the frame axes (:func:`primitives`). A robot described
-by a URDF file is drawn with the file's visual meshes. The adapter makes the engine objects; two
+base and thin red/green/blue cylinders for the frame axes (:func:`primitives`). A robot with
+visual meshes (``robot.meshes``, kept by ``Robot.from_urdf``) is drawn with them on the same
+bodies, and its frame axes; a URDF file given as ``urdf=`` is drawn with the file's own meshes. The adapter makes the engine objects; two
 modes:
 
 - static (:func:`static_page`): the viewer commands are recorded, no server is started and no
@@ -19,8 +20,9 @@ from __future__ import annotations
 import html
 import itertools
 import os
+import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -31,6 +33,7 @@ from moro._numeric.resolver import numeric_robot
 from moro.adapters.meshcat import (
     LiveMeshcatViewer,
     MeshcatScene,
+    MeshFile,
     Primitive,
     geometry_model,
     recording_viewer,
@@ -156,18 +159,25 @@ def link_segments(
 
 
 def primitives(
-    chain: Chain, frame_names: Sequence[str], dimension: float, style: VisualizationStyle
+    chain: Chain,
+    frame_names: Sequence[str],
+    dimension: float,
+    style: VisualizationStyle,
+    meshes_drawn: bool = False,
 ) -> list[Primitive]:
     """The shapes drawing ``chain`` (a :class:`moro.chain.Chain`) through ``frame_names``.
 
     Links are cylinders of radius ``0.004 dimension link_linewidth`` (rails half as thick),
     joints spheres of diameter ``joint_size``, the base a cube of edge ``base_size`` at frame
     {0}, frame axes red/green/blue cylinders of length ``frame_scale`` (sizes from
-    :meth:`VisualizationStyle.resolved`, metres). Placements are in body coordinates.
+    :meth:`VisualizationStyle.resolved`, metres). Placements are in body coordinates. With
+    ``meshes_drawn`` (the robot's meshes show it) only the frame axes are drawn.
     """
     frame_scale, joint_size, base_size = style.resolved(dimension)
     link_radius = 0.004 * dimension * style.link_linewidth
     shapes: list[Primitive | None] = []
+    if meshes_drawn:
+        style = replace(style, show_links=False, show_joints=False, show_base=False)
     if style.show_links:
         link_rgba = _rgba(style.link_color)
         for k, (body, a, b, kind) in enumerate(link_segments(chain, frame_names, dimension)):
@@ -193,6 +203,29 @@ def primitives(
                 name = f"frame{k}_{'xyz'[axis]}"
                 shapes.append(_segment(name, frame.parent, origin, tip, 0.03 * frame_scale, rgba))
     return [shape for shape in shapes if shape is not None]
+
+
+MESH_SUFFIXES = (".dae", ".obj", ".stl")  # the mesh files meshcat's viewer reads
+
+
+def visual_meshes(chain: Chain) -> list[MeshFile]:
+    """The chain's visual meshes meshcat can draw: files found and trusted on import (``path``)
+    that exist and that meshcat reads (``MESH_SUFFIXES``); a ``UserWarning`` names the others."""
+    drawn, skipped = [], []
+    for k, mesh in enumerate(m for m in chain.meshes if m.kind == "visual"):
+        path = mesh.path
+        if path is not None and Path(path).suffix.lower() in MESH_SUFFIXES and Path(path).is_file():
+            drawn.append(MeshFile(f"mesh{k}", mesh.parent, path, mesh.scale, mesh.placement))
+        else:
+            skipped.append(mesh.filename)
+    if skipped:
+        warnings.warn(
+            f"meshcat draws no file for the meshes {skipped}: not found, not under the URDF's "
+            "folder or package_dirs, or not .dae, .obj or .stl",
+            UserWarning,
+            stacklevel=5,
+        )
+    return drawn
 
 
 def urdf_file(urdf: Any) -> str:
@@ -255,7 +288,8 @@ def build_scene(
     package_dirs: Sequence[Any] | None = None,
     allow_any_mesh_path: bool = False,
 ) -> MeshcatScene:
-    """The meshcat scene of a drawing: primitives on its numeric model, or ``urdf``'s meshes.
+    """The meshcat scene of a drawing: its robot's visual meshes (:func:`visual_meshes`) or
+    primitives on its numeric model, or ``urdf``'s meshes.
 
     ``package_dirs`` are the folders in which ``package://`` mesh paths of the URDF resolve (by
     default every folder above the URDF file, for packages that hold the URDF); meshes are read
@@ -266,8 +300,12 @@ def build_scene(
     camera = 0.85 * drawing.dimension * np.array([1.0, -1.0, 0.8])
     if urdf is None:
         numeric = drawing.numeric
-        shapes = primitives(numeric.chain, drawing.frame_names, drawing.dimension, drawing.style)
-        return MeshcatScene(viewer, numeric.model, geometry_model(shapes), None, camera)
+        meshes = visual_meshes(numeric.chain) if drawing.style.show_links else []
+        shapes = primitives(
+            numeric.chain, drawing.frame_names, drawing.dimension, drawing.style, bool(meshes)
+        )
+        model = geometry_model(shapes, meshes)
+        return MeshcatScene(viewer, numeric.model, model, None, camera)
     path = urdf_file(urdf)
     checks.flag(allow_any_mesh_path, "allow_any_mesh_path")
     given = package_dirs is not None
