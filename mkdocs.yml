@@ -90,6 +90,7 @@ nav:
       - Planar 2R Manipulator: examples/planar-2r.md
       - Anthropomorphic RRR Arm: examples/anthropomorphic-rrr.md
       - Puma 560 Dynamics: examples/puma560-dynamics.md
+      - Puma 560 Identification: examples/puma560-identification.md
       - UR5 Inverse Kinematics: examples/ur5-inverse-kinematics.md
       - URDF Round Trip: examples/urdf-round-trip.md
       - Panda in meshcat: examples/panda-meshcat.md
