@@ -1,8 +1,9 @@
 """Tests of moro.codegen (``robot.generate_code``): generated NumPy modules and C files.
 
 Independent answer: the Pinocchio-backed numeric model ``robot.numeric(parameters)`` (``fk``,
-``jacobian``, ``mass_matrix``, ``coriolis_matrix``, ``gravity``, ``rnea``), at seeded random
-states, to 1e-9. The generated NumPy module is imported from its file; the C file is compiled
+``jacobian``, ``mass_matrix``, ``coriolis_matrix``, ``gravity``, ``rnea``, ``regressor``), at
+seeded random states, to 1e-9; the regressor also through ``Y @ robot.dynamic_parameters_vector()
+== rnea``. The generated NumPy module is imported from its file; the C file is compiled
 with the machine's C compiler (``cc -shared -fPIC -O1 -std=c99 -Wall -Werror``) and called
 through ``ctypes``; without a compiler those tests skip.
 """
@@ -128,6 +129,7 @@ def references(numeric):
         "C": numeric.coriolis_matrix,
         "G": numeric.gravity,
         "rnea": numeric.rnea,
+        "regressor": numeric.regressor,
     }
 
 
@@ -188,7 +190,7 @@ def test_numpy_modules_of_other_robots_equal_the_numeric_model(build, values, tm
 
 
 def test_puma560_numpy_module_equals_the_numeric_model(puma, tmp_path):
-    functions = ("T", "J", "G", "rnea")
+    functions = ("T", "J", "G", "rnea", "regressor")
     (path,) = generate_code(puma, tmp_path / "puma.py", functions)
     check_module(load(path), puma, None, functions, seed=3)
 
@@ -279,6 +281,45 @@ def test_c_files_include_only_math_h_and_declare_every_function(tmp_path):
     )
     assert "row-major" in text
     assert "M_PI" not in source.read_text()  # pi/2, pi/6 are plain numbers: strict C99 builds
+
+
+def geared_arm() -> moro.Robot:
+    """The anthropomorphic arm with armature, viscous and Coulomb friction on every joint."""
+    robot = anthropomorphic()
+    robot.armature = [0.1, 0.2, 0.05]
+    robot.viscous_friction = [0.5, 0.3, 0.1]
+    robot.coulomb_friction = [0.2, 0.1, 0.05]
+    return robot
+
+
+def test_armature_friction_and_the_regressor_follow_the_robot_model(tmp_path):
+    robot, values = geared_arm(), ANTHROPOMORPHIC_VALUES
+    functions = ("M", "rnea", "regressor")
+    (path,) = robot.generate_code(tmp_path / "geared.py", functions, parameters=values)
+    module = load(path)
+    check_module(module, robot, values, functions, seed=5)
+    numeric = robot.numeric(values)
+    parameters = np.array(robot.dynamic_parameters_vector().xreplace(values), dtype=float)[:, 0]
+    q, qd, qdd = random_states(3, 4, seed=6)
+    qd[0] = 0  # sign(0) = 0 in both
+    Y = module.regressor(q, qd, qdd)
+    assert Y.shape == (4, 3, 39)
+    np.testing.assert_allclose(Y @ parameters, numeric.rnea(q, qd, qdd), atol=TOLERANCE)
+    np.testing.assert_allclose(module.regressor(q[1], qd[1], qdd[1]), Y[1], atol=TOLERANCE)
+    source, _ = robot.generate_code(tmp_path / "geared.c", functions[1:], "c", parameters=values)
+    library = compiled(source, tmp_path)
+    rnea = c_function(library, "geared", "rnea", (3,))
+    regressor = c_function(library, "geared", "regressor", (3, 39))
+    for state in zip(q, qd, qdd):
+        assert_matches(rnea, numeric.rnea, state)
+        np.testing.assert_allclose(regressor(*state) @ parameters, numeric.rnea(*state), atol=1e-9)
+
+
+def test_the_default_is_every_function_in_order(arm, tmp_path):
+    (path,) = arm.generate_code(tmp_path / "all.py", parameters=ANTHROPOMORPHIC_VALUES)
+    tree = ast.parse(path.read_text())
+    names = [node.name for node in tree.body if isinstance(node, ast.FunctionDef)]
+    assert names == ["_state", *FUNCTIONS]
 
 
 # --------------------------------------------------------------------------- parameters
