@@ -30,6 +30,8 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
+from moro._io.link_shapes import GREY, JOINT_SPHERE_SCALE, ORANGE, link_segments
+from moro._model import checks
 from moro._numeric.batch_kinematics import rotation_taking_z_to
 from moro.chain import MESH_KINDS, PRISMATIC, Chain, Inertial, Mesh
 from moro.errors import EngineError, InvalidFileError, InvalidValueError
@@ -549,33 +551,6 @@ def parse_urdf(
 
 
 # ---------------------------------------------------------------------- writing
-GREY = (0.6, 0.6, 0.62, 1.0)
-ORANGE = (0.95, 0.5, 0.1, 1.0)
-
-
-_NOT_XML = re.compile("[\x00-\x1f\x7f\ud800-\udfff\ufffe\uffff]")
-
-
-def check_xml_name(name: str, argument: str, what: str) -> str:
-    """``name`` when XML can hold it as an attribute (no control characters, no lone surrogates).
-
-    Raises
-    ------
-    InvalidValueError
-        Naming ``what`` (e.g. ``"joint 2"``) and the offending character.
-    """
-    bad = _NOT_XML.search(name)
-    if bad is not None:
-        raise InvalidValueError(
-            argument,
-            name,
-            "a name without control characters or lone surrogates",
-            f"{what} is named {name!r}, which holds the character U+{ord(bad.group()):04X} "
-            "(a control character or a lone surrogate); a URDF name cannot hold it",
-        )
-    return name
-
-
 def _unique(name: str, taken: set[str], suffix: str) -> str:
     """``name``, with ``suffix`` appended until it is not ``taken``; then taken too."""
     while name in taken:
@@ -590,13 +565,8 @@ def _segment_shapes(end: np.ndarray, radius: float, is_joint_link: bool):
 
     shapes = []
     if is_joint_link:
-        shapes.append(
-            (
-                np.eye(4),
-                yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=round(1.6 * radius, 4))),
-                ORANGE,
-            )
-        )
+        sphere = yourdfpy.Sphere(radius=round(JOINT_SPHERE_SCALE * radius, 4))
+        shapes.append((np.eye(4), yourdfpy.Geometry(sphere=sphere), ORANGE))
     length = math.hypot(*end)  # scaled: finite for every finite end short of 1.8e308 m
     if not math.isfinite(length):
         raise InvalidValueError(
@@ -667,7 +637,7 @@ def _mesh_shapes(chain: Chain, body: int, kind: str, folder) -> list:
     shapes = []
     for mesh in chain.meshes:
         if mesh.parent == body and mesh.kind == kind:
-            filename = check_xml_name(mesh_filename(mesh, folder), "meshes", "a mesh file")
+            filename = checks.xml_name(mesh_filename(mesh, folder), "meshes", "a mesh file")
             scale = None if mesh.scale == (1.0, 1.0, 1.0) else np.array(mesh.scale, float)
             geometry = yourdfpy.Geometry(mesh=yourdfpy.Mesh(filename=filename, scale=scale))
             shapes.append((np.asarray(mesh.placement, float), geometry, None))
@@ -756,14 +726,12 @@ def _joints(chain: Chain, link_names: list[str], tool: np.ndarray, tool_joint: s
     return joints
 
 
-def _links(chain: Chain, link_names: list[str], first, frames, origins: list, folder) -> list:
+def _links(chain: Chain, link_names: list[str], origins: list, folder) -> list:
     """The yourdfpy links: the base, one per joint (inertial and shapes), the tool. A chain with
     meshes of a kind (visual, collision) has those in place of the primitive shapes of that kind.
     """
-    reach = math.hypot(*first[:3, 3]) + sum(math.hypot(*H[:3, 3]) for H in frames)
-    radius = round(min(max(0.03 * reach, 0.005), 0.05), 4)
+    ends, radius = link_segments(chain)
     has_meshes = {kind: any(m.kind == kind for m in chain.meshes) for kind in MESH_KINDS}
-    ends = [first[:3, 3], *(H[:3, 3] for H in frames)]
     links = []
     for k in range(chain.dof + 1):  # 0: the world's link, k: joint k's
         joint = chain.joints[k - 1] if k else None
@@ -808,13 +776,10 @@ def chain_to_urdf(chain: Chain, name: str, folder: str | os.PathLike | None = No
     """
     import yourdfpy
 
-    frames = [np.asarray(j.placement, float) for j in chain.joints[1:]] + [
-        np.asarray(chain.frame(chain.tool_frame).placement, float)
-    ]
-    first = np.asarray(chain.joints[0].placement, float)
-    check_xml_name(name, "name", "the robot")
+    tool = np.asarray(chain.frame(chain.tool_frame).placement, float)
+    checks.xml_name(name, "name", "the robot")
     taken = {
-        check_xml_name(joint.name, "joint_names", f"joint {k}")
+        checks.xml_name(joint.name, "joint_names", f"joint {k}")
         for k, joint in enumerate(chain.joints, start=1)
     }
     tool_joint = _unique("tool0_joint", taken, "_tool")  # generated names never take a user's
@@ -823,8 +788,8 @@ def chain_to_urdf(chain: Chain, name: str, folder: str | os.PathLike | None = No
         for n in ["base_link", *(f"link{k}" for k in range(1, chain.dof + 1)), "tool0"]
     ]
     origins: list[np.ndarray] = []  # every <origin> in document order, written after yourdfpy
-    links = _links(chain, link_names, first, frames, origins, folder)
-    joints = _joints(chain, link_names, frames[-1], tool_joint)
+    links = _links(chain, link_names, origins, folder)
+    joints = _joints(chain, link_names, tool, tool_joint)
     robot = yourdfpy.Robot(name=name, links=links, joints=joints)
     try:
         tree = yourdfpy.URDF(
