@@ -75,7 +75,7 @@ def prismatic_with_base_and_tool() -> moro.Robot:
         (0, sympy.pi / 2, 0.05, q3, "r"),
         convention="modified",
         base=htmtra(0.1, -0.2, 0.5) * htmrot(sympy.pi / 6, "x"),
-        tool=htmtra(0, 0, 0.12),
+        tool=htmtra(0, 0, 0.12) * htmrot(sympy.pi / 4, "z"),  # sqrt(2)/2: M_SQRT1_2 in SymPy's C
     )
     robot.masses = [2.0, 1.5, 0.7]
     robot.cm_positions = [(0.01, 0, 0.05), (0, 0.02, -0.1), (0.03, 0, 0.02)]
@@ -280,7 +280,9 @@ def test_c_files_include_only_math_h_and_declare_every_function(tmp_path):
         text
     )
     assert "row-major" in text
-    assert "M_PI" not in source.read_text()  # pi/2, pi/6 are plain numbers: strict C99 builds
+    # pi/2, sqrt(3)/2 and sqrt(2)/2 are plain numbers, not POSIX macros: strict C99 builds
+    assert "M_" not in source.read_text()
+    compiled(source, tmp_path)
 
 
 def geared_arm() -> moro.Robot:
