@@ -9,9 +9,9 @@ result in row-major order. The expressions are the robot's own symbolic ones (``
 ``q_i(t)`` and their first and second time derivatives replaced by plain symbols ``q<i>``,
 ``qd<i>``, ``qdd<i>``, every other symbol replaced by its number from ``parameters`` (numbers are
 baked in, as ``robot.numeric(parameters)`` does), common subexpressions shared by
-``sympy.cse`` (the RNEA already is a straight-line program: its lines are kept, trivial ones
-folded in and unused ones dropped) and every number that is not an integer, a rational or a
-float (``pi``, ``sqrt(2)``) evaluated to a float.
+``sympy.cse`` (the RNEA and the regressor already are straight-line programs: their lines are
+kept, trivial ones folded in and unused ones dropped) and every number that is not an integer, a
+rational or a float (``pi``, ``sqrt(2)``) evaluated to a float.
 """
 
 from __future__ import annotations
