@@ -290,17 +290,16 @@ def test_the_mjcf_command_writes_a_file_mujoco_reads(capsys, tmp_path):
     assert model.nq == 6 and [p.name for p in tmp_path.iterdir()] == ["stanford.xml"]
 
 
-@pytest.mark.filterwarnings("ignore::moro.errors.DroppedMassWarning")  # its moving jaw
 def test_the_mjcf_command_prints_an_imported_urdf_arm_and_refuses_in_one_line(capsys):
     from moro.cli import main
     from moro.urdf import robot_from_urdf
 
-    assert main(["mjcf", "erd:so101"]) == 0
+    assert main(["mjcf", "erd:ur5"]) == 0
     out, _ = capsys.readouterr()
-    assert out.startswith('<mujoco model="so101">')
+    assert out.startswith('<mujoco model="ur5">')
     model = mujoco.MjModel.from_xml_string(out)
-    errors = _errors(robot_from_urdf("so101"), np.random.default_rng(3))
-    assert model.nq == 5 and max(errors.values()) < TOL, errors
+    errors = _errors(robot_from_urdf("ur5"), np.random.default_rng(3))
+    assert model.nq == 6 and max(errors.values()) < TOL, errors
     assert main(["mjcf", "puma560"]) == 1  # the published link 3 breaks I1 + I2 >= I3
     _, err = capsys.readouterr()
     assert err.startswith("moro: error: inertia tensor of link 3 has the principal moments")
@@ -318,3 +317,64 @@ def test_what_the_document_lacks_is_said_in_comments_that_stay_comments():
     assert mujoco.MjModel.from_xml_string(text).dof_armature.tolist() == [0.0, 0.0]
     robot.armature = [0.2, 0]
     assert robot.to_mjcf(parameters={}).count("<!--") == 2
+
+
+# ---------------------------------------------------------------------- meshes
+def _mesh_frame_in_world(model, data, geom: int) -> np.ndarray:
+    """The pose of a mesh geom's file frame: MuJoCo moves the geom to the mesh's centroid."""
+    G, offset = np.eye(4), np.eye(4)
+    G[:3, :3], G[:3, 3] = data.geom_xmat[geom].reshape(3, 3), data.geom_xpos[geom]
+    mesh = model.geom_dataid[geom]
+    mujoco.mju_quat2Mat(rotation := np.zeros(9), model.mesh_quat[mesh])
+    offset[:3, :3], offset[:3, 3] = rotation.reshape(3, 3), model.mesh_pos[mesh]
+    return G @ np.linalg.inv(offset)
+
+
+def test_meshes_mujoco_reads_are_placed_as_the_robot_says_and_the_others_noted():
+    from moro.urdf import robot_from_urdf
+
+    robot = robot_from_urdf("ur5")  # visual COLLADA meshes, collision STL meshes
+    text = robot.to_mjcf()
+    assert "7 of the robot's 14 mesh files are left out: not found, or not STL" in text
+    model, data = _model(robot)
+    collision = [m for m in robot.meshes if m.kind == "collision"]
+    geoms = [g for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH]
+    assert len(geoms) == len(collision) == 7 and set(model.geom_group[geoms]) == {3}
+    assert model.ngeom > 7  # the COLLADA visuals are drawn as cylinders and spheres
+    data.qpos[:] = np.random.default_rng(6).uniform(-np.pi, np.pi, 6)
+    mujoco.mj_kinematics(model, data)
+    numeric = robot.numeric()
+    for geom, mesh in zip(geoms, collision):
+        expected = numeric.fk(data.qpos, mesh.link) @ mesh.origin
+        assert np.abs(_mesh_frame_in_world(model, data, geom) - expected).max() < TOL
+
+
+TETRAHEDRON = "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+
+
+def test_visual_meshes_replace_the_drawn_shapes_with_files_relative_to_the_output(tmp_path):
+    from moro.urdf import LinkMesh
+
+    (tmp_path / "meshes").mkdir()
+    obj = tmp_path / "meshes" / "tetra.obj"
+    obj.write_text(TETRAHEDRON)
+    robot = catalogue.planar_2r(1.0, 0.8)
+    origin = np.eye(4)
+    origin[:3, 3] = (-0.5, 0.02, 0)
+    robot.meshes = [
+        LinkMesh(1, "visual", "tetra.obj", origin, (2.0, 1.0, 1.0), str(obj)),
+        LinkMesh(2, "visual", "tetra.obj", np.eye(4), path=str(obj)),
+    ]
+    target = tmp_path / "out" / "arm.xml"
+    target.parent.mkdir()
+    text = robot.to_mjcf(target)
+    assert 'file="../meshes/tetra.obj"' in text and "cylinder" not in text
+    assert text.count("<mesh ") == 2  # one asset per file and scale
+    model = mujoco.MjModel.from_xml_path(str(target))
+    data = mujoco.MjData(model)
+    assert list(model.geom_group) == [2, 2]
+    data.qpos[:] = 0.4, -1.1
+    mujoco.mj_kinematics(model, data)
+    for geom, mesh in enumerate(robot.meshes):
+        expected = robot.numeric().fk(data.qpos, mesh.link) @ mesh.origin
+        assert np.abs(_mesh_frame_in_world(model, data, geom) - expected).max() < TOL

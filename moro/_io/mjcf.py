@@ -13,8 +13,11 @@ centre of mass, ``mass``, and ``fullinertia`` ``(Ixx Iyy Izz Ixy Ixz Iyz)`` abou
 mass in the body axes (``inertiafromgeom="false"``). Sites ``frame0`` (on the world) to
 ``frame{n}`` are the DH frames and site ``tool`` the tool frame. Gravity is the robot's
 (``<option gravity>``; MuJoCo's ``0 0 -9.81`` when the robot sets none). The geometry is the
-URDF export's (a cylinder along each link, a sphere at each joint) and never collides
-(``contype="0" conaffinity="0"``). Units: metres, radians, kilograms, seconds.
+URDF export's (a cylinder along each link, a sphere at each joint); the robot's mesh files
+that MuJoCo reads (STL, OBJ, MSH, found on disk) are ``<asset>`` meshes, written relative to
+the output file's folder (absolute without one): visual meshes (geom group 2) in place of the
+drawn shapes, collision meshes in group 3. No geom collides (``contype="0"
+conaffinity="0"``). Units: metres, radians, kilograms, seconds.
 
 MuJoCo refuses a moving body whose mass or principal moment is below ``1e-15`` and an inertia
 with ``I1 + I2 < I3``. A mass below :data:`MINIMUM_INERTIAL` is written as that value, and an
@@ -41,7 +44,7 @@ import numpy as np
 
 from moro._io.link_shapes import GREY, JOINT_SPHERE_SCALE, ORANGE, link_segments
 from moro._model import checks
-from moro.chain import PRISMATIC, Chain, Inertial, Joint
+from moro.chain import PRISMATIC, Chain, Inertial, Joint, Mesh
 from moro.errors import InvalidValueError
 
 MINIMUM_INERTIAL = 1e-12  # kg and kg m^2: the least mass, principal moment and triangle margin
@@ -91,13 +94,18 @@ def robot_to_mjcf(
     )
     target = checks.output_path(path) if path is not None else None
     chain, reasons = robot_chain(robot, parameters)
-    document = chain_to_mjcf(chain, name, reasons)
+    document = chain_to_mjcf(chain, name, reasons, target.parent if target is not None else None)
     if target is not None:
         write_atomically(target, document)
     return document
 
 
-def chain_to_mjcf(chain: Chain, name: str, reasons: Mapping[str, str | None]) -> str:
+def chain_to_mjcf(
+    chain: Chain,
+    name: str,
+    reasons: Mapping[str, str | None],
+    folder: str | os.PathLike | None = None,
+) -> str:
     """MJCF text of ``chain`` (module docstring); ``reasons`` as :func:`robot_chain` gives them.
 
     Parameters
@@ -106,7 +114,10 @@ def chain_to_mjcf(chain: Chain, name: str, reasons: Mapping[str, str | None]) ->
     name : str
         The model name.
     reasons : mapping
-        ``"inertials"`` and ``"gravity"`` to the reason they are missing, or ``None``.
+        ``"inertials"``, ``"friction"`` and ``"gravity"`` to the reason they are missing, or
+        ``None``.
+    folder : str or os.PathLike, optional
+        The folder of the file written, to which mesh files are relative (absolute without).
 
     Returns
     -------
@@ -123,6 +134,7 @@ def chain_to_mjcf(chain: Chain, name: str, reasons: Mapping[str, str | None]) ->
         checks.xml_name(joint.name, "joint_names", f"joint {k}")
     root = ET.Element("mujoco", model=name)
     _notes(root, reasons)
+    meshes = _mesh_assets(root, chain, folder)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
     if reasons.get("gravity") is None:
         ET.SubElement(root, "option", gravity=_numbers(chain.gravity))
@@ -130,12 +142,12 @@ def chain_to_mjcf(chain: Chain, name: str, reasons: Mapping[str, str | None]) ->
     world = ET.SubElement(root, "worldbody")
     _site(world, "frame0", chain.frame("frame0").placement)
     ends, radius = link_segments(chain)
-    _link_geoms(world, ends[0], radius, joint_sphere=False)
+    _shapes(world, 0, meshes, ends[0], radius)
     parent = world
     for k, (joint, direction) in enumerate(zip(chain.joints, rotation_directions(chain)), 1):
         inertial = mujoco_inertial(joint.inertial if chain.has_inertials else None, k, direction)
         parent = _body(parent, k, joint, inertial)
-        _link_geoms(parent, ends[k], radius, joint_sphere=True)
+        _shapes(parent, k, meshes, ends[k], radius)
         _site(parent, f"frame{k}", chain.frame(f"frame{k}").placement)
     _site(parent, "tool", chain.frame(chain.tool_frame).placement)
     ET.indent(root)
@@ -345,6 +357,53 @@ def mujoco_inertial(
         )
     mass = max(float(inertial.mass), MINIMUM_INERTIAL)
     return mass, np.asarray(inertial.com, float), inertia + delta * np.eye(3)
+
+
+MESH_SUFFIXES = (".stl", ".obj", ".msh")  # the mesh files MuJoCo reads
+MESH_GROUPS = {"visual": "2", "collision": "3"}  # geom groups (the drawn shapes are group 0)
+
+
+def _mesh_assets(root: ET.Element, chain: Chain, folder) -> list[tuple[str, Mesh]]:
+    """``(asset name, mesh)`` of the chain's meshes MuJoCo can read, declared in ``<asset>``;
+    a comment says how many are left out (not found, or in another format such as COLLADA)."""
+    readable = [
+        mesh
+        for mesh in chain.meshes
+        if mesh.path is not None and mesh.path.lower().endswith(MESH_SUFFIXES)
+    ]
+    if len(readable) < len(chain.meshes):
+        root.append(
+            ET.Comment(
+                f" {len(chain.meshes) - len(readable)} of the robot's {len(chain.meshes)} mesh "
+                "files are left out: not found, or not STL, OBJ or MSH, which MuJoCo reads "
+            )
+        )
+    if not readable:
+        return []
+    asset, names, named = ET.SubElement(root, "asset"), {}, []
+    for mesh in readable:  # one asset per file and scale
+        if (mesh.path, mesh.scale) not in names:
+            names[mesh.path, mesh.scale] = name = f"mesh{len(names)}"
+            file = mesh.path if folder is None else os.path.relpath(mesh.path, folder)
+            element = ET.SubElement(asset, "mesh", name=name, file=file)
+            checks.xml_name(file, "meshes", "a mesh file")
+            if mesh.scale != (1.0, 1.0, 1.0):
+                element.set("scale", _numbers(mesh.scale))
+        named.append((names[mesh.path, mesh.scale], mesh))
+    return named
+
+
+def _shapes(body: ET.Element, k: int, meshes: list, end: np.ndarray, radius: float) -> None:
+    """The geoms of body ``k`` (0: the world): its visual meshes when the robot has any, else
+    the drawn link and joint; its collision meshes in group 3."""
+    if not any(mesh.kind == "visual" for _, mesh in meshes):
+        _link_geoms(body, end, radius, joint_sphere=k > 0)
+    for asset, mesh in meshes:
+        if mesh.parent == k:
+            geom = ET.SubElement(
+                body, "geom", type="mesh", mesh=asset, group=MESH_GROUPS[mesh.kind]
+            )
+            _placement(geom, mesh.placement)
 
 
 def _link_geoms(body: ET.Element, end: np.ndarray, radius: float, joint_sphere: bool) -> None:
