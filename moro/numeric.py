@@ -518,11 +518,17 @@ class NumericRobot:
         q, qd, qdd = checks.states(self.dof, q=q, qd=qd, qdd=qdd)
         if self._link_frames is None:
             self._link_frames = self._frame_change_matrices()
-        shape = (self.dof, 13 * self.dof)
-        return self._per_configuration(self._regressor, "regressor", shape, q, qd, qdd)
+        states = [np.atleast_2d(x) for x in (q, qd, qdd)]
+        Y = np.empty((states[0].shape[0], self.dof, 13 * self.dof))
+        for start in range(0, Y.shape[0], CHUNK_ROWS):  # a working set independent of N
+            rows = slice(start, start + CHUNK_ROWS)
+            self._regressor_rows(*(x[rows] for x in states), out=Y[rows])
+        Y = _finite(Y, "regressor", _STATE_NAMES["regressor"])
+        return Y if q.ndim == 2 else Y[0]
 
     def _frame_change_matrices(self) -> np.ndarray:
-        """Per link the 10 x 10 map from parameters about {i} to parameters about joint i."""
+        """The block-diagonal map, a 10 x 10 block per link, from the parameters about the
+        frames {i} to the parameters about the joint frames (Pinocchio's bodies)."""
         from moro._numeric.regressor import frame_change_matrix
 
         names = set(self.frame_names)
@@ -530,13 +536,23 @@ class NumericRobot:
             self.chain.frame(f"frame{i}").placement if f"frame{i}" in names else np.eye(4)
             for i in range(1, self.dof + 1)
         ]
-        return np.array([frame_change_matrix(placement) for placement in placements])
-
-    def _regressor(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         n = self.dof
-        rigid = self.engine.torque_regressor(q, qd, qdd).reshape(n, n, 10)
-        Y = np.zeros((n, 13 * n))
-        Y[:, : 10 * n] = np.einsum("jil,ilk->jik", rigid, self._link_frames).reshape(n, 10 * n)
-        rows, first = np.arange(n), 10 * n + 3 * np.arange(n)
-        Y[rows, first], Y[rows, first + 1], Y[rows, first + 2] = qdd, qd, np.sign(qd)
-        return Y
+        block_diagonal = np.zeros((10 * n, 10 * n))
+        for i, placement in enumerate(placements):
+            block_diagonal[10 * i : 10 * i + 10, 10 * i : 10 * i + 10] = frame_change_matrix(
+                placement
+            )
+        return block_diagonal
+
+    def _regressor_rows(
+        self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, out: np.ndarray
+    ) -> None:
+        """The regressors of the ``(N, dof)`` states into ``out``, ``(N, dof, 13 dof)``."""
+        count, n = q.shape
+        for k in range(count):
+            out[k, :, : 10 * n] = self.engine.torque_regressor(q[k], qd[k], qdd[k])
+        out[:, :, : 10 * n] = out[:, :, : 10 * n] @ self._link_frames
+        out[:, :, 10 * n :] = 0.0
+        flat = out.reshape(count, n * 13 * n)  # a view: out is C-ordered
+        first = np.arange(n) * (13 * n) + 10 * n + 3 * np.arange(n)  # joint j's Ia column, row j
+        flat[:, first], flat[:, first + 1], flat[:, first + 2] = qdd, qd, np.sign(qd)
