@@ -33,6 +33,7 @@ from moro._model.checks import (
     real_number,
     state,
 )
+from moro._numeric.executors import checked_executor, map_chunks
 from moro._numeric.resolver import numeric_robot
 from moro.abc import t as TIME
 from moro.core import Robot
@@ -46,6 +47,10 @@ DEFAULT_MAX_STEPS = 1_000_000  # solver steps of one simulate call
 TAU_SIGNATURE = "tau(t, q, qd)"
 
 if TYPE_CHECKING:
+    from concurrent.futures import Executor
+
+    from distributed import Client
+
     from moro.numeric import NumericRobot
 
 __all__ = [
@@ -184,11 +189,14 @@ def inverse_dynamics_batch(
     qdd: np.ndarray,
     *,
     parameters: Mapping | None = None,
+    executor: Executor | Client | None = None,
 ) -> np.ndarray:
     """Joint torques along a trajectory: ``(N, dof)`` arrays in, ``(N, dof)`` torques out.
 
     Row ``k`` equals ``inverse_dynamics(robot, q[k], qd[k], qdd[k])``; long trajectories run in
-    parallel threads inside Pinocchio. Accepts e.g. ``traj.q, traj.qd, traj.qdd``.
+    parallel threads inside Pinocchio. Accepts e.g. ``traj.q, traj.qd, traj.qdd``. With an
+    ``executor`` the rows are split into a few chunks per worker (the model is sent once per
+    worker); the result equals the serial one bit for bit.
 
     Parameters
     ----------
@@ -197,6 +205,9 @@ def inverse_dynamics_batch(
         Joint positions (rad or m), velocities and accelerations, of identical shapes.
     parameters : mapping, optional
         Numbers for the robot's non-joint symbols.
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Evaluates chunks of rows on its workers (a process pool, a Dask client or its
+        ``get_executor()``).
 
     Returns
     -------
@@ -206,7 +217,10 @@ def inverse_dynamics_batch(
     ------
     ValueError
         For arrays that are not ``(N, dof)`` of identical shapes, or non-finite values.
+    TypeError
+        For a robot or an ``executor`` of the wrong kind.
     """
+    executor = checked_executor(executor)
     numeric = _dynamics_model(robot, parameters)
     dof = numeric.dof
     arrays = [state(value, name, dof) for name, value in (("q", q), ("qd", qd), ("qdd", qdd))]
@@ -219,7 +233,27 @@ def inverse_dynamics_batch(
                 f"{name} has shape {array.shape}; q, qd and qdd must be (N, {dof}) arrays of "
                 "identical shapes",
             )
-    return numeric.rnea(*arrays)
+    if executor is None:
+        return numeric.rnea(*arrays)
+    return np.concatenate(list(map_chunks(executor, _torques, numeric, arrays, len(arrays[0]))))
+
+
+def _torques(numeric, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+    """RNEA torques of one chunk of rows (a picklable task of ``inverse_dynamics_batch``).
+
+    Run by pieces below ``PARALLEL_RNEA_BATCH`` rows, so Pinocchio's thread pool is never
+    entered on a worker: the executor's workers are the parallelism, and a worker forked from a
+    process that used the pool would hang in it (OpenMP is not fork-safe). Rows are computed
+    alike either way (same numbers bit for bit).
+    """
+    from moro.numeric import PARALLEL_RNEA_BATCH
+
+    rows = PARALLEL_RNEA_BATCH - 1
+    parts = [
+        numeric.rnea(q[start : start + rows], qd[start : start + rows], qdd[start : start + rows])
+        for start in range(0, len(q), rows)
+    ]
+    return np.concatenate(parts) if parts else numeric.rnea(q, qd, qdd)
 
 
 def forward_dynamics(

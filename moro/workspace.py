@@ -5,15 +5,14 @@
 end-effector (tool frame) position of each one on the numeric robot, in one vectorised batch:
 ``(N, 3)`` points in metres, world frame, next to the ``(N, dof)`` configurations (rad or m).
 Very large samplings can be spread over the workers of any ``concurrent.futures.Executor``
-(a process pool, a Dask client's executor); the result is identical to the serial one.
+(a process pool), a ``dask.distributed.Client`` or its ``get_executor()``: the numeric model
+travels once per worker, the chunks are arrays, and the result equals the serial one bit for bit.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Mapping, Sequence
-from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -23,17 +22,21 @@ from moro._display.progress import ProgressBar
 from moro._model import checks
 from moro._model.checks import integer, joint_limit_pairs, real_array
 from moro._model.parameters import checked_parameters, missing_values_error
+from moro._numeric.executors import checked_executor, chunk_count, map_chunks
 from moro._numeric.resolver import numeric_robot
 from moro.errors import InvalidValueError
 
 if TYPE_CHECKING:
+    from concurrent.futures import Executor
+
+    from distributed import Client
+
     from moro.core import Robot
     from moro.numeric import NumericRobot
 
 __all__ = ["Workspace", "sample_workspace"]
 
 _CHUNK_SAMPLES = 10_000  # batch FK is fastest on chunks that stay in cache
-_MIN_EXECUTOR_CHUNKS = 8  # so that every worker of an executor gets work
 
 
 @dataclass(eq=False)
@@ -200,34 +203,11 @@ def _counted(part: np.ndarray, bar: ProgressBar) -> np.ndarray:
 def _tool_points(numeric, configurations: np.ndarray, executor, progress: bool) -> np.ndarray:
     """``(N, 3)`` tool positions, evaluated in chunks (on ``executor`` when given)."""
     samples = len(configurations)
-    chunks = math.ceil(samples / _CHUNK_SAMPLES)
-    if executor is None:
-        parts = map(
-            _tool_positions, itertools.repeat(numeric), np.array_split(configurations, chunks)
-        )
-    else:
-        chunks = min(samples, max(_MIN_EXECUTOR_CHUNKS, chunks))
-        parts = executor.map(
-            _tool_positions,
-            [numeric] * chunks,  # Dask's executor takes sized iterables only (B29)
-            np.array_split(configurations, chunks),
-        )
+    chunks = chunk_count(executor, samples, _CHUNK_SAMPLES)
+    parts = map_chunks(executor, _tool_positions, numeric, [configurations], _CHUNK_SAMPLES)
     with ProgressBar(chunks, f"sampling {samples} configurations", progress) as bar:
         points = np.concatenate([_counted(part, bar) for part in parts])
     return points
-
-
-def _checked_executor(executor: Executor | None) -> Executor | None:
-    """``executor`` when it is None or a ``concurrent.futures.Executor``."""
-    if executor is None:
-        return None
-    return checks.instance(
-        executor,
-        "executor",
-        Executor,
-        "executor must be a concurrent.futures.Executor (for Dask, client.get_executor()) or "
-        f"None, got {type(executor).__name__}",
-    )
 
 
 def _finite_points(points: np.ndarray, configurations: np.ndarray) -> np.ndarray:
@@ -252,7 +232,7 @@ def sample_workspace(
     joint_limits: Sequence | np.ndarray | None = None,
     parameters: Mapping | None = None,
     seed: int | None = None,
-    executor: Executor | None = None,
+    executor: Executor | Client | None = None,
     progress: bool = False,
 ) -> Workspace:
     """Sample ``samples`` configurations uniformly in the joint limits and their tool positions.
@@ -273,8 +253,9 @@ def sample_workspace(
         Numbers for the robot's non-joint symbols, ``{symbol: value}``.
     seed : int, optional
         Seed of ``numpy.random.default_rng`` (``None``: fresh entropy).
-    executor : concurrent.futures.Executor, optional
-        Evaluates the chunks (a process pool, a Dask client's ``get_executor()``).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Evaluates the chunks (a process or thread pool, a Dask client or its
+        ``get_executor()``), a few per worker; the model is sent once per worker.
     progress : bool
         Show a progress bar over the chunks, on standard error.
 
@@ -289,11 +270,11 @@ def sample_workspace(
         For bad ``samples``, ``seed`` or limits (``lower < upper``), or unresolved symbols.
     TypeError
         For a ``robot`` of another kind, a ``seed`` that is not an integer or an ``executor``
-        that is not an ``Executor``.
+        that is neither an ``Executor`` nor a Dask client.
     """
     samples = integer(samples, "samples", minimum=1, wrong_type=InvalidValueError)
     seed = checks.seed(seed)
-    executor = _checked_executor(executor)
+    executor = checked_executor(executor)
     numeric = numeric_robot(robot, parameters)
     lower, upper = _sampling_limits(joint_limits, numeric, parameters)
     configurations = np.random.default_rng(seed).uniform(lower, upper, (samples, numeric.dof))

@@ -223,6 +223,21 @@ class BatchKinematics:
             out[rows] = self._jacobian_chunk(q[rows], name).transpose(2, 0, 1)
         return out
 
+    def pose_and_jacobian(
+        self, q: np.ndarray, name: str
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World pose and Jacobian of frame ``name`` for a chunk of ``n <= CHUNK_ROWS`` rows of
+        ``(n, dof)`` q, in one pass over the joints, component-major.
+
+        Returns ``(columns, p, J)``: ``columns[k, i]`` the ``(n,)`` entries ``(i, k)`` of the
+        rotations, ``p`` ``(3, n)`` the positions (m), ``J`` ``(6, dof, n)`` the Jacobians
+        (rows ``[v; w]``, world axes). They are this thread's work buffers, valid until its
+        next call of a kernel: copy what must outlive it.
+        """
+        J = self._jacobian_chunk(q, name)
+        columns, p = _STORAGE.buffers.frame
+        return columns, p, J
+
     def _jacobian_chunk(self, q: np.ndarray, name: str) -> np.ndarray:
         """Component-major ``(6, dof, n)`` Jacobians of a chunk (a work buffer)."""
         axes, bodies = self.joint_poses(q)
@@ -241,3 +256,46 @@ class BatchKinematics:
             else:
                 J[:3, i] = z
         return J
+
+
+NEAR_PI = 1e-3  # below this 2 sin(theta), log(R) takes its axis from the symmetric part of R
+
+
+def rotation_log_columns(target_columns: np.ndarray, columns: np.ndarray) -> np.ndarray:
+    """Rotation vectors ``log(R_t R^T)`` (world axes, rad) of ``n`` pairs, ``(3, n)``.
+
+    Both arguments are component-major ``(3, 3, n)``: ``columns[k, i]`` is entry ``(i, k)`` of
+    ``R`` (as :meth:`BatchKinematics.pose_and_jacobian` gives them). With ``E = R_t R^T``,
+    ``v = vee(E - E^T) = 2 sin(theta) a`` and ``theta = atan2(|v|, trace(E) - 1)``; the result is
+    ``theta a``, from the symmetric part of ``E`` where ``theta`` is within 5e-4 of pi.
+    Every step is element-wise, so a row's result does not depend on the others.
+    """
+    E = target_columns[0][:, None] * columns[0][None, :]
+    E += target_columns[1][:, None] * columns[1][None, :]
+    E += target_columns[2][:, None] * columns[2][None, :]  # E[a, b] = (R_t R^T)[a, b]
+    v = np.stack([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+    norm = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    cosine_term = E[0, 0] + E[1, 1] + E[2, 2] - 1.0  # 2 cos(theta)
+    theta = np.arctan2(norm, cosine_term)
+    small = norm < 1e-8
+    factor = np.divide(theta, norm, out=0.5 + theta * theta / 12.0, where=~small)
+    log = v * factor
+    near_pi = (norm < NEAR_PI) & (cosine_term < 0)
+    if near_pi.any():
+        log[:, near_pi] = _log_near_pi(E[:, :, near_pi], v[:, near_pi], theta[near_pi])
+    return log
+
+
+def _log_near_pi(E: np.ndarray, v: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``log`` of rotations ``E`` ``(3, 3, m)`` by nearly pi: ``(E + E^T) / 2 = cos(theta) I +
+    (1 - cos(theta)) a a^T``; the column of its largest diagonal entry gives ``a``, and ``v``
+    (``2 sin(theta) a``) its sign."""
+    symmetric = 0.5 * (E + E.transpose(1, 0, 2))
+    cosine = np.cos(theta)
+    outer = (symmetric - cosine * np.eye(3)[:, :, None]) / (1.0 - cosine)
+    pick = np.argmax(np.stack([outer[0, 0], outer[1, 1], outer[2, 2]]), axis=0)
+    rows = np.arange(pick.size)
+    column = outer[:, pick, rows]  # (3, m): a * a[pick]
+    axis = column / np.sqrt(np.maximum(outer[pick, pick, rows], 1e-300))
+    sign = np.where((axis * v).sum(axis=0) < 0, -1.0, 1.0)
+    return axis * sign * theta

@@ -1,0 +1,575 @@
+"""Pose inverse kinematics of many targets at once: damped least squares in lockstep.
+
+Targets are ``(N, 4, 4)`` world poses of the tool; joint values are rad (revolute) or m
+(prismatic); the residual of a target is ``[p_t - p; log(R_t R^T)]`` in world axes (m, rad)
+and it is solved when ``||p_t - p|| <= tol`` and ``||log(R_t R^T)|| <= tol``.
+
+Every iteration evaluates the pose and the Jacobian of all unsolved targets in one call of the
+batch kernel (:meth:`~moro._numeric.batch_kinematics.BatchKinematics.pose_and_jacobian`) and
+takes one Levenberg-Marquardt step per target: ``dq = J^T (J J^T + lambda^2 I)^-1 e`` (with
+``(J^T J + lambda^2 I)^-1 J^T e`` for fewer than 6 joints), solved by a Cholesky factorisation
+written over the whole batch. Each target has its own damping ``lambda`` (first
+:data:`FIRST_DAMPING`; times :data:`DAMPING_SCALE` after a step that lowers the error, divided
+by it after one that does not, which is then undone). Solved targets leave the batch.
+
+Starts and restarts: a *codebook* of :data:`CODEBOOK_SIZE` configurations is drawn uniformly
+in the joint limits from ``numpy.random.default_rng(random_state)`` (an unbounded revolute
+joint in [-pi, pi]) and their tool poses computed once. Without ``q0`` a target's first attempt
+starts from the codebook configuration whose pose is nearest to it (position and rotation
+matrix, the rotation scaled by the spread of the codebook's positions); its restart ``k``
+starts from the ``k``-th nearest (``k - 1``-th with a ``q0``). An attempt ends, unsolved, after
+``max_iter`` iterations or as soon as its error has not dropped by a factor 1.5 within 4
+iterations (the give-up rule of the single-target solvers' restarts, :mod:`moro._ik.solvers`,
+here for the last attempt too: a target out of reach costs a few iterations per attempt, and
+the lockstep loop runs as long as its slowest target). A target's numbers therefore
+depend only on the target, its ``q0`` and the codebook, never on the other targets: any split
+of the batch gives the same result bit for bit.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from moro._ik.solvers import GIVE_UP_FACTOR, GIVE_UP_WINDOW, JointBox
+from moro._model import checks
+from moro._model.checks import integer, positive_number, random_generator
+from moro._numeric.batch_kinematics import CHUNK_ROWS, rotation_log_columns
+from moro._numeric.executors import checked_executor, map_chunks
+from moro._numeric.resolver import numeric_robot
+from moro.errors import InvalidValueError
+
+if TYPE_CHECKING:
+    from concurrent.futures import Executor
+
+    from distributed import Client
+
+    from moro.core import Robot
+    from moro.numeric import NumericRobot
+
+__all__ = ["PoseIKBatchSolution", "solve_pose_ik_batch"]
+
+CODEBOOK_SIZE = 512  # configurations whose poses seed the attempts
+FIRST_DAMPING = 0.1  # lambda of an attempt's first step
+DAMPING_SCALE = 0.5
+DEFAULT_RESTARTS = 30
+DEFAULT_MAX_ITER = 40  # iterations of one attempt
+_SCORE_ROWS = 1024  # targets scored against the codebook at a time (a 4 MB matrix)
+LOCKSTEP_ROWS = 65_536  # targets iterated together (the kernel runs by CHUNK_ROWS of them)
+_TWO_PI = 2.0 * np.pi
+
+
+@dataclass(frozen=True, eq=False)
+class PoseIKBatchSolution:
+    """Result of :func:`solve_pose_ik_batch`: one row per target, read-only arrays.
+
+    Parameters
+    ----------
+    q : array_like, shape (N, dof)
+        Joint values (rad or m): the solution, or the attempt with the lowest error.
+    converged : array_like of bool, shape (N,)
+        Whether both tolerances were met.
+    iterations : array_like of int, shape (N,)
+        Iterations of every attempt of the target (evaluations of a step), ``>= 0``.
+    position_error, orientation_error : array_like, shape (N,)
+        ``||p_t - p(q)||`` (m) and ``||log(R_t R(q)^T)||`` (rad) at ``q``, world frame.
+
+    Raises
+    ------
+    InvalidValueError
+        For arrays of other shapes, or negative iteration counts or errors.
+    """
+
+    q: np.ndarray
+    converged: np.ndarray
+    iterations: np.ndarray
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+
+    def __post_init__(self) -> None:
+        q = np.array(self.q, dtype=float)
+        if q.ndim != 2:
+            raise InvalidValueError("q", q.shape, "shape (N, dof)")
+        fields = {
+            "q": q,
+            "converged": np.array(self.converged, dtype=bool),
+            "iterations": np.array(self.iterations, dtype=np.int64),
+            "position_error": np.array(self.position_error, dtype=float),
+            "orientation_error": np.array(self.orientation_error, dtype=float),
+        }
+        for name, array in fields.items():
+            if name != "q" and array.shape != (len(q),):
+                raise InvalidValueError(name, array.shape, f"shape ({len(q)},), one per target")
+            if name not in ("q", "converged") and (array < 0).any():
+                raise InvalidValueError(name, array.min(), "values >= 0")
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+
+    def __len__(self) -> int:
+        return int(self.q.shape[0])
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return int(self.q.shape[1])
+
+    @property
+    def success_rate(self) -> float:
+        """Fraction of the targets solved (1.0 for no target)."""
+        return float(self.converged.mean()) if len(self) else 1.0
+
+    def _summary(self) -> list[tuple[str, str]]:
+        solved = self.converged
+        worst = (
+            f"{self.position_error[solved].max():.2e} m, "
+            f"{self.orientation_error[solved].max():.2e} rad"
+            if solved.any()
+            else "-"
+        )
+        return [
+            ("targets", str(len(self))),
+            ("dof", str(self.dof)),
+            ("converged", f"{int(solved.sum())} ({100 * self.success_rate:.2f} %)"),
+            ("iterations (mean)", f"{self.iterations.mean():.1f}" if len(self) else "-"),
+            ("largest error of a solved target", worst),
+        ]
+
+    def __repr__(self) -> str:
+        return (
+            f"PoseIKBatchSolution(targets={len(self)}, dof={self.dof}, "
+            f"converged={int(self.converged.sum())} ({100 * self.success_rate:.2f} %))"
+        )
+
+    def _repr_html_(self) -> str:
+        from moro._display.html import html_table
+
+        return html_table("PoseIKBatchSolution", self._summary(), header=("field", "value"))
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """What every chunk of a batch solve shares (small, pickled with each chunk's task)."""
+
+    frame: str
+    lower: np.ndarray
+    upper: np.ndarray
+    revolute: np.ndarray
+    codebook: np.ndarray  # (M, dof) configurations
+    features: np.ndarray  # (M, 12) their poses: [p, scale * R.ravel()]
+    scale: float
+    tol: float
+    max_iter: int
+    restarts: int
+
+    def project(self, q: np.ndarray) -> np.ndarray:
+        """``q`` ``(n, dof)`` brought into the limits as :meth:`JointBox.project` does: a
+        revolute value outside them is wrapped by a multiple of 2 pi when that lands inside,
+        anything else is clipped."""
+        clipped = np.minimum(np.maximum(q, self.lower), self.upper)
+        outside = clipped != q
+        if not (outside & self.revolute).any():
+            return clipped
+        with np.errstate(invalid="ignore"):
+            wrapped = np.where(
+                q < self.lower,
+                self.lower + np.mod(q - self.lower, _TWO_PI),
+                self.upper - np.mod(self.upper - q, _TWO_PI),
+            )
+            inside = outside & self.revolute & (wrapped >= self.lower) & (wrapped <= self.upper)
+        return np.where(inside, wrapped, clipped)
+
+    def scores(self, targets: np.ndarray) -> np.ndarray:
+        """``|f_c|^2 - 2 f_t . f_c`` for every target and codebook pose, ``(n, M)`` (the
+        squared feature distance minus ``|f_t|^2``, which does not change the ranking)."""
+        features = pose_features(targets, self.scale)
+        return (self.features * self.features).sum(axis=1) - 2.0 * features @ self.features.T
+
+    def nearest(self, targets: np.ndarray) -> np.ndarray:
+        """The codebook configuration nearest to each target, ``(n, dof)``."""
+        picks = [
+            np.argmin(self.scores(targets[start : start + _SCORE_ROWS]), axis=1)
+            for start in range(0, len(targets), _SCORE_ROWS)
+        ]
+        return self.codebook[np.concatenate(picks)]
+
+    def ranking(self, targets: np.ndarray) -> np.ndarray:
+        """Indices of the ``restarts + 1`` codebook poses nearest to each target, nearest first
+        (ties by index), ``(n, restarts + 1)``."""
+        scores = self.scores(targets)
+        count = self.restarts + 1
+        if count < scores.shape[1]:
+            nearest = np.argpartition(scores, count - 1, axis=1)[:, :count]
+        else:
+            nearest = np.broadcast_to(np.arange(scores.shape[1]), scores.shape)
+        chosen = np.take_along_axis(scores, nearest, axis=1)
+        order = np.lexsort((nearest, chosen), axis=1)
+        return np.take_along_axis(nearest, order, axis=1)
+
+
+def pose_features(poses: np.ndarray, scale: float) -> np.ndarray:
+    """``(n, 12)`` rows ``[p, scale * R.ravel()]`` of ``(n, 4, 4)`` poses."""
+    return np.concatenate([poses[:, :3, 3], scale * poses[:, :3, :3].reshape(-1, 9)], axis=1)
+
+
+def _problem(numeric, tol: float, max_iter: int, restarts: int, random_state) -> _Problem:
+    lower, upper = (np.array(column) for column in numeric.joint_limits.T)
+    kinds = ["r" if joint.kind == "revolute" else "p" for joint in numeric.chain.joints]
+    box = JointBox(lower, upper, kinds)
+    codebook = box.sample_many(random_generator(random_state), max(CODEBOOK_SIZE, restarts + 1))
+    poses = numeric.fk(codebook)
+    scale = float(np.sqrt(poses[:, :3, 3].var(axis=0).sum())) or 1.0
+    return _Problem(
+        numeric.chain.tool_frame,
+        lower,
+        upper,
+        box.revolute,
+        codebook,
+        pose_features(poses, scale),
+        scale,
+        tol,
+        max_iter,
+        restarts,
+    )
+
+
+def _gram(vectors: list[np.ndarray], damping2: np.ndarray) -> list[list[np.ndarray]]:
+    """Lower triangle ``A[i][k] = sum(v_i * v_k) + damping2 [i == k]`` of ``(K, m)`` vectors
+    (each entry an ``(m,)`` array; sums over the first axis, in order, row by row)."""
+    A = [[None] * len(vectors) for _ in vectors]
+    for i, v_i in enumerate(vectors):
+        for k in range(i + 1):
+            A[i][k] = np.add.reduce(v_i * vectors[k])
+        A[i][i] += damping2
+    return A
+
+
+def _cholesky_solve(A: list[list[np.ndarray]], b: list[np.ndarray]) -> np.ndarray:
+    """``x`` ``(size, m)`` with ``A x = b`` for ``m`` symmetric positive definite systems given
+    by their lower triangles (lists of ``(m,)`` arrays); NaN where a system is not positive
+    definite in floating point."""
+    size = len(b)
+    L = [[None] * size for _ in range(size)]
+    inverse = [None] * size  # 1 / L[i][i]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for i in range(size):
+            for j in range(i + 1):
+                s = A[i][j]
+                for k in range(j):
+                    s = s - L[i][k] * L[j][k]
+                if i == j:
+                    inverse[i] = 1.0 / np.sqrt(s)
+                else:
+                    L[i][j] = s * inverse[j]
+        z = []
+        for i in range(size):
+            s = b[i]
+            for k in range(i):
+                s = s - L[i][k] * z[k]
+            z.append(s * inverse[i])
+        x = [None] * size
+        for i in reversed(range(size)):
+            s = z[i]
+            for k in range(i + 1, size):
+                s = s - L[k][i] * x[k]
+            x[i] = s * inverse[i]
+    return np.array(x)
+
+
+def _damped_step(J: np.ndarray, e: np.ndarray, damping2: np.ndarray) -> np.ndarray:
+    """Levenberg-Marquardt steps ``(dof, m)`` of component-major ``J`` ``(6, dof, m)`` and
+    ``e`` ``(6, m)``: ``J^T (J J^T + l^2 I)^-1 e`` for 6 joints or more, else
+    ``(J^T J + l^2 I)^-1 J^T e`` (the same step, on the smaller system)."""
+    rows, dof = J.shape[:2]
+    if dof >= rows:
+        y = _cholesky_solve(_gram(list(J), damping2), list(e))
+        return np.add.reduce(J * y[:, None, :])
+    gradient = [np.add.reduce(J[:, i] * e) for i in range(dof)]
+    return _cholesky_solve(_gram([J[:, i] for i in range(dof)], damping2), gradient)
+
+
+# the per-target arrays of a lockstep solve and the axis that runs over the targets
+_ROW_AXES = {
+    "index": 0,
+    "targets": 0,
+    "target_columns": 2,
+    "target_p": 1,
+    "q": 0,
+    "e": 1,
+    "J": 2,
+    "err2": 0,
+    "pe2": 0,
+    "oe2": 0,
+    "lam": 0,
+    "pending": 0,
+    "attempt": 0,
+    "steps": 0,
+    "iterations": 0,
+    "reference": 0,
+    "since": 0,
+    "best_q": 0,
+    "best_err2": 0,
+    "best_pe2": 0,
+    "best_oe2": 0,
+    "ranks": 0,
+}
+
+
+class _Lockstep:
+    """The unsolved targets of one kernel chunk, one column (or row) of every array each.
+
+    ``q``, ``e``, ``J``, ``err2`` (and its halves ``pe2``, ``oe2``) describe the accepted state
+    of the current attempt; ``pending`` marks a new attempt whose start is yet to be evaluated.
+    """
+
+    def __init__(self, kernel, problem: _Problem, targets: np.ndarray, q: np.ndarray, shift: int):
+        n, dof = q.shape
+        self.kernel, self.problem, self.shift = kernel, problem, shift
+        self.index = np.arange(n)
+        self.targets = targets
+        self.target_columns = np.ascontiguousarray(targets[:, :3, :3].transpose(2, 1, 0))
+        self.target_p = np.ascontiguousarray(targets[:, :3, 3].T)
+        self.q, self.best_q = q.copy(), q.copy()
+        self.e, self.J = np.zeros((6, n)), np.zeros((6, dof, n))
+        for name in ("err2", "pe2", "oe2", "reference", "best_err2", "best_pe2", "best_oe2"):
+            setattr(self, name, np.full(n, np.inf))
+        self.lam = np.full(n, FIRST_DAMPING)
+        self.pending = np.ones(n, dtype=bool)
+        self.attempt, self.steps, self.iterations, self.since = (
+            np.zeros(n, dtype=np.int64) for _ in range(4)
+        )
+        self.solved = np.zeros(n, dtype=bool)
+        self.ranks = np.full((n, problem.restarts + 1), -1, dtype=np.int64)  # made on demand
+
+    def run(self, out: tuple, start: int) -> None:
+        """Iterate until every target is solved or out of attempts; write rows into ``out``."""
+        while self.index.size:
+            q_trial = self._candidates()
+            columns, p, J = self._evaluate(q_trial)
+            position_residual = self.target_p - p
+            log = rotation_log_columns(self.target_columns, columns)
+            self._update(q_trial, position_residual, log, J)
+            self._stop_or_restart(out, start)
+
+    def _evaluate(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Pose (component-major) and Jacobian at ``q``, by kernel chunks of ``CHUNK_ROWS``."""
+        kernel, frame, n = self.kernel, self.problem.frame, len(q)
+        if n <= CHUNK_ROWS:
+            return kernel.pose_and_jacobian(q, frame)
+        columns, p, J = np.empty((3, 3, n)), np.empty((3, n)), np.empty((6, q.shape[1], n))
+        for start in range(0, n, CHUNK_ROWS):
+            rows = slice(start, min(start + CHUNK_ROWS, n))
+            columns[..., rows], p[:, rows], J[..., rows] = kernel.pose_and_jacobian(q[rows], frame)
+        return columns, p, J
+
+    def _restart_from_codebook(self, rows: np.ndarray) -> None:
+        """Start the next attempt of ``rows`` from their next-nearest codebook configuration."""
+        fresh = rows[self.ranks[rows, 0] < 0]
+        if fresh.size:
+            self.ranks[fresh] = self.problem.ranking(self.targets[fresh])
+        self.attempt[rows] += 1
+        ranks = self.ranks[rows, self.attempt[rows] - self.shift]
+        self.q[rows] = self.problem.codebook[ranks]
+
+    def _candidates(self) -> np.ndarray:
+        """The next point of every target: a damped step, or a new attempt's start."""
+        with np.errstate(invalid="ignore", over="ignore"):
+            step = _damped_step(self.J, self.e, self.lam * self.lam)
+            q_trial = self.problem.project(self.q + step.T)
+        pending = self.pending
+        if pending.any():
+            q_trial[pending] = self.q[pending]
+        return q_trial
+
+    def _update(self, q_trial, position_residual, log, J) -> None:
+        """Accept the points that lower the error (and every new start), adapt the damping."""
+        pe2 = np.add.reduce(position_residual * position_residual)
+        oe2 = np.add.reduce(log * log)
+        err2 = np.fmin(pe2 + oe2, np.inf)  # NaN (a pose that overflowed) counts as inf
+        pending = self.pending
+        accepted = (err2 < self.err2) | pending
+        self.q = np.where(accepted[:, None], q_trial, self.q)
+        self.e = np.where(accepted, np.concatenate([position_residual, log]), self.e)
+        np.copyto(self.J, J, where=accepted)
+        self.err2 = np.where(accepted, err2, self.err2)
+        self.pe2, self.oe2 = np.where(accepted, pe2, self.pe2), np.where(accepted, oe2, self.oe2)
+        damping = np.where(accepted, self.lam * DAMPING_SCALE, self.lam / DAMPING_SCALE)
+        self.lam = np.where(pending, FIRST_DAMPING, damping)
+        stepped = ~pending
+        self.steps += stepped
+        self.iterations += stepped
+        self.pending = np.zeros_like(pending)
+        tol2 = self.problem.tol * self.problem.tol
+        self.solved = accepted & (pe2 <= tol2) & (oe2 <= tol2)
+        error = np.sqrt(self.err2)
+        dropped = error * GIVE_UP_FACTOR < self.reference
+        self.reference = np.where(dropped, error, self.reference)
+        self.since = np.where(dropped, 0, self.since + 1)
+
+    def _keep_best(self, rows: np.ndarray) -> None:
+        """Remember the current attempt of ``rows`` where it beats their best so far."""
+        better = rows[self.err2[rows] < self.best_err2[rows]]
+        self.best_q[better] = self.q[better]
+        for name in ("err2", "pe2", "oe2"):
+            getattr(self, "best_" + name)[better] = getattr(self, name)[better]
+
+    def _stop_or_restart(self, out: tuple, start: int) -> None:
+        """Restart the attempts that give up; write out and drop the finished targets."""
+        problem, solved = self.problem, self.solved
+        last = self.attempt >= problem.restarts
+        ended = ~solved & ((self.since >= GIVE_UP_WINDOW) | (self.steps >= problem.max_iter))
+        restart = ended & ~last
+        finished = solved | (ended & last)
+        if restart.any():
+            rows = np.flatnonzero(restart)
+            self._keep_best(rows)
+            self._restart_from_codebook(rows)
+            self.pending[rows] = True
+            for name in ("err2", "reference"):
+                getattr(self, name)[rows] = np.inf
+            self.since[rows] = self.steps[rows] = 0
+        if finished.any():
+            self._write(np.flatnonzero(finished), out, start)
+            self._compact(~finished)
+
+    def _write(self, rows: np.ndarray, out: tuple, start: int) -> None:
+        self._keep_best(rows)
+        q, converged, iterations, position_error, orientation_error = out
+        at = start + self.index[rows]
+        q[at] = self.best_q[rows]
+        converged[at] = self.solved[rows]
+        iterations[at] = self.iterations[rows]
+        position_error[at] = np.sqrt(self.best_pe2[rows])
+        orientation_error[at] = np.sqrt(self.best_oe2[rows])
+
+    def _compact(self, keep: np.ndarray) -> None:
+        for name, axis in _ROW_AXES.items():
+            setattr(self, name, np.compress(keep, getattr(self, name), axis=axis))
+        self.solved = self.solved[keep]
+
+
+def solve_chunk(numeric, targets: np.ndarray, q0: np.ndarray | None, *, problem: _Problem):
+    """Solve ``(n, 4, 4)`` targets, by lockstep blocks of at most ``LOCKSTEP_ROWS``: the arrays
+    ``q``, ``converged``, ``iterations``, ``position_error``, ``orientation_error`` (a task of
+    :func:`~moro._numeric.executors.map_chunks`)."""
+    from moro._numeric.batch_kinematics import BatchKinematics
+
+    n, dof = len(targets), numeric.dof
+    out = (np.empty((n, dof)), np.zeros(n, bool), np.zeros(n, np.int64), np.empty(n), np.empty(n))
+    kernel = BatchKinematics(numeric.chain)
+    for start in range(0, n, LOCKSTEP_ROWS):
+        rows = slice(start, min(start + LOCKSTEP_ROWS, n))
+        first = problem.nearest(targets[rows]) if q0 is None else q0[rows]
+        _Lockstep(kernel, problem, targets[rows], first, 0 if q0 is None else 1).run(out, start)
+    return out
+
+
+def _starting_guesses(q0: Any, targets: int, dof: int) -> np.ndarray | None:
+    """``q0`` as ``(targets, dof)`` first guesses (one ``(dof,)`` guess serves every target)."""
+    if q0 is None:
+        return None
+    q0 = checks.state(q0, "q0", dof)
+    if q0.ndim == 1:
+        return np.broadcast_to(q0, (targets, dof))
+    if len(q0) != targets:
+        message = (
+            f"q0 has {len(q0)} rows for {targets} targets; expected ({dof},) or ({targets}, {dof})"
+        )
+        raise InvalidValueError("q0", q0.shape, f"shape ({dof},) or ({targets}, {dof})", message)
+    return q0
+
+
+def _checked_targets(value: Any) -> np.ndarray:
+    """``value`` as ``(N, 4, 4)`` rigid transforms (``N`` may be 0), checked by
+    :func:`~moro._model.checks.se3_stack`; a single ``(4, 4)`` pose is refused."""
+    if isinstance(value, np.ndarray) and value.shape == (0, 4, 4):
+        return np.zeros((0, 4, 4))
+    stack, single = checks.se3_stack(value, "targets")
+    if single:
+        message = (
+            "targets must have shape (N, 4, 4), got one (4, 4) pose: pass targets[None] for "
+            "a batch of one, or use solve_pose_ik"
+        )
+        raise InvalidValueError("targets", (4, 4), "shape (N, 4, 4)", message)
+    return stack
+
+
+def _empty(dof: int) -> PoseIKBatchSolution:
+    return PoseIKBatchSolution(np.empty((0, dof)), [], [], [], [])
+
+
+def solve_pose_ik_batch(
+    robot: Robot | NumericRobot,
+    targets: ArrayLike,
+    *,
+    q0: ArrayLike | None = None,
+    parameters: Mapping | None = None,
+    tol: float = 1e-6,
+    max_iter: int = DEFAULT_MAX_ITER,
+    restarts: int = DEFAULT_RESTARTS,
+    random_state: int | np.random.Generator | None = None,
+    executor: Executor | Client | None = None,
+) -> PoseIKBatchSolution:
+    """Joint values placing the tool at each of ``N`` poses: damped least squares in lockstep.
+
+    Target ``k`` is solved when ``||p_k - p(q)|| <= tol`` (m) and ``||log(R_k R(q)^T)|| <= tol``
+    (rad), world frame. Steps, damping, starts and restarts are described in
+    :mod:`moro._ik.batch`; joint values stay in the robot's joint limits (revolute values are
+    wrapped by 2 pi into them when they fit, clipped otherwise). Each target's result depends
+    on that target only, so it is the same whatever the batch around it and on any executor.
+
+    Parameters
+    ----------
+    robot : Robot or NumericRobot
+    targets : array_like, shape (N, 4, 4)
+        Tool poses in the world frame, rigid transforms (m); ``N`` may be 0.
+    q0 : array_like, shape (dof,) or (N, dof), optional
+        First guesses (rad or m), brought into the limits; ``None`` starts each target from
+        the nearest pose of a codebook of random configurations.
+    parameters : mapping, optional
+        Numbers for the robot's non-joint symbols (not for a ``NumericRobot``).
+    tol : float
+        Position (m) and orientation (rad) tolerance, ``> 0``.
+    max_iter : int
+        Iterations of one attempt, ``>= 1``.
+    restarts : int
+        Attempts after the first for a target that is not solved, ``>= 0``.
+    random_state : None, int or numpy.random.Generator
+        Seed of the codebook (``None``: fresh entropy).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Solves chunks of the targets on its workers (the model is sent once per worker).
+
+    Returns
+    -------
+    PoseIKBatchSolution
+        ``q`` ``(N, dof)``, ``converged``, ``iterations``, ``position_error`` (m) and
+        ``orientation_error`` (rad), each ``(N,)``.
+
+    Raises
+    ------
+    ValueError
+        For targets that are not ``(N, 4, 4)`` finite rigid transforms, a ``q0`` of the wrong
+        shape or not finite, or an option out of range.
+    TypeError
+        For a robot, ``random_state`` or ``executor`` of the wrong kind.
+    """
+    tol = positive_number(tol, "tol", wrong_type=InvalidValueError)
+    max_iter = integer(max_iter, "max_iter", minimum=1, wrong_type=InvalidValueError)
+    restarts = integer(restarts, "restarts", minimum=0, wrong_type=InvalidValueError)
+    random_state = checks.random_state(random_state)
+    executor = checked_executor(executor)
+    numeric = numeric_robot(robot, parameters)
+    targets = _checked_targets(targets)
+    starts = _starting_guesses(q0, len(targets), numeric.dof)
+    if not len(targets):
+        return _empty(numeric.dof)
+    problem = _problem(numeric, tol, max_iter, restarts, random_state)
+    if starts is not None:
+        starts = problem.project(starts)
+    task = functools.partial(solve_chunk, problem=problem)
+    parts = list(map_chunks(executor, task, numeric, [targets, starts], len(targets)))
+    return PoseIKBatchSolution(*(np.concatenate(column) for column in zip(*parts)))
