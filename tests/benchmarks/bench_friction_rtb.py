@@ -1,6 +1,6 @@
 """Rotor inertia and friction against roboticstoolbox-python's stock Puma 560, run by hand.
 
-``/tmp/rtbvenv/bin/python tests/benchmarks/bench_friction_rtb.py`` in a venv that has
+``python tests/benchmarks/bench_friction_rtb.py`` in a separate venv that has
 ``roboticstoolbox-python`` and moro (rtb is never a dependency of moro or of its tests).
 
 A moro robot is built from the numbers of ``rtb.models.DH.Puma560()`` (its DH rows with the
