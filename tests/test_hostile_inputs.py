@@ -905,6 +905,25 @@ URDF = [
         "to-urdf-missing-parameter", lambda: symbolic_link().to_urdf(), MissingParameterError, "l_1"
     ),
     row("robot-to-urdf-robot", lambda: moro_urdf.robot_to_urdf("ur5"), TYPE, "robot"),
+    row("to-mjcf-name-empty", lambda: one_link().to_mjcf(name=""), VALUE, "name"),
+    row("to-mjcf-name-int", lambda: one_link().to_mjcf(name=5), VALUE, "name"),
+    row("to-mjcf-name-control", lambda: one_link().to_mjcf(name="a\x01b"), VALUE, "name"),
+    row("to-mjcf-path-int", lambda: one_link().to_mjcf(5.5), TYPE, "path"),
+    row(
+        "to-mjcf-missing-parameter", lambda: symbolic_link().to_mjcf(), MissingParameterError, "l_1"
+    ),
+    row(
+        "to-mjcf-nan-parameter",
+        lambda: symbolic_link().to_mjcf(parameters={l1: NAN}),
+        VALUE,
+        "parameters",
+    ),
+    row(
+        "to-mjcf-joint-name-control",
+        lambda: Robot((1, 0, 0, q1), joint_names=["a\x1bb"]).to_mjcf(),
+        VALUE,
+        r"joint 1 is named .*U\+001B",
+    ),
 ]
 
 # ---------------------------------------------------------------------- catalogue
