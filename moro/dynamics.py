@@ -6,6 +6,9 @@ gravity as the acceleration vector in frame {0}) after ``parameters``, evaluated
 Pinocchio-backed numeric robot ``robot.numeric(parameters)``: RNEA for inverse dynamics, ABA for
 forward dynamics. Joint positions are in rad (revolute) or m (prismatic), torques in N m or N,
 time in s. State vectors hold exactly ``dof`` values; histories are time-major ``(N, dof)``.
+The joints' ``robot.armature`` is part of ``M``, and their friction ``Fv qd + Fc sign(qd)``
+(``robot.viscous_friction``, ``robot.coulomb_friction``, zero by default) is added to the
+torques of inverse dynamics and taken from the torques given to forward dynamics and simulation.
 
 Beyond the compatible API (not in ``__all__``): :func:`inverse_dynamics_batch` evaluates the
 torques along a whole ``(N, dof)`` trajectory in one call; :func:`simulate` bounds its number
