@@ -32,6 +32,7 @@ from moro._model.dh_columns import rows_from_columns
 from moro._model.dh_geometry import CONVENTIONS
 from moro._model.dh_rows import DHRow, parse_rows
 from moro._model.dynamic_parameters import DynamicParameters
+from moro._symbolic.base_parameters import BaseParameters
 from moro._symbolic.dynamics import SymbolicDynamics
 from moro._symbolic.regressor import DynamicRegressorExpression
 from moro._symbolic.rnea import InverseDynamicsExpression
@@ -1475,7 +1476,7 @@ class Robot:
         """
         return self._dynamics.dynamic_parameters_vector()
 
-    def base_parameters(self, parameters: Any = None, *, random_state: Any = 0) -> Any:
+    def base_parameters(self, parameters: Any = None, *, random_state: Any = 0) -> BaseParameters:
         """The base (identifiable) parameters and the reduced regressor, by the QR method.
 
         The numeric regressor under ``parameters`` is stacked over random states and factored
