@@ -330,6 +330,9 @@ def test_missing_parameters_are_all_named_and_nothing_is_written(tmp_path):
     target.write_text("old")
     with pytest.raises(MissingParameterError, match="no numerical value for g, l_1, l_2, m_1"):
         planar_rr().generate_code(target, ("T", "G"), parameters={m2: 1.0})
+    k = sympy.Symbol("k", real=True)
+    with pytest.raises(MissingParameterError, match="no numerical value for k:"):
+        planar_rr().generate_code(target, ("T",), parameters={**PLANAR_VALUES, l1: 2 * k})
     assert target.read_text() == "old"
 
 

@@ -101,31 +101,51 @@ def robot_programs(robot: Any, names: Sequence[str], parameters: Any) -> list[Pr
     """
     _check_time_dependent(robot, names)
     substitution = NumericSubstitution(parameters)
-    symbols = joint_symbols(robot.dof)
-    values = {k: v for k, v in substitution.values.items() if k not in set(robot.qs)}
-    replacements = {**values, **_joint_replacements(robot.qs, symbols)}
-    known = set().union(*symbols.values())
-    substituted = []
-    for name in names:
-        lines, outputs, shape = _expressions(robot, name)
-        lines = [(s, e.xreplace(replacements)) for s, e in lines]
-        outputs = [sympify(e).xreplace(replacements) for e in outputs]
-        temporaries = {s for s, _ in lines}
-        for expression in [*outputs, *(e for _, e in lines)]:
-            substitution.missing |= variable_candidates(expression) - known - temporaries
-        substituted.append((name, lines, outputs, shape))
+    joints = set(robot.qs)
+    values = {k: v for k, v in substitution.values.items() if k not in joints}
+    expressions = [(name, *_expressions(robot, name)) for name in names]
+    for _, lines, outputs, _ in expressions:
+        substitution.missing |= _unresolved(lines, outputs, values, joints)
     substitution.raise_if_missing()
+    symbols = joint_symbols(robot.dof)
+    replacements = {**values, **_joint_replacements(robot.qs, symbols)}
     summaries = _summaries(robot.dof)
-    return [_program(*entry, symbols, summaries[entry[0]]) for entry in substituted]
+    return [
+        _program(name, lines, outputs, shape, replacements, symbols, summaries[name])
+        for name, lines, outputs, shape in expressions
+    ]
 
 
-def _program(name: str, lines: list, outputs: list, shape: tuple, symbols: dict, summary: str):
-    """The :class:`Program` of substituted ``lines`` and ``outputs``: shared subexpressions
-    (``sympy.cse``, or the folded straight-line program when there are lines), numbers
-    evaluated."""
+def _unresolved(lines: list, outputs: list, values: dict, joints: set) -> set:
+    """The symbols of ``lines`` and ``outputs`` that one substitution of ``values`` leaves
+    without a number (joint variables and the lines' own symbols aside)."""
+    temporaries = {symbol for symbol, _ in lines}
+    expressions = [*outputs, *(expression for _, expression in lines)]
+    candidates = set().union(*(variable_candidates(sympify(e)) for e in expressions))
+    candidates -= joints | temporaries
+    unresolved = {symbol for symbol in candidates if symbol not in values}
+    for symbol in candidates & values.keys():
+        unresolved |= variable_candidates(values[symbol]) - joints
+    return unresolved
+
+
+def _program(
+    name: str,
+    lines: list,
+    outputs: list,
+    shape: tuple,
+    replacements: dict,
+    symbols: dict,
+    summary: str,
+) -> Program:
+    """The :class:`Program` of function ``name``: ``replacements`` (the joint symbols and the
+    parameters' numbers) substituted, common subexpressions shared (``sympy.cse``, or the robot's
+    own straight-line program with its trivial lines folded), numbers evaluated."""
+    lines = [(s, e.xreplace(replacements)) for s, e in lines]
+    outputs = [sympify(e).xreplace(replacements) for e in outputs]
     if lines:
         lines, outputs = _shared(lines, outputs)
-    else:
+    else:  # cse would look inside the derivatives of q_i(t): it runs on the plain symbols
         lines, outputs = cse(outputs, numbered_symbols("x", real=True), order="none")
     arguments = _ARGUMENTS[name]
     return Program(
