@@ -1,0 +1,197 @@
+"""Tests of executor= (moro._numeric.executors) on sample_workspace, solve_pose_ik_batch and
+inverse_dynamics_batch: thread and process pools and a real dask.distributed LocalCluster.
+
+Independent answer: the serial call of the same function, compared bit for bit
+(``np.array_equal``). Every call runs under a watchdog, so a hung worker fails the test instead
+of hanging the suite.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import threading
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from moro import robots
+from moro._ik.batch import solve_pose_ik_batch
+from moro._numeric import executors
+from moro._numeric.executors import ShippedModel, checked_executor, dask_client, worker_count
+from moro.dynamics import inverse_dynamics_batch
+from moro.errors import InvalidTypeError
+from moro.workspace import sample_workspace
+
+distributed = pytest.importorskip("distributed")
+
+WATCHDOG_SECONDS = 120
+FIELDS = ("q", "converged", "iterations", "position_error", "orientation_error")
+
+
+def within(function, *args, **kwargs):
+    """``function(*args, **kwargs)`` in a daemon thread; fail if it takes over the watchdog."""
+    outcome = {}
+
+    def run():
+        try:
+            outcome["value"] = function(*args, **kwargs)
+        except BaseException as error:  # re-raised in the test's thread
+            outcome["error"] = error
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(WATCHDOG_SECONDS)
+    if thread.is_alive():
+        pytest.fail(f"{function.__name__} did not return within {WATCHDOG_SECONDS} s")
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome["value"]
+
+
+@pytest.fixture(scope="module")
+def cluster_client():
+    """A 2-worker, 1-thread-each LocalCluster in worker processes (pickling across processes)."""
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
+
+@pytest.fixture(scope="module")
+def process_pool():
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        yield pool
+
+
+def _workspace_points(executor):
+    result = sample_workspace(robots.ur5(), samples=3000, seed=21, executor=executor)
+    return result.points, result.configurations
+
+
+def _batch_ik(executor):
+    numeric = robots.ur5().numeric()
+    lower, upper = numeric.joint_limits.T
+    q = np.random.default_rng(3).uniform(lower, upper, (40, 6))
+    result = solve_pose_ik_batch(numeric, numeric.fk(q), random_state=4, executor=executor)
+    return tuple(getattr(result, name) for name in FIELDS)
+
+
+def _torques(executor):
+    rng = np.random.default_rng(5)
+    q, qd, qdd = rng.uniform(-1, 1, (3, 500, 6))  # chunks above and below Pinocchio's 64 rows
+    return (inverse_dynamics_batch(robots.puma560(), q, qd, qdd, executor=executor),)
+
+
+CALLS = [_workspace_points, _batch_ik, _torques]
+
+
+def assert_equal_to_serial(call, executor):
+    serial = call(None)
+    spread = within(call, executor)
+    assert len(spread) == len(serial)
+    for a, b in zip(spread, serial):
+        assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("call", CALLS)
+def test_thread_pool_equals_serial(call):
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        assert_equal_to_serial(call, pool)
+
+
+@pytest.mark.parametrize("call", CALLS)
+def test_process_pool_equals_serial(call, process_pool):
+    assert_equal_to_serial(call, process_pool)
+
+
+@pytest.mark.parametrize("call", CALLS)
+def test_dask_client_equals_serial(call, cluster_client):
+    assert_equal_to_serial(call, cluster_client)
+
+
+@pytest.mark.parametrize("call", CALLS)
+def test_dask_client_executor_equals_serial(call, cluster_client):
+    assert_equal_to_serial(call, cluster_client.get_executor())
+
+
+def test_hostile_input_b29_dask_executor_workspace(cluster_client):
+    """Regression (hostile inputs B29-30): this call raised ``TypeError: object of type
+    'itertools.repeat' has no len()`` though the docstring promised Dask."""
+    robot = robots.ur5()
+    spread = within(
+        sample_workspace,
+        robot,
+        samples=200_000,
+        seed=42,
+        executor=cluster_client.get_executor(),
+    )
+    serial = sample_workspace(robot, samples=200_000, seed=42)
+    assert np.array_equal(spread.points, serial.points)
+
+
+def _model_of_worker(numeric, rows):
+    return os.getpid(), id(numeric), len(rows)
+
+
+def test_model_is_rebuilt_once_per_worker_process(process_pool):
+    """Eight chunks on two processes: each process unpickles the model once (its cache), so
+    every chunk a process runs sees the same model object."""
+    numeric = robots.ur5().numeric()
+    rows = np.zeros((64, 1))
+    for _ in range(2):  # a second call reuses the workers' cached models
+        seen = within(
+            lambda: list(executors.map_chunks(process_pool, _model_of_worker, numeric, [rows], 64))
+        )
+        models = {}
+        for pid, model, count in seen:
+            models.setdefault(pid, set()).add(model)
+        assert sum(count for *_, count in seen) == 64 and len(seen) == 8
+        assert all(len(ids) == 1 for ids in models.values())
+
+
+def test_shipped_model_unpickles_through_the_cache():
+    numeric = robots.planar_2r().numeric()
+    payload = pickle.dumps(ShippedModel(numeric))
+    first, second = pickle.loads(payload), pickle.loads(payload)
+    assert first.model is second.model and first.model is not numeric
+    assert first.model.dof == 2 and np.array_equal(
+        first.model.fk([0.1, 0.2]), numeric.fk([0.1, 0.2])
+    )
+
+
+def test_dask_objects_are_recognised_and_workers_counted(cluster_client):
+    assert dask_client(cluster_client) is cluster_client
+    assert dask_client(cluster_client.get_executor()) is cluster_client
+    assert worker_count(cluster_client) == 2
+    assert dask_client(ThreadPoolExecutor(1)) is None
+    with ProcessPoolExecutor(max_workers=3) as pool:
+        assert worker_count(pool) == 3
+
+
+def test_other_objects_are_refused_naming_executor():
+    for value in ("pool", object(), ThreadPoolExecutor, 4):
+        with pytest.raises(InvalidTypeError, match="executor must be") as error:
+            checked_executor(value)
+        assert error.value.argument == "executor"
+    with pytest.raises(TypeError, match="executor"):
+        inverse_dynamics_batch(
+            robots.puma560(), np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 6)), executor="x"
+        )
+
+
+def test_errors_of_a_worker_reach_the_caller(process_pool):
+    def check(executor):
+        numeric = robots.ur5().numeric()
+        return list(executors.map_chunks(executor, _shape_error, numeric, [np.zeros((4, 1))], 4))
+
+    with pytest.raises(ValueError, match="q has shape"):
+        within(check, process_pool)
+
+
+def _shape_error(numeric, rows):
+    return numeric.fk(np.zeros((len(rows), 5)))  # a moro error raised on the worker
