@@ -15,7 +15,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from sympy import Add, Float, ImmutableMatrix, Symbol
+from sympy import Add, Float, ImmutableMatrix, Integer, Symbol
 
 from moro._symbolic.regressor import DynamicRegressorExpression
 
@@ -86,6 +86,11 @@ def independent_columns(W: np.ndarray) -> tuple[list[int], np.ndarray]:
     return sorted(int(c) for c in pivots[:rank]), combination[order]
 
 
+def _number(value: float) -> Integer | Float:
+    """A coefficient as SymPy writes it best: an integer (``-1``, ``2``) exactly, else a float."""
+    return Integer(int(value)) if value.is_integer() else Float(value)
+
+
 def base_parameters(
     regressor: np.ndarray,
     symbols: Sequence[Symbol],
@@ -108,10 +113,7 @@ def base_parameters(
     """
     columns, combination = independent_columns(regressor)
     expressions = ImmutableMatrix(
-        [
-            Add(*(s if c == 1.0 else Float(c) * s for c, s in zip(row, symbols) if c != 0.0))
-            for row in combination
-        ]
+        [Add(*(_number(c) * s for c, s in zip(row, symbols) if c != 0.0)) for row in combination]
     )
     return BaseParameters(expressions, expression.columns(columns), tuple(columns), combination)
 
