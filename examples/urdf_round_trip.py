@@ -3,7 +3,8 @@
 #
 # A DH robot through URDF and back (docs: Examples → URDF round trip): the Puma 560 with its
 # inertials exported, read by Pinocchio and yourdfpy, imported back as DH rows with the same
-# kinematics and dynamics; the Panda converted between modified and standard DH through URDF.
+# kinematics and dynamics; the Panda converted between modified and standard DH through URDF;
+# the UR5 of example-robot-data with its limits and meshes.
 #
 # Run: `python examples/urdf_round_trip.py [--out FOLDER]` (a temporary folder by default).
 
@@ -80,6 +81,27 @@ for other in (standard, modified):
     assert np.abs(other.numeric().fk(q7) - panda.numeric().fk(q7)).max() < 1e-12
 
 # %% [markdown]
+# ## An arm of example-robot-data, meshes and all
+#
+# The UR5 of example-robot-data keeps its velocity and effort limits and its visual and
+# collision meshes (``package://`` names) through ``to_urdf`` and back; meshcat draws the
+# imported robot with its meshes.
+
+# %%
+ur5 = Robot.from_urdf("ur5")
+ur5_file = OUT / "ur5_meshes.urdf"
+ur5.to_urdf(ur5_file)
+ur5_back = Robot.from_urdf(ur5_file, package_dirs=[robots.package_directory()])
+print("velocity limits:", ur5_back.velocity_limits)
+same = all(m.path == n.path for m, n in zip(ur5.meshes, ur5_back.meshes))
+print(len(ur5_back.meshes), "meshes, the same files:", same)
+q6 = rng.uniform(-1, 1, 6)
+for call in ("fk", "mass_matrix"):
+    a, b = (getattr(robot.numeric(), call)(q6) for robot in (ur5, ur5_back))
+    print(f"{call} difference:", np.abs(a - b).max())
+ur5_page = RobotVisualizer(ur5_back).plot(q6, backend="meshcat")
+
+# %% [markdown]
 # ## Pictures: the original and the imported Puma, and the exported file in meshcat
 
 # %%
@@ -92,6 +114,10 @@ for index, (robot, title) in enumerate(
     ax.set_title(title)
 fig.savefig(OUT / "puma560_round_trip.png", dpi=80)
 page = RobotVisualizer(back).plot(q, backend="meshcat", urdf=puma_file)
-written = [OUT / "puma560_round_trip.png", page.save(OUT / "puma560_urdf_meshcat.html")]
+written = [
+    OUT / "puma560_round_trip.png",
+    page.save(OUT / "puma560_urdf_meshcat.html"),
+    ur5_page.save(OUT / "ur5_meshes_meshcat.html"),
+]
 for path in written:
     print("wrote", path)

@@ -24,6 +24,7 @@ from moro.transformations import htmtra
 __all__ = [
     "available",
     "load",
+    "package_directory",
     "panda",
     "planar_2r",
     "puma560",
@@ -362,3 +363,25 @@ def urdf_path(name: str) -> Path:
     from moro._io.example_robot_data import urdf_path as located
 
     return located(name)
+
+
+def package_directory() -> Path:
+    """The folder in which example-robot-data's ``package://example-robot-data/...`` meshes
+    resolve: the ``package_dirs`` entry for a URDF file that names them.
+
+    E.g. ``Robot.from_urdf(path, package_dirs=[package_directory()])`` for a file written by
+    ``Robot.from_urdf("ur5").to_urdf(path)``, whose meshes stay ``package://`` names.
+
+    Returns
+    -------
+    pathlib.Path
+        The installed distribution's ``share`` folder (found through its metadata).
+
+    Raises
+    ------
+    ImportError
+        When example-robot-data is not installed.
+    """
+    from moro._io.example_robot_data import package_directory as located
+
+    return located()

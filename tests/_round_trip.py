@@ -16,9 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moro import Robot
+from moro import Robot, robots
 from moro._io.dh_from_axes import DEFAULT_TOLERANCE
-from moro._io.example_robot_data import package_directory
 from moro.errors import DroppedMassWarning
 from moro.urdf import robot_from_urdf
 
@@ -82,7 +81,7 @@ def round_trip(
         with tempfile.TemporaryDirectory() as folder:
             path = os.path.join(folder, f"{name}.urdf")
             first.to_urdf(path)
-            dirs = [package_directory()]
+            dirs = [robots.package_directory()]
             second = robot_from_urdf(path, package_dirs=dirs, tolerance=tolerance)
     a, b = first.numeric(), second.numeric()
     rng = np.random.default_rng(seed)

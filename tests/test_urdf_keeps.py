@@ -271,6 +271,12 @@ def test_masses_behind_movable_joints_off_the_chain_are_named_in_a_warning():
 
 
 # ---------------------------------------------------------------------- round trips
+def test_package_directory_is_where_example_robot_data_package_names_resolve():
+    share = robots.package_directory()
+    assert (share / "example-robot-data" / "robots" / example_robot("ur5").file).is_file()
+    assert urdf_path("ur5") == share / "example-robot-data" / "robots" / example_robot("ur5").file
+
+
 @pytest.mark.parametrize(
     ("name", "tolerance"),
     [("ur5", DEFAULT_TOLERANCE), ("panda", DEFAULT_TOLERANCE), ("kinova", DEFAULT_TOLERANCE),

@@ -12,7 +12,6 @@ such a mesh is kept and written back, never read.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -119,8 +118,3 @@ def checked_meshes(meshes: Any, dof: int) -> tuple[LinkMesh, ...]:
             )
         checked.append(mesh)
     return tuple(checked)
-
-
-def meshes_of_kind(meshes: Sequence[LinkMesh], kind: str) -> list[LinkMesh]:
-    """The meshes of ``kind`` (``"visual"`` or ``"collision"``), in order."""
-    return [mesh for mesh in meshes if mesh.kind == kind]
