@@ -70,6 +70,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from moro._ik.batch import PoseIKBatchSolution, solve_pose_ik_batch
 from moro._ik.restarts import Guesses, solve_with_restarts
 from moro._ik.results import (  # noqa: F401  (the message constants are public attributes)
     MSG_CONVERGED,
@@ -114,11 +115,13 @@ if TYPE_CHECKING:
 __all__ = [
     "IKSolution",
     "IKTrajectorySolution",
+    "PoseIKBatchSolution",
     "PoseIKSolution",
     "PoseIKTrajectorySolution",
     "analytic_pose_ik",
     "ik_family",
     "solve_pose_ik",
+    "solve_pose_ik_batch",
     "solve_pose_trajectory",
     "solve_position_ik",
     "solve_position_trajectory",
@@ -385,7 +388,8 @@ def _closed_form_start(robot, parameters, model, target, box, seed) -> np.ndarra
         model.closed_form = closed = closed if closed and closed.family.name else False
     if closed is False:
         return None
-    rows = closed.solve_one(target, (box.lower, box.upper), verify=False)  # the polish checks
+    limits = None if box is model.default_box else (box.lower, box.upper)
+    rows = closed.solve_one(target, limits, verify=False)  # the polish checks them
     if not len(rows):
         return None
     if seed is None:

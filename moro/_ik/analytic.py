@@ -56,9 +56,15 @@ def _row_into_limits(values: tuple, bounds: list) -> list | None:
                 value = lower + (value - lower) % TWO_PI
             elif value > upper:
                 value = upper - (upper - value) % TWO_PI
-        if not lower - LIMIT_SLACK <= value <= upper + LIMIT_SLACK:
-            return None
-        row.append(min(max(value, lower), upper))
+        if value < lower:
+            if value < lower - LIMIT_SLACK:
+                return None
+            value = lower
+        elif value > upper:
+            if value > upper + LIMIT_SLACK:
+                return None
+            value = upper
+        row.append(value)
     return row
 
 
@@ -81,6 +87,11 @@ class ClosedForm:
         self.lower, self.upper = numeric.joint_limits[:, 0], numeric.joint_limits[:, 1]
         self.revolute = ~np.array(family.geometry.prismatic)
         self._limits = list(zip(self.lower.tolist(), self.upper.tolist(), self.revolute.tolist()))
+        # revolute joints only, each with limits holding [-pi, pi]: no shift or check needed
+        self._wide = all(
+            revolute and lower <= -math.pi and upper >= math.pi
+            for lower, upper, revolute in self._limits
+        )
 
     def check_supported(self) -> None:
         """:class:`~moro.errors.UnsupportedRobotError` saying why the robot has no closed form."""
@@ -117,14 +128,17 @@ class ClosedForm:
         """
         T = target[:3].tolist()
         entries = (*T[0][:3], *T[1][:3], *T[2][:3], T[0][3], T[1][3], T[2][3])
-        rows, ops = [], ScalarOps()
-        bounds = self._limits
-        if limits is not None:
-            bounds = list(zip(limits[0].tolist(), limits[1].tolist(), self.revolute.tolist()))
-        for _, values in sorted(self.solver.branches(entries, ops, self.solver.stages(True))):
-            row = _row_into_limits(values, bounds)
-            if row is not None and all(_apart(row, kept) for kept in rows):
-                rows.append(row)
+        ops = ScalarOps()
+        branches = self.solver.branches(entries, ops, self.solver.stages(True))
+        if limits is None and self._wide:  # every wrapped angle is inside the limits
+            rows = [[(x + math.pi) % TWO_PI - math.pi for x in q] for _, q in branches]
+        else:
+            bounds = self._limits
+            if limits is not None:
+                bounds = list(zip(limits[0].tolist(), limits[1].tolist(), self.revolute.tolist()))
+            rows = [row for _, q in branches if (row := _row_into_limits(q, bounds)) is not None]
+        if ops.suspect:  # only a double root or a free angle repeats a solution
+            rows = [row for k, row in enumerate(rows) if all(_apart(row, x) for x in rows[:k])]
         q = np.array(rows).reshape(len(rows), 6)
         if verify and ops.suspect and len(rows):
             q = q[self._reaches(q[None], target[None])[0]]

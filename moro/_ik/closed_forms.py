@@ -9,8 +9,11 @@ is the larger length):
 
 - spherical wrist, axes 1 and 2 meeting: ``i`` for joint 3, ``j`` for joint 2, ``k`` for joint
   5 (the wrist flip);
-- spherical wrist, axes 2 and 3 parallel, and UR-type: ``i`` for joint 1 (shoulder), ``j`` for
-  joint 3 (elbow), ``k`` for joint 5 (wrist).
+- spherical wrist, axes 2 and 3 parallel: ``i`` for joint 1 (shoulder), ``j`` for joint 3
+  (elbow), ``k`` for joint 5 (wrist);
+- UR-type: ``i`` for joint 1 (shoulder), ``j`` for joint 5 (wrist), ``k`` for joint 3 (elbow).
+
+Each solver yields its branches in this order.
 
 A free angle at a singular configuration (the wrist centre on axis 1, axes 4 and 6 aligned,
 axis 6 parallel to axes 2-4) takes the value of the formula's ``atan2`` of the vanishing
@@ -377,7 +380,7 @@ class ThreeParallelSolver(_Solver):
                     rx, ry = E(c3, s3)
                     q2 = heading - atan2(ry, rx)
                     m0, m1 = F(*r_L, cos(q2), sin(q2), c3, s3)
-                    yield 4 * i + 2 * m + j, (q1, q2, q3, atan2(m1, m0), q5, q6)
+                    yield 4 * i + 2 * j + m, (q1, q2, q3, atan2(m1, m0), q5, q6)
 
 
 def _frame(B: np.ndarray, joint: int) -> np.ndarray:

@@ -106,6 +106,20 @@ def position_settings(
     )
 
 
+_CHECKED_POSE: dict = {}  # typed options -> their settings (frozen, so shared), a bounded cache
+CACHED_SETTINGS = 256
+
+
+def _typed_key(values: tuple) -> tuple | None:
+    """``values`` with their types (``1`` and ``True`` differ), or None if unhashable."""
+    key = tuple((type(value), value) for value in values)
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
+
+
 def pose_settings(
     method: Any,
     weights: tuple,
@@ -114,7 +128,8 @@ def pose_settings(
     restarts: Any,
     max_time: Any = DEFAULT_MAX_TIME,
 ) -> IKSettings:
-    """The options of ``solve_pose_ik`` checked into settings.
+    """The options of ``solve_pose_ik`` checked into settings (options checked before are
+    looked up: most calls repeat the defaults).
 
     ``weights`` is ``(position_weight, orientation_weight)``, ``tolerances`` is
     ``(position_tol, orientation_tol)``, ``loop`` and ``max_time`` as for
@@ -125,6 +140,16 @@ def pose_settings(
     InvalidValueError
         Naming the first option that is of the wrong type or out of range.
     """
+    key = _typed_key((method, *weights, *tolerances, *loop, restarts, max_time))
+    settings = None if key is None else _CHECKED_POSE.get(key)
+    if settings is None:
+        settings = _checked_pose_settings(method, weights, tolerances, loop, restarts, max_time)
+        if key is not None and len(_CHECKED_POSE) < CACHED_SETTINGS:
+            _CHECKED_POSE[key] = settings
+    return settings
+
+
+def _checked_pose_settings(method, weights, tolerances, loop, restarts, max_time) -> IKSettings:
     method = _pose_method(method)
     (position_weight, orientation_weight), (position_tol, orientation_tol) = weights, tolerances
     return IKSettings(
