@@ -55,6 +55,24 @@ class _NumPyPrinter(NumPyPrinter):
         return repr(float(expr))
 
 
+class _C99Printer(C99CodePrinter):
+    """SymPy's C99 printer with floats printed as the shortest literal that round-trips."""
+
+    def _print_Float(self, expr) -> str:
+        return repr(float(expr))
+
+
+def _c_comment(*paragraphs: str) -> list[str]:
+    """A ``/* ... */`` comment with ``paragraphs`` wrapped to 99 columns."""
+    lines = []
+    for paragraph in paragraphs:
+        lines += textwrap.wrap(paragraph, 96)
+    lines = [" * " + line for line in lines]
+    lines[0] = "/* " + lines[0][3:]
+    lines[-1] += " */"
+    return lines
+
+
 def _header_comment(label: str, programs: Sequence[Program]) -> str:
     names = ", ".join(p.name for p in programs)
     return (
@@ -153,14 +171,16 @@ def c_files(label: str, prefix: str, header_name: str, programs: Sequence[Progra
     """
     dof = len(programs[0].inputs["q"])
     comment = _header_comment(label, programs)
-    source = [f"/* {comment} */", "#include <math.h>", f'#include "{header_name}"']
+    source = [*_c_comment(comment), "#include <math.h>", f'#include "{header_name}"']
     source += [_c_function(prefix, program) for program in programs]
     guard = f"{prefix.upper()}_H"
     header = [
-        f"/* {comment}",
-        f" * Inputs: arrays of {dof} doubles in joint order. {_UNITS}",
-        " * Outputs: caller-allocated arrays of doubles, matrices row-major",
-        " * (entry (i, j) of an r x c result is out[i * c + j]). */",
+        *_c_comment(
+            comment,
+            f"Inputs: arrays of {dof} doubles in joint order. {_UNITS}",
+            "Outputs: caller-allocated arrays of doubles, matrices row-major (entry (i, j) of an "
+            "r x c result is out[i * c + j]).",
+        ),
         f"#ifndef {guard}",
         f"#define {guard}",
         "",
@@ -171,10 +191,11 @@ def c_files(label: str, prefix: str, header_name: str, programs: Sequence[Progra
         "#endif",
     ]
     for program in programs:
-        size = " x ".join(str(n) for n in program.shape)
         count = _size(program.shape)
-        header += ["", f"/* {program.summary}", f" * out: {size}, {count} doubles. */"]
-        header.append(f"{_c_signature(prefix, program)};")
+        size = " x ".join(str(n) for n in program.shape)
+        layout = f"{count} doubles" if len(program.shape) == 1 else f"{size}, {count} doubles"
+        header += ["", *_c_comment(program.summary, f"out: {layout}."), ""]
+        header[-1] = f"{_c_signature(prefix, program)};"
     header += ["", "#ifdef __cplusplus", "}", "#endif", "", f"#endif /* {guard} */"]
     return "\n".join(source) + "\n", "\n".join(header) + "\n"
 
@@ -192,7 +213,7 @@ def _c_signature(prefix: str, program: Program) -> str:
 
 
 def _c_function(prefix: str, program: Program) -> str:
-    printer = C99CodePrinter()
+    printer = _C99Printer()
     used = set().union(*(e.free_symbols for e in program.outputs))
     used |= set().union(*(e.free_symbols for _, e in program.lines))
     lines = ["", _c_signature(prefix, program), "{"]

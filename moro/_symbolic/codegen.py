@@ -83,8 +83,8 @@ def _summaries(dof: int) -> dict[str, str]:
         "C": f"Coriolis and centrifugal matrix C(q, qd), {dof}x{dof} (Christoffel symbols of M).",
         "G": f"Gravity torques G(q), {dof} entries (N m for revolute, N for prismatic joints).",
         "rnea": (
-            f"Inverse dynamics tau = M(q) qdd + C(q, qd) qd + G(q), {dof} entries "
-            "(symbolic recursive Newton-Euler)."
+            f"Inverse dynamics tau = M(q) qdd + C(q, qd) qd + G(q) + Fv qd + Fc sign(qd), {dof} "
+            "entries (symbolic recursive Newton-Euler; M with the joints' armature)."
         ),
         "regressor": ("Dynamic regressor Y(q, qd, qdd), tau = Y p (see robot.dynamic_regressor)."),
     }
