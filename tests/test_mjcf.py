@@ -46,13 +46,14 @@ def _unlocked(robot: Robot) -> Robot:
     return robot
 
 
-def _errors(robot: Robot, rng, states: int = 3, **options) -> dict[str, float]:
-    """Largest differences of MuJoCo's frames, mass matrix and inverse dynamics from moro's."""
+def _errors(robot: Robot, rng, states: int = 3, forward: bool = True, **options) -> dict:
+    """Largest differences of MuJoCo's frames, mass matrix, inverse dynamics and forward dynamics
+    (relative to the largest acceleration, when above 1) from moro's."""
     model, data = _model(robot, **options)
     numeric = robot.numeric(options.get("parameters"))
     lower, upper = numeric.joint_limits.T
     lower, upper = np.maximum(lower, -np.pi), np.minimum(upper, np.pi)
-    errors = dict.fromkeys(("pose", "mass matrix", "inverse dynamics"), 0.0)
+    errors = dict.fromkeys(("pose", "mass matrix", "inverse dynamics", "forward dynamics"), 0.0)
     M = np.zeros((robot.dof, robot.dof))
     for _ in range(states):
         q = rng.uniform(lower, upper)
@@ -69,6 +70,13 @@ def _errors(robot: Robot, rng, states: int = 3, **options) -> dict[str, float]:
         errors["mass matrix"] = max(errors["mass matrix"], np.abs(difference).max())
         difference = data.qfrc_inverse - numeric.rnea(q, qd, qdd)
         errors["inverse dynamics"] = max(errors["inverse dynamics"], np.abs(difference).max())
+        if not forward:  # a singular mass matrix (a massless link): no accelerations to compare
+            continue
+        data.qfrc_applied[:] = tau = rng.uniform(-5, 5, robot.dof)
+        mujoco.mj_forward(model, data)  # the joint accelerations under the forces tau
+        expected = numeric.aba(q, qd, tau)
+        difference = (data.qacc - expected) / max(1.0, np.abs(expected).max())
+        errors["forward dynamics"] = max(errors["forward dynamics"], np.abs(difference).max())
     return errors
 
 
@@ -185,7 +193,7 @@ def test_idealised_inertias_of_links_turning_about_one_axis_are_completed(conven
     robot.cm_positions = [(-0.25, 0, 0), (-0.2, 0.01, 0), (0, 0, 0)]
     robot.inertia_tensors = [Matrix.diag(0, 0, 0.05), Matrix.diag(0, 0, 0.02), Matrix.zeros(3)]
     robot.gravity = (0, -9.81, 0)
-    errors = _errors(robot, np.random.default_rng(1), states=5)
+    errors = _errors(robot, np.random.default_rng(1), states=5, forward=False)  # link 3 massless
     assert max(errors.values()) < TOL, errors
     model, _ = _model(robot)
     np.testing.assert_allclose(model.body_inertia[1], [0.05, 0.05, 0.05], rtol=1e-12)
