@@ -130,6 +130,14 @@ def _target(path: Any, language: str) -> Path:
             f"a {suffix} file for language {language!r}",
             f"path {str(path)!r} must end in {suffix} for language {language!r}",
         )
+    if language == "c" and re.search(r'["\\\n]', target.name):
+        raise InvalidValueError(
+            "path",
+            str(path),
+            "a file name without quotes, backslashes or line breaks",
+            f"path {str(path)!r}: the C source includes its header by name, which cannot hold "
+            "quotes, backslashes or line breaks",
+        )
     return target
 
 

@@ -367,6 +367,7 @@ def test_a_parameter_with_other_assumptions_is_refused(tmp_path):
         ({"path": "model.py", "language": "c"}, InvalidValueError, r"must end in \.c"),
         ({"path": "missing/model.py"}, InvalidValueError, "does not exist"),
         ({"path": 3}, InvalidTypeError, "path"),
+        ({"path": 'a"b.c', "language": "c"}, InvalidValueError, "includes its header by name"),
         ({"parameters": [1, 2]}, InvalidTypeError, "parameters"),
     ],
 )
