@@ -21,6 +21,9 @@ from moro.errors import InvalidValueError
 
 EXPLICIT = "explicit"
 NOT_SET = "NOT SET"
+# (row, column) of the inertia entries among a link's 10 dynamic parameters, in their order
+# [m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] (Pinocchio's dynamicParameters)
+INERTIA_ENTRIES = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 # per-joint coefficient: (name in messages, unit, prefix of the generated symbols)
 JOINT_COEFFICIENTS = {
     "armature": ("armature", "kg m^2, or kg for a prismatic joint", "Ia"),

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from moro._model.dynamic_parameters import INERTIA_ENTRIES
+
 PARAMETERS_PER_LINK = 10
-_INERTIA_ENTRIES = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
@@ -38,12 +39,12 @@ def parameters_seen_from(parameters: np.ndarray, placement: np.ndarray) -> np.nd
     R, p = placement[:3, :3], placement[:3, 3]
     mass, h = parameters[0], R @ parameters[1:4]
     inertia = np.zeros((3, 3))
-    for value, (r, k) in zip(parameters[4:], _INERTIA_ENTRIES):
+    for value, (r, k) in zip(parameters[4:], INERTIA_ENTRIES):
         inertia[r, k] = inertia[k, r] = value
     P, H = _skew(p), _skew(h)
     moved = R @ inertia @ R.T - H @ P - P @ H - mass * P @ P
     first_moment = h + mass * p
-    return np.array([mass, *first_moment, *(moved[r, k] for r, k in _INERTIA_ENTRIES)])
+    return np.array([mass, *first_moment, *(moved[r, k] for r, k in INERTIA_ENTRIES)])
 
 
 def frame_change_matrix(placement: np.ndarray) -> np.ndarray:

@@ -25,14 +25,13 @@ from typing import NamedTuple
 from sympy import Expr, ImmutableMatrix, Matrix, Symbol, cos, eye, sign, sin
 
 from moro._model.dh_rows import DHRow
+from moro._model.dynamic_parameters import INERTIA_ENTRIES
 from moro._symbolic.lagrangian import link_geometry
 from moro._symbolic.rnea import StraightLineProgram
 from moro._symbolic.vector_algebra import add, cross, dot, negated, scale, transpose_vector
 
 LINK_PARAMETER_NAMES = ("m", "MX", "MY", "MZ", "XX", "XY", "YY", "XZ", "YZ", "ZZ")
 JOINT_PARAMETER_NAMES = ("Ia", "Fv", "Fc")
-# (row, column) of the inertia entries of a link's parameters, in their order
-INERTIA_ENTRIES = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 
 
 def parameter_symbols(dof: int) -> list[Symbol]:
@@ -78,22 +77,6 @@ def _unit_inertia_times(entry: tuple[int, int], v: Sequence) -> list:
     if a != b:
         result[b] = v[a]
     return result
-
-
-def _link_wrenches(w: list, wd: list, acc: list) -> list[tuple[list, list]]:
-    """Force and moment about the link frame origin for each unit parameter (10 columns)."""
-    units = ([1, 0, 0], [0, 1, 0], [0, 0, 1])
-    wrenches = [(acc, [0, 0, 0])]
-    for e in units:
-        wrenches.append((add(cross(wd, e), cross(w, cross(w, e))), cross(e, acc)))
-    for entry in INERTIA_ENTRIES:
-        wrenches.append(
-            (
-                [0, 0, 0],
-                add(_unit_inertia_times(entry, wd), cross(w, _unit_inertia_times(entry, w))),
-            )
-        )
-    return wrenches
 
 
 class DynamicRegressorExpression(NamedTuple):
@@ -164,10 +147,10 @@ def rigid_body_regressor(
         screws.append((u, program.vector(cross(s, u)) if revolute else None))
         for k, (f, moment) in enumerate(_link_wrenches(program, *motion)):
             for j, (axis, axis_moment) in enumerate(screws):
-                torque = dot(axis, f) if axis_moment is None else dot(axis, moment)
-                if axis_moment is not None:
-                    torque += dot(axis_moment, f)
-                Y[j][10 * i + k] = torque
+                if axis_moment is None:  # prismatic joint j: the force along its axis
+                    Y[j][10 * i + k] = dot(axis, f)
+                else:
+                    Y[j][10 * i + k] = dot(axis, moment) + dot(axis_moment, f)
     return DynamicRegressorExpression(tuple(program.lines), ImmutableMatrix(Y))
 
 
