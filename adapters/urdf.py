@@ -790,24 +790,30 @@ def chain_to_urdf(chain: Chain, name: str, folder: str | os.PathLike | None = No
     origins: list[np.ndarray] = []  # every <origin> in document order, written after yourdfpy
     links = _links(chain, link_names, origins, folder)
     joints = _joints(chain, link_names, tool, tool_joint)
-    robot = yourdfpy.Robot(name=name, links=links, joints=joints)
+    tree = _written_tree(yourdfpy.Robot(name=name, links=links, joints=joints))
+    origins += [np.asarray(j.origin, float) for j in joints]
+    _write_origins(tree, origins)
+    return etree.tostring(tree, pretty_print=True, xml_declaration=True, encoding="utf-8")
+
+
+def _written_tree(robot) -> object:
+    """The lxml tree yourdfpy writes for its ``robot`` (mesh file names written as given)."""
+    import yourdfpy
+
     try:
-        tree = yourdfpy.URDF(
+        return yourdfpy.URDF(
             robot=robot,
             build_scene_graph=False,
             load_meshes=False,
-            filename_handler=yourdfpy.filename_handler_null,  # names written as given
+            filename_handler=yourdfpy.filename_handler_null,
         ).write_xml()
     except Exception as error:  # yourdfpy raises assorted types for a document it cannot write
         raise EngineError(
             "chain",
-            name,
+            robot.name,
             "a chain yourdfpy can write",
-            f"yourdfpy could not write {name!r}: {error}",
+            f"yourdfpy could not write {robot.name!r}: {error}",
         ) from error
-    origins += [np.asarray(j.origin, float) for j in joints]
-    _write_origins(tree, origins)
-    return etree.tostring(tree, pretty_print=True, xml_declaration=True, encoding="utf-8")
 
 
 def _write_origins(tree, origins: list[np.ndarray]) -> None:

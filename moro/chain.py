@@ -309,43 +309,38 @@ def dh_chain(
     Chain
         Joints ``names``, frames ``frame0``..``frame{n}`` and ``tool`` (the tool frame).
     """
+    n = len(rows)
+    per_joint = zip(
+        joint_coefficients or [(0.0, 0.0, 0.0)] * n,
+        velocity_limits or [np.inf] * n,
+        effort_limits or [np.inf] * n,
+    )
+    joints, frames = _dh_joints(rows, convention, base, names, limits, inertials, per_joint)
+    frames.append(Frame("tool", n, frames[-1].placement @ tool))
+    dh_frames = [frame.placement for frame in frames[:-1]]  # {k} on its joint (or the world)
+    on_joints = (replace(m, placement=dh_frames[m.parent] @ m.placement) for m in meshes or ())
+    gravity = np.asarray(gravity, dtype=float)
+    return Chain(joints, tuple(frames), "tool", gravity, inertials is not None, tuple(on_joints))
+
+
+def _dh_joints(rows, convention, base, names, limits, inertials, per_joint):
+    """The joints of ``dh_chain`` and the frames ``frame0``..``frame{n}``, each joint with its
+    ``((armature, viscous, coulomb), velocity, effort)`` of ``per_joint``."""
     joints, frames = [], [Frame("frame0", 0, base)]
     previous_post = base
-    for i, row in enumerate(rows):
+    for i, (row, ((armature, viscous, coulomb), velocity, effort)) in enumerate(
+        zip(rows, per_joint)
+    ):
         pre, post = row_pre_post(row, convention)
         inertial = inertials[i].transformed(post) if inertials is not None else None
         kind = REVOLUTE if row.joint_type == "r" else PRISMATIC
-        lower, upper = limits[i]
-        armature, viscous, coulomb = (
-            joint_coefficients[i] if joint_coefficients is not None else (0.0, 0.0, 0.0)
-        )
-        joints.append(
-            Joint(
-                names[i],
-                kind,
-                previous_post @ pre,
-                lower=lower,
-                upper=upper,
-                inertial=inertial,
-                armature=armature,
-                viscous_friction=viscous,
-                coulomb_friction=coulomb,
-                velocity=velocity_limits[i] if velocity_limits is not None else np.inf,
-                effort=effort_limits[i] if effort_limits is not None else np.inf,
-            )
-        )
+        (lower, upper), placement = limits[i], previous_post @ pre
+        joint = Joint(
+            names[i], kind, placement, lower=lower, upper=upper, velocity=velocity, effort=effort,
+            inertial=inertial, armature=armature, viscous_friction=viscous,
+            coulomb_friction=coulomb,
+        )  # fmt: skip
+        joints.append(joint)
         frames.append(Frame(f"frame{i + 1}", i + 1, post))
         previous_post = post
-    frames.append(Frame("tool", len(rows), previous_post @ tool))
-    dh_frames = [frame.placement for frame in frames[:-1]]  # {k} on its joint (or the world)
-    return Chain(
-        tuple(joints),
-        tuple(frames),
-        "tool",
-        np.asarray(gravity, dtype=float),
-        inertials is not None,
-        tuple(
-            replace(mesh, placement=dh_frames[mesh.parent] @ mesh.placement)
-            for mesh in meshes or ()
-        ),
-    )
+    return tuple(joints), frames

@@ -109,15 +109,13 @@ def robot_from_urdf(
     tolerance : float
         Axes closer than this (sine of the angle, metres) count as parallel or intersecting.
     max_bytes : int, optional
-        The largest document read (default 50,000,000 bytes); a file's size is checked before
-        it is read.
+        The largest document read (default 50,000,000 bytes), checked before reading.
     max_elements : int, optional
-        The most ``<link>`` and ``<joint>`` elements (default 100,000; the document may hold 20
-        times as many XML elements in all), counted before it is parsed.
+        The most ``<link>`` and ``<joint>`` elements (default 100,000), and 20 times as many XML
+        elements in all, counted before parsing.
     package_dirs : sequence of str or os.PathLike, optional
-        Folders in which ``package://NAME/...`` meshes are found (as ``DIR/NAME/...``) and
-        trusted. By default: an example-robot-data arm's ``share`` folder; for a file, the
-        folders above it whose package holds the file; none for text.
+        Folders where ``package://NAME/...`` meshes are found (``DIR/NAME/...``) and trusted;
+        by default an arm's package folder, or the folders above a file that hold it.
 
     Returns
     -------
@@ -132,14 +130,8 @@ def robot_from_urdf(
     TypeError
         For a ``source`` that is not a path, text or name.
     """
+    ends = {"base_link": base_link, "tip_link": tip_link}
+    limits = {"max_bytes": max_bytes, "max_elements": max_elements, "package_dirs": package_dirs}
     return urdf_conversion.robot_from_urdf(
-        source,
-        base_link=base_link,
-        tip_link=tip_link,
-        convention=convention,
-        tolerance=tolerance,
-        robot_class=Robot,
-        max_bytes=max_bytes,
-        max_elements=max_elements,
-        package_dirs=package_dirs,
+        source, convention=convention, tolerance=tolerance, robot_class=Robot, **ends, **limits
     )
