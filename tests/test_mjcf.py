@@ -2,9 +2,10 @@
 
 Truth comes from outside the writer: MuJoCo compiles every document
 (``MjModel.from_xml_string``) and computes, at random states, the pose of every DH frame and
-the tool (sites, ``mj_kinematics``), the mass matrix (``mj_fullM``) and inverse dynamics
-(``mj_inverse``, no contacts); the numeric model (``robot.numeric()``: ``fk``, ``mass_matrix``,
-``rnea``) must agree to 1e-9. Random robots come from the strategy of ``test_robot_sizes``
+the tool (sites, ``mj_kinematics``), the mass matrix (``mj_fullM``), inverse dynamics
+(``mj_inverse``, no contacts) and forward dynamics (``mj_forward`` under ``qfrc_applied``); the
+numeric model (``robot.numeric()``: ``fk``, ``mass_matrix``, ``rnea``, ``aba``) must agree to
+1e-9. Random robots come from the strategy of ``test_robot_sizes``
 (hypothesis, derandomized): 1-7 joints, revolute, prismatic and mixed, both DH conventions,
 base and tool, physical random inertials, random gravity, limits and continuous joints.
 """
@@ -83,7 +84,7 @@ def _errors(robot: Robot, rng, states: int = 3, forward: bool = True, **options)
 # ---------------------------------------------------------------------- random robots
 @_settings(40)
 @given(robots(max_dof=7))
-def test_mujoco_frames_mass_matrix_and_inverse_dynamics_equal_the_numeric_model(case):
+def test_mujoco_frames_mass_matrix_and_dynamics_equal_the_numeric_model(case):
     robot, rng = case
     errors = _errors(_unlocked(robot), rng)
     assert max(errors.values()) < TOL, errors
