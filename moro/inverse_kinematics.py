@@ -365,7 +365,16 @@ def _solve_pose(
     if settings.automatic:
         seed = None if q0 is None else box.project(_initial_guess(q0, model.dof))
         q = _closed_form_start(robot, parameters, model, target, box, seed)
-        if q is None:
+        if q is not None:  # the kernel's test at iteration 0, on the residuals of the result
+            start = Attempt(q, True, 0, MSG_CONVERGED, 0.0)
+            solution = _pose_solution(model, target, start, settings.method)
+            position_tol, orientation_tol = settings.tolerances
+            if (
+                solution.position_error <= position_tol
+                and solution.orientation_error <= orientation_tol
+            ):
+                return solution
+        else:
             q = _start(q0, box, guesses, model.dof) if seed is None else seed
     kernel = levenberg_marquardt if settings.method == "lm" else newton
     task = model.pose_task(target, settings.weights, settings.tolerances)
@@ -389,7 +398,7 @@ def _closed_form_start(robot, parameters, model, target, box, seed) -> np.ndarra
     if closed is False:
         return None
     limits = None if box is model.default_box else (box.lower, box.upper)
-    rows = closed.solve_one(target, limits, verify=False)  # the polish checks them
+    rows = closed.solve_one(target, limits, verify=False)  # the caller checks the one it uses
     if not len(rows):
         return None
     if seed is None:
@@ -462,7 +471,7 @@ def analytic_pose_ik(
     Each solution lies inside the robot's joint limits (a revolute angle is taken in
     ``[-pi, pi)``, else shifted by the multiple of 2 pi that brings it into its limits) and is
     verified by forward kinematics to 1e-9 (m and rad). Solutions come in the order of the 8
-    branches (see :mod:`moro._ik.analytic`: shoulder, elbow, wrist root choices), each
+    branches (see :mod:`moro._ik.closed_forms`: shoulder, elbow, wrist root choices), each
     solution once. At a singular pose the free angle takes the formula's value.
 
     Parameters
