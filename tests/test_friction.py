@@ -41,6 +41,8 @@ def test_coefficients_are_zero_by_default_and_kept_as_given(name):
         ("armature", [0.1], InvalidValueError, ["armature", "must equal the DOF (2), got 1"]),
         ("viscous_friction", 3.0, InvalidTypeError, ["one entry per joint"]),
         ("coulomb_friction", [0, "x"], InvalidTypeError, ["Coulomb friction of joint 2"]),
+        ("armature", [True, 0], InvalidTypeError, ["armature of joint 1"]),
+        ("viscous_friction", [0, float("inf")], InvalidValueError, ["joint 2", "finite"]),
     ],
 )
 def test_bad_coefficients_are_refused_naming_the_joint(name, value, error, fragments):
