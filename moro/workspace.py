@@ -6,11 +6,13 @@ end-effector (tool frame) position of each one on the numeric robot, in one vect
 ``(N, 3)`` points in metres, world frame, next to the ``(N, dof)`` configurations (rad or m).
 Very large samplings can be spread over the workers of any ``concurrent.futures.Executor``
 (a process pool), a ``dask.distributed.Client`` or its ``get_executor()``: the numeric model
-travels once per worker, the chunks are arrays, and the result equals the serial one bit for bit.
+travels once per worker, each worker draws the configurations of its rows itself (only row
+numbers travel out, points come back), and the result equals the serial one bit for bit.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -200,14 +202,36 @@ def _counted(part: np.ndarray, bar: ProgressBar) -> np.ndarray:
     return part
 
 
-def _tool_points(numeric, configurations: np.ndarray, executor, progress: bool) -> np.ndarray:
-    """``(N, 3)`` tool positions, evaluated in chunks (on ``executor`` when given)."""
-    samples = len(configurations)
+def _sampled_tool_positions(numeric, rows: range, *, state: dict, lower, upper) -> np.ndarray:
+    """Tool positions of the configurations ``rows`` of a sampling (a task on a worker): the
+    generator of state ``state`` advanced past the earlier rows draws exactly the numbers
+    ``default_rng(seed).uniform(lower, upper, (samples, dof))`` gives these rows (PCG64
+    spends one 64-bit output per float), so only row numbers travel, not configurations."""
+    generator = np.random.PCG64()
+    generator.state = state
+    generator.advance(rows.start * len(lower))
+    configurations = np.random.Generator(generator).uniform(lower, upper, (len(rows), len(lower)))
+    return _tool_positions(numeric, configurations)
+
+
+def _sample(numeric, samples: int, limits: tuple, seed, executor, progress: bool) -> tuple:
+    """``(configurations, points)``: the samples and their ``(N, 3)`` tool positions, by chunks
+    (of ``_CHUNK_SAMPLES`` serially); on an ``executor`` the workers draw their own rows while
+    this process draws the same configurations for the result."""
+    lower, upper = limits
+    rng = np.random.default_rng(seed)
+    if executor is None:
+        configurations = rng.uniform(lower, upper, (samples, numeric.dof))
+        parts = map_chunks(None, _tool_positions, numeric, [configurations], _CHUNK_SAMPLES)
+    else:
+        task = functools.partial(
+            _sampled_tool_positions, state=rng.bit_generator.state, lower=lower, upper=upper
+        )
+        parts = map_chunks(executor, task, numeric, [range(samples)], _CHUNK_SAMPLES)
+        configurations = rng.uniform(lower, upper, (samples, numeric.dof))  # while they work
     chunks = chunk_count(executor, samples, _CHUNK_SAMPLES)
-    parts = map_chunks(executor, _tool_positions, numeric, [configurations], _CHUNK_SAMPLES)
     with ProgressBar(chunks, f"sampling {samples} configurations", progress) as bar:
-        points = np.concatenate([_counted(part, bar) for part in parts])
-    return points
+        return configurations, np.concatenate([_counted(part, bar) for part in parts])
 
 
 def _finite_points(points: np.ndarray, configurations: np.ndarray) -> np.ndarray:
@@ -239,7 +263,9 @@ def sample_workspace(
 
     Configurations are exactly ``numpy.random.default_rng(seed).uniform(lower, upper,
     (samples, dof))``; points are the tool-frame origins in the world frame (``robot.T[:3, 3]``).
-    An ``executor`` evaluates chunks of them (all drawn here first); the result is the serial one.
+    On an ``executor`` each worker draws the configurations of its chunk of rows itself (the
+    same numbers, from the generator's state advanced to the chunk) and returns their points;
+    the result is the serial one bit for bit.
 
     Parameters
     ----------
@@ -277,8 +303,6 @@ def sample_workspace(
     executor = checked_executor(executor)
     numeric = numeric_robot(robot, parameters)
     lower, upper = _sampling_limits(joint_limits, numeric, parameters)
-    configurations = np.random.default_rng(seed).uniform(lower, upper, (samples, numeric.dof))
-    points = _finite_points(
-        _tool_points(numeric, configurations, executor, progress), configurations
-    )
+    configurations, points = _sample(numeric, samples, (lower, upper), seed, executor, progress)
+    points = _finite_points(points, configurations)
     return Workspace(points, configurations, tuple(zip(lower.tolist(), upper.tolist())), seed)

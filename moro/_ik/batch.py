@@ -571,5 +571,7 @@ def solve_pose_ik_batch(
     if starts is not None:
         starts = problem.project(starts)
     task = functools.partial(solve_chunk, problem=problem)
-    parts = list(map_chunks(executor, task, numeric, [targets, starts], len(targets)))
+    # one chunk per worker: a chunk's last iterations (its few slowest targets) cost the same
+    # whatever its size, so fewer, larger chunks waste less
+    parts = list(map_chunks(executor, task, numeric, [targets, starts], len(targets), 1))
     return PoseIKBatchSolution(*(np.concatenate(column) for column in zip(*parts)))

@@ -133,35 +133,38 @@ def row_chunks(rows: int, chunks: int) -> list[slice]:
     return [slice(start, stop) for start, stop in itertools.pairwise(bounds)]
 
 
-def chunk_count(executor: Any, rows: int, serial_rows: int) -> int:
+def chunk_count(
+    executor: Any, rows: int, serial_rows: int, per_worker: int = CHUNKS_PER_WORKER
+) -> int:
     """How many chunks :func:`map_chunks` makes of ``rows`` rows (at least 1)."""
     if executor is None:
         return max(1, -(-rows // serial_rows))
-    return max(1, min(rows, CHUNKS_PER_WORKER * worker_count(executor)))
+    return max(1, min(rows, per_worker * worker_count(executor)))
 
 
 def map_chunks(
     executor: Any,
     function: Callable,
     model: Any,
-    arrays: Sequence[np.ndarray | None],
+    arrays: Sequence[Any],
     serial_rows: int,
+    per_worker: int = CHUNKS_PER_WORKER,
 ) -> Iterator[Any]:
     """``function(model, *chunk)`` over consecutive row chunks of ``arrays``, in chunk order.
 
-    ``arrays`` share their first dimension (an entry ``None`` is passed to every chunk as
-    ``None``). Serially (``executor=None``) the chunks have at most ``serial_rows`` rows; on an
-    executor there are :data:`CHUNKS_PER_WORKER` per worker. ``function`` must be picklable
-    (a module-level function or a ``functools.partial`` of one) for process-based executors.
-    The results are yielded as they are needed, in order; an exception of a chunk is raised
-    when its result is reached.
+    ``arrays`` share their first dimension and slice by rows (NumPy arrays, or a ``range`` of
+    row numbers, which pickles in a few bytes); an entry ``None`` is passed to every chunk as
+    ``None``. Serially (``executor=None``) the chunks have at most ``serial_rows`` rows and run
+    as the results are read; on an executor every chunk is submitted before this returns, a
+    ``per_worker`` per worker (one for work whose cost per chunk has a fixed part, such as the
+    last iterations of a lockstep solve), so the caller can work while they run. ``function``
+    must be picklable (a module-level function or a ``functools.partial`` of one) for
+    process-based executors. An exception of a chunk is raised when its result is read.
     """
     rows = next(len(array) for array in arrays if array is not None)
-    parts = row_chunks(rows, chunk_count(executor, rows, serial_rows))
+    parts = row_chunks(rows, chunk_count(executor, rows, serial_rows, per_worker))
     if executor is None:
-        for part in parts:
-            yield function(model, *(None if a is None else a[part] for a in arrays))
-        return
+        return (function(model, *(None if a is None else a[p] for a in arrays)) for p in parts)
     columns = [[None if a is None else a[part] for part in parts] for a in arrays]
     shipped, client = ShippedModel(model), dask_client(executor)
     if client is not None:
@@ -171,6 +174,11 @@ def map_chunks(
         )
     else:
         futures = [executor.submit(_call, function, shipped, *chunk) for chunk in zip(*columns)]
+    return _results(futures)
+
+
+def _results(futures: list) -> Iterator[Any]:
+    """The results of ``futures`` in order; the rest are cancelled if reading stops early."""
     try:
         for future in futures:
             yield future.result()

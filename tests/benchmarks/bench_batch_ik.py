@@ -1,0 +1,67 @@
+"""Benchmark of solve_pose_ik_batch: time per target and success on random reachable targets.
+
+Run by hand: ``python tests/benchmarks/bench_batch_ik.py [N]`` (default 10,000 targets per
+robot, UR5 and Panda). Not part of the test suite.
+
+Targets are the FK of uniform random q within the joint limits (seeded); one call solves all of
+them (default options: tolerance 1e-6 m and 1e-6 rad, codebook starts, 30 restarts). Success
+is verified target by target with Pinocchio's own forward kinematics (``forwardKinematics``,
+``log3``), not the batch kernel the solver iterates with. Each time is the fastest of
+``REPEATS`` calls; the machine may be shared, so the load average is printed too.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from moro import robots
+from moro._ik.batch import solve_pose_ik_batch
+
+REPEATS = 3
+TOLERANCE = 1e-6
+
+
+def verified(numeric, q: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """Whether each ``q`` puts the tool within tolerance of its target (Pinocchio FK)."""
+    model, data = numeric.model, numeric.model.createData()
+    frame = model.getFrameId(numeric.chain.tool_frame)
+    ok = np.empty(len(q), dtype=bool)
+    for k, (qk, target) in enumerate(zip(q, targets)):
+        pin.forwardKinematics(model, data, qk)
+        pose = pin.updateFramePlacement(model, data, frame)
+        position = np.linalg.norm(target[:3, 3] - pose.translation)
+        orientation = np.linalg.norm(pin.log3(target[:3, :3] @ pose.rotation.T))
+        ok[k] = position <= TOLERANCE and orientation <= TOLERANCE
+    return ok
+
+
+def main(count: int) -> None:
+    print(f"load average before: {os.getloadavg()}, {os.cpu_count()} CPUs")
+    print("| robot | targets | time (s) | per target (us) | iterations (mean) | success (FK) |")
+    print("|---|---|---|---|---|---|")
+    for name in ("ur5", "panda"):
+        numeric = getattr(robots, name)().numeric()
+        lower, upper = numeric.joint_limits.T
+        q = np.random.default_rng(7).uniform(lower, upper, (count, numeric.dof))
+        targets = numeric.fk(q)
+        best, result = float("inf"), None
+        for _ in range(REPEATS):
+            start = time.perf_counter()
+            result = solve_pose_ik_batch(numeric, targets, random_state=1)
+            best = min(best, time.perf_counter() - start)
+        success = verified(numeric, result.q, targets) & result.converged
+        print(
+            f"| {name} | {count:,} | {best:.3f} | {best / count * 1e6:.1f} | "
+            f"{result.iterations.mean():.1f} | {100 * success.mean():.2f} % |",
+            flush=True,
+        )
+    print(f"load average after: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 10_000)
