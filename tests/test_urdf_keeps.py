@@ -288,3 +288,22 @@ def test_example_robot_data_round_trip_keeps_kinematics_dynamics_limits_and_mesh
     assert result.limits_equal and result.friction_equal, result
     assert result.meshes[0] == result.meshes[1] == result.meshes_found > 0, result
     assert result.meshes_equal and result.mesh_placement < 1e-9, result
+
+
+def test_fixed_children_are_merged_and_the_fingers_dropped_as_pinocchio_without_them():
+    """Pinocchio's model of the Panda file with its finger links and joints cut out (the hand
+    stays, fixed to link8) has the dynamics of the imported DH robot, friction included."""
+    from lxml import etree
+
+    root = etree.fromstring(urdf_path("panda").read_bytes())
+    for element in list(root):
+        if "finger" in (element.get("name") or ""):
+            root.remove(element)
+    model = pin.buildModelFromXML(etree.tostring(root).decode())
+    data = model.createData()
+    numeric = Robot.from_urdf("panda").numeric()
+    assert model.nq == 7
+    for q, qd, qdd in np.random.default_rng(9).uniform(-1, 1, (3, 3, 7)):
+        expected = pin.rnea(model, data, q, qd, qdd) + model.damping * qd
+        np.testing.assert_allclose(numeric.rnea(q, qd, qdd), expected, atol=1e-9)
+        np.testing.assert_allclose(numeric.mass_matrix(q), pin.crba(model, data, q), atol=1e-9)
