@@ -493,6 +493,36 @@ class Robot:
 
         return robot_to_urdf(self, path, parameters=parameters, name=name)
 
+    def interact(self, q0: Any = None, *, parameters: Any = None, **options: Any) -> Any:
+        """ipywidgets sliders for the joint values, redrawing a Matplotlib view (a notebook).
+
+        See :func:`moro.visualization.interact.interact`: one slider per joint over its limits
+        (rad or m), the picture in world frame, z up, metres.
+
+        Parameters
+        ----------
+        q0 : array_like, shape (dof,), optional
+            Start configuration within the joint limits; zero by default.
+        parameters : mapping, optional
+            Values of the non-joint symbols (link lengths, ...).
+        **options
+            ``figsize``, ``view_init``, ``style``, ``continuous_update``.
+
+        Returns
+        -------
+        JointSliders
+
+        Raises
+        ------
+        ImportError
+            When ipywidgets (the extra ``widgets``) is not installed.
+        InvalidTypeError, InvalidValueError
+            For a bad ``q0``, ``parameters`` or option.
+        """
+        from moro.visualization.interact import interact
+
+        return interact(self, q0, parameters=parameters, **options)
+
     def to_mjcf(self, path: Any = None, *, parameters: Any = None, name: str | None = None) -> str:
         """MJCF (MuJoCo XML) text of this robot, also written to ``path`` if given.
 
