@@ -133,7 +133,7 @@ def _numpy_function(program: Program) -> str:
     for argument in arguments:
         names = [str(s) for s in program.inputs[argument]]
         unpacked = ", ".join(names) + ("," if len(names) == 1 else "")
-        lines.append(f"    {unpacked} = numpy.moveaxis({argument}, -1, 0)")
+        lines.append(f"    {unpacked} = {argument}.T  # columns of a batch, numbers of one state")
     lines += [f"    {symbol} = {printer.doprint(e)}" for symbol, e in program.lines]
     lines.append(f"    out = numpy.zeros({arguments[0]}.shape[:-1] + {shape})")
     for index, expression in enumerate(program.outputs):
