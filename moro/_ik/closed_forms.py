@@ -257,9 +257,10 @@ def _plain(stage: Callable, k: Constants) -> Callable:
 
 
 class _Solver:
-    """A family's stages, the driver that chains them through the roots, and their compiled
-    (single target) and plain (NumPy arrays) forms. ``STAGES`` maps stage names to argument
-    counts."""
+    """A family's stages in their compiled (single target) and plain (NumPy arrays) forms;
+    ``STAGES`` maps stage names to argument counts. Each family adds its driver,
+    ``branches(T, ops, stages)``, which yields ``(branch, q)`` for the 12 entries ``T`` of a
+    world tool pose (rotation rows, then position), chaining the stages through the roots."""
 
     STAGES: ClassVar[dict[str, int]] = {}
 
@@ -278,10 +279,6 @@ class _Solver:
                 for name, count in self.STAGES.items()
             }
         return self._compiled
-
-    def branches(self, T, ops, stages) -> Iterator[tuple[int, tuple]]:
-        """``(branch, q)`` for the 12 entries ``T`` of a world tool pose (rows, position)."""
-        raise NotImplementedError  # each family defines its driver
 
 
 class ThreeParallelSolver(_Solver):
