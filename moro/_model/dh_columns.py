@@ -51,11 +51,23 @@ def _joint_types(joint_types: Any, dof: int) -> list[str]:
     return normalised
 
 
-def _with_joint_variable(entry: Expr, joint: int) -> Expr:
-    """``entry`` when it holds a joint-variable candidate, else ``q_<joint>(t) + entry``."""
+def _with_joint_variable(entry: Expr, joint: int, name: str, written: set) -> Expr:
+    """``entry`` when it holds a joint-variable candidate, else ``q_<joint>(t) + entry``;
+    ``written`` holds the candidates of every entry, so a generated variable never collides."""
     if variable_candidates(entry):
         return entry
-    return dynamicsymbols(f"q_{joint}") + entry
+    variable = dynamicsymbols(f"q_{joint}")
+    if variable in written:
+        where = f"{name} of joint {joint}"
+        raise InvalidValueError(
+            where,
+            entry,
+            f"the joint variable, as {variable} is taken",
+            f"{where} is the offset {entry}, so joint {joint} would get the joint variable "
+            f"{variable}, which the table already uses elsewhere; write joint {joint}'s own "
+            f"variable (plus the offset) into {name}",
+        )
+    return variable + entry
 
 
 def rows_from_columns(
@@ -91,11 +103,12 @@ def rows_from_columns(
         for column, name in zip((a, alpha, d, theta), DH_ENTRY_NAMES)
     ]
     kinds = _joint_types(joint_types, dof)
+    written = set().union(*(variable_candidates(entry) for column in columns for entry in column))
     rows = []
     for joint, (a_i, alpha_i, d_i, theta_i, kind) in enumerate(zip(*columns, kinds), start=1):
         if kind == "r":
-            theta_i = _with_joint_variable(theta_i, joint)
+            theta_i = _with_joint_variable(theta_i, joint, "theta", written)
         else:
-            d_i = _with_joint_variable(d_i, joint)
+            d_i = _with_joint_variable(d_i, joint, "d", written)
         rows.append((a_i, alpha_i, d_i, theta_i, kind))
     return rows
