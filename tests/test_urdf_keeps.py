@@ -280,7 +280,8 @@ def test_package_directory_is_where_example_robot_data_package_names_resolve():
 @pytest.mark.parametrize(
     ("name", "tolerance"),
     [("ur5", DEFAULT_TOLERANCE), ("panda", DEFAULT_TOLERANCE), ("kinova", DEFAULT_TOLERANCE),
-     ("tiago_arm", DEFAULT_TOLERANCE), ("so101", 1e-10)],
+     ("tiago_arm", DEFAULT_TOLERANCE), ("so101", DEFAULT_TOLERANCE),
+     ("hextilt_flying_arm_5", DEFAULT_TOLERANCE), ("so101", 1e-10)],
 )  # fmt: skip
 def test_example_robot_data_round_trip_keeps_kinematics_dynamics_limits_and_meshes(name, tolerance):
     result = round_trip(name, samples=3, tolerance=tolerance)

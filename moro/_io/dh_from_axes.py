@@ -28,7 +28,10 @@ Choices, for consecutive axes ``L_k``, ``L_{k+1}`` and their common normal:
 Axes are parallel when the sine of their angle is below ``tolerance`` and intersect (or
 coincide) when closer than ``tolerance`` metres: rounded numbers in a file (``1.5708`` for
 pi/2) then give the intended table, at the price of a model error of about ``tolerance`` times
-the reach.
+the reach. The rows make such axes exactly parallel (axis k+1 turned onto axis k's direction)
+or exactly meeting (axis k+1 moved through the foot on axis k), and each next common normal is
+taken with the rows' axis, so that fitting the rows' own axes again gives the same rows (a URDF
+round trip is exact).
 """
 
 from __future__ import annotations
@@ -91,9 +94,8 @@ def _common_normal(p1, u1, p2, u2, reference, tolerance):
     P = p1 + (np.cross(r, u2) @ w) / sine**2 * u1
     Q = p2 + (np.cross(r, u1) @ w) / sine**2 * u2
     distance = np.linalg.norm(Q - P)
-    if distance < tolerance:
-        middle = (P + Q) / 2
-        return middle, middle, w / sine
+    if distance < tolerance:  # line 2 is moved through P: the rows' axes meet exactly
+        return P, P, w / sine
     return P, Q, (Q - P) / distance
 
 
@@ -141,8 +143,11 @@ def fit_dh(
     previous_Q, previous_x = ideal[0][:3, 3], ideal[0][:3, 0]
     for k in range(n):
         (p1, u1), (p2, u2) = lines[k], lines[k + 1]
+        if np.linalg.norm(np.cross(u1, u2)) < tolerance:  # parallel within tolerance: exactly
+            u2 = u1 if u1 @ u2 > 0 else -u1
         last = k == n - 1
         P, Q, x = _common_normal(p1, u1, p2, u2, tip[:3, 3] if last else previous_Q, tolerance)
+        lines[k + 1] = (Q, u2)  # the rows' axis k+1 (through Q), for the next common normal
         if x is None and last and convention == "standard":
             P, Q, x = previous_Q, tip[:3, 3], tip[:3, 0]
         elif x is None:
