@@ -231,6 +231,14 @@ def test_an_idealised_inertia_on_a_link_that_turns_about_several_axes_is_refused
     assert info.value.argument == "inertia tensor of link 3"
 
 
+@pytest.mark.parametrize("excess", [0.0, 1e-11])  # a flat plate: I1 + I2 = I3, or rounding above
+def test_inertias_on_the_triangle_edge_load_and_keep_the_dynamics(excess):
+    robot = catalogue.puma560()
+    robot.inertia_tensors = [Matrix.diag(0.1, 0.2, 0.3 + excess)] * 6
+    errors = _errors(robot, np.random.default_rng(7))
+    assert max(errors.values()) < TOL, errors
+
+
 def test_a_locked_joint_is_refused_naming_it():
     robot = catalogue.planar_2r(1.0, 0.8)
     robot.joint_limits = [(-1, 1), (0.5, 0.5)]
