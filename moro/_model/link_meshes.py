@@ -7,7 +7,8 @@ frame {k}). ``origin`` is the 4x4 pose of the mesh file's frame, in metres; ``sc
 the file's coordinates along its three axes. ``filename`` is the mesh as the URDF wrote it
 (``package://...``, a relative or an absolute path); ``path`` the file it was found to be (under
 the URDF's folder or a package directory), or ``None`` when it was not found or lies elsewhere:
-such a mesh is kept and written back, never read.
+such a mesh is kept and written back, never read. A ``path`` given by hand is trusted as it
+is: the meshcat viewer reads that file and embeds it in its page.
 """
 
 from __future__ import annotations
