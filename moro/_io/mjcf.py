@@ -216,15 +216,7 @@ def _body(parent: ET.Element, k: int, joint: Joint, inertial: tuple) -> ET.Eleme
 def _joint_attributes(joint: Joint, k: int) -> dict[str, str]:
     """``range``, ``armature``, ``damping``, ``frictionloss``, ``actuatorfrcrange`` where set."""
     attributes = {}
-    lower, upper = float(joint.lower), float(joint.upper)
-    if math.isfinite(lower) != math.isfinite(upper):
-        raise InvalidValueError(
-            f"joint {joint.name!r}",
-            (lower, upper),
-            "finite or infinite limits on both sides",
-            f"joint {k} ({joint.name!r}) has the half-open limits ({lower}, {upper}); MJCF "
-            "cannot write them",
-        )
+    lower, upper = float(joint.lower), float(joint.upper)  # both finite, or continuous: both inf
     if math.isfinite(lower):
         if not lower < upper:
             raise InvalidValueError(
