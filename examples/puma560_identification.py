@@ -15,6 +15,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from IPython.display import display
 
 from moro import robots
 
@@ -35,6 +36,8 @@ puma.armature = [0.784, 2.325, 0.577, 0.191, 0.171, 0.194]
 puma.viscous_friction = [5.80, 9.50, 3.98, 0.412, 0.427, 0.216]
 puma.coulomb_friction = [24.7, 13.6, 7.09, 0.852, 0.666, 0.304]
 numeric = puma.numeric()
+display(puma)  # in a notebook: the DH table (HTML and LaTeX)
+display(numeric)
 true_parameters = np.array(puma.dynamic_parameters_vector(), dtype=float).ravel()
 print("standard parameters:", true_parameters.size)
 
