@@ -285,3 +285,13 @@ def test_unsupported_robots_say_which_condition_fails(robot, words):
 def test_bad_targets_are_refused(target, word):
     with pytest.raises(InvalidValueError, match=word.replace("[", r"\[").replace("]", r"\]")):
         analytic_pose_ik(robots.ur5(), target)
+
+
+def test_robots_of_one_geometry_share_the_compiled_stages():
+    from moro._ik.analytic import closed_form
+
+    def stages(robot):
+        return closed_form(robot.numeric()).solver.stages(True)
+
+    assert stages(robots.ur5()) is stages(robots.ur5())
+    assert stages(robots.ur10()) is not stages(robots.ur5())

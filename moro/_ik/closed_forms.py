@@ -29,6 +29,7 @@ which is what a single target runs.
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable, Iterator
 from typing import ClassVar
 
@@ -251,6 +252,13 @@ def compiled(stage: Callable, constants: Constants, count: int) -> Callable:
     return namespace["stage"]
 
 
+# Compiled stages by solver kind and geometry, shared by robots of one geometry (a fresh
+# robots.ur5() compiles nothing new); the oldest entry goes beyond COMPILED_GEOMETRIES.
+_COMPILED: dict = {}
+_COMPILED_LOCK = threading.Lock()
+COMPILED_GEOMETRIES = 64
+
+
 def _plain(stage: Callable, k: Constants) -> Callable:
     """``stage`` as a function of its numbers (floats or NumPy arrays)."""
     return lambda *x: stage(k, x)
@@ -274,10 +282,18 @@ class _Solver:
             k = self.k
             return {name: _plain(getattr(self, name), k) for name in self.STAGES}
         if self._compiled is None:
-            self._compiled = {
-                name: compiled(getattr(self, name), self.k, count)
-                for name, count in self.STAGES.items()
-            }
+            key = (type(self).__name__, getattr(self, "prismatic", None), *vars(self.k).items())
+            stages = _COMPILED.get(key)
+            if stages is None:
+                stages = {
+                    name: compiled(getattr(self, name), self.k, count)
+                    for name, count in self.STAGES.items()
+                }
+                with _COMPILED_LOCK:  # threads may compile at once: evict and insert as one step
+                    if len(_COMPILED) >= COMPILED_GEOMETRIES:
+                        _COMPILED.pop(next(iter(_COMPILED)))
+                    _COMPILED[key] = stages
+            self._compiled = stages
         return self._compiled
 
 
