@@ -206,12 +206,18 @@ def _sampled_tool_positions(numeric, rows: range, *, state: dict, lower, upper) 
     """Tool positions of the configurations ``rows`` of a sampling (a task on a worker): the
     generator of state ``state`` advanced past the earlier rows draws exactly the numbers
     ``default_rng(seed).uniform(lower, upper, (samples, dof))`` gives these rows (PCG64
-    spends one 64-bit output per float), so only row numbers travel, not configurations."""
+    spends one 64-bit output per float), so only row numbers travel, not configurations.
+    Drawn and evaluated by ``_CHUNK_SAMPLES`` rows, as the serial sampling evaluates them."""
     generator = np.random.PCG64()
     generator.state = state
     generator.advance(rows.start * len(lower))
-    configurations = np.random.Generator(generator).uniform(lower, upper, (len(rows), len(lower)))
-    return _tool_positions(numeric, configurations)
+    rng = np.random.Generator(generator)
+    points = np.empty((len(rows), 3))
+    for start in range(0, len(rows), _CHUNK_SAMPLES):
+        count = min(_CHUNK_SAMPLES, len(rows) - start)
+        configurations = rng.uniform(lower, upper, (count, len(lower)))
+        points[start : start + count] = _tool_positions(numeric, configurations)
+    return points
 
 
 def _sample(numeric, samples: int, limits: tuple, seed, executor, progress: bool) -> tuple:

@@ -17,7 +17,11 @@ in the joint limits from ``numpy.random.default_rng(random_state)`` (an unbounde
 joint in [-pi, pi]) and their tool poses computed once. Without ``q0`` a target's first attempt
 starts from the codebook configuration whose pose is nearest to it (position and rotation
 matrix, the rotation scaled by the spread of the codebook's positions); its restart ``k``
-starts from the ``k``-th nearest (``k - 1``-th with a ``q0``). An attempt ends, unsolved, after
+starts from the ``k``-th nearest (``k - 1``-th with a ``q0``). Once a target has restarted, up
+to :data:`PARALLEL_ATTEMPTS` of its attempts run side by side (each ending one takes the next
+restart), so the few slow targets do not drag the loop on for long; the target is solved by its
+first attempt to meet the tolerances, and ``iterations`` counts the iterations of all its
+attempts. An attempt ends, unsolved, after
 ``max_iter`` iterations or as soon as its error has not dropped by a factor 1.5 within 4
 iterations (the give-up rule of the single-target solvers' restarts, :mod:`moro._ik.solvers`,
 here for the last attempt too: a target out of reach costs a few iterations per attempt, and
@@ -59,6 +63,7 @@ FIRST_DAMPING = 0.1  # lambda of an attempt's first step
 DAMPING_SCALE = 0.5
 DEFAULT_RESTARTS = 30
 DEFAULT_MAX_ITER = 40  # iterations of one attempt
+PARALLEL_ATTEMPTS = 4  # attempts of one target run side by side once it restarts
 _SCORE_ROWS = 1024  # targets scored against the codebook at a time (a 4 MB matrix)
 LOCKSTEP_ROWS = 65_536  # targets iterated together (the kernel runs by CHUNK_ROWS of them)
 _TWO_PI = 2.0 * np.pi
@@ -292,7 +297,7 @@ def _damped_step(J: np.ndarray, e: np.ndarray, damping2: np.ndarray) -> np.ndarr
     return _cholesky_solve(_gram([J[:, i] for i in range(dof)], damping2), gradient)
 
 
-# the per-target arrays of a lockstep solve and the axis that runs over the targets
+# the arrays of a lockstep solve with one entry per attempt (row), and their row axis
 _ROW_AXES = {
     "index": 0,
     "targets": 0,
@@ -306,24 +311,28 @@ _ROW_AXES = {
     "oe2": 0,
     "lam": 0,
     "pending": 0,
-    "attempt": 0,
     "steps": 0,
-    "iterations": 0,
     "reference": 0,
     "since": 0,
-    "best_q": 0,
-    "best_err2": 0,
-    "best_pe2": 0,
-    "best_oe2": 0,
-    "ranks": 0,
 }
 
 
-class _Lockstep:
-    """The unsolved targets of one kernel chunk, one column (or row) of every array each.
+def _first_of_each(owners: np.ndarray) -> np.ndarray:
+    """Positions of the first entry of each distinct value of ``owners``, in order."""
+    return np.unique(owners, return_index=True)[1]
 
-    ``q``, ``e``, ``J``, ``err2`` (and its halves ``pe2``, ``oe2``) describe the accepted state
-    of the current attempt; ``pending`` marks a new attempt whose start is yet to be evaluated.
+
+class _Lockstep:
+    """The running attempts of one block of targets, one row (or column) of every array each.
+
+    A target runs one attempt at first; once it has to restart, up to
+    :data:`PARALLEL_ATTEMPTS` of its attempts run side by side (the next codebook ranks), so
+    its last iterations are shared by several attempts instead of following each other; the
+    target is solved by its first attempt (in rank order) that meets the tolerances. Rows
+    ``index`` name their target; ``q``, ``e``, ``J``, ``err2`` (``pe2 + oe2``) hold an
+    attempt's accepted state, ``pending`` a new attempt whose start is yet to be evaluated.
+    The per-target arrays (``next_attempt``, ``live``, ``best_*``, ``iterations``, ``ranks``)
+    are indexed by target.
     """
 
     def __init__(self, kernel, problem: _Problem, targets: np.ndarray, q: np.ndarray, shift: int):
@@ -339,9 +348,8 @@ class _Lockstep:
             setattr(self, name, np.full(n, np.inf))
         self.lam = np.full(n, FIRST_DAMPING)
         self.pending = np.ones(n, dtype=bool)
-        self.attempt, self.steps, self.iterations, self.since = (
-            np.zeros(n, dtype=np.int64) for _ in range(4)
-        )
+        self.steps, self.since, self.iterations = (np.zeros(n, dtype=np.int64) for _ in range(3))
+        self.next_attempt, self.live = np.ones(n, dtype=np.int64), np.ones(n, dtype=np.int64)
         self.solved = np.zeros(n, dtype=bool)
         self.ranks = np.full((n, problem.restarts + 1), -1, dtype=np.int64)  # made on demand
 
@@ -366,17 +374,8 @@ class _Lockstep:
             columns[..., rows], p[:, rows], J[..., rows] = kernel.pose_and_jacobian(q[rows], frame)
         return columns, p, J
 
-    def _restart_from_codebook(self, rows: np.ndarray) -> None:
-        """Start the next attempt of ``rows`` from their next-nearest codebook configuration."""
-        fresh = rows[self.ranks[rows, 0] < 0]
-        if fresh.size:
-            self.ranks[fresh] = self.problem.ranking(self.targets[fresh])
-        self.attempt[rows] += 1
-        ranks = self.ranks[rows, self.attempt[rows] - self.shift]
-        self.q[rows] = self.problem.codebook[ranks]
-
     def _candidates(self) -> np.ndarray:
-        """The next point of every target: a damped step, or a new attempt's start."""
+        """The next point of every attempt: a damped step, or a new attempt's start."""
         with np.errstate(invalid="ignore", over="ignore"):
             step = _damped_step(self.J, self.e, self.lam * self.lam)
             q_trial = self.problem.project(self.q + step.T)
@@ -401,7 +400,7 @@ class _Lockstep:
         self.lam = np.where(pending, FIRST_DAMPING, damping)
         stepped = ~pending
         self.steps += stepped
-        self.iterations += stepped
+        self.iterations += np.bincount(self.index, stepped, len(self.iterations)).astype(np.int64)
         self.pending = np.zeros_like(pending)
         tol2 = self.problem.tol * self.problem.tol
         self.solved = accepted & (pe2 <= tol2) & (oe2 <= tol2)
@@ -411,45 +410,130 @@ class _Lockstep:
         self.since = np.where(dropped, 0, self.since + 1)
 
     def _keep_best(self, rows: np.ndarray) -> None:
-        """Remember the current attempt of ``rows`` where it beats their best so far."""
-        better = rows[self.err2[rows] < self.best_err2[rows]]
-        self.best_q[better] = self.q[better]
+        """Remember the attempts ``rows`` (in row order) where they beat their target's best:
+        the lowest error, the first row among equals."""
+        order = rows[np.lexsort((rows, self.err2[rows]))]
+        order = order[_first_of_each(self.index[order])]
+        owners = self.index[order]
+        better = self.err2[order] < self.best_err2[owners]
+        order, owners = order[better], owners[better]
+        self.best_q[owners] = self.q[order]
         for name in ("err2", "pe2", "oe2"):
-            getattr(self, "best_" + name)[better] = getattr(self, name)[better]
+            getattr(self, "best_" + name)[owners] = getattr(self, name)[order]
 
     def _stop_or_restart(self, out: tuple, start: int) -> None:
-        """Restart the attempts that give up; write out and drop the finished targets."""
-        problem, solved = self.problem, self.solved
-        last = self.attempt >= problem.restarts
-        ended = ~solved & ((self.since >= GIVE_UP_WINDOW) | (self.steps >= problem.max_iter))
-        restart = ended & ~last
-        finished = solved | (ended & last)
-        if restart.any():
-            rows = np.flatnonzero(restart)
+        """Write out solved targets, restart (and add) attempts, drop the finished ones."""
+        problem = self.problem
+        if self.solved.any():
+            rows = np.flatnonzero(self.solved)
+            rows = rows[_first_of_each(self.index[rows])]  # a target's first solved attempt
+            self.best_err2[self.index[rows]] = -1.0  # solved: no other attempt is better
+            self._write(rows, True, out, start)
+        dead = self.best_err2[self.index] < 0  # attempts of solved targets
+        ended = ~dead & ((self.since >= GIVE_UP_WINDOW) | (self.steps >= problem.max_iter))
+        if ended.any():
+            rows = np.flatnonzero(ended)
             self._keep_best(rows)
-            self._restart_from_codebook(rows)
-            self.pending[rows] = True
-            for name in ("err2", "reference"):
-                getattr(self, name)[rows] = np.inf
-            self.since[rows] = self.steps[rows] = 0
-        if finished.any():
-            self._write(np.flatnonzero(finished), out, start)
-            self._compact(~finished)
+            dead |= self._restart(rows)
+        if dead.any():
+            self._compact(~dead)
+        if ended.any() or dead.any():
+            self._spawn()
+            self._finish_exhausted(out, start)
 
-    def _write(self, rows: np.ndarray, out: tuple, start: int) -> None:
-        self._keep_best(rows)
-        q, converged, iterations, position_error, orientation_error = out
-        at = start + self.index[rows]
-        q[at] = self.best_q[rows]
-        converged[at] = self.solved[rows]
-        iterations[at] = self.iterations[rows]
-        position_error[at] = np.sqrt(self.best_pe2[rows])
-        orientation_error[at] = np.sqrt(self.best_oe2[rows])
+    def _restart(self, rows: np.ndarray) -> np.ndarray:
+        """Give the ended attempts ``rows`` their target's next attempt numbers (in row order);
+        returns the mask of rows left without one."""
+        owners = self.index[rows]
+        order = np.argsort(owners, kind="stable")
+        rows, owners = rows[order], owners[order]
+        group_start = np.searchsorted(owners, owners)  # first position of each row's target
+        attempts = self.next_attempt[owners] + np.arange(len(rows)) - group_start
+        np.add.at(self.next_attempt, owners, 1)
+        alive = attempts <= self.problem.restarts
+        self._start_attempts(rows[alive], attempts[alive])
+        dead = np.zeros(len(self.index), dtype=bool)
+        dead[rows[~alive]] = True
+        np.subtract.at(self.live, owners[~alive], 1)
+        return dead
+
+    def _start_attempts(self, rows: np.ndarray, attempts: np.ndarray) -> None:
+        """Put attempt numbers ``attempts`` (``>= 1``) on the rows ``rows``: codebook starts."""
+        owners = self.index[rows]
+        fresh = np.unique(owners[self.ranks[owners, 0] < 0])
+        if fresh.size:
+            self.ranks[fresh] = self.problem.ranking(self.targets[_first_rows(self.index, fresh)])
+        self.q[rows] = self.problem.codebook[self.ranks[owners, attempts - self.shift]]
+        self.pending[rows] = True
+        for name in ("err2", "reference"):
+            getattr(self, name)[rows] = np.inf
+        self.since[rows] = self.steps[rows] = 0
+
+    def _spawn(self) -> None:
+        """Add attempts to targets that have restarted and run fewer than PARALLEL_ATTEMPTS."""
+        index = self.index
+        owners = np.unique(index)
+        want = np.minimum(
+            PARALLEL_ATTEMPTS - self.live[owners],
+            self.problem.restarts + 1 - self.next_attempt[owners],
+        )
+        want[self.next_attempt[owners] < 2] = 0  # a target still on its first attempt
+        want = np.maximum(want, 0)
+        if not want.any():
+            return
+        owners = np.repeat(owners, want)
+        source = _first_rows(index, owners)
+        group_start = np.searchsorted(owners, owners)
+        attempts = self.next_attempt[owners] + np.arange(len(owners)) - group_start
+        np.add.at(self.next_attempt, owners, 1)
+        np.add.at(self.live, owners, 1)
+        before = len(index)
+        for name, axis in _ROW_AXES.items():
+            array = getattr(self, name)
+            setattr(self, name, np.concatenate([array, np.take(array, source, axis=axis)], axis))
+        self.solved = np.zeros(len(self.index), dtype=bool)
+        self._start_attempts(np.arange(before, len(self.index)), attempts)
+
+    def _finish_exhausted(self, out: tuple, start: int) -> None:
+        """Write out the targets whose attempts have all ended unsolved."""
+        exhausted = np.flatnonzero(
+            (self.live == 0) & (self.next_attempt > self.problem.restarts) & (self.best_err2 >= 0)
+        )
+        if exhausted.size:
+            self.best_err2[exhausted] = -1.0  # written
+            self._write_best(exhausted, out, start)
+
+    def _write(self, rows: np.ndarray, converged: bool, out: tuple, start: int) -> None:
+        """Write out the solved attempts ``rows`` (one per target)."""
+        q, solved, iterations, position_error, orientation_error = out
+        targets = self.index[rows]
+        at = start + targets
+        q[at] = self.q[rows]
+        solved[at] = converged
+        iterations[at] = self.iterations[targets]
+        position_error[at] = np.sqrt(self.pe2[rows])
+        orientation_error[at] = np.sqrt(self.oe2[rows])
+
+    def _write_best(self, targets: np.ndarray, out: tuple, start: int) -> None:
+        """Write out the best attempts of unsolved ``targets``."""
+        q, solved, iterations, position_error, orientation_error = out
+        at = start + targets
+        q[at] = self.best_q[targets]
+        solved[at] = False
+        iterations[at] = self.iterations[targets]
+        position_error[at] = np.sqrt(self.best_pe2[targets])
+        orientation_error[at] = np.sqrt(self.best_oe2[targets])
 
     def _compact(self, keep: np.ndarray) -> None:
         for name, axis in _ROW_AXES.items():
             setattr(self, name, np.compress(keep, getattr(self, name), axis=axis))
         self.solved = self.solved[keep]
+
+
+def _first_rows(index: np.ndarray, owners: np.ndarray) -> np.ndarray:
+    """For each entry of ``owners``, the first row of ``index`` that belongs to it."""
+    order = np.argsort(index, kind="stable")
+    return order[np.searchsorted(index[order], owners)]
 
 
 def solve_chunk(numeric, targets: np.ndarray, q0: np.ndarray | None, *, problem: _Problem):
@@ -498,6 +582,16 @@ def _checked_targets(value: Any) -> np.ndarray:
     return stack
 
 
+def _checked_options(tol: Any, max_iter: Any, restarts: Any, random_state: Any) -> tuple:
+    """The solver options, each checked (a wrong type of number is a ``ValueError``)."""
+    return (
+        positive_number(tol, "tol", wrong_type=InvalidValueError),
+        integer(max_iter, "max_iter", minimum=1, wrong_type=InvalidValueError),
+        integer(restarts, "restarts", minimum=0, wrong_type=InvalidValueError),
+        checks.random_state(random_state),
+    )
+
+
 def _empty(dof: int) -> PoseIKBatchSolution:
     return PoseIKBatchSolution(np.empty((0, dof)), [], [], [], [])
 
@@ -517,10 +611,9 @@ def solve_pose_ik_batch(
     """Joint values placing the tool at each of ``N`` poses: damped least squares in lockstep.
 
     Target ``k`` is solved when ``||p_k - p(q)|| <= tol`` (m) and ``||log(R_k R(q)^T)|| <= tol``
-    (rad), world frame. Steps, damping, starts and restarts are described in
-    :mod:`moro._ik.batch`; joint values stay in the robot's joint limits (revolute values are
-    wrapped by 2 pi into them when they fit, clipped otherwise). Each target's result depends
-    on that target only, so it is the same whatever the batch around it and on any executor.
+    (rad), world frame; q stays in the joint limits (revolute values wrapped by 2 pi when they
+    fit, else clipped). Each result depends on its target only, whatever the batch or executor
+    (steps, damping, starts and restarts: :mod:`moro._ik.batch`).
 
     Parameters
     ----------
@@ -557,17 +650,14 @@ def solve_pose_ik_batch(
     TypeError
         For a robot, ``random_state`` or ``executor`` of the wrong kind.
     """
-    tol = positive_number(tol, "tol", wrong_type=InvalidValueError)
-    max_iter = integer(max_iter, "max_iter", minimum=1, wrong_type=InvalidValueError)
-    restarts = integer(restarts, "restarts", minimum=0, wrong_type=InvalidValueError)
-    random_state = checks.random_state(random_state)
+    options = _checked_options(tol, max_iter, restarts, random_state)
     executor = checked_executor(executor)
     numeric = numeric_robot(robot, parameters)
     targets = _checked_targets(targets)
     starts = _starting_guesses(q0, len(targets), numeric.dof)
     if not len(targets):
         return _empty(numeric.dof)
-    problem = _problem(numeric, tol, max_iter, restarts, random_state)
+    problem = _problem(numeric, *options)
     if starts is not None:
         starts = problem.project(starts)
     task = functools.partial(solve_chunk, problem=problem)

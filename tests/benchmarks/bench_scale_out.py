@@ -7,8 +7,15 @@ suite.
 The pool is made and warmed first (one small call of each function: the workers import moro
 and cache the model), as a program that reuses its pool would; the timed calls then send the
 model's bytes (a few kB) and the array chunks. Every spread result is checked equal, bit for
-bit, to the serial one. Each time is the fastest of ``REPEATS`` runs; the machine may be
-shared, so the load average is printed before and after (compare the columns of one run).
+bit, to the serial one. Each time is the fastest of ``REPEATS`` runs.
+
+Wall-clock speed-ups need free cores. On a shared machine with the kernel's autogroup
+scheduling (``/proc/sys/kernel/sched_autogroup_enabled``), all processes of one session share
+one session's CPU share, so a pool cannot get more CPU than the serial run did. The benchmark
+therefore also reports CPU seconds: of the serial call (``time.process_time``), and of the pool
+call in each worker process (``/proc/<pid>/stat``) and in the caller. ``CPU-bound speed-up`` is
+the serial CPU time over the busiest of them: the speed-up with one free core per worker. The
+load average is printed before and after.
 """
 
 from __future__ import annotations
@@ -28,14 +35,26 @@ WORKERS = 2
 REPEATS = 2
 
 
-def fastest(function, *args, **kwargs):
-    """``(seconds, result)``: the fastest of ``REPEATS`` calls, and the last result."""
-    best, result = float("inf"), None
+def process_cpu_seconds(pid: int) -> float:
+    """User and system CPU seconds of process ``pid`` so far (Linux ``/proc``)."""
+    with open(f"/proc/{pid}/stat") as stat:
+        fields = stat.read().rpartition(")")[2].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def fastest(function, *args, workers=()):
+    """``(wall s, busiest CPU s, result)`` of the fastest of ``REPEATS`` calls: the CPU time of
+    this process, or of the busiest of it and the ``workers`` processes."""
+    best, busiest, result = float("inf"), float("inf"), None
     for _ in range(REPEATS):
-        start = time.perf_counter()
-        result = function(*args, **kwargs)
-        best = min(best, time.perf_counter() - start)
-    return best, result
+        before = [process_cpu_seconds(pid) for pid in workers]
+        cpu, start = time.process_time(), time.perf_counter()
+        result = function(*args)
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+        used = [process_cpu_seconds(pid) - b for pid, b in zip(workers, before)]
+        if wall < best:
+            best, busiest = wall, max([cpu, *used])
+    return best, busiest, result
 
 
 def workspace(robot, samples: int, executor):
@@ -47,8 +66,12 @@ def batch_ik(numeric, targets: np.ndarray, executor):
     return result.q, result.converged
 
 
-def row(name: str, serial: float, spread: float) -> str:
-    return f"| {name} | {serial:.2f} | {spread:.2f} | {serial / spread:.2f}x |"
+def row(name: str, serial: tuple, spread: tuple) -> str:
+    (wall, cpu), (spread_wall, busiest) = serial, spread
+    return (
+        f"| {name} | {wall:.2f} | {spread_wall:.2f} | {wall / spread_wall:.2f}x | {cpu:.2f} | "
+        f"{busiest:.2f} | {cpu / busiest:.2f}x |"
+    )
 
 
 def main(samples: int, targets_count: int) -> None:
@@ -58,9 +81,12 @@ def main(samples: int, targets_count: int) -> None:
     q = np.random.default_rng(7).uniform(lower, upper, (targets_count, numeric.dof))
     targets = numeric.fk(q)
     print(f"load average before: {os.getloadavg()}, {os.cpu_count()} CPUs")
+    with open("/proc/sys/kernel/sched_autogroup_enabled") as autogroup:
+        print(f"sched_autogroup_enabled: {autogroup.read().strip()}")
     lines = [
-        f"| task | serial (s) | {WORKERS}-process pool (s) | speed-up |",
-        "|---|---|---|---|",
+        f"| task | serial wall (s) | {WORKERS}-process pool wall (s) | wall speed-up | "
+        "serial CPU (s) | busiest pool process CPU (s) | CPU-bound speed-up |",
+        "|---|---|---|---|---|---|---|",
     ]
     with ProcessPoolExecutor(max_workers=WORKERS) as pool:
         workspace(robot, 1000, pool)  # warm: the workers import moro and cache the model
@@ -70,10 +96,11 @@ def main(samples: int, targets_count: int) -> None:
             (f"solve_pose_ik_batch, {targets_count:,} UR5 targets", batch_ik, targets),
         ):
             model = robot if function is workspace else numeric
-            serial_time, serial = fastest(function, model, argument, None)
-            spread_time, spread = fastest(function, model, argument, pool)
+            wall, cpu, serial = fastest(function, model, argument, None)
+            workers = list(pool._processes)  # the pool's worker process ids
+            spread_wall, busiest, spread = fastest(function, model, argument, pool, workers=workers)
             assert all(np.array_equal(a, b) for a, b in zip(serial, spread)), name
-            lines.append(row(name, serial_time, spread_time))
+            lines.append(row(name, (wall, cpu), (spread_wall, busiest)))
             print(lines[-1], flush=True)
     print("\n".join(lines))
     print(f"load average after: {os.getloadavg()}")
