@@ -6,13 +6,17 @@ and entity-expansion bombs work); malformed XML becomes an
 :class:`~moro.errors.InvalidValueError` naming the document and the line, and any other refusal
 of lxml or yourdfpy an :class:`~moro.errors.EngineError`.
 Origins follow the URDF rule ``H = T(xyz) Rz(yaw) Ry(pitch) Rx(roll)``; an ``<inertial>`` is
-returned in its link frame (centre of mass, inertia about it with the link axes). Units: metres,
-radians, kilograms.
+returned in its link frame (centre of mass, inertia about it with the link axes), and so are the
+``<visual>`` and ``<collision>`` meshes (file name as written, origin, scale); a joint's
+``<limit velocity effort>`` of 0 or none is ``inf`` and its ``<dynamics damping friction>``
+default to 0. Mesh files are found and checked by :func:`resolve_mesh`. Units: metres, radians,
+kilograms.
 
 Writing: :func:`chain_to_urdf` turns a :class:`~moro.chain.Chain` into URDF text built from
 yourdfpy objects: ``base_link`` (the world), one link per joint (the joint frame of the chain),
-a fixed joint ``tool0_joint`` to ``tool0`` (the chain's tool frame), inertials, and simple
-visual and collision geometry (a cylinder along each link, a sphere at each joint). Generated
+a fixed joint ``tool0_joint`` to ``tool0`` (the chain's tool frame), inertials, limits,
+``<dynamics>``, and the chain's meshes or else simple visual and collision geometry (a cylinder
+along each link, a sphere at each joint). Generated
 names never take a joint's name: a clash gets a suffix (``tool0_link``, ``tool0_joint_tool``).
 Names with control characters or lone surrogates are refused.
 """
