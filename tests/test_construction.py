@@ -181,7 +181,10 @@ def stored_state(robot: Robot) -> dict:
     for name in dir(Robot):
         if isinstance(getattr(Robot, name), property) and not name.startswith("_"):
             if name not in STATE_SKIPPED:
-                state[name] = getattr(robot, name)
+                try:
+                    state[name] = getattr(robot, name)
+                except ValueError as error:  # a setting that is not set: the same message
+                    state[name] = ("not set", str(error))
     return state
 
 
@@ -198,6 +201,14 @@ def test_with_base_and_tool_keep_the_whole_stored_state():
     assert stored_state(puma) == before and puma.base == eye(4) and puma.tool == eye(4)
     assert {"armature", "viscous_friction", "coulomb_friction"} <= before.keys()
     assert {"velocity_limits", "effort_limits", "continuous_joints"} <= before.keys()
+
+
+def test_with_tool_keeps_unset_parameters_unset():
+    robot = robots.planar_2r(l1, l2)
+    moved = robot.with_tool(TOOL)
+    assert stored_state(moved) == stored_state(robot)
+    with pytest.raises(InvalidValueError, match="masses"):
+        moved.masses  # noqa: B018
 
 
 def test_with_base_copy_is_independent():
