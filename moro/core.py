@@ -28,6 +28,7 @@ from sympy import Eq, Expr, ImmutableMatrix, Matrix, Symbol, pi
 
 from moro._display.robot_display import dh_table_html, dh_table_latex
 from moro._model import checks
+from moro._model.angles import snapped_transform
 from moro._model.dh_columns import rows_from_columns
 from moro._model.dh_geometry import CONVENTIONS
 from moro._model.dh_rows import DHRow, parse_rows
@@ -37,10 +38,19 @@ from moro._symbolic.dynamics import SymbolicDynamics
 from moro._symbolic.regressor import DynamicRegressorExpression
 from moro._symbolic.rnea import InverseDynamicsExpression
 from moro._symbolic.robot_kinematics import RobotKinematics
+from moro._symbolic.subexpression_forms import SubexpressionForm
 from moro.abc import t
 from moro.errors import InvalidValueError
 
 __all__ = ["Robot"]
+
+FORMS = ("expanded", "cse")  # the forms of the symbolic M, C and G
+
+
+def _form(form: Any) -> str:
+    """``form`` checked: ``"expanded"`` or ``"cse"``."""
+    return checks.choice(form, "form", FORMS, wrong_type=InvalidValueError)
+
 
 _NUMERIC_CACHE_LOCK = threading.Lock()
 NUMERIC_CACHE_SIZE = 32  # numeric models kept per robot, most recently used parameter sets
@@ -85,8 +95,8 @@ class Robot:
         self._kinematics = RobotKinematics(
             self._rows,
             self._convention,
-            checks.symbolic_transform(base, "base", variables),
-            checks.symbolic_transform(tool, "tool", variables),
+            snapped_transform(checks.symbolic_transform(base, "base", variables)),
+            snapped_transform(checks.symbolic_transform(tool, "tool", variables)),
         )
         if joint_names is None:
             self._joint_names = tuple(f"joint{i}" for i in range(1, self.dof + 1))
@@ -742,8 +752,8 @@ class Robot:
         kinematics = RobotKinematics(
             self._rows,
             self._convention,
-            checks.symbolic_transform(base, "base", variables),
-            checks.symbolic_transform(tool, "tool", variables),
+            snapped_transform(checks.symbolic_transform(base, "base", variables)),
+            snapped_transform(checks.symbolic_transform(tool, "tool", variables)),
         )
         state = {k: v for k, v in vars(self).items() if k not in ("_kinematics", "_derived")}
         robot = copy.copy(self)
@@ -1261,26 +1271,36 @@ class Robot:
         """
         return self._dynamics.lagrangian()
 
-    def inertia_matrix(self, progress: bool = False) -> ImmutableMatrix:
+    def inertia_matrix(
+        self, progress: bool = False, form: str = "expanded"
+    ) -> ImmutableMatrix | SubexpressionForm:
         """nxn symmetric joint-space inertia ``M(q) = Σ m_i Jv_iᵀ Jv_i + Jw_iᵀ R_i I_i R_iᵀ Jw_i``.
 
         Parameters
         ----------
         progress : bool
             Show a progress bar (on standard error) while it is derived.
+        form : str
+            ``"expanded"`` (default): one SymPy expression per entry, in canonical expanded form.
+            ``"cse"``: ``(replacements, matrix)`` like ``sympy.cse``, built from Newton-Euler
+            passes without expanding anything (short lines; seconds for seven joints).
 
         Returns
         -------
-        ImmutableMatrix, shape (dof, dof)
+        ImmutableMatrix, shape (dof, dof), or SubexpressionForm for ``form="cse"``
 
         Raises
         ------
         InvalidValueError
-            When masses, centres of mass or inertia tensors are not defined.
+            When masses, centres of mass or inertia tensors are not defined, or for a bad
+            ``form``.
         InvalidTypeError
             For a ``progress`` that is not a bool.
         """
-        return self._dynamics.inertia_matrix(checks.flag(progress, "progress"))
+        progress = checks.flag(progress, "progress")
+        if _form(form) == "cse":
+            return self._dynamics.subexpression_form("M")
+        return self._dynamics.inertia_matrix(progress)
 
     def christoffel_symbols(self, i: int, j: int, k: int, M: Any = None) -> Expr:
         """Christoffel symbol ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``.
@@ -1308,39 +1328,61 @@ class Robot:
             M = checks.symbolic_matrix(M, "M", (self.dof, self.dof))
         return self._dynamics.christoffel_symbols(i, j, k, M)
 
-    def coriolis_matrix(self, progress: bool = False) -> Matrix:
+    def coriolis_matrix(
+        self, progress: bool = False, form: str = "expanded"
+    ) -> Matrix | SubexpressionForm:
         """nxn Coriolis and centrifugal matrix ``C_ij = Σ_k c_ijk q̇_k`` (Christoffel symbols of M).
+
+        ``Ṁ − 2C`` is skew-symmetric. The ``"cse"`` form is the same matrix, computed as
+        ``½ ∂/∂q̇`` of the Newton-Euler velocity torques ``Σ_jk c_ijk q̇_j q̇_k``.
 
         Parameters
         ----------
         progress : bool
             Show a progress bar (on standard error) while it is derived.
+        form : str
+            ``"expanded"`` (default): one SymPy expression per entry, in canonical expanded form.
+            ``"cse"``: ``(replacements, matrix)`` like ``sympy.cse``, built from Newton-Euler
+            passes without expanding anything (short lines; seconds for seven joints).
 
         Returns
         -------
-        Matrix, shape (dof, dof)
+        Matrix, shape (dof, dof), or SubexpressionForm for ``form="cse"``
 
         Raises
         ------
         InvalidValueError
-            When masses, centres of mass or inertia tensors are not defined.
+            When masses, centres of mass or inertia tensors are not defined, or for a bad
+            ``form``.
         InvalidTypeError
             For a ``progress`` that is not a bool.
         """
-        return self._dynamics.coriolis_matrix(checks.flag(progress, "progress"))
+        progress = checks.flag(progress, "progress")
+        if _form(form) == "cse":
+            return self._dynamics.subexpression_form("C")
+        return self._dynamics.coriolis_matrix(progress)
 
-    def gravity_vector(self) -> Matrix:
+    def gravity_vector(self, form: str = "expanded") -> Matrix | SubexpressionForm:
         """nx1 gravity torques ``G = ∂P/∂q`` (``P`` the potential energy).
+
+        Parameters
+        ----------
+        form : str
+            ``"expanded"`` (default): one SymPy expression per entry, in canonical expanded form.
+            ``"cse"``: ``(replacements, matrix)`` like ``sympy.cse``, built from Newton-Euler
+            passes without expanding anything (short lines; seconds for seven joints).
 
         Returns
         -------
-        Matrix, shape (dof, 1)
+        Matrix, shape (dof, 1), or SubexpressionForm for ``form="cse"``
 
         Raises
         ------
         InvalidValueError
-            When masses, centres of mass or gravity are not defined.
+            When masses, centres of mass or gravity are not defined, or for a bad ``form``.
         """
+        if _form(form) == "cse":
+            return self._dynamics.subexpression_form("G")
         return self._dynamics.gravity_vector()
 
     def euler_lagrange_equations(self) -> list[Eq]:

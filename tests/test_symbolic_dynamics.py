@@ -761,7 +761,7 @@ def test_symbolic_6r_inverse_dynamics_takes_seconds():
 def test_trig_polynomials_cancel_identities_and_keep_number_kinds():
     from sympy import Dummy, sqrt
 
-    from moro._symbolic.trig_polynomial import Inexact, TrigAlgebra
+    from moro._symbolic.trig_polynomial import TrigAlgebra
 
     x, y, a = Dummy("x"), Dummy("y"), symbols("a", real=True)
     algebra = TrigAlgebra([x, y])
@@ -775,7 +775,7 @@ def test_trig_polynomials_cancel_identities_and_keep_number_kinds():
     )
     float_result = algebra.to_sympy(convert(0.3 * a * sin(x) ** 2))
     assert float_result.atoms(Float) and not non_integer_rationals(float_result)
-    assert isinstance(convert(Float(0.5)).terms[(0, 0)], Inexact)
+    assert isinstance(convert(Float(0.5)).terms[(0, 0)], float)
     # products and derivatives agree with SymPy at random points
     p = 1.5 * a * cos(x) * sin(y) - sin(x - 2 * y) ** 2 + a**2 * cos(x + y)
     q_ = cos(2 * x) + a * sin(y) - Rational(1, 3)

@@ -21,6 +21,7 @@ from sympy.physics.vector import dynamicsymbols
 from moro._io.dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
 from moro._io.urdf_bodies import link_meshes, rigid_bodies, warn_dropped_masses
 from moro._model import checks
+from moro._model.angles import snapped_angle
 from moro._model.checks import choice, positive_number
 from moro.chain import Inertial
 from moro.errors import (
@@ -358,10 +359,8 @@ def _length(x: float, tiny: float = 1e-12):
 
 
 def _angle(x: float):
-    quarter = round(x / (np.pi / 2))
-    if abs(x - quarter * np.pi / 2) < 1e-12:
-        return pi if abs(quarter) == 2 else quarter * pi / 2
-    return Float(x)
+    """``x`` (rad) exact when within 1e-9 of a multiple of pi/12 (:mod:`moro._model.angles`)."""
+    return snapped_angle(Float(x))
 
 
 def _transform(H: np.ndarray):

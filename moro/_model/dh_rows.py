@@ -4,6 +4,9 @@ A row is ``(a, alpha, d, theta)`` or ``(a, alpha, d, theta, joint_type)`` with `
 ``"r"`` (revolute, variable in ``theta``) or ``"p"`` (prismatic, variable in ``d``). The
 joint-variable entry is ``v + c``: a joint variable ``v`` (a ``Symbol`` or an undefined function
 of time such as ``q_1(t)``) with coefficient 1, plus a constant offset ``c`` free of symbols.
+
+Float angles (``alpha``, the ``theta`` offset of a revolute row, ``theta`` of a prismatic row)
+within 1e-9 rad of a multiple of pi/12 are stored exact (:mod:`moro._model.angles`).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from sympy import Basic, Expr, Symbol
 from sympy.core.function import AppliedUndef
 
 from moro._model import checks
+from moro._model.angles import snapped_angle, snapped_offset
 from moro.errors import InvalidValueError
 
 JOINT_TYPES = ("r", "p")
@@ -129,6 +133,8 @@ def parse_row(row: Any, row_number: int) -> DHRow:
     variable = _joint_variable(
         theta if joint_type == "r" else d, row_number, entry_name, joint_type
     )
+    alpha = snapped_angle(alpha)
+    theta = snapped_offset(theta, variable) if joint_type == "r" else snapped_angle(theta)
     return DHRow(a, alpha, d, theta, joint_type, variable)
 
 

@@ -49,6 +49,13 @@ from moro._symbolic.regressor import (
 )
 from moro._symbolic.rnea import InverseDynamicsExpression, inverse_dynamics_program, numpy_function
 from moro._symbolic.robot_kinematics import RobotKinematics
+from moro._symbolic.subexpression_forms import (
+    RigidBodyModel,
+    SubexpressionForm,
+    coriolis_form,
+    gravity_form,
+    inertia_form,
+)
 from moro.abc import t
 from moro.errors import InvalidValueError
 
@@ -416,6 +423,44 @@ class SymbolicDynamics:
             (symbol, expression.xreplace(back)) for symbol, expression in program.subexpressions
         )
         return InverseDynamicsExpression(lines, program.tau.xreplace(back))
+
+    # ------------------------------------------------------------------ subexpression forms
+    def _base_gravity(self) -> Matrix:
+        """Gravity (given in world axes) in the axes of frame {0}."""
+        return Matrix(self._kinematics.base[:3, :3]).T * self._parameters.gravity
+
+    def subexpression_form(self, kind: str) -> SubexpressionForm:
+        """``M`` (with armature), ``C`` or ``G`` (``kind`` ``"M"``, ``"C"``, ``"G"``) as
+        ``(replacements, matrix)``, from Newton-Euler passes (see ``subexpression_forms``)."""
+        if kind == "C":
+            self.warn_if_static("coriolis_matrix")
+
+        def build():
+            symbols, parameters = self._symbols, self._parameters
+            model = RigidBodyModel(
+                self._rows,
+                self._kinematics.convention,
+                symbols.q,
+                symbols.qd,
+                parameters.masses,
+                parameters.cm_positions,
+                parameters.inertia_tensors,
+                self._base_gravity() if kind == "G" else None,
+            )
+            armature = parameters.joint_coefficients("armature")
+            used = set().union(
+                *(x.free_symbols for x in [*model.masses, *armature]),
+                *(x.free_symbols for x in [*model.cm_positions, *model.inertias]),
+                *(entry.free_symbols for row in self._rows for entry in row.entries),
+            )
+            build_form = {"M": inertia_form, "C": coriolis_form, "G": gravity_form}[kind]
+            form = build_form(model, numbered_symbols("x", exclude=used))
+            back = self._from_dummies()
+            lines = tuple((s, e.xreplace(back)) for s, e in form.replacements)
+            matrix = form.matrix.xreplace(back)
+            return SubexpressionForm(lines, self._with_armature(matrix) if kind == "M" else matrix)
+
+        return self._cached(("form", kind), build)
 
     def inverse_dynamics_function(self, values: dict) -> Callable:
         """NumPy ``tau(q, qd, qdd)`` from the symbolic RNEA with the checked ``values`` mapping.

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
+from typing import NamedTuple
 
 from sympy import Dummy, Expr, Matrix, expand_mul, zeros
 
@@ -20,7 +22,7 @@ from moro._model.dh_geometry import Motion
 from moro._model.dh_rows import DHRow
 from moro._symbolic import kinematics
 from moro._symbolic.trig_polynomial import HALF, TrigAlgebra, TrigPoly
-from moro._symbolic.vector_algebra import cross, dot, matrix_vector, transpose_vector
+from moro._symbolic.vector_algebra import add, cross, dot, matrix_vector, transpose_vector
 
 
 @dataclass(frozen=True)
@@ -120,6 +122,21 @@ def _elementary_rotation(motion: Motion, trig: tuple | None) -> Matrix:
     return kinematics.elementary_rotation(motion.kind[1], motion.value, cos_sin)
 
 
+class _PolyLink(NamedTuple):
+    """One row as polynomials: pose of {i} in {i-1} (``rotation``, ``position``), ``offset``
+    (``rotationᵀ position``), joint ``axis`` and ``axis_point`` in {i}, and the link's mass,
+    centre of mass and inertia about it (axes of {i})."""
+
+    rotation: list
+    position: list
+    offset: list
+    axis: list
+    axis_point: list
+    mass: TrigPoly
+    cm: list
+    inertia: list
+
+
 @dataclass(frozen=True)
 class JointSymbols:
     """Plain ``Dummy`` stand-ins for ``q_i``, ``q̇_i``, ``q̈_i`` and the algebra over their angles.
@@ -166,7 +183,11 @@ def joint_symbols(
 class InertiaTerms:
     """``M(q)`` per link and in total, as :class:`TrigPoly` matrices in the dummies of ``symbols``.
 
-    ``link_terms[i]`` is the contribution of link ``i + 1``; ``inertia`` is their sum.
+    ``inertia`` is built column by column with the Newton-Euler recursion at unit acceleration of
+    one joint, zero velocity and no gravity (``M e_j = τ(q, 0, e_j)``): every step multiplies a
+    large polynomial by one row's small rotation or offset, never two large ones, so a 7-joint arm
+    with dense inertias takes seconds. ``link_terms[i]`` (the contribution ``m Jvᵀ Jv + Jwᵀ I Jw``
+    of link ``i + 1``, for its kinetic energy) is built on first use.
     """
 
     def __init__(
@@ -179,33 +200,88 @@ class InertiaTerms:
         inertias: Sequence[Matrix],
         on_link: Callable[[], None] | None = None,
     ) -> None:
-        n = len(rows)
         self.joint_types = [row.joint_type for row in rows]
         self.q, self.qd = symbols.q, symbols.qd
         self.algebra = symbols.algebra
         to_poly = self.algebra.convert
-        self.link_terms = []
-        frame_axes: list[tuple[list, list]] = []  # joint axes and points, in the current link frame
+        self._links = []
         for i, row in enumerate(rows):
             geometry = link_geometry(row, convention, self.q[i])
-            R = [[to_poly(x) for x in geometry.rotation.row(r)] for r in range(3)]
-            p = [to_poly(x) for x in geometry.position]
+            self._links.append(
+                _PolyLink(
+                    [[to_poly(x) for x in geometry.rotation.row(r)] for r in range(3)],
+                    [to_poly(x) for x in geometry.position],
+                    [to_poly(x) for x in geometry.offset],
+                    [to_poly(x) for x in geometry.axis],
+                    [to_poly(x) for x in geometry.axis_point],
+                    to_poly(masses[i]),
+                    [to_poly(x) for x in cm_positions[i]],
+                    [[to_poly(x) for x in inertias[i].row(r)] for r in range(3)],
+                )
+            )
+        n = len(rows)
+        self.inertia = [[self.algebra.constant(0)] * n for _ in range(n)]
+        for j in range(n):
+            column = self._unit_acceleration_torques(j)
+            for k in range(j + 1):
+                self.inertia[k][j] = self.inertia[j][k] = column[k]
+            if on_link is not None:
+                on_link()
+
+    def _unit_acceleration_torques(self, j: int) -> list[TrigPoly]:
+        """``τ(q, 0, e_j)`` without gravity: column ``j`` of ``M`` (0-based), rows ``0..j``."""
+        links, zero = self._links, self.algebra.constant(0)
+        joint = links[j]
+        if self.joint_types[j] == "r":
+            wd, acc = list(joint.axis), cross(joint.axis, [-x for x in joint.axis_point])
+        else:
+            wd, acc = [zero] * 3, list(joint.axis)
+        loads = []  # (force, moment about the CoM) of links j..n-1, in their frames
+        for i in range(j, len(links)):
+            link = links[i]
+            if i > j:
+                wd = transpose_vector(link.rotation, wd)
+                acc = add(transpose_vector(link.rotation, acc), cross(wd, link.offset))
+            acc_cm = add(acc, cross(wd, link.cm))
+            loads.append(([link.mass * x for x in acc_cm], matrix_vector(link.inertia, wd)))
+        force, moment, child_position = [zero] * 3, [zero] * 3, [zero] * 3
+        torques = [zero] * (j + 1)
+        for i in reversed(range(len(links))):
+            link = links[i]
+            if i >= j:
+                own_force, own_moment = loads[i - j]
+                moment = add(
+                    own_moment, moment, cross(link.cm, own_force), cross(child_position, force)
+                )
+                force = add(own_force, force)
+            else:
+                moment = add(moment, cross(child_position, force))
+            if i <= j:
+                axial = (
+                    add(moment, cross(force, link.axis_point))
+                    if self.joint_types[i] == "r"
+                    else force
+                )
+                torques[i] = dot(link.axis, axial)
+            force = matrix_vector(link.rotation, force)
+            moment = matrix_vector(link.rotation, moment)
+            child_position = link.position
+        return torques
+
+    @cached_property
+    def link_terms(self) -> list[list[list[TrigPoly]]]:
+        """Per link ``m Jvᵀ Jv + Jwᵀ I Jw`` from its CoM Jacobian in its own frame {i}."""
+        n, terms = len(self._links), []
+        frame_axes: list[tuple[list, list]] = []  # joint axes and points, in the current link frame
+        for link in self._links:
+            R, p = link.rotation, link.position
             frame_axes = [
                 (transpose_vector(R, u), transpose_vector(R, [s_k - p_k for s_k, p_k in zip(s, p)]))
                 for u, s in frame_axes
             ]
-            frame_axes.append(
-                ([to_poly(x) for x in geometry.axis], [to_poly(x) for x in geometry.axis_point])
-            )
-            mass, cm = to_poly(masses[i]), [to_poly(x) for x in cm_positions[i]]
-            inertia = [[to_poly(x) for x in inertias[i].row(r)] for r in range(3)]
-            self.link_terms.append(self._link_inertia(frame_axes, mass, cm, inertia, n))
-            if on_link is not None:
-                on_link()
-        zero = self.algebra.constant(0)
-        self.inertia = [
-            [sum((M[j][k] for M in self.link_terms), zero) for k in range(n)] for j in range(n)
-        ]
+            frame_axes.append((link.axis, link.axis_point))
+            terms.append(self._link_inertia(frame_axes, link.mass, link.cm, link.inertia, n))
+        return terms
 
     def _link_inertia(self, frame_axes, mass: TrigPoly, cm: list, inertia: list, n: int) -> list:
         """``m Jvᵀ Jv + Jwᵀ I Jw`` for the CoM Jacobian of columns ``frame_axes`` (frame {i})."""

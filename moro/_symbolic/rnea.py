@@ -19,7 +19,7 @@ from sympy import Expr, ImmutableMatrix, Matrix, Symbol, cos, lambdify, sin, sym
 
 from moro._model import checks
 from moro._model.dh_rows import DHRow
-from moro._symbolic.lagrangian import link_geometry
+from moro._symbolic.lagrangian import LinkGeometry, link_geometry
 from moro._symbolic.vector_algebra import (
     add,
     cross,
@@ -51,12 +51,19 @@ class InverseDynamicsExpression(NamedTuple):
         return Matrix(self.tau.xreplace(values))
 
 
-class _Program:
-    """Collects ``symbol = expression`` lines; trivial expressions are kept inline."""
+class StraightLineProgram:
+    """Collects ``symbol = expression`` lines; trivial expressions are kept inline.
 
-    def __init__(self, names):
+    With ``shared=True`` an expression met again reuses the symbol of its first line (the
+    programs of several Newton-Euler passes over one robot share their ``cos``/``sin`` and
+    geometry lines).
+    """
+
+    def __init__(self, names, shared: bool = False):
         self._names = names
+        self._known: dict | None = {} if shared else None
         self.lines: list[tuple[Symbol, Expr]] = []
+        self._geometries: dict = {}
 
     def assign(self, expression):
         expression = sympify(expression)
@@ -67,15 +74,28 @@ class _Program:
             and expression.args[1].is_Atom
         ):
             return expression
+        if self._known is not None and expression in self._known:
+            return self._known[expression]
         symbol = next(self._names)
         self.lines.append((symbol, expression))
+        if self._known is not None:
+            self._known[expression] = symbol
         return symbol
 
     def vector(self, values) -> list:
         return [self.assign(x) for x in values]
 
-
-StraightLineProgram = _Program  # the public name, for the other program kernels (regressor)
+    def geometry(self, row: DHRow, convention: str, q: Expr) -> LinkGeometry:
+        """The row's :class:`LinkGeometry` at joint value ``q``, ``cos``/``sin`` of a revolute
+        row's ``theta`` as lines; built once per program."""
+        key = (row, convention, q)
+        if key not in self._geometries:
+            trig = (None, None)
+            if row.joint_type == "r":
+                theta = row.theta.xreplace({row.variable: q})
+                trig = (self.assign(cos(theta)), self.assign(sin(theta)))
+            self._geometries[key] = link_geometry(row, convention, q, *trig)
+        return self._geometries[key]
 
 
 def _rotate(R: Matrix, v) -> list:
@@ -117,7 +137,26 @@ def inverse_dynamics_program(
     Moments are taken about each link's frame origin; the joint torque is the moment about the
     joint axis (revolute) or the force along it (prismatic).
     """
-    program = _Program(names)
+    program = StraightLineProgram(names)
+    tau = newton_euler_torques(
+        program, rows, convention, (q, qd, qdd), masses, cm_positions, inertias, gravity
+    )
+    return InverseDynamicsExpression(tuple(program.lines), ImmutableMatrix(tau))
+
+
+def newton_euler_torques(
+    program: StraightLineProgram,
+    rows: Sequence[DHRow],
+    convention: str,
+    state: tuple[Sequence, Sequence, Sequence],
+    masses: Sequence[Expr],
+    cm_positions: Sequence[Matrix],
+    inertias: Sequence[Matrix],
+    gravity: Matrix,
+) -> list:
+    """The joint torques of one Newton-Euler pass at ``state = (q, qd, qdd)`` (symbols or
+    numbers), its intermediate quantities written as lines of ``program``."""
+    q, qd, qdd = state
     motion = ([0, 0, 0], [0, 0, 0], negated(gravity))  # w, dw/dt, origin acceleration in {i}
     links = []
     for i, row in enumerate(rows):
@@ -126,18 +165,15 @@ def inverse_dynamics_program(
             list(cm_positions[i]), inertias[i],
         )  # fmt: skip
         links.append(link)
-    tau = _inward_pass(program, rows, links)
-    return InverseDynamicsExpression(tuple(program.lines), ImmutableMatrix(tau))
+    return _inward_pass(program, rows, links)
 
 
 def _outward_step(program, row, convention, joint, parent, mass, cm, inertia):
     """Velocities and accelerations of link ``i`` from those of link ``i-1`` (in {i-1}), and the
     force and moment its motion needs; returns ``(_LinkState, (w, wd, acc))`` in {i}."""
     (q, qd, qdd), (w, wd, acc) = joint, parent
-    theta = row.theta.xreplace({row.variable: q})
     revolute = row.joint_type == "r"
-    trig = (program.assign(cos(theta)), program.assign(sin(theta))) if revolute else (None, None)
-    geometry = link_geometry(row, convention, q, *trig)
+    geometry = program.geometry(row, convention, q)
     R, u, s = geometry.rotation, list(geometry.axis), list(geometry.axis_point)
     r = program.vector(geometry.offset)
     w_parent = program.vector(_rotate_back(R, w))

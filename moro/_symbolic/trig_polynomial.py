@@ -9,15 +9,16 @@ dict ``{(harmonic, monomial): coefficient}``:
   (joint angles, symbolic twist angles), with the first non-zero entry of ``f`` positive;
 - a *monomial* is a product of powers of *atoms*: every other factor (lengths, masses, prismatic
   joint variables, joint rates, irrational constants such as ``sqrt(2)``);
-- a *coefficient* is an ``int`` or ``Fraction`` (exact input) or an :class:`Inexact` (a value that
-  came from a float).
+- a *coefficient* is an ``int`` or ``Fraction`` (exact input) or a ``float`` (a value that came
+  from a float).
 
 Products are reduced at once (``cos a cos b = (cos(a - b) + cos(a + b))/2`` and its siblings), so
-a polynomial has one representation and trigonometric identities cancel by themselves. Arithmetic
-is exact even on floats (a float is the binary fraction it stores), so identities cancel to an
-exact zero instead of leaving ``1e-19`` residues; a coefficient that any float touched is an
-:class:`Inexact` and goes back to SymPy as a ``Float``. Exact input never becomes a float, and no
-float comes back as a rational.
+a polynomial has one representation and trigonometric identities cancel by themselves. Exact input
+is computed exactly and never becomes a float. A coefficient that any float touched is a Python
+``float`` (fast arithmetic) and goes back to SymPy as a ``Float``; no float comes back as a
+rational. Rounding leaves residues where float terms cancel, so a float coefficient smaller than
+:data:`RELATIVE_TOLERANCE` (1e-14) times the scale it came from vanishes: in a sum, the larger of
+the two coefficients added; in a product, the product of the two factors' largest coefficients.
 """
 
 from __future__ import annotations
@@ -25,45 +26,18 @@ from __future__ import annotations
 from collections.abc import Sequence
 from fractions import Fraction
 
-from sympy import Add, Expr, Float, Integer, Mul, Pow, Rational, cos, sin
+from sympy import Add, Derivative, Expr, Float, Integer, Mul, Pow, Rational, Symbol, cos, sin
+from sympy.core.add import _unevaluated_Add  # a sorted Add of distinct terms, not collected
+from sympy.core.function import AppliedUndef
+from sympy.core.mul import _mulsort  # SymPy's canonical order of a product's factors
 
 HALF = Fraction(1, 2)
 COS, SIN = 0, 1
+RELATIVE_TOLERANCE = 1e-14  # float coefficients below this times their scale are rounding noise
 
 
-class Inexact(Fraction):
-    """The exact value of a float, or of arithmetic involving one; it converts back to a float.
-
-    Any arithmetic with an ``Inexact`` operand gives an ``Inexact`` (its reflected methods win over
-    ``int`` and ``Fraction`` ones because it is a subclass).
-    """
-
-    __slots__ = ()
-
-    def __add__(a, b):
-        return Inexact(Fraction.__add__(a, b))
-
-    def __radd__(a, b):
-        return Inexact(Fraction.__radd__(a, b))
-
-    def __sub__(a, b):
-        return Inexact(Fraction.__sub__(a, b))
-
-    def __rsub__(a, b):
-        return Inexact(Fraction.__rsub__(a, b))
-
-    def __mul__(a, b):
-        return Inexact(Fraction.__mul__(a, b))
-
-    def __rmul__(a, b):
-        return Inexact(Fraction.__rmul__(a, b))
-
-    def __neg__(a):
-        return Inexact(Fraction.__neg__(a))
-
-
-def python_number(value: Expr) -> int | Fraction | None:
-    """A SymPy number as ``int``/``Fraction``/:class:`Inexact`; ``None`` for ``pi``, ``sqrt(2)``..
+def python_number(value: Expr) -> int | Fraction | float | None:
+    """A SymPy number as ``int``/``Fraction``/``float``; ``None`` for ``pi``, ``sqrt(2)``..
 
     Floats of non-default precision are left to SymPy (``None``) so that no digit is lost.
     """
@@ -72,17 +46,24 @@ def python_number(value: Expr) -> int | Fraction | None:
     if value.is_Rational:
         return Fraction(int(value.p), int(value.q))
     if value.is_Float and value._prec == 53:
-        return Inexact(float(value))
+        return float(value)
     return None
 
 
-def sympy_number(value: int | Fraction) -> Expr:
-    """Inverse of :func:`python_number`: ``Inexact`` gives a ``Float`` (correctly rounded)."""
-    if isinstance(value, Inexact):
-        return Float(float(value))
+def sympy_number(value: int | Fraction | float) -> Expr:
+    """Inverse of :func:`python_number`: a ``float`` gives a ``Float``."""
+    if isinstance(value, float):
+        return Float(value)
     if isinstance(value, Fraction):
         return Rational(value.numerator, value.denominator)
     return Integer(value)
+
+
+def _linear_form(pairs: list[tuple[int, Expr]]) -> Expr:
+    """``Σ f·a`` for distinct angles ``a`` and integers ``f``, built as SymPy's constructors would
+    (``Add(*(f * a))``) without their cost."""
+    terms = [a if f == 1 else Mul._from_args((Integer(f), a)) for f, a in pairs]
+    return terms[0] if len(terms) == 1 else _unevaluated_Add(*terms)
 
 
 class TrigAlgebra:
@@ -109,6 +90,7 @@ class TrigAlgebra:
         self._conversions: dict = {}
         self._harmonic_exprs: dict = {}
         self._monomial_exprs: dict = {}
+        self._monomial_factors: dict = {}
 
     # ----------------------------------------------------------------- interning
     def _harmonic(self, kind: int, freq: tuple):
@@ -144,7 +126,7 @@ class TrigAlgebra:
         if key in self._harmonic_products:
             return self._harmonic_products[key]
         if h1 == 0 or h2 == 0:
-            result = ((h1 + h2, 1),)
+            result = ((h1 + h2, 1, 1.0),)
         else:
             (k1, f1), (k2, f2) = self._harmonics[h1], self._harmonics[h2]
             plus = tuple(a + b for a, b in zip(f1, f2))
@@ -162,7 +144,9 @@ class TrigAlgebra:
                 found = self._harmonic(kind, freq)
                 if found is not None:
                     combined[found[0]] = combined.get(found[0], 0) + factor * found[1]
-            result = tuple((h, f) for h, f in combined.items() if f)
+            result = tuple(
+                (h, int(f) if f.denominator == 1 else f, float(f)) for h, f in combined.items() if f
+            )
         self._harmonic_products[key] = result
         return result
 
@@ -240,11 +224,25 @@ class TrigAlgebra:
         return sin_c * cos_h + cos_c * sin_h
 
     # ----------------------------------------------------------------- back to SymPy
-    def _harmonic_expr(self, h: int) -> Expr:
+    def _harmonic_expr(self, h: int) -> tuple[Expr, int]:
+        """``(expression, sign)`` with harmonic ``h`` equal to ``sign * expression``.
+
+        Built unevaluated, with the one rewrite SymPy's evaluation would make on an integer
+        combination of angles (``cos(-x) = cos(x)``, ``sin(-x) = -sin(x)``): the result is the
+        same object as the evaluated one, without the cost of evaluating it.
+        """
         if h not in self._harmonic_exprs:
             kind, freq = self._harmonics[h]
-            argument = Add(*(f * self._output.get(a, a) for f, a in zip(freq, self.angles)))
-            self._harmonic_exprs[h] = (cos if kind == COS else sin)(argument)
+            pairs = [(f, self._output.get(a, a)) for f, a in zip(freq, self.angles) if f]
+            argument = _linear_form(pairs)
+            negative = sum(f < 0 for f, _ in pairs)
+            sign = 1
+            if 2 * negative >= len(pairs) and len(pairs) > 1:  # SymPy's could_extract_minus_sign
+                negated = _linear_form([(-f, a) for f, a in pairs])
+                if 2 * negative > len(pairs) or argument.sort_key() < negated.sort_key():
+                    argument, sign = negated, (1 if kind == COS else -1)
+            function = cos if kind == COS else sin
+            self._harmonic_exprs[h] = (function(argument, evaluate=False), sign)
         return self._harmonic_exprs[h]
 
     def _monomial_expr(self, m: int) -> Expr:
@@ -254,14 +252,51 @@ class TrigAlgebra:
             )
         return self._monomial_exprs[m]
 
-    def to_sympy(self, poly: TrigPoly) -> Expr:
-        """The polynomial as an SymPy sum (a term per monomial and harmonic), ``output`` used."""
-        return Add(
-            *(
-                Mul(sympy_number(c), self._monomial_expr(m), self._harmonic_expr(h))
-                for (h, m), c in poly.terms.items()
+    def _plain_factors(self, m: int) -> tuple | None:
+        """The factors of monomial ``m`` (``x``, ``x**2``..), or ``None`` when an atom is a number
+        (``sqrt(2)``), whose products SymPy would rewrite."""
+        if m not in self._monomial_factors:
+            atoms = [self._atoms[a].xreplace(self._output) for a, _ in self._monomials[m]]
+            plain = all(isinstance(x, (Symbol, AppliedUndef, Derivative)) for x in atoms)
+            self._monomial_factors[m] = (
+                tuple(x if p == 1 else Pow(x, p) for x, (_, p) in zip(atoms, self._monomials[m]))
+                if plain
+                else None
             )
-        )
+        return self._monomial_factors[m]
+
+    def to_sympy(self, poly: TrigPoly) -> Expr:
+        """The polynomial as an SymPy sum (a term per monomial and harmonic), ``output`` used.
+
+        When the atoms are symbols (not numbers such as ``sqrt(2)``), each term ``c·x·cos(...)``
+        is assembled directly in the canonical form SymPy's constructors would give (its factors
+        sorted, the coefficient first; the terms are distinct, so nothing needs collecting): that
+        is what makes a 30,000-term inertia matrix take seconds.
+        """
+        if any(self._plain_factors(m) is None for _, m in poly.terms):
+            return Add(*(self._term(h, m, c) for (h, m), c in poly.terms.items()))
+        terms = []
+        for (h, m), c in poly.terms.items():
+            factors = list(self._plain_factors(m))
+            if h:
+                expression, sign = self._harmonic_expr(h)
+                factors.append(expression)
+                c = c * sign
+            if not factors:
+                terms.append(sympy_number(c))
+                continue
+            _mulsort(factors)
+            if c != 1 or c.__class__ is float:
+                factors.insert(0, sympy_number(c))
+            terms.append(Mul._from_args(factors) if len(factors) > 1 else factors[0])
+        return _unevaluated_Add(*terms)
+
+    def _term(self, h: int, m: int, c: int | Fraction | float) -> Expr:
+        """``c · monomial m · harmonic h`` as a SymPy product."""
+        if h == 0:
+            return Mul(sympy_number(c), self._monomial_expr(m))
+        expression, sign = self._harmonic_expr(h)
+        return Mul(sympy_number(c * sign), self._monomial_expr(m), expression)
 
 
 class TrigPoly:
@@ -282,8 +317,12 @@ class TrigPoly:
             return self
         terms = dict(self.terms)
         for key, c in other.terms.items():
-            value = terms.get(key, 0) + c
-            if value:
+            old = terms.get(key, 0)
+            value = old + c
+            if value and (
+                value.__class__ is not float
+                or abs(value) >= RELATIVE_TOLERANCE * max(abs(old), abs(c))
+            ):
                 terms[key] = value
             else:
                 terms.pop(key, None)
@@ -314,10 +353,25 @@ class TrigPoly:
             for (h2, m2), c2 in other.terms.items():
                 m = monomial_product(m1, m2)
                 c = c1 * c2
-                for h, f in harmonic_product(h1, h2):
+                inexact = c.__class__ is float
+                for h, f, f_float in harmonic_product(h1, h2):
                     key = (h, m)
-                    terms[key] = terms.get(key, 0) + (c * f if f != 1 else c)
-        return TrigPoly(algebra, {k: c for k, c in terms.items() if c})
+                    terms[key] = terms.get(key, 0) + (c * f_float if inexact else c * f)
+        if not terms:
+            return TrigPoly(algebra, terms)
+        cutoff = RELATIVE_TOLERANCE * self._scale() * other._scale()
+        return TrigPoly(
+            algebra,
+            {
+                k: c
+                for k, c in terms.items()
+                if c and (c.__class__ is not float or abs(c) >= cutoff)
+            },
+        )
+
+    def _scale(self) -> float:
+        """The largest absolute coefficient, as a float (0 for the zero polynomial)."""
+        return float(max(map(abs, self.terms.values()), default=0))
 
     __rmul__ = __mul__
 

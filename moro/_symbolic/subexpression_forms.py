@@ -1,0 +1,165 @@
+"""``M``, ``C`` and ``G`` as straight-line programs (``form="cse"``) from Newton-Euler passes.
+
+Nothing is expanded: each matrix is a list of ``(symbol, expression)`` replacements in evaluation
+order and a matrix in terms of them, like the output of ``sympy.cse``. The passes are those of
+:mod:`moro._symbolic.rnea` (link frames {i}, gravity as the acceleration of the base):
+
+- ``M``: column ``j`` is ``τ(q, 0, e_j)`` without gravity (unit acceleration of joint ``j``);
+- ``G``: ``τ(q, 0, 0)`` with gravity;
+- ``C``: ``C = ½ ∂/∂q̇ [τ(q, q̇, 0) without gravity]``, the derivative taken line by line (forward
+  mode). The velocity torques are ``Σ_jk c_ijk q̇_j q̇_k`` with the Christoffel symbols ``c_ijk``
+  symmetric in ``j, k``, so this is exactly ``C_ij = Σ_k c_ijk q̇_k``, the matrix of the expanded
+  form (``Ṁ − 2C`` skew-symmetric).
+
+Lines that no entry needs are dropped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from typing import NamedTuple
+
+from sympy import (
+    Add,
+    Expr,
+    ImmutableMatrix,
+    Integer,
+    Matrix,
+    Mul,
+    Rational,
+    Symbol,
+    sympify,
+    zeros,
+)
+
+from moro._model.dh_rows import DHRow
+from moro._symbolic.rnea import StraightLineProgram, newton_euler_torques
+
+
+class SubexpressionForm(NamedTuple):
+    """A matrix as a straight-line program, unpacking like ``sympy.cse``'s result.
+
+    ``replacements``: ``(symbol, expression)`` pairs in evaluation order, each in the joint
+    variables, rates, parameters and earlier symbols; ``matrix``: the Immutable matrix in terms of
+    them.
+    """
+
+    replacements: tuple[tuple[Symbol, Expr], ...]
+    matrix: ImmutableMatrix
+
+    def substituted(self) -> Matrix:
+        """``matrix`` with every replacement substituted back (large for many joints)."""
+        values: dict = {}
+        for symbol, expression in self.replacements:
+            values[symbol] = expression.xreplace(values)
+        return Matrix(self.matrix.xreplace(values))
+
+
+class RigidBodyModel(NamedTuple):
+    """What a Newton-Euler pass needs: rows, convention, the joint symbols and the parameters
+    (gravity as the 3x1 acceleration in frame {0})."""
+
+    rows: Sequence[DHRow]
+    convention: str
+    q: Sequence[Expr]
+    qd: Sequence[Expr]
+    masses: Sequence[Expr]
+    cm_positions: Sequence[Matrix]
+    inertias: Sequence[Matrix]
+    gravity: Matrix
+
+
+def _torques(program, model: RigidBodyModel, qd, qdd, gravity) -> list:
+    return newton_euler_torques(
+        program,
+        model.rows,
+        model.convention,
+        (model.q, qd, qdd),
+        model.masses,
+        model.cm_positions,
+        model.inertias,
+        gravity,
+    )
+
+
+def _pruned(lines: list, outputs: ImmutableMatrix) -> SubexpressionForm:
+    """The lines that ``outputs`` needs, directly or through other lines, in their order."""
+    needed = set().union(*(x.free_symbols for x in outputs))
+    kept = []
+    for symbol, expression in reversed(lines):
+        if symbol in needed:
+            kept.append((symbol, expression))
+            needed |= expression.free_symbols
+    return SubexpressionForm(tuple(reversed(kept)), outputs)
+
+
+def inertia_form(model: RigidBodyModel, names: Iterator[Symbol]) -> SubexpressionForm:
+    """``M(q)`` column by column, ``M e_j = τ(q, 0, e_j)`` without gravity (symmetric)."""
+    n = len(model.rows)
+    program, rest = StraightLineProgram(names, shared=True), [0] * n
+    M = zeros(n, n)
+    for j in range(n):
+        unit = [1 if k == j else 0 for k in range(n)]
+        column = _torques(program, model, rest, unit, zeros(3, 1))
+        for i in range(j + 1):
+            M[i, j] = M[j, i] = column[i]
+    return _pruned(program.lines, ImmutableMatrix(M))
+
+
+def gravity_form(model: RigidBodyModel, names: Iterator[Symbol]) -> SubexpressionForm:
+    """``G(q) = τ(q, 0, 0)`` with gravity, an n x 1 matrix."""
+    n = len(model.rows)
+    program = StraightLineProgram(names, shared=True)
+    tau = _torques(program, model, [0] * n, [0] * n, model.gravity)
+    return _pruned(program.lines, ImmutableMatrix(tau))
+
+
+def _partials(expressions: list, known: set) -> list[tuple]:
+    """Per expression, ``(s, ∂expression/∂s)`` for its symbols in ``known``."""
+    return [tuple((s, _partial(e, s)) for s in e.free_symbols & known) for e in expressions]
+
+
+def _partial(expression: Expr, symbol: Symbol) -> Expr:
+    """``∂ expression / ∂ symbol`` for a sum of products in which ``symbol`` is a plain factor
+    (the lines of a Newton-Euler program), by dropping the factor; ``diff`` otherwise."""
+    if expression == symbol:
+        return Integer(1)
+    if expression.is_Add:
+        return Add(*(_partial(term, symbol) for term in expression.args if term.has(symbol)))
+    if expression.is_Mul:
+        factors = list(expression.args)
+        uses = [k for k, factor in enumerate(factors) if factor.has(symbol)]
+        if len(uses) == 1 and factors[uses[0]] == symbol:
+            del factors[uses[0]]
+            return factors[0] if len(factors) == 1 else Mul._from_args(factors)
+    return expression.diff(symbol)
+
+
+def _derivative(program: StraightLineProgram, lines: list, partials: list, variable: Symbol):
+    """``d/d variable`` of ``lines`` then of the outputs whose ``partials`` follow theirs (chain
+    rule, forward mode): the outputs' derivatives; the non-zero line derivatives become new lines
+    of ``program``."""
+    derivatives: dict = {variable: 1}
+
+    def derivative(pairs: tuple) -> Expr:
+        return Add(*(d * derivatives[s] for s, d in pairs if s in derivatives))
+
+    for (symbol, _), pairs in zip(lines, partials):
+        value = program.assign(derivative(pairs))
+        if value != 0:
+            derivatives[symbol] = value
+    return [derivative(pairs) for pairs in partials[len(lines) :]]
+
+
+def coriolis_form(model: RigidBodyModel, names: Iterator[Symbol]) -> SubexpressionForm:
+    """``C(q, q̇) = ½ ∂/∂q̇ τ(q, q̇, 0)`` without gravity: the Christoffel-symbol matrix."""
+    n = len(model.rows)
+    program = StraightLineProgram(names, shared=True)
+    tau = _torques(program, model, list(model.qd), [0] * n, zeros(3, 1))
+    C, lines = zeros(n, n), list(program.lines)
+    known = {*model.qd, *(symbol for symbol, _ in lines)}
+    partials = _partials([e for _, e in lines] + [sympify(x) for x in tau], known)
+    for j, rate in enumerate(model.qd):
+        for i, value in enumerate(_derivative(program, lines, partials, rate)):
+            C[i, j] = Rational(1, 2) * value
+    return _pruned(program.lines, ImmutableMatrix(C))
