@@ -4,8 +4,8 @@ A DH robot is drawn with primitives attached to the bodies of its numeric (Pinoc
 cylinders for the links between consecutive frame origins, spheres for the joints, a box for the
 base and thin red/green/blue cylinders for the frame axes (:func:`primitives`). A robot with
 visual meshes (``robot.meshes``, kept by ``Robot.from_urdf``) is drawn with them on the same
-bodies, and its frame axes; a URDF file given as ``urdf=`` is drawn with the file's own meshes. The adapter makes the engine objects; two
-modes:
+bodies, and its frame axes; a URDF file given as ``urdf=`` is drawn with the file's own meshes.
+The adapter makes the engine objects; two modes:
 
 - static (:func:`static_page`): the viewer commands are recorded, no server is started and no
   port opened, and embedded with meshcat's bundled viewer script into one offline HTML page;
