@@ -18,7 +18,7 @@ once it returns. A result that is not finite for finite arguments (an overflow) 
 :class:`~moro.errors.InvalidValueError`.
 
 This module checks the arguments; every Pinocchio call is made by the engine
-:class:`moro.adapters.pinocchio.PinocchioEngine`, batch kinematics by
+``moro.adapters.pinocchio.PinocchioEngine`` (not on the API pages), batch kinematics by
 :class:`moro._numeric.batch_kinematics.BatchKinematics` (NumPy).
 """
 
