@@ -10,7 +10,10 @@ takes one Levenberg-Marquardt step per target: ``dq = J^T (J J^T + lambda^2 I)^-
 ``(J^T J + lambda^2 I)^-1 J^T e`` for fewer than 6 joints), solved by a Cholesky factorisation
 written over the whole batch. Each target has its own damping ``lambda`` (first
 :data:`FIRST_DAMPING`; times :data:`DAMPING_SCALE` after a step that lowers the error, divided
-by it after one that does not, which is then undone). Solved targets leave the batch.
+by it after one that does not, which is then undone). A joint at a limit that the step
+pushes further out is left out of that step (its Jacobian column zeroed, the step solved again),
+so the other joints still move instead of the clipped step stalling. Solved targets leave the
+batch.
 
 Starts and restarts: a *codebook* of :data:`CODEBOOK_SIZE` configurations is drawn uniformly
 in the joint limits from ``numpy.random.default_rng(random_state)`` (an unbounded revolute
@@ -187,6 +190,12 @@ class _Problem:
             )
             inside = outside & self.revolute & (wrapped >= self.lower) & (wrapped <= self.upper)
         return np.where(inside, wrapped, clipped)
+
+    def blocked(self, q: np.ndarray, step: np.ndarray) -> np.ndarray:
+        """``(n, dof)``: the joints at a limit that ``step`` pushes further out (a revolute
+        joint whose limits span a full turn or more wraps instead, and is never blocked)."""
+        stops = ~(self.revolute & (self.upper - self.lower >= _TWO_PI))
+        return stops & (((q <= self.lower) & (step < 0)) | ((q >= self.upper) & (step > 0)))
 
     def scores(self, targets: np.ndarray) -> np.ndarray:
         """``|f_c|^2 - 2 f_t . f_c`` for every target and codebook pose, ``(n, M)`` (the
@@ -378,6 +387,11 @@ class _Lockstep:
         """The next point of every attempt: a damped step, or a new attempt's start."""
         with np.errstate(invalid="ignore", over="ignore"):
             step = _damped_step(self.J, self.e, self.lam * self.lam)
+            blocked = self.problem.blocked(self.q, step.T)
+            rows = np.flatnonzero(blocked.any(axis=1))
+            if rows.size:  # step again without the joints that a limit stops
+                J = self.J[:, :, rows] * ~blocked[rows].T
+                step[:, rows] = _damped_step(J, self.e[:, rows], self.lam[rows] ** 2)
             q_trial = self.problem.project(self.q + step.T)
         pending = self.pending
         if pending.any():

@@ -7,7 +7,9 @@ Targets are the FK of uniform random q within the joint limits (seeded); one cal
 them (default options: tolerance 1e-6 m and 1e-6 rad, codebook starts, 30 restarts). Success
 is verified target by target with Pinocchio's own forward kinematics (``forwardKinematics``,
 ``log3``), not the batch kernel the solver iterates with. Each time is the fastest of
-``REPEATS`` calls; the machine may be shared, so the load average is printed too.
+``REPEATS`` calls, wall clock and CPU (``time.process_time``); the machine may be shared, so
+the load average is printed too, and the CPU time of the batch FK of 10,000 UR5 poses, which
+the README gives for an idle machine (1.4 ms), as a yardstick of the machine's state.
 """
 
 from __future__ import annotations
@@ -40,23 +42,40 @@ def verified(numeric, q: np.ndarray, targets: np.ndarray) -> np.ndarray:
     return ok
 
 
+def yardstick() -> float:
+    """Fastest CPU ms of ``fk`` of 10,000 UR5 configurations (README: 1.4 ms, idle)."""
+    numeric = robots.ur5().numeric()
+    q = np.random.default_rng(0).uniform(-3, 3, (10_000, 6))
+    best = float("inf")
+    for _ in range(20):
+        start = time.process_time()
+        numeric.fk(q)
+        best = min(best, time.process_time() - start)
+    return best * 1e3
+
+
 def main(count: int) -> None:
     print(f"load average before: {os.getloadavg()}, {os.cpu_count()} CPUs")
-    print("| robot | targets | time (s) | per target (us) | iterations (mean) | success (FK) |")
-    print("|---|---|---|---|---|---|")
+    print(f"yardstick: batch fk of 10,000 UR5 poses {yardstick():.2f} ms CPU (idle: 1.4 ms)")
+    print(
+        "| robot | targets | wall (s) | CPU (s) | CPU per target (us) | iterations (mean) "
+        "| success (FK) |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for name in ("ur5", "panda"):
         numeric = getattr(robots, name)().numeric()
         lower, upper = numeric.joint_limits.T
         q = np.random.default_rng(7).uniform(lower, upper, (count, numeric.dof))
         targets = numeric.fk(q)
-        best, result = float("inf"), None
+        best, cpu, result = float("inf"), float("inf"), None
         for _ in range(REPEATS):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             result = solve_pose_ik_batch(numeric, targets, random_state=1)
             best = min(best, time.perf_counter() - start)
+            cpu = min(cpu, time.process_time() - start_cpu)
         success = verified(numeric, result.q, targets) & result.converged
         print(
-            f"| {name} | {count:,} | {best:.3f} | {best / count * 1e6:.1f} | "
+            f"| {name} | {count:,} | {best:.3f} | {cpu:.3f} | {cpu / count * 1e6:.1f} | "
             f"{result.iterations.mean():.1f} | {100 * success.mean():.2f} % |",
             flush=True,
         )
