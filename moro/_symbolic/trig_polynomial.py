@@ -346,6 +346,10 @@ class TrigPoly:
                 if other
                 else self._lift(0)
             )
+        if len(other.terms) == 1 and (0, 0) in other.terms:  # a constant: scale
+            return self * other.terms[(0, 0)]
+        if len(self.terms) == 1 and (0, 0) in self.terms:
+            return other * self.terms[(0, 0)]
         algebra = self.algebra
         harmonic_product, monomial_product = algebra._harmonic_product, algebra._monomial_product
         terms: dict = {}
