@@ -1,8 +1,10 @@
 """Joint-space inertia and Coriolis matrices of a serial chain, in canonical trigonometric form.
 
-Each link's contribution ``M_i = m_i Jvᵀ Jv + Jwᵀ I_i Jw`` is built from the CoM Jacobian of link
-``i`` expressed in the link's own frame {i}: there the axis and a point of joint ``k`` depend only
-on ``q_{k+1} .. q_i``, so the expressions stay small, and every product is reduced at once by
+``M`` is built column by column from Newton-Euler passes at unit acceleration of one joint (in
+the link frames, each step a product of a large polynomial by one row's small rotation or offset);
+each link's contribution ``M_i = m_i Jvᵀ Jv + Jwᵀ I_i Jw`` (for its kinetic energy) from the CoM
+Jacobian of link ``i`` expressed in its own frame {i}, where the axis and a point of joint ``k``
+depend only on ``q_{k+1} .. q_i``. Every product is reduced at once by
 :mod:`moro._symbolic.trig_polynomial` (no ``simplify``). ``C`` comes from the Christoffel symbols
 of ``M``, differentiated term by term. Joint variables are plain ``Dummy`` symbols here; the
 caller maps them back to ``q_i(t)`` and ``q̇_i``.
