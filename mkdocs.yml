@@ -84,6 +84,7 @@ nav:
       - URDF Import and Export: user-guide/urdf.md
       - MuJoCo (MJCF) Export: user-guide/mjcf.md
       - Pinocchio Backend and Batches: user-guide/numeric-backend.md
+      - Scaling Out: user-guide/scaling-out.md
       - Code Generation: user-guide/code-generation.md
       - Command Line: user-guide/command-line.md
   - Examples:

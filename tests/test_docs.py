@@ -31,7 +31,8 @@ import pytest
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 PAGES = sorted(p for p in DOCS.rglob("*.md") if "vendor" not in p.relative_to(DOCS).parts)
 SKIP_MARKER = "# doctest: +SKIP"
-SKIPPED_BLOCKS = 1  # docs/examples/panda-meshcat.md: the live meshcat viewer (a server process)
+SKIPPED_BLOCKS = 2  # docs/examples/panda-meshcat.md: the live meshcat viewer (a server process)
+# docs/user-guide/scaling-out.md: a remote Dask scheduler (tcp://scheduler:8786)
 OUTPUT_LANGUAGES = ("text", "xml")  # an output shown right after a code block
 PAGE_SECONDS = 30.0  # a page that takes longer belongs in a benchmark, not in the docs
 
