@@ -184,6 +184,14 @@ def test_other_objects_are_refused_naming_executor():
         )
 
 
+def test_a_shut_down_pool_is_refused_naming_executor():
+    pool = ThreadPoolExecutor(max_workers=1)
+    pool.shutdown()
+    with pytest.raises(ValueError, match="executor .* refused the work") as error:
+        sample_workspace(robots.planar_2r(), samples=10, executor=pool)
+    assert error.value.argument == "executor"
+
+
 def test_errors_of_a_worker_reach_the_caller(process_pool):
     def check(executor):
         numeric = robots.ur5().numeric()

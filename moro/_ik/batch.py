@@ -46,7 +46,7 @@ from numpy.typing import ArrayLike
 from moro._ik.solvers import GIVE_UP_FACTOR, GIVE_UP_WINDOW, JointBox
 from moro._model import checks
 from moro._model.checks import integer, positive_number, random_generator
-from moro._numeric.batch_kinematics import CHUNK_ROWS, rotation_log_columns
+from moro._numeric.batch_kinematics import CHUNK_ROWS, BatchKinematics, rotation_log_columns
 from moro._numeric.executors import checked_executor, map_chunks
 from moro._numeric.resolver import numeric_robot
 from moro.errors import InvalidValueError
@@ -554,8 +554,6 @@ def solve_chunk(numeric, targets: np.ndarray, q0: np.ndarray | None, *, problem:
     """Solve ``(n, 4, 4)`` targets, by lockstep blocks of at most ``LOCKSTEP_ROWS``: the arrays
     ``q``, ``converged``, ``iterations``, ``position_error``, ``orientation_error`` (a task of
     :func:`~moro._numeric.executors.map_chunks`)."""
-    from moro._numeric.batch_kinematics import BatchKinematics
-
     n, dof = len(targets), numeric.dof
     out = (np.empty((n, dof)), np.zeros(n, bool), np.zeros(n, np.int64), np.empty(n), np.empty(n))
     kernel = BatchKinematics(numeric.chain)

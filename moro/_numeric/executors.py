@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from moro.errors import InvalidTypeError
+from moro.errors import InvalidTypeError, InvalidValueError
 
 CHUNKS_PER_WORKER = 4  # a few chunks per worker: balance and overlap of transfer and work
 _CACHED_MODELS = 8  # models a worker process keeps (the most recently used)
@@ -173,7 +173,11 @@ def map_chunks(
             _call, [function] * len(parts), [remote] * len(parts), *columns, pure=False
         )
     else:
-        futures = [executor.submit(_call, function, shipped, *chunk) for chunk in zip(*columns)]
+        try:
+            futures = [executor.submit(_call, function, shipped, *chunk) for chunk in zip(*columns)]
+        except RuntimeError as error:  # a pool that was shut down (or broke) takes no work
+            message = f"executor {executor!r} refused the work: {error}"
+            raise InvalidValueError("executor", executor, "a running executor", message) from None
     return _results(futures)
 
 
