@@ -179,17 +179,17 @@ class _Problem:
         revolute value outside them is wrapped by a multiple of 2 pi when that lands inside,
         anything else is clipped."""
         clipped = np.minimum(np.maximum(q, self.lower), self.upper)
-        outside = clipped != q
-        if not (outside & self.revolute).any():
+        rows = np.flatnonzero(((clipped != q) & self.revolute).any(axis=1))
+        if not rows.size:
             return clipped
+        q, lower, upper = q[rows], self.lower, self.upper
         with np.errstate(invalid="ignore"):
             wrapped = np.where(
-                q < self.lower,
-                self.lower + np.mod(q - self.lower, _TWO_PI),
-                self.upper - np.mod(self.upper - q, _TWO_PI),
+                q < lower, lower + np.mod(q - lower, _TWO_PI), upper - np.mod(upper - q, _TWO_PI)
             )
-            inside = outside & self.revolute & (wrapped >= self.lower) & (wrapped <= self.upper)
-        return np.where(inside, wrapped, clipped)
+            inside = (clipped[rows] != q) & self.revolute & (wrapped >= lower) & (wrapped <= upper)
+        clipped[rows] = np.where(inside, wrapped, clipped[rows])
+        return clipped
 
     def blocked(self, q: np.ndarray, step: np.ndarray) -> np.ndarray:
         """``(n, dof)``: the joints at a limit that ``step`` pushes further out (a revolute
