@@ -350,6 +350,13 @@ class TrigPoly:
             return self * other.terms[(0, 0)]
         if len(self.terms) == 1 and (0, 0) in self.terms:
             return other * self.terms[(0, 0)]
+        if len(other.terms) == 1:
+            (((h2, m2), c2),) = other.terms.items()
+            if h2 == 0:  # a monomial (a rate q̇_k): a term-by-term product, no collisions
+                product = self.algebra._monomial_product
+                return TrigPoly(
+                    self.algebra, {(h, product(m, m2)): c * c2 for (h, m), c in self.terms.items()}
+                )
         algebra = self.algebra
         harmonic_product, monomial_product = algebra._harmonic_product, algebra._monomial_product
         terms: dict = {}
