@@ -72,6 +72,21 @@ def test_cse_and_expanded_forms_match_pinocchio(convention, method):
         np.testing.assert_allclose(evaluate(expanded, robot, q, qd), expected, atol=1e-9)
 
 
+def test_cse_inertia_matrix_includes_the_armature():
+    robot = mixed_arm("standard")
+    robot.armature = [0.1, 0.2, 0.3, 0.4]
+    q, qd = np.random.default_rng(6).uniform(-2, 2, (2, 4))
+    np.testing.assert_allclose(
+        evaluate(robot.inertia_matrix(form="cse"), robot, q, qd),
+        robot.numeric().mass_matrix(q),
+        atol=1e-9,
+    )
+    assert (
+        robot.numeric().mass_matrix(q)[3, 3]
+        > reference(mixed_arm("standard"), "inertia_matrix", q, qd)[3, 3]
+    )
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_cse_form_of_an_exact_robot_is_the_expanded_matrix(method):
     robot = Robot((l1, 0, 0, q1), (l2, pi / 2, 0, q2), (0, 0, q3, 0, "p"))
