@@ -169,6 +169,10 @@ def map_chunks(
     shipped, client = ShippedModel(model), dask_client(executor)
     if client is not None:
         [remote] = client.scatter([shipped], broadcast=True, hash=False)
+        columns = [  # chunks go to the workers as data, not inside the task graph
+            column if column[0] is None else client.scatter(column, hash=False)
+            for column in columns
+        ]
         futures = client.map(
             _call, [function] * len(parts), [remote] * len(parts), *columns, pure=False
         )
