@@ -119,9 +119,7 @@ def robot_chain(
         joint_coefficients=coefficients,
         velocity_limits=robot.velocity_limits,
         effort_limits=robot.effort_limits,
-        meshes=[
-            Mesh(m.kind, m.filename, m.path, m.link, m.origin, m.scale) for m in robot.meshes
-        ],
+        meshes=[Mesh(m.kind, m.filename, m.path, m.link, m.origin, m.scale) for m in robot.meshes],
     )
     errors = {"inertials": inertials_error, "gravity": gravity_error}
     return chain, {**errors, "friction": friction_error}
