@@ -2,18 +2,19 @@
 
 Independent answer for the drawn pose: the numeric robot's forward kinematics at the sliders'
 values (``robot.numeric(parameters).fk(q)``), read back from the drawn polyline of the links.
-In a real kernel (nbclient), the widget displays and its ``Output`` holds the PNG.
+In a real kernel (nbclient), the widget displays and its ``Image`` holds the PNG.
 """
 
 from __future__ import annotations
 
+import base64
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import nbformat
 import numpy as np
 import pytest
-from nbclient import NotebookClient
+from _kernels import notebook_client
 
 from moro import robots
 from moro.abc import l1, l2
@@ -44,6 +45,7 @@ def test_slider_moves_the_drawn_pose():
     np.testing.assert_allclose(expected[:2], [np.cos(0.7) + 0.8 * np.cos(-0.5), 0.2606], atol=2e-4)
     np.testing.assert_allclose(drawn_tool_position(view), expected, atol=1e-12)
     assert view.image.startswith(PNG) and view.image != first
+    assert view.picture.value == view.image and view.widget.children[-1] is view.picture
 
 
 def test_slider_ranges_are_the_joint_limits():
@@ -105,19 +107,14 @@ def test_interact_in_a_kernel_shows_the_widget_and_its_picture(tmp_path):
             "view"
         )
     ]
-    client = NotebookClient(
-        notebook,
-        kernel_name="python3",
-        timeout=300,
-        resources={"metadata": {"path": str(tmp_path)}},
-    )
+    client = notebook_client(notebook, tmp_path, 300)
     with ThreadPoolExecutor(max_workers=1) as pool:  # its own event loop, as in test_notebooks
         pool.submit(client.execute).result()
     (result,) = [o for o in notebook.cells[0].outputs if o["output_type"] == "execute_result"]
     assert "application/vnd.jupyter.widget-view+json" in result["data"]
     states = notebook.metadata["widgets"]["application/vnd.jupyter.widget-state+json"]["state"]
-    outputs = [s["state"]["outputs"] for s in states.values() if s["model_name"] == "OutputModel"]
-    assert [[o["output_type"] for o in out] for out in outputs] == [["display_data"]]
-    assert "image/png" in outputs[0][0]["data"]
+    (picture,) = [s for s in states.values() if s["model_name"] == "ImageModel"]
+    (buffer,) = picture["buffers"]
+    assert buffer["path"] == ["value"] and base64.b64decode(buffer["data"]).startswith(PNG)
     sliders = [s["state"] for s in states.values() if s["model_name"] == "FloatSliderModel"]
     assert [s["value"] for s in sliders] == [0.7, 0.0]

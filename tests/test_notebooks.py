@@ -2,7 +2,7 @@
 
 ``examples/notebooks/NAME.ipynb`` is the conversion of ``examples/NAME.py`` by
 ``examples/notebooks/make_notebooks.py`` (the scripts are the single source). Each notebook runs
-in its own ``python3`` kernel (ipykernel, this interpreter) through nbclient, in a temporary
+in its own kernel (ipykernel on this interpreter, ``tests/_kernels.py``) through nbclient, in a temporary
 working directory, with Matplotlib's inline backend, as a user runs it. The outputs are what a
 user sees: no error; the robot as HTML and LaTeX DH tables with one row per joint; the numeric
 robot and the results as HTML tables; the figures as PNG images. The run time of each notebook
@@ -21,6 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from _kernels import notebook_client
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "examples" / "notebooks"
@@ -82,18 +83,12 @@ def test_converter_refuses_text_before_the_first_cell(tmp_path):
 def run_notebook(name: str, folder: Path) -> tuple[object, float, BaseException | None]:
     """Execute one notebook in a fresh kernel; the executed notebook, seconds, the error."""
     import nbformat
-    from nbclient import NotebookClient
 
     notebook = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4)
     folder.mkdir(parents=True, exist_ok=True)
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}  # the kernel's inline one
     env["TMPDIR"] = str(folder)  # the scripts' default output folders go there too
-    client = NotebookClient(
-        notebook,
-        kernel_name="python3",
-        timeout=CELL_TIMEOUT,
-        resources={"metadata": {"path": str(folder)}},
-    )
+    client = notebook_client(notebook, folder, CELL_TIMEOUT)
     start = time.perf_counter()
     try:
         client.execute(env=env)

@@ -3,9 +3,10 @@
 Each slider holds one joint value (rad for a revolute joint, m for a prismatic one) and ranges
 over the joint's limits from the numeric robot (``robot.joint_limits``; ``-pi..pi`` for a
 continuous joint). Moving a slider redraws the robot at the sliders' configuration with the
-Matplotlib backend (world frame, z up, metres) and shows it as a PNG image in an ``Output``
-widget. The figure is a bare ``matplotlib.figure.Figure`` (no pyplot state). ipywidgets is the
-optional extra ``widgets`` (``pip install "moro[widgets]"``), imported only here.
+Matplotlib backend (world frame, z up, metres) and shows it as a PNG in an ``Image`` widget
+(no output capture, so every frontend shows it). The figure is a bare
+``matplotlib.figure.Figure`` (no pyplot state). ipywidgets is the optional extra ``widgets``
+(``pip install "moro[widgets]"``), imported only here.
 """
 
 from __future__ import annotations
@@ -74,11 +75,11 @@ class JointSliders:
     figure, ax : matplotlib Figure and 3-D Axes
         The view, drawn at the sliders' configuration.
     image : bytes
-        The PNG of the last drawing, shown in ``output``.
-    output : ipywidgets.Output
-        Where the picture is shown.
+        The PNG of the last drawing, the value of ``picture``.
+    picture : ipywidgets.Image
+        Where the drawing is shown.
     widget : ipywidgets.VBox
-        The sliders and the output, as displayed.
+        The sliders and the picture, as displayed.
     """
 
     def __init__(
@@ -105,8 +106,8 @@ class JointSliders:
         ]
         self.figure = Figure(figsize=options.pop("figsize"))
         self.ax = self.figure.add_subplot(projection="3d")
-        self.output = widgets.Output()
-        self.widget = widgets.VBox([*self.sliders, self.output])
+        self.picture = widgets.Image(format="png")
+        self.widget = widgets.VBox([*self.sliders, self.picture])
         self.image = b""
         for slider in self.sliders:
             slider.observe(self.redraw, names="value")
@@ -119,20 +120,12 @@ class JointSliders:
 
     def redraw(self, change: Any = None) -> None:
         """Draw the robot at :attr:`q` and show the picture (``change``: the slider event)."""
-        from IPython import get_ipython
-        from IPython.display import Image, display
-
         scene = evaluate_robot(self.robot, self.q, parameters=self._parameters)
         self.ax.cla()
         MatplotlibBackend.render(scene, ax=self.ax, **self._options)
         buffer = io.BytesIO()
         self.figure.savefig(buffer, format="png")
-        self.image = buffer.getvalue()
-        if getattr(get_ipython(), "kernel", None) is None:
-            return  # no notebook to show it in (a script, a terminal): the image is kept
-        with self.output:
-            self.output.clear_output(wait=True)
-            display(Image(data=self.image, format="png"))
+        self.image = self.picture.value = buffer.getvalue()
 
     def _repr_mimebundle_(self, **kwargs: Any) -> Any:
         return self.widget._repr_mimebundle_(**kwargs)
