@@ -441,6 +441,10 @@ class Robot:
             For a bad ``parameters`` mapping; ``MissingParameterError`` (a ``ValueError``)
             when the geometry keeps a symbol without a value.
         """
+        if parameters is None:  # the common call: its model is kept aside, found in one look-up
+            model = self._derived.get("numeric_default")
+            if model is not None:
+                return model
         from moro._model.parameters import checked_parameters
 
         joint_variables = set(self.qs)
@@ -451,15 +455,17 @@ class Robot:
         with _NUMERIC_CACHE_LOCK:  # threads share the cache: look up, build and evict as one step
             models = self._derived.setdefault("numeric", OrderedDict())
             model = models.get(key)
-            if model is not None:
-                models.move_to_end(key)
-                return model
-            from moro._model.robot_chain import robot_chain
-            from moro.numeric import NumericRobot
+            if model is None:
+                from moro._model.robot_chain import robot_chain
+                from moro.numeric import NumericRobot
 
-            model = models[key] = NumericRobot(*robot_chain(self, values))
-            if len(models) > NUMERIC_CACHE_SIZE:
-                models.popitem(last=False)
+                model = models[key] = NumericRobot(*robot_chain(self, values))
+                if len(models) > NUMERIC_CACHE_SIZE:
+                    models.popitem(last=False)
+            else:
+                models.move_to_end(key)
+            if not values:
+                self._derived["numeric_default"] = model
             return model
 
     @property

@@ -70,6 +70,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from moro._ik.analytic import closed_form
 from moro._ik.batch import PoseIKBatchSolution, solve_pose_ik_batch
 from moro._ik.restarts import Guesses, solve_with_restarts
 from moro._ik.results import (  # noqa: F401  (the message constants are public attributes)
@@ -389,7 +390,6 @@ def _closed_form_start(robot, parameters, model, target, box, seed) -> np.ndarra
     The solver is kept on ``model`` (``False`` for a robot without closed form)."""
     closed = getattr(model, "closed_form", None)
     if closed is None:
-        from moro._ik.analytic import closed_form
         from moro.core import Robot
 
         numeric = robot.numeric(parameters) if isinstance(robot, Robot) else None
@@ -398,19 +398,29 @@ def _closed_form_start(robot, parameters, model, target, box, seed) -> np.ndarra
     if closed is False:
         return None
     limits = None if box is model.default_box else (box.lower, box.upper)
+    if seed is None:  # the first branch in the limits: the later ones are not solved
+        return closed.first_one(target, limits)
     rows = closed.solve_one(target, limits, verify=False)  # the caller checks the one it uses
     if not len(rows):
         return None
-    if seed is None:
-        return rows[0]
     gaps = rows - seed
     return rows[int(np.argmin((gaps * gaps).sum(axis=1)))]
 
 
+_ROTATION_LOG: list = []  # the adapter's rotation_log, imported on first use (loads Pinocchio)
+
+
+def _rotation_log():
+    if not _ROTATION_LOG:
+        from moro.adapters.pinocchio import rotation_log
+
+        _ROTATION_LOG.append(rotation_log)
+    return _ROTATION_LOG[0]
+
+
 def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> PoseIKSolution:
     """The result at ``attempt.q``: residuals and achieved pose recomputed there."""
-    from moro.adapters.pinocchio import rotation_log
-
+    rotation_log = _rotation_log()
     achieved = model.pose(attempt.q)
     position_residual = (target[:3, 3] - achieved[:3, 3]).tolist()
     orientation_residual = rotation_log(target[:3, :3] @ achieved[:3, :3].T).tolist()
@@ -458,8 +468,6 @@ def ik_family(robot: Robot, *, parameters: Mapping | None = None) -> str | None:
     MissingParameterError
         When the geometry keeps a symbol without a value.
     """
-    from moro._ik.analytic import closed_form
-
     return closed_form(numeric_robot(robot, parameters)).family.name
 
 
@@ -497,10 +505,10 @@ def analytic_pose_ik(
     InvalidValueError
         For a target that is not a numeric pose (or stack of poses) in SE(3).
     """
-    from moro._ik.analytic import closed_form
-
     solver = closed_form(numeric_robot(robot, parameters))
     solver.check_supported()
+    if type(target) is np.ndarray and target.shape == (4, 4):  # one pose: its check, directly
+        return solver.solve_one(se3_array(target, "target"))
     targets, single = checks.se3_stack(target, "target")
     return solver.solve_one(targets[0]) if single else solver.solve(targets)
 

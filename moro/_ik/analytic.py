@@ -129,7 +129,7 @@ class ClosedForm:
         T = target[:3].tolist()
         entries = (*T[0][:3], *T[1][:3], *T[2][:3], T[0][3], T[1][3], T[2][3])
         ops = ScalarOps()
-        branches = self.solver.branches(entries, ops, self.solver.stages(True))
+        branches = self.solver.scalar_branches(entries, ops, self.solver.stages(True))
         if limits is None and self._wide:  # every wrapped angle is inside the limits
             rows = [[(x + math.pi) % TWO_PI - math.pi for x in q] for _, q in branches]
         else:
@@ -143,6 +143,25 @@ class ClosedForm:
         if verify and ops.suspect and len(rows):
             q = q[self._reaches(q[None], target[None])[0]]
         return q
+
+    def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
+        """The first row of :meth:`solve_one` ``(target, limits, verify=False)``, ``(6,)``, or
+        None when it has none: the branches are solved one by one until one is in the limits."""
+        T = target[:3].tolist()
+        entries = (*T[0][:3], *T[1][:3], *T[2][:3], T[0][3], T[1][3], T[2][3])
+        branches = self.solver.branches(entries, ScalarOps(), self.solver.stages(True))
+        if limits is None and self._wide:
+            for _, q in branches:
+                return np.array([(x + math.pi) % TWO_PI - math.pi for x in q])
+            return None
+        bounds = self._limits
+        if limits is not None:
+            bounds = list(zip(limits[0].tolist(), limits[1].tolist(), self.revolute.tolist()))
+        for _, q in branches:
+            row = _row_into_limits(q, bounds)
+            if row is not None:
+                return np.array(row)
+        return None
 
     def _into_limits(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         revolute = self.revolute

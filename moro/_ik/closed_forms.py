@@ -268,7 +268,8 @@ class _Solver:
     """A family's stages in their compiled (single target) and plain (NumPy arrays) forms;
     ``STAGES`` maps stage names to argument counts. Each family adds its driver,
     ``branches(T, ops, stages)``, which yields ``(branch, q)`` for the 12 entries ``T`` of a
-    world tool pose (rotation rows, then position), chaining the stages through the roots."""
+    world tool pose (rotation rows, then position), chaining the stages through the roots, and
+    ``scalar_branches(T, ops, stages)``, the same on floats as a list (single targets)."""
 
     STAGES: ClassVar[dict[str, int]] = {}
 
@@ -395,6 +396,32 @@ class ThreeParallelSolver(_Solver):
                     m0, m1 = F(*r_L, cos(q2), sin(q2), c3, s3)
                     yield 4 * i + 2 * j + m, (q1, q2, q3, atan2(m1, m0), q5, q6)
 
+    def scalar_branches(self, T, ops: ScalarOps, stages) -> list[tuple[int, tuple]]:
+        """:meth:`branches` on floats (``ops`` a :class:`ScalarOps`) as a list: the same values,
+        with the loop-invariant terms hoisted and the stages called on their arguments."""
+        cos, sin, atan2, roots, k = math.cos, math.sin, math.atan2, ops.roots, self.k
+        A, B, C, D, E, F = (stages[name] for name in "ABCDEF")
+        (a5, b5, _), (a3, b3) = k.q5, k.q3
+        G = A(*T)
+        R_G, G12, out = G[:9], G[:12], []
+        for i, q1 in roots(G[12], G[13], G[14]):
+            c1, s1 = cos(q1), sin(q1)
+            rhs5, n6x, n6y = B(*R_G, c1, s1)
+            azimuth = atan2(n6y, n6x)
+            for j, q5 in roots(a5, b5, rhs5):
+                c5, s5 = cos(q5), sin(q5)
+                hx, hy = C(c5, s5)
+                q6 = atan2(hy, hx) - azimuth
+                tx, ty, r0, r1, r2, rhs3 = D(*G12, c1, s1, c5, s5, cos(q6), sin(q6))
+                heading = atan2(ty, tx)
+                for m, q3 in roots(a3, b3, rhs3):
+                    c3, s3 = cos(q3), sin(q3)
+                    rx, ry = E(c3, s3)
+                    q2 = heading - atan2(ry, rx)
+                    m0, m1 = F(r0, r1, r2, cos(q2), sin(q2), c3, s3)
+                    out.append((4 * i + 2 * j + m, (q1, q2, q3, atan2(m1, m0), q5, q6)))
+        return out
+
 
 def _frame(B: np.ndarray, joint: int) -> np.ndarray:
     """Joint ``joint``'s frame at ``q = 0`` in joint 1's: ``B_1 ... B_{joint-1}``."""
@@ -472,6 +499,20 @@ class _SphericalWristSolver(_Solver):
             v0, v1 = stages["W6"](R_w[0], R_w[3], R_w[6], cos(q4), sin(q4), c5, s5)
             yield slot + k, (*arm, q4, q5, atan2(v1, v0))
 
+    def _scalar_wrist(self, out: list, slot: int, arm: tuple, cs: tuple, R_G, ops, stages) -> None:
+        """:meth:`_wrist` on floats, appending to ``out``."""
+        cos, sin, atan2 = math.cos, math.sin, math.atan2
+        *R_w, rhs5 = stages["D"](*R_G, *cs)
+        heading = atan2(R_w[5], R_w[2])
+        W4, W6, (a5, b5, _) = stages["W4"], stages["W6"], self.k.q5
+        r0, r3, r6 = R_w[0], R_w[3], R_w[6]
+        for k, q5 in ops.roots(a5, b5, rhs5):
+            c5, s5 = cos(q5), sin(q5)
+            yx, yy = W4(c5, s5)
+            q4 = heading - atan2(yy, yx)
+            v0, v1 = W6(r0, r3, r6, cos(q4), sin(q4), c5, s5)
+            out.append((slot + k, (*arm, q4, q5, atan2(v1, v0))))
+
 
 class IntersectingShoulderSolver(_SphericalWristSolver):
     """Axes 1 and 2 meeting at ``o``: ``|W - o|`` fixes joint 3, the height of the wrist
@@ -535,6 +576,27 @@ class IntersectingShoulderSolver(_SphericalWristSolver):
                 cs = (cos(q1), sin(q1), c2, s2, c3, s3)
                 yield from self._wrist(4 * i + 2 * j, (q1, q2, q3), cs, R_G, ops, stages)
 
+    def scalar_branches(self, T, ops: ScalarOps, stages) -> list[tuple[int, tuple]]:
+        """:meth:`branches` on floats (``ops`` a :class:`ScalarOps`) as a list."""
+        cos, sin, atan2, out = math.cos, math.sin, math.atan2, []
+        *G, rhs3 = stages["A"](*T)
+        R_G, (Wx, Wy, Wz) = G[:9], G[9:12]
+        if self.prismatic:
+            roots3 = ops.quadratic(self.k.q3[0], rhs3)
+        else:
+            roots3 = ops.roots(self.k.q3[0], self.k.q3[1], rhs3)
+        heading, B, C = atan2(Wy, Wx), stages["B"], stages["C"]
+        for i, q3 in roots3:
+            c3, s3, d = (1.0, 0.0, q3) if self.prismatic else (cos(q3), sin(q3), 0.0)
+            ux, uy, uz, a2, b2, rhs2 = B(c3, s3, d, Wz)
+            for j, q2 in ops.roots(a2, b2, rhs2):
+                c2, s2 = cos(q2), sin(q2)
+                vx, vy = C(ux, uy, uz, c2, s2)
+                q1 = heading - atan2(vy, vx)
+                cs = (cos(q1), sin(q1), c2, s2, c3, s3)
+                self._scalar_wrist(out, 4 * i + 2 * j, (q1, q2, q3), cs, R_G, ops, stages)
+        return out
+
 
 class ParallelElbowSolver(_SphericalWristSolver):
     """Axes 2 and 3 parallel: joint 1 puts the wrist centre at the arm's offset along axis 2,
@@ -590,6 +652,24 @@ class ParallelElbowSolver(_SphericalWristSolver):
                 q2 = heading - atan2(ry, rx)
                 cs = (c1, s1, cos(q2), sin(q2), c3, s3)
                 yield from self._wrist(4 * i + 2 * j, (q1, q2, q3), cs, R_G, ops, stages)
+
+    def scalar_branches(self, T, ops: ScalarOps, stages) -> list[tuple[int, tuple]]:
+        """:meth:`branches` on floats (``ops`` a :class:`ScalarOps`) as a list."""
+        cos, sin, atan2, out = math.cos, math.sin, math.atan2, []
+        G = stages["A"](*T)
+        R_G, (Wx, Wy, Wz) = G[:9], G[9:12]
+        B, E, (a3, b3) = stages["B"], stages["E"], self.k.q3
+        for i, q1 in ops.roots(G[12], G[13], G[14]):
+            c1, s1 = cos(q1), sin(q1)
+            W2x, W2y, rhs3 = B(Wx, Wy, Wz, c1, s1)
+            heading = atan2(W2y, W2x)
+            for j, q3 in ops.roots(a3, b3, rhs3):
+                c3, s3 = cos(q3), sin(q3)
+                rx, ry = E(c3, s3)
+                q2 = heading - atan2(ry, rx)
+                cs = (c1, s1, cos(q2), sin(q2), c3, s3)
+                self._scalar_wrist(out, 4 * i + 2 * j, (q1, q2, q3), cs, R_G, ops, stages)
+        return out
 
 
 def solver(family: Family, base_inverse: np.ndarray, tool_inverse: np.ndarray) -> _Solver:

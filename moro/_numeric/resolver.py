@@ -106,15 +106,26 @@ def check_dimensions(robot: Any, with_pose: bool) -> int:
     return dof
 
 
+_CLASSES: list = []  # [Robot, NumericRobot], imported on first use (they import this module)
+
+
+def _classes() -> list:
+    """``[Robot, NumericRobot]`` (a function-level import costs microseconds per call)."""
+    if not _CLASSES:
+        from moro.core import Robot
+        from moro.numeric import NumericRobot
+
+        _CLASSES[:] = [Robot, NumericRobot]
+    return _CLASSES
+
+
 def numeric_robot(robot: Any, parameters: Mapping | None = None) -> NumericRobot:
     """The :class:`~moro.numeric.NumericRobot` a numerical function evaluates ``robot`` with.
 
     A ``moro.Robot`` gives ``robot.numeric(parameters)`` (which raises "no numerical value" for
     unresolved geometry); a ``NumericRobot`` is used as it is and takes no ``parameters``.
     """
-    from moro.core import Robot
-    from moro.numeric import NumericRobot
-
+    Robot, NumericRobot = _classes()
     if isinstance(robot, Robot):
         return robot.numeric(parameters)
     if isinstance(robot, NumericRobot):
@@ -142,12 +153,13 @@ def numeric_model(
     interface: str = "inverse-kinematics",
 ) -> PinocchioModel | SymbolicModel:
     """The numeric model of a ``Robot`` or of a robot-like object (checked against ``names``)."""
-    from moro.core import Robot
-
-    if isinstance(robot, Robot):
+    if isinstance(robot, _classes()[0]):
         numeric = robot.numeric(parameters)
         # one PinocchioModel per thread (each on its thread's Pinocchio data), kept with numeric
-        models = _cache_of(numeric).setdefault("models", threading.local())
+        cache = _cache_of(numeric)
+        models = cache.get("models")
+        if models is None:
+            models = cache.setdefault("models", threading.local())
         model = getattr(models, "model", None)
         if model is None:
             model = models.model = PinocchioModel(numeric)
