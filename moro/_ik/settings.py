@@ -61,23 +61,18 @@ class IKSettings:
         deadline: float | None = None,
     ) -> IKSettings:
         """These settings with another first damping, iteration limit or deadline (restart
-        attempts, probes and polishes; ``dataclasses.replace`` costs four times as much)."""
-        return IKSettings(
-            self.method,
-            self.max_iter if max_iter is None else max_iter,
-            self.damping if damping is None else damping,
-            self.damping_scale,
-            self.step_tol,
-            self.error_change_tol,
-            self.stagnation_iterations,
-            self.tolerances,
-            self.weights,
-            self.stagnation_message,
-            self.restarts,
-            self.max_time,
-            self.deadline if deadline is None else deadline,
-            self.automatic,
-        )
+        attempts, probes and polishes): a copy of the fields with the given ones replaced (the
+        frozen ``__init__`` costs several times as much, ``dataclasses.replace`` more)."""
+        settings = object.__new__(IKSettings)
+        fields = settings.__dict__
+        fields.update(self.__dict__)
+        if damping is not None:
+            fields["damping"] = damping
+        if max_iter is not None:
+            fields["max_iter"] = max_iter
+        if deadline is not None:
+            fields["deadline"] = deadline
+        return settings
 
 
 def position_settings(
@@ -112,7 +107,7 @@ CACHED_SETTINGS = 256
 
 def _typed_key(values: tuple) -> tuple | None:
     """``values`` with their types (``1`` and ``True`` differ), or None if unhashable."""
-    key = tuple((type(value), value) for value in values)
+    key = (values, tuple(map(type, values)))
     try:
         hash(key)
     except TypeError:

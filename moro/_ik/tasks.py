@@ -15,6 +15,17 @@ import math
 
 import numpy as np
 
+_ROTATION_LOG: list = []  # the adapter's rotation_log, imported on first use (loads Pinocchio)
+
+
+def _rotation_log():
+    """The adapter's ``rotation_log`` (a function-level import costs microseconds per call)."""
+    if not _ROTATION_LOG:
+        from moro.adapters.pinocchio import rotation_log
+
+        _ROTATION_LOG.append(rotation_log)
+    return _ROTATION_LOG[0]
+
 
 class PositionTask:
     """Position residual ``e = target - p(q)`` (world, m), ``error = ||e||``, converged iff
@@ -49,9 +60,7 @@ class PoseTask:
     def __init__(
         self, model, weights: tuple[float, float], tolerances: tuple[float, float]
     ) -> None:
-        from moro.adapters.pinocchio import rotation_log
-
-        self.model, self.log3 = model, rotation_log
+        self.model, self.log3 = model, _rotation_log()
         self.wp, self.wo = weights
         self.weights = (
             None if (self.wp, self.wo) == (1.0, 1.0) else np.repeat([self.wp, self.wo], 3)
