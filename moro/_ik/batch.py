@@ -449,10 +449,8 @@ class _Lockstep:
             rows = np.flatnonzero(ended)
             self._keep_best(rows)
             dead |= self._restart(rows)
-        if dead.any():
-            self._compact(~dead)
         if ended.any() or dead.any():
-            self._spawn()
+            self._regroup(np.flatnonzero(~dead))
             self._finish_exhausted(out, start)
 
     def _restart(self, rows: np.ndarray) -> np.ndarray:
@@ -483,30 +481,29 @@ class _Lockstep:
             getattr(self, name)[rows] = np.inf
         self.since[rows] = self.steps[rows] = 0
 
-    def _spawn(self) -> None:
-        """Add attempts to targets that have restarted and run fewer than PARALLEL_ATTEMPTS."""
-        index = self.index
+    def _regroup(self, keep: np.ndarray) -> None:
+        """Keep the rows ``keep`` and add attempts to the targets that have restarted and run
+        fewer than PARALLEL_ATTEMPTS (one gather of every row array)."""
+        index = self.index[keep]
         owners = np.unique(index)
         want = np.minimum(
             PARALLEL_ATTEMPTS - self.live[owners],
             self.problem.restarts + 1 - self.next_attempt[owners],
         )
         want[self.next_attempt[owners] < 2] = 0  # a target still on its first attempt
-        want = np.maximum(want, 0)
-        if not want.any():
+        owners = np.repeat(owners, np.maximum(want, 0))
+        if len(keep) == len(self.index) and not owners.size:
             return
-        owners = np.repeat(owners, want)
-        source = _first_rows(index, owners)
-        group_start = np.searchsorted(owners, owners)
-        attempts = self.next_attempt[owners] + np.arange(len(owners)) - group_start
-        np.add.at(self.next_attempt, owners, 1)
-        np.add.at(self.live, owners, 1)
-        before = len(index)
+        rows = np.concatenate([keep, keep[_first_rows(index, owners)]])
         for name, axis in _ROW_AXES.items():
-            array = getattr(self, name)
-            setattr(self, name, np.concatenate([array, np.take(array, source, axis=axis)], axis))
-        self.solved = np.zeros(len(self.index), dtype=bool)
-        self._start_attempts(np.arange(before, len(self.index)), attempts)
+            setattr(self, name, np.take(getattr(self, name), rows, axis=axis))
+        self.solved = np.zeros(len(rows), dtype=bool)
+        if owners.size:
+            group_start = np.searchsorted(owners, owners)
+            attempts = self.next_attempt[owners] + np.arange(len(owners)) - group_start
+            np.add.at(self.next_attempt, owners, 1)
+            np.add.at(self.live, owners, 1)
+            self._start_attempts(np.arange(len(keep), len(rows)), attempts)
 
     def _finish_exhausted(self, out: tuple, start: int) -> None:
         """Write out the targets whose attempts have all ended unsolved."""
@@ -537,11 +534,6 @@ class _Lockstep:
         iterations[at] = self.iterations[targets]
         position_error[at] = np.sqrt(self.best_pe2[targets])
         orientation_error[at] = np.sqrt(self.best_oe2[targets])
-
-    def _compact(self, keep: np.ndarray) -> None:
-        for name, axis in _ROW_AXES.items():
-            setattr(self, name, np.compress(keep, getattr(self, name), axis=axis))
-        self.solved = self.solved[keep]
 
 
 def _first_rows(index: np.ndarray, owners: np.ndarray) -> np.ndarray:
