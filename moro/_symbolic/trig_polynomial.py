@@ -26,7 +26,19 @@ from __future__ import annotations
 from collections.abc import Sequence
 from fractions import Fraction
 
-from sympy import Add, Derivative, Expr, Float, Integer, Mul, Pow, Rational, Symbol, cos, sin
+from sympy import (
+    Add,
+    Derivative,
+    Expr,
+    Float,
+    Integer,
+    Mul,
+    Pow,
+    Rational,
+    Symbol,
+    cos,
+    sin,
+)
 from sympy.core.add import _unevaluated_Add  # a sorted Add of distinct terms, not collected
 from sympy.core.function import AppliedUndef
 from sympy.core.mul import _mulsort  # SymPy's canonical order of a product's factors
@@ -57,6 +69,37 @@ def sympy_number(value: int | Fraction | float) -> Expr:
     if isinstance(value, Fraction):
         return Rational(value.numerator, value.denominator)
     return Integer(value)
+
+
+def _sorted_sum(terms: list[Expr]) -> Expr:
+    """``Add(*terms)`` for distinct terms, in SymPy's canonical order without its cost.
+
+    SymPy sorts an Add's terms with ``Basic.compare``; :class:`_Ordered` gives the same order but
+    compares two products ``c·...`` with different float coefficients ``c`` by the coefficients'
+    stored values directly (what ``compare`` reaches first), which is most comparisons here.
+    """
+    numbers = [x for x in terms if x.is_Number]
+    others = sorted((x for x in terms if not x.is_Number), key=_Ordered)
+    if numbers:
+        others.insert(0, Add(*numbers))
+    return others[0] if len(others) == 1 else Add._from_args(others)
+
+
+class _Ordered:
+    """A term under ``Basic.compare``'s order (a sort key)."""
+
+    __slots__ = ("head", "term")
+
+    def __init__(self, term: Expr) -> None:
+        self.term = term
+        first = term.args[0] if term.is_Mul else None
+        float_first = first is not None and first.is_Float
+        self.head = (len(term.args), first._mpf_, first._prec) if float_first else None
+
+    def __lt__(self, other: _Ordered) -> bool:
+        if self.head is not None and other.head is not None and self.head != other.head:
+            return self.head < other.head
+        return self.term.compare(other.term) < 0
 
 
 def _linear_form(pairs: list[tuple[int, Expr]]) -> Expr:
@@ -289,7 +332,7 @@ class TrigAlgebra:
             if c != 1 or c.__class__ is float:
                 factors.insert(0, sympy_number(c))
             terms.append(Mul._from_args(factors) if len(factors) > 1 else factors[0])
-        return _unevaluated_Add(*terms)
+        return _sorted_sum(terms)
 
     def _term(self, h: int, m: int, c: int | Fraction | float) -> Expr:
         """``c · monomial m · harmonic h`` as a SymPy product."""
