@@ -576,6 +576,9 @@ def _integrate(numeric, torque, y0: np.ndarray, method, t0: float, tf: float, ti
         message = (
             f"stopped after max_steps = {counter.budget} solver steps, at t = {counter.t_stop}"
         )
+        if counter.history is not None:  # the steps themselves, not the event's interpolation
+            t, y = zip(*counter.history)
+            return np.array(t), np.array(y), success, message
     if not len(result.t):
         return np.array([t0]), y0[None, :], success, message
     t, y = np.asarray(result.t, dtype=float), np.asarray(result.y, dtype=float).T
