@@ -13,9 +13,12 @@ import contextlib
 import os
 import stat
 import tempfile
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import Any
 
 from moro._model import checks
+from moro.errors import InvalidValueError
 
 __all__ = ["write_atomically"]
 
@@ -82,3 +85,34 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def export_document(
+    robot: Any,
+    path: str | os.PathLike | None,
+    parameters: Mapping | None,
+    name: str | None,
+    render: Callable[[Any, Mapping, str, Path | None], str | bytes],
+) -> str | bytes:
+    """The document ``render(chain, reasons, name, folder)`` makes of ``robot``'s chain, written
+    atomically to ``path`` when it is given (``folder`` is its folder, for relative mesh paths).
+
+    The one entry of the file exporters (URDF, MJCF): ``name`` defaults to ``"moro_robot"``
+    and is checked, ``path`` is checked before the chain is built, so nothing is written
+    when an argument or a parameter is bad.
+    """
+    from moro._model.robot_chain import robot_chain
+
+    name = "moro_robot" if name is None else name
+    checks.text(
+        name,
+        "name",
+        wrong_type=InvalidValueError,
+        message=f"name must be a non-empty string, got {name!r}",
+    )
+    target = checks.output_path(path) if path is not None else None
+    chain, reasons = robot_chain(robot, parameters)
+    document = render(chain, reasons, name, target.parent if target is not None else None)
+    if target is not None:  # a temporary file renamed over the target: all or nothing
+        write_atomically(target, document)
+    return document

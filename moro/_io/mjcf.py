@@ -38,6 +38,7 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -82,22 +83,14 @@ def robot_to_mjcf(
     InvalidValueError
         For a bad ``name`` or ``path``, a locked joint, an inertia MuJoCo refuses.
     """
-    from moro._io.files import write_atomically
-    from moro._model.robot_chain import robot_chain
+    from moro._io.files import export_document
 
-    name = "moro_robot" if name is None else name
-    checks.text(
-        name,
-        "name",
-        wrong_type=InvalidValueError,
-        message=f"name must be a non-empty string, got {name!r}",
-    )
-    target = checks.output_path(path) if path is not None else None
-    chain, reasons = robot_chain(robot, parameters)
-    document = chain_to_mjcf(chain, name, reasons, target.parent if target is not None else None)
-    if target is not None:
-        write_atomically(target, document)
-    return document
+    return export_document(robot, path, parameters, name, _render)
+
+
+def _render(chain: Chain, reasons: Mapping, name: str, folder: Path | None) -> str:
+    """:func:`chain_to_mjcf` in the argument order of ``files.export_document``."""
+    return chain_to_mjcf(chain, name, reasons, folder)
 
 
 def chain_to_mjcf(

@@ -46,23 +46,17 @@ def robot_to_urdf(
 ) -> str:
     """URDF text of ``robot`` (any robot :func:`~moro._model.robot_chain.robot_chain` takes);
     written to ``path`` when it is given. ``name`` defaults to ``"moro_robot"``."""
-    from moro._io.files import write_atomically
-    from moro._model.robot_chain import robot_chain
+    from moro._io.files import export_document
+
+    return export_document(robot, path, parameters, name, _render_urdf).decode("utf-8")
+
+
+def _render_urdf(chain: Any, _reasons: Mapping, name: str, folder: Any) -> bytes:
+    """The adapter's URDF bytes of ``chain``, in the argument order of
+    ``files.export_document`` (the URDF needs no reasons: it writes what the chain has)."""
     from moro.adapters.urdf import chain_to_urdf
 
-    name = "moro_robot" if name is None else name
-    checks.text(
-        name,
-        "name",
-        wrong_type=InvalidValueError,
-        message=f"name must be a non-empty string, got {name!r}",
-    )
-    target = checks.output_path(path) if path is not None else None
-    chain, _ = robot_chain(robot, parameters)
-    document = chain_to_urdf(chain, name, target.parent if target is not None else None)
-    if target is not None:  # a temporary file renamed over the target: all or nothing
-        write_atomically(target, document)
-    return document.decode("utf-8")
+    return chain_to_urdf(chain, name, folder)
 
 
 # ---------------------------------------------------------------------- reading the source
