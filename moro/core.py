@@ -91,13 +91,7 @@ class Robot:
         self._convention = checks.choice(
             convention, "convention", CONVENTIONS, wrong_type=InvalidValueError
         )
-        variables = {row.variable for row in self._rows}
-        self._kinematics = RobotKinematics(
-            self._rows,
-            self._convention,
-            snapped_transform(checks.symbolic_transform(base, "base", variables)),
-            snapped_transform(checks.symbolic_transform(tool, "tool", variables)),
-        )
+        self._kinematics = self._kinematics_with(base, tool)
         if joint_names is None:
             self._joint_names = tuple(f"joint{i}" for i in range(1, self.dof + 1))
         else:
@@ -109,6 +103,17 @@ class Robot:
         self._qis_range = None
         self._parameters = DynamicParameters(self.dof)
         self._derived: dict = {}  # the dynamics and the numeric models; see _invalidate
+
+    def _kinematics_with(self, base: Any, tool: Any) -> RobotKinematics:
+        """The symbolic kinematics of this robot's rows with ``base`` and ``tool`` checked (free
+        of joint variables) and their angles snapped (:mod:`moro._model.angles`)."""
+        variables = {row.variable for row in self._rows}
+        return RobotKinematics(
+            self._rows,
+            self._convention,
+            snapped_transform(checks.symbolic_transform(base, "base", variables)),
+            snapped_transform(checks.symbolic_transform(tool, "tool", variables)),
+        )
 
     def _invalidate(self) -> None:
         """Drop the derived models (a dynamic parameter, a limit or continuous joints changed)."""
@@ -754,13 +759,7 @@ class Robot:
 
     def _with_transforms(self, base: Any, tool: Any) -> Robot:
         """A copy of this robot's whole stored state with new kinematics and no derived models."""
-        variables = set(self.qs)
-        kinematics = RobotKinematics(
-            self._rows,
-            self._convention,
-            snapped_transform(checks.symbolic_transform(base, "base", variables)),
-            snapped_transform(checks.symbolic_transform(tool, "tool", variables)),
-        )
+        kinematics = self._kinematics_with(base, tool)
         state = {k: v for k, v in vars(self).items() if k not in ("_kinematics", "_derived")}
         robot = copy.copy(self)
         vars(robot).update(copy.deepcopy(state))  # parameters and limits: no shared mutables
