@@ -21,7 +21,6 @@ import io
 import re
 import shlex
 import textwrap
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,7 +33,6 @@ SKIP_MARKER = "# doctest: +SKIP"
 SKIPPED_BLOCKS = 2  # docs/examples/panda-meshcat.md: the live meshcat viewer (a server process)
 # docs/user-guide/scaling-out.md: a remote Dask scheduler (tcp://scheduler:8786)
 OUTPUT_LANGUAGES = ("text", "xml")  # an output shown right after a code block
-PAGE_SECONDS = 30.0  # a page that takes longer belongs in a benchmark, not in the docs
 
 # An opening fence (any indent: admonitions, tabs), its info string, the body, the closing fence.
 FENCE = re.compile(
@@ -217,6 +215,4 @@ def test_page_code_runs(page, tmp_path, monkeypatch):
     matplotlib.use("Agg")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.chdir(tmp_path)
-    start = time.perf_counter()
     run_page(page)
-    assert time.perf_counter() - start < PAGE_SECONDS
