@@ -3,7 +3,8 @@
 Independent answers: every solution is checked by forward kinematics through Pinocchio itself
 (``pinocchio.forwardKinematics`` and ``pinocchio.log3``, not the NumPy batch kernel the solver
 iterates with); the rotation log against ``pinocchio.log3``; the targets are poses of known
-configurations, so each is reachable.
+configurations, so each is reachable. The closed-form start is checked against the branches of
+:func:`moro._ik.analytic.closed_form` and the configurations the targets were made from.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import pytest
 
 from moro import Robot, robots
 from moro._ik import batch
+from moro._ik.analytic import closed_form
 from moro._ik.batch import PoseIKBatchSolution, solve_pose_ik_batch
 from moro._numeric.batch_kinematics import rotation_log_columns
 from moro.abc import l1, l2, q1, q2
@@ -54,7 +56,7 @@ def assert_same(a: PoseIKBatchSolution, b: PoseIKBatchSolution) -> None:
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
 
 
-@pytest.mark.parametrize("name, least", [("ur5", 299), ("panda", 297)])
+@pytest.mark.parametrize("name, least", [("ur5", 300), ("puma560", 300), ("panda", 297)])
 def test_solutions_verified_by_pinocchio_forward_kinematics(name, least):
     numeric = getattr(robots, name)().numeric()
     targets = reachable_targets(numeric, 300, seed=7)
@@ -67,12 +69,17 @@ def test_solutions_verified_by_pinocchio_forward_kinematics(name, least):
     np.testing.assert_allclose(errors[:, 1], result.orientation_error, rtol=0, atol=1e-12)
     lower, upper = numeric.joint_limits.T
     assert ((result.q >= lower) & (result.q <= upper)).all()
-    assert (result.iterations[solved] >= 1).all()
+    if name == "panda":  # no closed form: every target iterates (none starts at its solution)
+        assert (result.iterations[solved] >= 1).all()
+    else:  # closed-form starts, verified without an iteration
+        assert (result.iterations == 0).all()
 
 
-def test_each_target_is_solved_alike_whatever_the_batch_around_it(monkeypatch):
-    numeric = robots.ur5().numeric()
+@pytest.mark.parametrize("name", ["ur5", "panda"])  # closed-form starts, lockstep iterations
+def test_each_target_is_solved_alike_whatever_the_batch_around_it(monkeypatch, name):
+    numeric = getattr(robots, name)().numeric()
     targets = reachable_targets(numeric, 120, seed=3)
+    targets[::10, :3, 3] *= 3.0  # some out of reach: the UR5 iterates on those
     whole = solve_pose_ik_batch(numeric, targets, random_state=5)
     parts = [
         solve_pose_ik_batch(numeric, targets[a:b], random_state=5) for a, b in ((0, 37), (37, 120))
@@ -102,6 +109,87 @@ def test_a_solution_as_first_guess_converges_without_iterating():
     assert np.array_equal(result.q, q)
     one = solve_pose_ik_batch(numeric, numeric.fk(q[:1]), q0=q[0])  # a (dof,) guess for all
     assert one.converged[0] and one.iterations[0] == 0
+
+
+@pytest.mark.parametrize("name", ["ur5", "puma560"])
+def test_closed_form_start_solves_every_reachable_target_without_iterating(name):
+    numeric = getattr(robots, name)().numeric()
+    targets = reachable_targets(numeric, 500, seed=11)
+    result = solve_pose_ik_batch(numeric, targets, random_state=0)
+    assert result.converged.all() and (result.iterations == 0).all()
+    errors = pinocchio_errors(numeric, result.q, targets)
+    assert (errors <= 1e-9).all()  # the closed form's own check, 1e-9 m and rad
+    np.testing.assert_allclose(errors[:, 0], result.position_error, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(errors[:, 1], result.orientation_error, rtol=0, atol=1e-12)
+    branches = closed_form(numeric).solve(targets)  # without q0: the first branch found
+    first = np.argmax(~np.isnan(branches[:, :, 0]), axis=1)
+    assert np.array_equal(result.q, branches[np.arange(len(targets)), first])
+
+
+@pytest.mark.parametrize("name", ["ur5", "puma560"])
+def test_closed_form_start_takes_the_branch_nearest_q0(name):
+    numeric = getattr(robots, name)().numeric()
+    lower, upper = numeric.joint_limits.T
+    rng = np.random.default_rng(12)  # inside [-pi, pi), where the closed form puts angles
+    q = rng.uniform(np.maximum(lower, -3.0), np.minimum(upper, 3.0), (200, 6))
+    targets = numeric.fk(q)
+    guesses = q + rng.uniform(-0.02, 0.02, q.shape)  # near the configuration of the target
+    result = solve_pose_ik_batch(numeric, targets, q0=guesses, random_state=0)
+    assert result.converged.all() and (result.iterations == 0).all()
+    np.testing.assert_allclose(result.q, q, atol=1e-7)  # the branch q came from
+    far = solve_pose_ik_batch(numeric, targets, random_state=0).q  # first branches
+    differs = np.abs(far - q).max(axis=1) > 1e-3
+    assert differs.any()  # q0 chose another branch than the first for those
+
+
+def test_closed_form_robot_target_out_of_reach_iterates_to_a_finite_best_effort():
+    numeric = robots.ur5().numeric()
+    targets = reachable_targets(numeric, 4, seed=8)
+    targets[2, :3, 3] = [5.0, 0.0, 0.0]  # 5 m away: no closed-form branch
+    result = solve_pose_ik_batch(numeric, targets, random_state=0, restarts=3)
+    assert result.converged.tolist() == [True, True, False, True]
+    assert result.iterations[2] >= 1 and (np.delete(result.iterations, 2) == 0).all()
+    assert np.isfinite(result.q).all()
+    assert np.isfinite(result.position_error).all() and result.position_error[2] > 4.0
+    errors = pinocchio_errors(numeric, result.q, targets)
+    np.testing.assert_allclose(errors[:, 0], result.position_error, rtol=0, atol=1e-12)
+
+
+def test_iterations_take_over_where_no_closed_form_branch_is_in_tight_limits():
+    robot = robots.ur5()  # limits around a wrist-singular pose (q5 = 0), where the closed form
+    robot.joint_limits = [(0.2, 0.4), (-1.2, -0.8), (1.0, 1.4), (0.5, 0.9), (-0.2, 0.2), (0.2, 0.6)]
+    numeric = robot.numeric()  # fixes q6 = 1.15 by its choice of q4: outside (0.2, 0.6)
+    targets = numeric.fk(np.array([[0.3, -1.0, 1.2, 0.7, 0.0, 0.4]]))
+    assert np.isnan(closed_form(numeric).solve(targets)).all()
+    result = solve_pose_ik_batch(numeric, targets, random_state=0)
+    assert result.converged[0] and result.iterations[0] >= 1
+    assert (pinocchio_errors(numeric, result.q, targets) <= TOL + 1e-12).all()
+    lower, upper = numeric.joint_limits.T
+    assert ((result.q >= lower) & (result.q <= upper)).all()
+
+
+def test_tolerance_below_the_closed_form_check_iterates_from_the_branch():
+    numeric = robots.puma560().numeric()
+    targets = reachable_targets(numeric, 50, seed=5)
+    result = solve_pose_ik_batch(numeric, targets, tol=1e-13, random_state=0)
+    errors = pinocchio_errors(numeric, result.q, targets)
+    met = (errors <= 1e-13).all(axis=1)
+    assert (result.converged <= met).all()  # no target reported solved that is not
+    assert (result.iterations[~met] >= 1).all() or result.converged.all()
+
+
+def test_codebook_is_cached_per_robot_and_seed_and_results_repeat():
+    numeric = robots.panda().numeric()
+    targets = reachable_targets(numeric, 30, seed=9)
+    first = solve_pose_ik_batch(numeric, targets, random_state=3)
+    kept = batch._CODEBOOKS[numeric]
+    assert set(kept) == {(3, batch.CODEBOOK_SIZE)}
+    assert_same(solve_pose_ik_batch(numeric, targets, random_state=3), first)
+    again = robots.panda().numeric()  # a robot of its own: the codebook is drawn again, alike
+    assert_same(solve_pose_ik_batch(again, targets, random_state=3), first)
+    generator = np.random.default_rng(3)  # a Generator is not cached (its draw advances it)
+    assert_same(solve_pose_ik_batch(numeric, targets, random_state=generator), first)
+    assert set(batch._CODEBOOKS[numeric]) == {(3, batch.CODEBOOK_SIZE)}
 
 
 def test_fewer_than_six_joints_and_a_prismatic_joint():

@@ -36,6 +36,7 @@ of the batch gives the same result bit for bit.
 from __future__ import annotations
 
 import functools
+import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -43,6 +44,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from moro._ik.analytic import closed_form
 from moro._ik.solvers import GIVE_UP_FACTOR, GIVE_UP_WINDOW, JointBox
 from moro._model import checks
 from moro._model.checks import integer, positive_number, random_generator
@@ -68,6 +70,10 @@ DEFAULT_RESTARTS = 30
 DEFAULT_MAX_ITER = 40  # iterations of one attempt
 PARALLEL_ATTEMPTS = 4  # attempts of one target run side by side once it restarts
 _SCORE_ROWS = 1024  # targets scored against the codebook at a time (a 4 MB matrix)
+# rows of one matrix product of the scores: a fixed size (the last block padded), so a target's
+# scores never depend on the others, and small enough that OpenBLAS runs it on one thread
+# (it spreads m * n * k above 262,144 over its threads, which cost more CPU than they save)
+_PRODUCT_ROWS = 32
 LOCKSTEP_ROWS = 65_536  # targets iterated together (the kernel runs by CHUNK_ROWS of them)
 _TWO_PI = 2.0 * np.pi
 
@@ -169,6 +175,7 @@ class _Problem:
     revolute: np.ndarray
     codebook: np.ndarray  # (M, dof) configurations
     features: np.ndarray  # (M, 12) their poses: [p, scale * R.ravel()]
+    feature_norms: np.ndarray  # (M,) |features|^2
     scale: float
     tol: float
     max_iter: int
@@ -201,7 +208,13 @@ class _Problem:
         """``|f_c|^2 - 2 f_t . f_c`` for every target and codebook pose, ``(n, M)`` (the
         squared feature distance minus ``|f_t|^2``, which does not change the ranking)."""
         features = pose_features(targets, self.scale)
-        return (self.features * self.features).sum(axis=1) - 2.0 * features @ self.features.T
+        padded = np.zeros((-(-len(features) // _PRODUCT_ROWS) * _PRODUCT_ROWS, features.shape[1]))
+        padded[: len(features)] = features
+        products = np.empty((len(padded), len(self.features)))
+        for start in range(0, len(padded), _PRODUCT_ROWS):
+            rows = slice(start, start + _PRODUCT_ROWS)
+            np.matmul(padded[rows], self.features.T, out=products[rows])
+        return self.feature_norms - 2.0 * products[: len(features)]
 
     def nearest(self, targets: np.ndarray) -> np.ndarray:
         """The codebook configuration nearest to each target, ``(n, dof)``."""
@@ -230,20 +243,44 @@ def pose_features(poses: np.ndarray, scale: float) -> np.ndarray:
     return np.concatenate([poses[:, :3, 3], scale * poses[:, :3, :3].reshape(-1, 9)], axis=1)
 
 
-def _problem(numeric, tol: float, max_iter: int, restarts: int, random_state) -> _Problem:
+_CODEBOOKS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _codebook(numeric, size: int, random_state) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(configurations (size, dof), features (size, 12), scale)`` of a codebook drawn from
+    ``random_state``; kept on the numeric robot for an integer seed (the same numbers each time),
+    drawn afresh for ``None`` or a Generator (which the draw advances, as without a cache)."""
+    cache = _CODEBOOKS.setdefault(numeric, {}) if isinstance(random_state, int) else {}
+    entry = cache.get((random_state, size))
+    if entry is None:
+        box = _joint_box(numeric)
+        configurations = box.sample_many(random_generator(random_state), size)
+        poses = numeric.fk(configurations)
+        scale = float(np.sqrt(poses[:, :3, 3].var(axis=0).sum())) or 1.0
+        features = pose_features(poses, scale)
+        for array in (configurations, features):
+            array.setflags(write=False)
+        entry = cache[random_state, size] = (configurations, features, scale)
+    return entry
+
+
+def _joint_box(numeric) -> JointBox:
     lower, upper = (np.array(column) for column in numeric.joint_limits.T)
     kinds = ["r" if joint.kind == "revolute" else "p" for joint in numeric.chain.joints]
-    box = JointBox(lower, upper, kinds)
-    codebook = box.sample_many(random_generator(random_state), max(CODEBOOK_SIZE, restarts + 1))
-    poses = numeric.fk(codebook)
-    scale = float(np.sqrt(poses[:, :3, 3].var(axis=0).sum())) or 1.0
+    return JointBox(lower, upper, kinds)
+
+
+def _problem(numeric, tol: float, max_iter: int, restarts: int, random_state) -> _Problem:
+    box = _joint_box(numeric)
+    codebook, features, scale = _codebook(numeric, max(CODEBOOK_SIZE, restarts + 1), random_state)
     return _Problem(
         numeric.chain.tool_frame,
-        lower,
-        upper,
+        box.lower,
+        box.upper,
         box.revolute,
         codebook,
-        pose_features(poses, scale),
+        features,
+        (features * features).sum(axis=1),
         scale,
         tol,
         max_iter,
@@ -362,15 +399,16 @@ class _Lockstep:
         self.solved = np.zeros(n, dtype=bool)
         self.ranks = np.full((n, problem.restarts + 1), -1, dtype=np.int64)  # made on demand
 
-    def run(self, out: tuple, start: int) -> None:
-        """Iterate until every target is solved or out of attempts; write rows into ``out``."""
+    def run(self, out: tuple, out_rows: np.ndarray) -> None:
+        """Iterate until every target is solved or out of attempts; write target ``k`` into
+        row ``out_rows[k]`` of ``out``."""
         while self.index.size:
             q_trial = self._candidates()
             columns, p, J = self._evaluate(q_trial)
             position_residual = self.target_p - p
             log = rotation_log_columns(self.target_columns, columns)
             self._update(q_trial, position_residual, log, J)
-            self._stop_or_restart(out, start)
+            self._stop_or_restart(out, out_rows)
 
     def _evaluate(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Pose (component-major) and Jacobian at ``q``, by kernel chunks of ``CHUNK_ROWS``."""
@@ -435,14 +473,14 @@ class _Lockstep:
         for name in ("err2", "pe2", "oe2"):
             getattr(self, "best_" + name)[owners] = getattr(self, name)[order]
 
-    def _stop_or_restart(self, out: tuple, start: int) -> None:
+    def _stop_or_restart(self, out: tuple, out_rows: np.ndarray) -> None:
         """Write out solved targets, restart (and add) attempts, drop the finished ones."""
         problem = self.problem
         if self.solved.any():
             rows = np.flatnonzero(self.solved)
             rows = rows[_first_of_each(self.index[rows])]  # a target's first solved attempt
             self.best_err2[self.index[rows]] = -1.0  # solved: no other attempt is better
-            self._write(rows, True, out, start)
+            self._write(rows, out, out_rows)
         dead = self.best_err2[self.index] < 0  # attempts of solved targets
         ended = ~dead & ((self.since >= GIVE_UP_WINDOW) | (self.steps >= problem.max_iter))
         if ended.any():
@@ -451,7 +489,7 @@ class _Lockstep:
             dead |= self._restart(rows)
         if ended.any() or dead.any():
             self._regroup(np.flatnonzero(~dead))
-            self._finish_exhausted(out, start)
+            self._finish_exhausted(out, out_rows)
 
     def _restart(self, rows: np.ndarray) -> np.ndarray:
         """Give the ended attempts ``rows`` their target's next attempt numbers (in row order);
@@ -505,30 +543,30 @@ class _Lockstep:
             np.add.at(self.live, owners, 1)
             self._start_attempts(np.arange(len(keep), len(rows)), attempts)
 
-    def _finish_exhausted(self, out: tuple, start: int) -> None:
+    def _finish_exhausted(self, out: tuple, out_rows: np.ndarray) -> None:
         """Write out the targets whose attempts have all ended unsolved."""
         exhausted = np.flatnonzero(
             (self.live == 0) & (self.next_attempt > self.problem.restarts) & (self.best_err2 >= 0)
         )
         if exhausted.size:
             self.best_err2[exhausted] = -1.0  # written
-            self._write_best(exhausted, out, start)
+            self._write_best(exhausted, out, out_rows)
 
-    def _write(self, rows: np.ndarray, converged: bool, out: tuple, start: int) -> None:
+    def _write(self, rows: np.ndarray, out: tuple, out_rows: np.ndarray) -> None:
         """Write out the solved attempts ``rows`` (one per target)."""
         q, solved, iterations, position_error, orientation_error = out
         targets = self.index[rows]
-        at = start + targets
+        at = out_rows[targets]
         q[at] = self.q[rows]
-        solved[at] = converged
+        solved[at] = True
         iterations[at] = self.iterations[targets]
         position_error[at] = np.sqrt(self.pe2[rows])
         orientation_error[at] = np.sqrt(self.oe2[rows])
 
-    def _write_best(self, targets: np.ndarray, out: tuple, start: int) -> None:
+    def _write_best(self, targets: np.ndarray, out: tuple, out_rows: np.ndarray) -> None:
         """Write out the best attempts of unsolved ``targets``."""
         q, solved, iterations, position_error, orientation_error = out
-        at = start + targets
+        at = out_rows[targets]
         q[at] = self.best_q[targets]
         solved[at] = False
         iterations[at] = self.iterations[targets]
@@ -549,11 +587,79 @@ def solve_chunk(numeric, targets: np.ndarray, q0: np.ndarray | None, *, problem:
     n, dof = len(targets), numeric.dof
     out = (np.empty((n, dof)), np.zeros(n, bool), np.zeros(n, np.int64), np.empty(n), np.empty(n))
     kernel = BatchKinematics(numeric.chain)
+    closed = closed_form(numeric)
+    closed = closed if closed.family.name is not None else None
     for start in range(0, n, LOCKSTEP_ROWS):
-        rows = slice(start, min(start + LOCKSTEP_ROWS, n))
-        first = problem.nearest(targets[rows]) if q0 is None else q0[rows]
-        _Lockstep(kernel, problem, targets[rows], first, 0 if q0 is None else 1).run(out, start)
+        rows = np.arange(start, min(start + LOCKSTEP_ROWS, n))
+        guesses = None if q0 is None else q0[rows]
+        _solve_block(kernel, problem, closed, targets[rows], guesses, out, rows)
     return out
+
+
+def _solve_block(kernel, problem: _Problem, closed, targets, q0, out: tuple, out_rows) -> None:
+    """Solve one block of targets into the rows ``out_rows`` of ``out``: a ``q0`` that meets
+    the tolerances is kept, then the closed-form solutions that meet them are taken (both with
+    0 iterations); the lockstep iterations solve the rest."""
+    groups = []  # (targets of the block, their first guesses, codebook shift of their restarts)
+    left = np.arange(len(targets))
+    if q0 is not None:
+        left = _keep_solved(kernel, problem, targets, q0, left, out, out_rows)
+    if closed is not None and left.size:
+        branch, found = _closed_form_starts(closed, targets[left], None if q0 is None else q0[left])
+        rows = left[found]
+        unsolved = _keep_solved(kernel, problem, targets, branch[found], rows, out, out_rows)
+        # left with a tolerance below the closed form's 1e-9 check: iterate from the branch
+        groups.append((unsolved, branch[found][np.isin(rows, unsolved)], 1))
+        left = left[~found]
+    if left.size:
+        first = problem.nearest(targets[left]) if q0 is None else q0[left]
+        groups.append((left, first, 0 if q0 is None else 1))
+    for rows, first, shift in groups:
+        if rows.size:
+            lockstep = _Lockstep(kernel, problem, targets[rows], first, shift)
+            lockstep.run(out, out_rows[rows])
+
+
+def _keep_solved(kernel, problem, targets, q, rows, out: tuple, out_rows) -> np.ndarray:
+    """Write out, with 0 iterations, the targets ``rows`` whose ``q`` (one row each) meets the
+    tolerances; returns the other rows."""
+    pe2, oe2 = _squared_errors(kernel, problem.frame, targets[rows], q)
+    tol2 = problem.tol * problem.tol
+    done = (pe2 <= tol2) & (oe2 <= tol2)
+    q_out, solved, iterations, position_error, orientation_error = out
+    at = out_rows[rows[done]]
+    q_out[at], solved[at], iterations[at] = q[done], True, 0
+    position_error[at], orientation_error[at] = np.sqrt(pe2[done]), np.sqrt(oe2[done])
+    return rows[~done]
+
+
+def _closed_form_starts(closed, targets: np.ndarray, q0: np.ndarray | None) -> tuple:
+    """``(q (n, 6), found (n,))``: for each target the closed-form solution in the joint limits
+    nearest to its ``q0`` (Euclidean in joint space, the first branch among equals), or the
+    first in branch order without ``q0``; ``found`` is False (and ``q`` NaN) where none is."""
+    branches = closed.solve(targets)  # (n, 8, 6), verified by FK, NaN rows where none
+    valid = ~np.isnan(branches[:, :, 0])
+    if q0 is None:
+        pick = np.argmax(valid, axis=1)
+    else:
+        gaps = branches - q0[:, None, :]
+        pick = np.argmin(np.where(valid, np.add.reduce(gaps * gaps, axis=2), np.inf), axis=1)
+    return branches[np.arange(len(targets)), pick], valid.any(axis=1)
+
+
+def _squared_errors(kernel, frame: str, targets: np.ndarray, q: np.ndarray) -> tuple:
+    """``(||p_t - p||^2, ||log(R_t R^T)||^2)`` at ``q`` ``(n, dof)``, each ``(n,)``, computed as
+    the lockstep computes them, by kernel chunks of ``CHUNK_ROWS``."""
+    pe2, oe2 = np.empty(len(q)), np.empty(len(q))
+    for start in range(0, len(q), CHUNK_ROWS):
+        rows = slice(start, min(start + CHUNK_ROWS, len(q)))
+        columns, p = kernel.pose(q[rows], frame)
+        position_residual = targets[rows, :3, 3].T - p
+        target_columns = np.ascontiguousarray(targets[rows, :3, :3].transpose(2, 1, 0))
+        log = rotation_log_columns(target_columns, columns)
+        pe2[rows] = np.add.reduce(position_residual * position_residual)
+        oe2[rows] = np.add.reduce(log * log)
+    return pe2, oe2
 
 
 def _starting_guesses(q0: Any, targets: int, dof: int) -> np.ndarray | None:

@@ -111,6 +111,43 @@ class _Buffers:
         self.vector, self.jacobian, self.row = next(views), next(views), next(views)
 
 
+def _terms(coefficients: np.ndarray) -> tuple[tuple[int, float], ...]:
+    """``(j, c_j)`` of the non-zero ``coefficients``: the terms of ``sum_j c_j v_j``."""
+    return tuple((j, c) for j, c in enumerate(coefficients.tolist()) if c != 0.0)
+
+
+class _Placement:
+    """A constant placement ``(R, p)`` as the terms of its column sums: column ``k`` of the
+    placed rotation is ``sum_j R[j, k] c_j`` of the parent's columns ``c_j``, and the position
+    adds ``sum_j p[j] c_j`` (exact zeros of ``R`` and ``p``, common in DH rows, are left out)."""
+
+    def __init__(self, R: np.ndarray, p: np.ndarray):
+        self.R, self.p = R, p
+        self.column_terms = tuple(_terms(R[:, k]) for k in range(3))
+        self.position_terms = _terms(p)
+
+
+def _combine_into(out: np.ndarray, vectors, terms, scratch: np.ndarray) -> None:
+    """``out = sum_j c_j vectors[j]`` over ``terms`` ``(j, c_j)``, in order, element-wise
+    (a coefficient 1 or -1 is added or subtracted without a product: the same numbers)."""
+    if not terms:
+        out.fill(0.0)
+        return
+    for position, (j, c) in enumerate(terms):
+        if position == 0:
+            if c == 1.0:
+                np.copyto(out, vectors[j])
+            else:
+                np.multiply(vectors[j], c, out=out)
+        elif c == 1.0:
+            out += vectors[j]
+        elif c == -1.0:
+            out -= vectors[j]
+        else:
+            np.multiply(vectors[j], c, out=scratch)
+            out += scratch
+
+
 class BatchKinematics:
     """Batch FK and Jacobians of ``chain``; configurations are ``(N, dof)`` arrays."""
 
@@ -123,17 +160,14 @@ class BatchKinematics:
             A = rotation_taking_z_to(joint.axis)
             R = previous_alignment.T @ joint.placement[:3, :3] @ A
             p = previous_alignment.T @ joint.placement[:3, 3]
-            self.placements.append((R, p))
+            self.placements.append(_Placement(R, p))
             alignments.append(A)
             previous_alignment = A
-        self.frames = {}  # name -> (parent joint, R, p) in the aligned joint frame
+        self.frames = {}  # name -> (parent joint, placement in the aligned joint frame)
         for frame in chain.frames:
             A = alignments[frame.parent - 1] if frame.parent > 0 else np.eye(3)
-            self.frames[frame.name] = (
-                frame.parent,
-                A.T @ frame.placement[:3, :3],
-                A.T @ frame.placement[:3, 3],
-            )
+            placement = _Placement(A.T @ frame.placement[:3, :3], A.T @ frame.placement[:3, 3])
+            self.frames[frame.name] = (frame.parent, placement)
 
     def _buffers(self, n: int) -> _Buffers:
         """This thread's work buffers for ``n`` rows (threads never share them)."""
@@ -143,18 +177,21 @@ class BatchKinematics:
         return buffers
 
     @staticmethod
-    def _place_into(target, columns, p, R_place, p_place, scratch) -> None:
-        """``target`` = the frame placed at ``(R_place, p_place)`` in the frame ``(columns, p)``.
+    def _place_into(target, columns, p, placement: _Placement, scratch) -> None:
+        """``target`` = the frame placed at ``placement`` in the frame ``(columns, p)``.
 
         Batches are component-major: ``columns[k, i]`` is the ``(N,)`` array of entry ``(i, k)``
-        of the rotations and ``p[i]`` that of the positions, so a placement is two matrix
-        products over the whole batch and a joint motion only touches contiguous rows.
+        of the rotations and ``p[i]`` that of the positions, so a placement is four sums of the
+        three columns over the whole batch, element by element (a row's numbers never depend on
+        the other rows, unlike a BLAS product, whose rounding and threads vary with the size).
         """
         target_columns, target_p = target
-        flat = columns.reshape(3, -1)
-        np.matmul(R_place.T, flat, out=target_columns.reshape(3, -1))
-        np.matmul(p_place, flat, out=scratch.reshape(-1))
-        np.add(p, scratch, out=target_p)
+        for k, terms in enumerate(placement.column_terms):
+            _combine_into(target_columns[k], columns, terms, scratch)
+        np.copyto(target_p, p)
+        for j, coefficient in placement.position_terms:
+            np.multiply(columns[j], coefficient, out=scratch)
+            target_p += scratch
 
     def joint_poses(self, q: np.ndarray) -> tuple[list, list]:
         """World poses of every joint frame before and after its motion, for ``(N, dof)`` q.
@@ -166,13 +203,13 @@ class BatchKinematics:
         cosines, sines = _cos_sin_into(buffers, q.T)
         scratch = buffers.vector
         bodies = []
-        for i, (R_place, p_place) in enumerate(self.placements):
+        for i, placement in enumerate(self.placements):
             columns, p = buffers.axes[i]
             if i == 0:
-                columns[...] = R_place.T[:, :, None]
-                p[...] = p_place[:, None]
+                columns[...] = placement.R.T[:, :, None]
+                p[...] = placement.p[:, None]
             else:
-                self._place_into(buffers.axes[i], *bodies[-1], R_place, p_place, scratch)
+                self._place_into(buffers.axes[i], *bodies[-1], placement, scratch)
             body_columns, body_p = buffers.bodies[i]
             if self.revolute[i]:
                 x, y, z = columns
@@ -192,13 +229,13 @@ class BatchKinematics:
         return buffers.axes, bodies
 
     def _frame_pose(self, name: str, bodies, buffers: _Buffers):
-        parent, R_frame, p_frame = self.frames[name]
+        parent, placement = self.frames[name]
         columns, p = buffers.frame
         if parent == 0:
-            columns[...] = R_frame.T[:, :, None]
-            p[...] = p_frame[:, None]
+            columns[...] = placement.R.T[:, :, None]
+            p[...] = placement.p[:, None]
         else:
-            self._place_into(buffers.frame, *bodies[parent - 1], R_frame, p_frame, buffers.vector)
+            self._place_into(buffers.frame, *bodies[parent - 1], placement, buffers.vector)
         return columns, p
 
     def poses(self, q: np.ndarray, names: Sequence[str]) -> np.ndarray:
@@ -212,6 +249,13 @@ class BatchKinematics:
                 out[rows, k, :3, :3] = columns.transpose(2, 1, 0)
                 out[rows, k, :3, 3] = p.T
         return out
+
+    def pose(self, q: np.ndarray, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """World pose ``(columns, p)`` of frame ``name`` for a chunk of ``n <= CHUNK_ROWS`` rows
+        of ``(n, dof)`` q, component-major as :meth:`pose_and_jacobian` gives it (work buffers,
+        valid until this thread's next call of a kernel)."""
+        _, bodies = self.joint_poses(q)
+        return self._frame_pose(name, bodies, _STORAGE.buffers)
 
     def jacobian(self, q: np.ndarray, name: str) -> np.ndarray:
         """``(N, 6, dof)`` Jacobians of the origin of frame ``name``, rows ``[v; w]``, world axes.
