@@ -363,6 +363,7 @@ def _solve_pose(
     model = _model(robot, parameters)
     box = _joint_box(joint_limits, model)
     q = None if settings.automatic else _start(q0, box, guesses, model.dof)
+    starts = None
     if settings.automatic:
         seed = None if q0 is None else box.project(_initial_guess(q0, model.dof))
         q = _closed_form_start(robot, parameters, model, target, box, seed)
@@ -376,10 +377,14 @@ def _solve_pose(
             ):
                 return solution
         else:
-            q = _start(q0, box, guesses, model.dof) if seed is None else seed
+            codebook = model.pose_codebook(box)
+            starts = None if codebook is None else codebook.starts(target, settings.restarts + 1)
+            q = seed
+            if seed is None and starts is None:
+                q = _start(q0, box, guesses, model.dof)
     kernel = levenberg_marquardt if settings.method == "lm" else newton
     task = model.pose_task(target, settings.weights, settings.tolerances)
-    attempt = solve_with_restarts(kernel, newton, task, q, box, settings, guesses)
+    attempt = solve_with_restarts(kernel, newton, task, q, box, settings, guesses, starts)
     return _pose_solution(model, target, attempt, settings.method)
 
 

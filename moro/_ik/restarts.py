@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from moro._ik.codebook import CodebookStarts
 from moro._ik.results import MSG_TIME_BUDGET, MSG_UNREACHABLE
 from moro._ik.settings import IKSettings
 from moro._ik.solvers import Attempt, JointBox, Kernel, Task
@@ -69,8 +70,15 @@ def _closest(task: Task, guesses: np.ndarray, count: int) -> list[np.ndarray]:
 class _Run:
     """One solve with restarts: the best attempt so far and the iterations spent."""
 
-    def __init__(self, kernel: Kernel, task: Task, box: JointBox, settings: IKSettings) -> None:
-        self.kernel, self.task, self.box = kernel, task, box
+    def __init__(
+        self,
+        kernel: Kernel,
+        task: Task,
+        box: JointBox,
+        settings: IKSettings,
+        starts: CodebookStarts | None = None,
+    ) -> None:
+        self.kernel, self.task, self.box, self.starts = kernel, task, box, starts
         self.settings = settings
         self.restart_settings = settings.adjusted(damping=settings.damping * RESTART_DAMPING)
         self.best: Attempt | None = None
@@ -146,7 +154,8 @@ class _Run:
 
 def _step(run: _Run, restart: int, polish: Kernel | None, guesses: Guesses) -> None:
     """Restart number ``restart``: a polish where the last attempt ended, or a new attempt from
-    random guesses (restart 1: the nearest of a few; later ones: the best of the probes)."""
+    the next codebook start (when the solve has codebook starts) or from random guesses
+    (restart 1: the nearest of a few; later ones: the best of the probes)."""
     settings, last = run.settings, run.last
     give_up = restart < settings.restarts
     polishing = polish is not None and run.polishes < MAX_POLISHES and last is not None
@@ -155,9 +164,10 @@ def _step(run: _Run, restart: int, polish: Kernel | None, guesses: Guesses) -> N
         run.attempt(polish, last.q, run.polish_settings, give_up=False)
         run.last = None
         return
-    if restart == 1:
+    seed = None if run.starts is None else run.starts.next()
+    if seed is None and restart == 1:
         seed = _closest(run.task, guesses.draw_many(run.box, FIRST_RESTART_GUESSES), 1)[0]
-    else:
+    elif seed is None:
         seed = run.probe_seed(guesses)
         if seed is None or run.best.converged:
             return
@@ -172,10 +182,14 @@ def solve_with_restarts(
     box: JointBox,
     settings: IKSettings,
     guesses: Guesses,
+    starts: CodebookStarts | None = None,
 ) -> Attempt:
     """The first attempt from ``q``, then up to ``settings.restarts`` more by this module's policy.
 
-    ``polish`` is the Newton kernel for LM and Newton solves, ``None`` for CCD. The solve stops
+    With codebook ``starts`` the restarts start from its next configurations (random guesses
+    once they run out), and ``q=None`` starts the first attempt from its first one, with the
+    damping of the restart attempts. ``polish`` is the Newton kernel for LM and Newton solves,
+    ``None`` for CCD. The solve stops
     when ``settings.max_time`` has passed (``MSG_TIME_BUDGET``) and, after
     ``UNREACHABLE_WINDOW`` restarts, when the target looks unreachable (:meth:`_Run.stalled`,
     ``MSG_UNREACHABLE``), returning the best attempt. Overflow and invalid operations are
@@ -185,11 +199,15 @@ def solve_with_restarts(
     if settings.max_time is not None:
         settings = settings.adjusted(deadline=time.monotonic() + settings.max_time)
     deadline = settings.deadline
+    first_settings = settings
+    if q is None:
+        q = starts.next()
+        first_settings = settings.adjusted(damping=settings.damping * RESTART_DAMPING)
     with np.errstate(all="ignore"):
-        first = kernel(task, q, box, settings, settings.restarts > 0)
+        first = kernel(task, q, box, first_settings, settings.restarts > 0)
         if settings.restarts == 0 or first.converged or first.message == MSG_TIME_BUDGET:
             return first
-        run = _Run(kernel, task, box, settings)
+        run = _Run(kernel, task, box, settings, starts)
         run.best, run.total, run.last = first, first.iterations, first
         message = None
         for restart in range(1, settings.restarts + 1):

@@ -80,6 +80,7 @@ class JointBox:
         revolute = np.array([kind == "r" for kind in joint_types], dtype=bool)
         self.revolute = revolute
         self.identity = np.eye(lower.size)
+        self._stops = ~(revolute & (upper - lower >= TWO_PI))
         self.wraps = bool(revolute.any())
         # plain floats and bools for the per-joint wrap of project and project_joint
         self._bounds = list(zip(lower.tolist(), upper.tolist(), revolute.tolist()))
@@ -92,9 +93,15 @@ class JointBox:
 
     def project(self, q: np.ndarray) -> np.ndarray:
         """``q`` wrapped (revolute joints) and clipped into the limits, as a new array."""
+        return self.project_flagged(q)[0]
+
+    def project_flagged(self, q: np.ndarray) -> tuple[np.ndarray, bool]:
+        """:meth:`project` and whether it changed ``q`` (a joint was wrapped or clipped)."""
         clipped = np.minimum(np.maximum(q, self.lower), self.upper)
-        if not self.wraps or clipped.tobytes() == q.tobytes():
-            return clipped
+        if clipped.tobytes() == q.tobytes():
+            return clipped, False
+        if not self.wraps:
+            return clipped, True
         bounds = self._bounds
         values = q.tolist()
         for i in (clipped != q).nonzero()[0].tolist():  # the few joints outside their limits
@@ -103,7 +110,17 @@ class JointBox:
                 wrapped = _wrapped(values[i], lower, upper)
                 if wrapped is not None:
                     clipped[i] = wrapped
-        return clipped
+        return clipped, True
+
+    def at_limit(self, q: np.ndarray) -> bool:
+        """Whether a joint of ``q`` is at one of its limits (or beyond)."""
+        return bool(((q <= self.lower) | (q >= self.upper)).any())
+
+    def blocked(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray | None:
+        """The joints (bool ``(dof,)``) at a limit that the step ``dq`` pushes further out, or
+        ``None``; a revolute joint whose limits span a full turn or more wraps, never blocks."""
+        held = self._stops & (((q <= self.lower) & (dq < 0)) | ((q >= self.upper) & (dq > 0)))
+        return held if held.any() else None
 
     def project_joint(self, q: np.ndarray, i: int, value: float) -> None:
         """Set ``q[i]`` to ``value`` wrapped and clipped like :meth:`project`."""
@@ -268,7 +285,10 @@ def levenberg_marquardt(
     """LM: ``dq = (J^T J + lambda^2 I)^-1 J^T r``; accept iff the error strictly drops.
 
     An accepted step multiplies ``lambda`` by ``damping_scale``, a rejected one (q unchanged,
-    still an iteration) divides it. ``give_up``: see :class:`_StopRules`.
+    still an iteration) divides it. With ``settings.block_limits`` the joints at a limit that
+    ``dq`` pushes further out (:meth:`JointBox.blocked`) are left out of the step (their
+    columns of ``J`` zeroed, the step solved again), so that the others still move.
+    ``give_up``: see :class:`_StopRules`.
     """
     dposv = _lapack()[0]
     jacobian = _jacobian_matrix(task, q.size)
@@ -276,8 +296,10 @@ def levenberg_marquardt(
     if converged:
         return Attempt(q, True, 0, MSG_CONVERGED, error)
     rules = _StopRules(settings, True, give_up, error)
-    check, evaluate, project = rules.check, task.evaluate, box.project
-    identity = box.identity
+    check, evaluate, project = rules.check, task.evaluate, box.project_flagged
+    identity, sqrt = box.identity, math.sqrt
+    block = settings.block_limits
+    at_limit = block and box.at_limit(q)
     JtJ, g = J.T.dot(J), J.T.dot(r)
     if not g.dot(g) < _INF:  # NaN or inf in J always reaches g
         message = _bad_gradient_message(J, JtJ, g)
@@ -289,21 +311,30 @@ def levenberg_marquardt(
         lam2 = lam * lam
         if not 0.0 <= lam2 < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_UPDATE, error)
-        _, dq, info = dposv(JtJ + lam2 * identity, g)
-        if info != 0:
-            dq = _pseudo_inverse_solve(JtJ + lam2 * identity, g)
-        if not dq.dot(dq) < _INF:
+        dq = _damped_step(dposv, JtJ + lam2 * identity, g)
+        if at_limit:
+            held = box.blocked(q, dq)
+            if held is not None:
+                free = (~held).astype(float)
+                dq = _damped_step(dposv, JtJ * np.outer(free, free) + lam2 * identity, g * free)
+        dq2 = dq.dot(dq)
+        if not dq2 < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_UPDATE, error)
-        q_trial = project(q + dq)
+        q_trial, moved = project(q + dq)
         r_trial, error_trial, converged_trial = evaluate(q_trial)
         if not error_trial < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_FK, error)
         iterations += 1
         accepted = error_trial < error
         if accepted:
-            difference = q_trial - q
-            step, improvement = math.sqrt(difference.dot(difference)), error - error_trial
+            if moved:
+                difference = q_trial - q
+                step = sqrt(difference.dot(difference))
+            else:  # the joint update is dq (up to the rounding of q + dq)
+                step = sqrt(dq2)
+            improvement = error - error_trial
             q, r, error = q_trial, r_trial, error_trial
+            at_limit = (moved or at_limit) and block and box.at_limit(q)
             lam *= scale
             if converged_trial:
                 return Attempt(q, True, iterations, MSG_CONVERGED, error)
@@ -319,6 +350,13 @@ def levenberg_marquardt(
         stop = check(iterations, step, improvement, accepted, error)
         if stop is not None:
             return Attempt(q, False, iterations, stop, error)
+
+
+def _damped_step(dposv, A: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """``A^-1 g`` for the damped normal matrix ``A``: Cholesky (LAPACK ``dposv``), else the
+    pseudo-inverse when ``A`` is not positive definite in floating point."""
+    _, dq, info = dposv(A, g)
+    return dq if info == 0 else _pseudo_inverse_solve(A, g)
 
 
 def newton(

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from moro._ik.codebook import PoseCodebook, make_codebook
 from moro._ik.tasks import PinocchioPoseTask, PoseTask, PositionTask
 from moro._model import checks
 from moro._model.dh_rows import variable_candidates
@@ -28,6 +29,7 @@ from moro._model.parameters import NumericSubstitution
 from moro.errors import InvalidTypeError, InvalidValueError
 
 if TYPE_CHECKING:
+    from moro._ik.solvers import JointBox
     from moro.numeric import NumericRobot
 
 DIFFERENTIAL_INTERFACE = ("J", "qs", "dof")
@@ -162,7 +164,7 @@ def numeric_model(
             models = cache.setdefault("models", threading.local())
         model = getattr(models, "model", None)
         if model is None:
-            model = models.model = PinocchioModel(numeric)
+            model = models.model = PinocchioModel(numeric, cache)
         return model
     check_interface(robot, names, interface)
     check_dimensions(robot, with_pose="T" in names)
@@ -178,7 +180,9 @@ class PinocchioModel:
     :func:`numeric_model` gives every thread its own. Tasks are made afresh for every solve.
     """
 
-    def __init__(self, numeric: NumericRobot) -> None:
+    def __init__(self, numeric: NumericRobot, shared: dict | None = None) -> None:
+        """``shared``: a dict kept with ``numeric`` for what every thread's model shares (the
+        pose codebook)."""
         from moro.chain import REVOLUTE
 
         self.dof = numeric.dof  # no reference to numeric itself: it is the key of this cache
@@ -194,6 +198,17 @@ class PinocchioModel:
         ]
         self.joint_limits = numeric.joint_limits.tolist()
         self.default_box = None  # the checked robot.joint_limits, filled by the IK on first use
+        self._shared = {} if shared is None else shared
+
+    def pose_codebook(self, box: JointBox) -> PoseCodebook | None:
+        """The tool-pose codebook (:mod:`moro._ik.codebook`) of the robot's own limits, made on
+        first use and shared by the threads; ``None`` for other limits than ``default_box``."""
+        if box is not self.default_box:
+            return None
+        codebook = self._shared.get("pose_codebook")
+        if codebook is None:  # two threads may both make it: the same numbers either way
+            codebook = self._shared["pose_codebook"] = make_codebook(box, self.pose)
+        return codebook
 
     def position_task(self, target: np.ndarray, tol: float) -> PositionTask:
         """The position task aimed at the world point ``target`` (m)."""
@@ -304,6 +319,10 @@ class SymbolicModel:
         """``z(i-1)`` and ``r_o(i-1)`` at ``q`` (world frame), joint ``i`` 1-based."""
         frames = self._evaluate("frames", self._build_frames, q)
         return frames[:, i - 1], frames[:, self.dof + i - 1]
+
+    def pose_codebook(self, box: JointBox) -> None:
+        """No codebook: its thousands of poses would each be a SymPy evaluation."""
+        return None
 
     def position_task(self, target: np.ndarray, tol: float) -> PositionTask:
         """The position task aimed at the world point ``target`` (m)."""

@@ -1,0 +1,106 @@
+"""Starts of pose inverse kinematics from a codebook of precomputed tool poses.
+
+A codebook is :data:`CODEBOOK_SIZE` joint configurations (rad or m) drawn uniformly within the
+joint limits from ``numpy.random.default_rng(CODEBOOK_SEED)`` (:meth:`JointBox.sample_many`:
+an unbounded revolute joint in [-pi, pi]), with the world poses of the tool at them. A pose is
+compared by its *feature* ``[p, s * R.ravel()]`` (12 numbers, m): ``p`` the position, ``R`` the
+rotation matrix, ``s`` = :data:`ROTATION_WEIGHT` times the spread of the codebook's positions
+(the square root of the summed variances, m), so that position and orientation count alike.
+The codebook configuration whose feature is nearest (Euclidean) to the target's starts a solve;
+the next nearest start its restarts. The seed is fixed: the starts depend on the target alone.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from moro._ik.solvers import JointBox
+
+CODEBOOK_SIZE = 4096
+CODEBOOK_SEED = 2011
+ROTATION_WEIGHT = 0.5
+
+
+class PoseCodebook:
+    """Configurations ``(M, dof)`` and the features of their tool poses, ranked by target.
+
+    Scores are computed in float32 from ``[F^T; -|F|^2 / 2]`` ``(13, M)`` (``F`` the features):
+    ``[f_t, 1]`` times it is ``(|f_t|^2 - |f_c - f_t|^2) / 2``, largest for the nearest pose
+    ``c``. Read-only once made: threads may share one.
+    """
+
+    def __init__(self, configurations: np.ndarray, poses: np.ndarray) -> None:
+        """``configurations`` ``(M, dof)`` and the tool poses at them ``(M, 4, 4)``."""
+        spread = math.sqrt(float(poses[:, :3, 3].var(axis=0).sum()))
+        self.scale = ROTATION_WEIGHT * spread if spread > 0 else 1.0
+        self.configurations = configurations
+        features = np.concatenate(
+            [poses[:, :3, 3], self.scale * poses[:, :3, :3].reshape(-1, 9)], axis=1
+        )
+        half_squared_norms = 0.5 * (features * features).sum(axis=1)
+        self._scoring = np.vstack([features.T, -half_squared_norms]).astype(np.float32)
+
+    def scores(self, target: np.ndarray) -> np.ndarray:
+        """``(|f_t|^2 - |f_c - f_t|^2) / 2`` for every codebook pose ``c`` and the 4x4 world pose
+        ``target``, ``(M,)`` float32: the larger, the nearer."""
+        query = np.empty(13, dtype=np.float32)
+        query[:3] = target[:3, 3]
+        query[3:12] = target[:3, :3].ravel()
+        query[3:12] *= self.scale
+        query[12] = 1.0
+        return query.dot(self._scoring)
+
+    def starts(self, target: np.ndarray, count: int) -> CodebookStarts:
+        """The ``count`` configurations nearest to the 4x4 world pose ``target``, nearest first
+        (ranked when first asked for)."""
+        return CodebookStarts(self, target, min(count, len(self.configurations)))
+
+
+class CodebookStarts:
+    """The ``count`` codebook configurations nearest to one target, nearest first (ties by
+    index).
+
+    Nothing is computed until :meth:`next` is called; the first is one ``argmax`` of the
+    scores, the order of the others is sorted when the second is asked for (most solves
+    converge from the first).
+    """
+
+    def __init__(self, codebook: PoseCodebook, target: np.ndarray, count: int) -> None:
+        self._codebook, self._target, self._count = codebook, target, count
+        self._scores: np.ndarray | None = None
+        self._order: np.ndarray | None = None
+        self._taken = 0
+
+    def next(self) -> np.ndarray | None:
+        """The next configuration (a new ``(dof,)`` array), ``None`` once ``count`` were taken."""
+        taken = self._taken
+        if taken >= self._count:
+            return None
+        self._taken = taken + 1
+        configurations = self._codebook.configurations
+        if self._scores is None:
+            self._scores = self._codebook.scores(self._target)
+        if taken == 0:
+            return configurations[int(self._scores.argmax())].copy()
+        if self._order is None:
+            self._order = _nearest_first(self._scores, self._count)
+        return configurations[self._order[taken]].copy()
+
+
+def _nearest_first(scores: np.ndarray, count: int) -> np.ndarray:
+    """Indices of the ``count`` largest ``scores``, largest first, ties by index."""
+    if count < len(scores):
+        chosen = np.argpartition(-scores, count - 1)[:count]
+    else:
+        chosen = np.arange(len(scores))
+    return chosen[np.lexsort((chosen, -scores[chosen]))]
+
+
+def make_codebook(box: JointBox, pose: Callable[[np.ndarray], np.ndarray]) -> PoseCodebook:
+    """The codebook of the joint limits ``box``, with ``pose(q)`` the 4x4 world tool pose."""
+    configurations = box.sample_many(np.random.default_rng(CODEBOOK_SEED), CODEBOOK_SIZE)
+    poses = np.array([pose(q) for q in configurations])
+    return PoseCodebook(configurations, poses)
