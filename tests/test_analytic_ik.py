@@ -287,11 +287,11 @@ def test_bad_targets_are_refused(target, word):
         analytic_pose_ik(robots.ur5(), target)
 
 
-def test_robots_of_one_geometry_share_the_compiled_stages():
+def test_robots_of_one_geometry_share_the_single_target_function():
     from moro._ik.analytic import closed_form
 
-    def stages(robot):
-        return closed_form(robot.numeric()).solver.stages(True)
+    def function(robot):
+        return closed_form(robot.numeric()).solver.single_target((False,) * 6)
 
-    assert stages(robots.ur5()) is stages(robots.ur5())
-    assert stages(robots.ur10()) is not stages(robots.ur5())
+    assert function(robots.ur5()) is function(robots.ur5())
+    assert function(robots.ur10()) is not function(robots.ur5())

@@ -3,7 +3,8 @@
 :class:`ClosedForm` wraps the solver of :mod:`moro._ik.closed_forms` for one numeric robot:
 ``solve`` takes ``(N, 4, 4)`` world tool poses and returns ``(N, 8, 6)`` (NumPy over the
 targets, branch ``b`` in row ``b``, NaN rows where a branch has no solution); ``solve_one``
-takes one pose and returns the solutions in branch order (the compiled stages, plain floats).
+takes one pose and returns the solutions in branch order (one written Python function of
+floats, :func:`~moro._ik.closed_forms.single_target_function`).
 Every solution is brought into the joint limits: a revolute angle first into ``[-pi, pi)``,
 then, if outside its limits, shifted by the multiple of 2 pi that lands it inside (dropped when
 none does); it is then checked by forward kinematics (tool pose within :data:`VERIFY_TOL`).
@@ -13,16 +14,15 @@ from __future__ import annotations
 
 import math
 import weakref
+from itertools import chain
 
 import numpy as np
 
-from moro._ik.closed_forms import ArrayOps, ScalarOps, solver
+from moro._ik.closed_forms import LIMIT_SLACK, ArrayOps, solver
 from moro._ik.families import chain_family
 from moro.errors import UnsupportedRobotError
 
 VERIFY_TOL = 1e-9  # m and rad: a branch whose FK misses the target by more is dropped
-LIMIT_SLACK = 1e-12  # rad or m: values this close outside a limit are clipped onto it
-TWO_PI = 2 * math.pi
 
 
 def _rz(angle: np.ndarray) -> np.ndarray:
@@ -45,27 +45,16 @@ def _entries(targets: np.ndarray) -> tuple:
     )
 
 
-def _row_into_limits(values: tuple, bounds: list) -> list | None:
-    """One solution brought into ``bounds`` (``(lower, upper, revolute)`` per joint) as
-    :meth:`ClosedForm._into_limits` does, or None."""
-    row = []
-    for value, (lower, upper, revolute) in zip(values, bounds):
-        if revolute:
-            value = (value + math.pi) % TWO_PI - math.pi
-            if value < lower:
-                value = lower + (value - lower) % TWO_PI
-            elif value > upper:
-                value = upper - (upper - value) % TWO_PI
-        if value < lower:
-            if value < lower - LIMIT_SLACK:
-                return None
-            value = lower
-        elif value > upper:
-            if value > upper + LIMIT_SLACK:
-                return None
-            value = upper
-        row.append(value)
-    return row
+def _narrow(lower: list, upper: list, revolute: list) -> tuple[tuple, tuple]:
+    """The joints whose limits do not hold every value the solver gives them (a revolute angle
+    in ``[-pi, pi)``), as ``narrow`` of
+    :func:`~moro._ik.closed_forms.single_target_function`, and their limits, ``bounds``."""
+    narrow = tuple(
+        not (turns and low <= -math.pi and high >= math.pi)
+        for low, high, turns in zip(lower, upper, revolute)
+    )
+    bounds = tuple(x for j, pair in enumerate(zip(lower, upper)) if narrow[j] for x in pair)
+    return narrow, bounds
 
 
 class ClosedForm:
@@ -86,12 +75,7 @@ class ClosedForm:
         self.solver = solver(family, np.linalg.inv(B[0]), np.linalg.inv(B[6]))
         self.lower, self.upper = numeric.joint_limits[:, 0], numeric.joint_limits[:, 1]
         self.revolute = ~np.array(family.geometry.prismatic)
-        self._limits = list(zip(self.lower.tolist(), self.upper.tolist(), self.revolute.tolist()))
-        # revolute joints only, each with limits holding [-pi, pi]: no shift or check needed
-        self._wide = all(
-            revolute and lower <= -math.pi and upper >= math.pi
-            for lower, upper, revolute in self._limits
-        )
+        self._narrow = _narrow(self.lower.tolist(), self.upper.tolist(), self.revolute.tolist())
 
     def check_supported(self) -> None:
         """:class:`~moro.errors.UnsupportedRobotError` saying why the robot has no closed form."""
@@ -106,7 +90,7 @@ class ClosedForm:
         lower, upper = (self.lower, self.upper) if limits is None else limits
         q = np.full((len(targets), 8, 6), np.nan)
         with np.errstate(all="ignore"):
-            branches = self.solver.branches(_entries(targets), ArrayOps, self.solver.stages(False))
+            branches = self.solver.branches(_entries(targets), ArrayOps, self.solver.array_stages())
             for slot, values in branches:
                 q[:, slot] = np.stack(np.broadcast_arrays(*values), axis=-1)
             q = self._into_limits(q, lower, upper)
@@ -120,48 +104,36 @@ class ClosedForm:
         """The solutions for one world tool pose ``(4, 4)`` in the robot's limits (or in
         ``limits = (lower, upper)``), ``(k, 6)`` in branch order (each once).
 
-        With ``verify``, a solve in which a root was a near-double one or an angle free
-        (:class:`~moro._ik.closed_forms.ScalarOps` ``suspect``) checks every solution by
-        forward kinematics; elsewhere each step of the closed form is well conditioned (the
-        later joints absorb the rounding of the earlier ones) and the solutions are exact to
-        about 1e-12 (m, rad), which the tests check by Pinocchio's forward kinematics.
+        With ``verify``, a solve in which a root was a near-double one or an angle free (the
+        ``suspect`` of :func:`~moro._ik.closed_forms.single_target_function`) checks every
+        solution by forward kinematics; elsewhere each step of the closed form is well
+        conditioned (the later joints absorb the rounding of the earlier ones) and the
+        solutions are exact to about 1e-12 (m, rad), which the tests check by Pinocchio's
+        forward kinematics.
         """
-        T = target[:3].tolist()
-        entries = (*T[0][:3], *T[1][:3], *T[2][:3], T[0][3], T[1][3], T[2][3])
-        ops = ScalarOps()
-        branches = self.solver.scalar_branches(entries, ops, self.solver.stages(True))
-        if limits is None and self._wide:  # every wrapped angle is inside the limits
-            rows = [[(x + math.pi) % TWO_PI - math.pi for x in q] for _, q in branches]
-        else:
-            bounds = self._limits
-            if limits is not None:
-                bounds = list(zip(limits[0].tolist(), limits[1].tolist(), self.revolute.tolist()))
-            rows = [row for _, q in branches if (row := _row_into_limits(q, bounds)) is not None]
-        if ops.suspect:  # only a double root or a free angle repeats a solution
+        rows, suspect = self._single_target(target, limits)
+        if suspect:  # only a double root or a free angle repeats a solution
             rows = [row for k, row in enumerate(rows) if all(_apart(row, x) for x in rows[:k])]
-        q = np.array(rows).reshape(len(rows), 6)
-        if verify and ops.suspect and len(rows):
+        count = len(rows)
+        q = np.fromiter(chain.from_iterable(rows), float, 6 * count).reshape(count, 6)
+        if verify and suspect and count:
             q = q[self._reaches(q[None], target[None])[0]]
         return q
 
     def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
         """The first row of :meth:`solve_one` ``(target, limits, verify=False)``, ``(6,)``, or
-        None when it has none: the branches are solved one by one until one is in the limits."""
-        T = target[:3].tolist()
-        entries = (*T[0][:3], *T[1][:3], *T[2][:3], T[0][3], T[1][3], T[2][3])
-        branches = self.solver.branches(entries, ScalarOps(), self.solver.stages(True))
-        if limits is None and self._wide:
-            for _, q in branches:
-                return np.array([(x + math.pi) % TWO_PI - math.pi for x in q])
-            return None
-        bounds = self._limits
-        if limits is not None:
-            bounds = list(zip(limits[0].tolist(), limits[1].tolist(), self.revolute.tolist()))
-        for _, q in branches:
-            row = _row_into_limits(q, bounds)
-            if row is not None:
-                return np.array(row)
-        return None
+        None when it has none."""
+        rows, _ = self._single_target(target, limits)
+        return np.array(rows[0]) if rows else None
+
+    def _single_target(self, target: np.ndarray, limits: tuple | None) -> tuple[list, bool]:
+        """The solutions (6-tuples) in the limits and the ``suspect`` flag of
+        :func:`~moro._ik.closed_forms.single_target_function` for one pose ``(4, 4)``."""
+        if limits is None:
+            narrow, bounds = self._narrow
+        else:
+            narrow, bounds = _narrow(limits[0].tolist(), limits[1].tolist(), self.revolute.tolist())
+        return self.solver.single_target(narrow)(target[:3].tolist(), bounds)
 
     def _into_limits(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         revolute = self.revolute

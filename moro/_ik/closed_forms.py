@@ -21,9 +21,13 @@ components: any value solves the pose, the other joints follow it.
 
 The arithmetic between the roots, ``atan2``, ``cos`` and ``sin`` of a solver is in *stages*:
 functions of plain numbers on tuples (vectors ``(x, y, z)``, matrices as 3 rows) that run on
-floats, on NumPy arrays (one entry per target) and on SymPy symbols. :func:`compiled` turns a
-stage into straight-line Python with the exact zeros and ones of the geometry folded away,
-which is what a single target runs.
+NumPy arrays (one entry per target) and on SymPy symbols. Each solver's *driver*
+(``branches``) chains its stages through the roots, written once: :class:`ArrayOps` runs it on
+arrays (many targets), :class:`SourceWriter` runs it on SymPy symbols to write one
+straight-line Python function of a single target (:func:`single_target_function`: the 8
+branches unrolled, the roots as ``if`` tests, the stages inlined with the exact zeros and ones
+of the geometry folded away and their constants as literals), which is what a single target
+runs.
 """
 
 from __future__ import annotations
@@ -31,9 +35,13 @@ from __future__ import annotations
 import math
 import threading
 from collections.abc import Callable, Iterator
+from functools import partial
 from typing import ClassVar
 
 import numpy as np
+from sympy import Dummy, Float, Symbol, cse, numbered_symbols, symbols, sympify
+from sympy.printing.precedence import PRECEDENCE
+from sympy.printing.str import StrPrinter
 
 from moro._ik.families import SPHERICAL_WRIST, Family, meeting_point, wrist_centre
 
@@ -41,6 +49,8 @@ FREE = 1e-12  # a cos x + b sin x = c with |a|, |b|, |c| below this: any x (a fr
 TRIG_SLACK = 1e-10  # |c| / r up to 1 + this is a double root of a cos x + b sin x = c
 SUSPECT = 1e-8  # a root within this of a double root makes a single-target solve verify by FK
 SNAP = 1e-14  # geometry constants this close to 0 or +-1 are folded as exact 0 or +-1
+LIMIT_SLACK = 1e-12  # rad or m: values this close outside a limit are clipped onto it
+PI, TWO_PI = math.pi, 2 * math.pi
 
 
 # ---------------------------------------------------------------------- tuple algebra
@@ -127,45 +137,9 @@ def _matrix(values):
 
 
 # ---------------------------------------------------------------------- roots
-class ScalarOps:
-    """Roots, ``atan2``, ``cos``, ``sin`` of floats: a branch without a real root is skipped.
-
-    One instance serves one solve: ``suspect`` turns True when a root is a near-double one
-    (``|c| / r > 1 - SUSPECT``) or an angle is free, where rounding may cost accuracy.
-    """
-
-    cos, sin, atan2 = staticmethod(math.cos), staticmethod(math.sin), staticmethod(math.atan2)
-
-    def __init__(self) -> None:
-        self.suspect = False
-
-    def roots(self, a: float, b: float, c: float) -> tuple:
-        """``((0, x+), (1, x-))`` solving ``a cos x + b sin x = c``, ``()`` without a root."""
-        r = math.hypot(a, b)
-        if r < FREE:
-            self.suspect = True
-            return ((0, 0.0), (1, 0.0)) if abs(c) < FREE else ()
-        ratio = c / r
-        if not abs(ratio) <= 1 - SUSPECT:
-            if not abs(ratio) <= 1 + TRIG_SLACK:
-                return ()
-            self.suspect = True
-        phi, delta = math.atan2(b, a), math.acos(min(1.0, max(-1.0, ratio)))
-        return ((0, phi + delta), (1, phi - delta))
-
-    def quadratic(self, p: float, q: float) -> tuple:
-        """``((0, d+), (1, d-))`` solving ``d^2 + 2 p d + q = 0``, ``()`` without a real root."""
-        discriminant = p * p - q
-        if not discriminant >= SUSPECT * (p * p + abs(q)):
-            if not discriminant >= -FREE:
-                return ()
-            self.suspect = True
-        root = math.sqrt(max(discriminant, 0.0))
-        return ((0, -p + root), (1, -p - root))
-
-
 class ArrayOps:
-    """The same on NumPy arrays (one entry per target): both roots, NaN where none is real."""
+    """Roots, ``atan2``, ``cos``, ``sin`` on NumPy arrays (one entry per target): both roots of
+    every equation, NaN where none is real."""
 
     cos, sin, atan2 = staticmethod(np.cos), staticmethod(np.sin), staticmethod(np.arctan2)
 
@@ -234,26 +208,305 @@ def _nested(value):
     return tuple(_nested(x) for x in value) if isinstance(value, list) else value
 
 
-def compiled(stage: Callable, constants: Constants, count: int) -> Callable:
-    """``stage`` (``stage(k, x)`` with ``x`` a tuple of ``count`` numbers) as straight-line
-    Python of ``count`` float arguments, common subexpressions shared, the exact zeros and
-    ones of ``constants`` folded (SymPy ``cse``)."""
-    from sympy import cse, numbered_symbols, symbols
-
-    arguments = symbols(f"x0:{count}")
-    symbolic, values = constants.symbolic()
-    outputs = stage(symbolic, arguments)
-    replacements, reduced = cse(list(outputs), symbols=numbered_symbols("t"), optimizations=None)
-    lines = [f"def stage({', '.join(map(str, arguments))}):"]
-    lines += [f"    {name} = {expression}" for name, expression in replacements]
-    lines.append(f"    return ({', '.join(map(str, reduced))},)")
-    namespace: dict = dict(values)
-    exec("\n".join(lines), namespace)
-    return namespace["stage"]
+# ---------------------------------------------------------------------- single-target source
+def _stage_template(stage: Callable, constants: Constants, count: int) -> tuple:
+    """``stage`` on ``count`` argument symbols with its common subexpressions shared (SymPy
+    ``cse``): ``(arguments, replacements, outputs)``; ``constants`` are the SymPy ones of
+    :meth:`Constants.symbolic` (exact zeros and ones folded)."""
+    arguments = tuple(Dummy() for _ in range(count))
+    outputs = stage(constants, arguments)
+    replacements, reduced = cse(
+        list(outputs), symbols=numbered_symbols(cls=Dummy), optimizations=None
+    )
+    return arguments, replacements, reduced
 
 
-# Compiled stages by solver kind and geometry, shared by robots of one geometry (a fresh
-# robots.ur5() compiles nothing new); the oldest entry goes beyond COMPILED_GEOMETRIES.
+class _Printer(StrPrinter):
+    """Python source of a stage expression: the geometry constants (symbols ``k0, k1, ...``)
+    and floats as literals (``repr``: the same double), small powers as products."""
+
+    def __init__(self, values: dict[str, float]) -> None:
+        super().__init__()
+        self.values = values
+
+    def _print_Symbol(self, expr) -> str:
+        value = self.values.get(expr.name)
+        return expr.name if value is None else f"({value!r})"
+
+    def _print_Float(self, expr) -> str:
+        return f"({float(expr)!r})"
+
+    def _print_Pow(self, expr, rational=False) -> str:
+        base, exponent = expr.as_base_exp()
+        if exponent.is_Integer and 2 <= exponent <= 4:
+            factor = self.parenthesize(base, PRECEDENCE["Mul"], strict=False)
+            return f"({'*'.join([factor] * int(exponent))})"
+        return super()._print_Pow(expr, rational)
+
+
+class SourceWriter:
+    """The ops of a driver (``cos``, ``sin``, ``atan2``, ``roots``, ``quadratic``) and its
+    stages on SymPy symbols: each call writes the Python lines computing it on floats and
+    returns the numbers or symbols naming the results.
+
+    A driver's ``branches`` run on a writer unrolls: each loop over roots becomes one ``if``
+    (the roots are real) holding the loop body twice (root 0, then root 1; drivers run every
+    loop to its end), each stage call the stage's lines on fresh names. A value is computed
+    once per block (one of an enclosing block is reused), numbers are folded. The roots follow
+    :class:`ArrayOps` and set the function's ``suspect`` when one is a near-double root
+    (``|c| / r > 1 - SUSPECT``) or an angle is free, where rounding may cost accuracy.
+
+    The solutions' joint values are known after a first run (``joints``: the name of each
+    value and its joints, from :meth:`solution`); a second run given them writes each one, as
+    soon as it is computed, into ``[-pi, pi)`` (revolute joints) and into the joint limits
+    ``lower<j>, upper<j>`` (joints ``j`` with ``narrow[j]``, :func:`into_limits`), the rest of
+    its block skipped when it has none there.
+    """
+
+    def __init__(self, printer: _Printer, revolute: tuple, narrow: tuple, joints: dict) -> None:
+        self.printer, self.revolute, self.narrow, self.joints = printer, revolute, narrow, joints
+        self.lines: list[str] = []
+        self.depth = 1  # indentation of the next line, in blocks
+        self.scopes: list[dict] = [{}]  # per open block: computed value -> its name
+        self.guards = [0]  # per open block: the limit tests opened in it
+        self.ranges: dict[Symbol, tuple[float, float]] = {}  # bounds of the angles made
+        self.limited: dict[tuple, Symbol] = {}  # (value, joint) -> its name in the limits
+        self.count = 0
+
+    def emit(self, line: str) -> None:
+        self.lines.append("    " * self.depth + line)
+
+    def code(self, value) -> str:
+        return self.printer.doprint(value)
+
+    def fresh(self, prefix: str) -> Symbol:
+        self.count += 1
+        return Symbol(f"{prefix}{self.count}")
+
+    def bind(self, value, prefix: str = "v"):
+        """``value`` as a number, a symbol, or the name of a new variable holding it."""
+        value = sympify(value)
+        if value.is_Atom:
+            return value
+        return self._named(value, prefix, lambda: self.code(value), self._range(value))
+
+    def _named(self, key, prefix: str, source: Callable[[], str], bounds=None) -> Symbol:
+        for scope in reversed(self.scopes):
+            if key in scope:
+                return scope[key]
+        name = self.scopes[-1][key] = self.fresh(prefix)
+        self.emit(f"{name} = {source()}")
+        self._made(name, bounds)
+        return name
+
+    def _range(self, value) -> tuple[float, float] | None:
+        """Bounds of ``value`` (a number, an angle made here, or a sum of them), or None."""
+        if value.is_Number:
+            return float(value), float(value)
+        if value.is_Symbol:
+            return self.ranges.get(value)
+        if value.is_Add:
+            terms = [self._range(term) for term in value.args]
+            if None not in terms:
+                return sum(low for low, _ in terms), sum(high for _, high in terms)
+        if value.is_Mul and len(value.args) == 2 and value.args[0] == -1:
+            term = self._range(value.args[1])
+            return None if term is None else (-term[1], -term[0])
+        return None
+
+    def _made(self, name: Symbol, bounds) -> None:
+        """After ``name`` is written: when it is a joint value of the solutions, write it into
+        ``[-pi, pi)`` and into the limits, guarding the rest of the block."""
+        if bounds is not None:
+            self.ranges[name] = bounds
+        for joint in self.joints.get(name, ()):
+            value = self.limited[name, joint] = Symbol(f"j{joint}_{name}")
+            self.emit(f"{value} = {self._wrapped(name) if self.revolute[joint] else name}")
+            if self.narrow[joint]:
+                lower, upper = f"lower{joint}", f"upper{joint}"
+                revolute = self.revolute[joint]
+                self.emit(f"if not {lower} <= {value} <= {upper}:")
+                self.emit(f"    {value} = into_limits({value}, {lower}, {upper}, {revolute})")
+                self.emit(f"if {value} is not None:")
+                self.depth += 1
+                self.guards[-1] += 1
+
+    def _wrapped(self, name: Symbol) -> str:
+        """Source of angle ``name`` in ``[-pi, pi)``: its bounds lie in ``[-3 pi, 3 pi)`` (at
+        most two ``atan2`` or ``acos`` terms), where one shift by 2 pi is exact (Sterbenz)."""
+        low, high = self.ranges.get(name, (-math.inf, math.inf))
+        if not (low >= -3 * PI and high < 3 * PI):
+            raise ValueError(f"angle {name} within [{low}, {high}], not [-3 pi, 3 pi)")
+        source = f"{name}"
+        if low < -PI:
+            source = f"{name} + {TWO_PI!r} if {name} < {-PI!r} else {source}"
+        if high >= PI:
+            source = f"{name} - {TWO_PI!r} if {name} >= {PI!r} else ({source})"
+        return source
+
+    def solution(self, q: tuple) -> None:
+        """Write one solution ``q`` (a driver's yield) into the function's list."""
+        values = []
+        for joint, x in enumerate(q):
+            name = self.bind(x)
+            if name.is_Number:
+                literal = partial(self.code, name)
+                name = self._named(("constant", joint), "n", literal, self._range(name))
+            self.joints.setdefault(name, set()).add(joint)  # for the first run
+            values.append(self.code(self.limited.get((name, joint), name)))
+        self.emit(f"append(({', '.join(values)}))")
+
+    def _function(self, function: str, *arguments):
+        arguments = tuple(map(self.bind, arguments))
+        if all(x.is_Number for x in arguments):
+            return Float(getattr(math, function)(*map(float, arguments)))
+        listed = ", ".join(map(self.code, arguments))
+        bounds = (-PI, PI) if function == "atan2" else None
+        return self._named(
+            (function, *arguments), function[0], lambda: f"{function}({listed})", bounds
+        )
+
+    def cos(self, x):
+        return self._function("cos", x)
+
+    def sin(self, x):
+        return self._function("sin", x)
+
+    def atan2(self, y, x):
+        return self._function("atan2", y, x)
+
+    def roots(self, a, b, c) -> Iterator[tuple[int, Symbol]]:
+        """``(0, x+), (1, x-)`` solving ``a cos x + b sin x = c`` (``x+-`` as
+        ``atan2(b, a) +- acos(c / r)``, ``r = hypot(a, b)``; 0 for a free angle)."""
+        a, b, c = map(self.bind, (a, b, c))
+        ratio, delta = self.fresh("x"), self.fresh("d")
+        if a.is_Number and b.is_Number:  # constants of the geometry: hypot and atan2 folded
+            r = math.hypot(float(a), float(b))
+            phi = Float(0.0 if r < FREE else math.atan2(float(b), float(a)))
+            if r < FREE:
+                self.emit("suspect = True")
+                self.emit(f"{ratio} = 1.0 if abs({self.code(c)}) < {FREE!r} else 2.0")
+            else:
+                divided = "" if r == 1.0 else f" / {r!r}"
+                self.emit(f"{ratio} = {self.code(c)}{divided}")
+        else:
+            r, phi = self.fresh("r"), self.fresh("p")
+            self.emit(f"{r} = hypot({self.code(a)}, {self.code(b)})")
+            self.emit(f"if {r} < {FREE!r}:")
+            self.emit("    suspect = True")
+            self.emit(f"    {ratio} = 1.0 if abs({self.code(c)}) < {FREE!r} else 2.0")
+            self.emit("else:")
+            self.emit(f"    {ratio} = {self.code(c)} / {r}")
+        high, low = 1 + TRIG_SLACK, 1 - SUSPECT
+        self.emit(f"if {-high!r} <= {ratio} <= {high!r}:")
+        self.depth += 1
+        self.emit(f"if not {-low!r} <= {ratio} <= {low!r}:")
+        self.emit("    suspect = True")
+        self.emit(f"    {ratio} = min(1.0, max(-1.0, {ratio}))")
+        self.emit(f"{delta} = acos({ratio})")
+        self.ranges[delta] = (0.0, PI)
+        if phi.is_Symbol:
+            self.emit(f"{phi} = 0.0 if {r} < {FREE!r} else atan2({self.code(b)}, {self.code(a)})")
+            self.ranges[phi] = (-PI, PI)
+        yield from self._pair(phi, delta)
+
+    def quadratic(self, p, q) -> Iterator[tuple[int, Symbol]]:
+        """``(0, d+), (1, d-)`` solving ``d^2 + 2 p d + q = 0``."""
+        p = self.bind(p)
+        P, Q = self.code(p), self.code(self.bind(q))
+        discriminant, root = self.fresh("x"), self.fresh("d")
+        self.emit(f"{discriminant} = {P} * {P} - {Q}")
+        self.emit(f"if {discriminant} >= {-FREE!r}:")
+        self.depth += 1
+        self.emit(f"if not {discriminant} >= {SUSPECT!r} * ({P} * {P} + abs({Q})):")
+        self.emit("    suspect = True")
+        self.emit(f"    {discriminant} = max({discriminant}, 0.0)")
+        self.emit(f"{root} = sqrt({discriminant})")
+        yield from self._pair(-p, root)
+
+    def _pair(self, centre, spread: Symbol) -> Iterator[tuple[int, Symbol]]:
+        """The roots ``centre + spread`` and ``centre - spread``, each followed by its loop
+        body in a new block, and the end of the ``if`` block opened by the caller."""
+        for index, root in enumerate((centre + spread, centre - spread)):
+            name = self.fresh("q")
+            self.scopes.append({})
+            self.guards.append(0)
+            self.emit(f"{name} = {self.code(root)}")
+            self._made(name, self._range(root))
+            yield index, name
+            self.depth -= self.guards.pop()
+            self.scopes.pop()
+        self.depth -= 1
+
+    def stage(self, template: tuple) -> Callable:
+        """The stage of ``template`` (:func:`_stage_template`) as a call writing its lines on
+        the given arguments and returning its outputs."""
+        arguments, replacements, outputs = template
+
+        def call(*values):
+            names = dict(zip(arguments, map(self.bind, values)))
+            for temporary, expression in replacements:
+                names[temporary] = self.bind(expression.xreplace(names), "t")
+            return tuple(self.bind(output.xreplace(names), "t") for output in outputs)
+
+        return call
+
+
+def into_limits(value: float, lower: float, upper: float, revolute: bool) -> float | None:
+    """A joint value outside ``[lower, upper]`` brought into them, or None: a revolute angle
+    (in ``[-pi, pi)``) shifted by the multiple of 2 pi that lands it above ``lower`` (below
+    ``upper`` for an angle above it), then a value within LIMIT_SLACK clipped onto its limit."""
+    if revolute:
+        if value < lower:
+            value = lower + (value - lower) % TWO_PI
+        else:
+            value = upper - (upper - value) % TWO_PI
+    if value < lower:
+        return lower if value >= lower - LIMIT_SLACK else None
+    if value > upper:
+        return upper if value <= upper + LIMIT_SLACK else None
+    return value
+
+
+def single_target_function(solver: _Solver, narrow: tuple[bool, ...]) -> Callable:
+    """The driver of ``solver`` on one target as one straight-line Python function (written by
+    a :class:`SourceWriter`).
+
+    ``function(rows, bounds)`` takes the first 3 rows of a world tool pose (lists of 4 floats)
+    and the ``(lower, upper)`` limits of each joint ``j`` with ``narrow[j]`` (a flat tuple, in
+    joint order); it returns ``(solutions, suspect)``: the solutions as 6-tuples in branch
+    order (revolute angles in ``[-pi, pi)``, rad, and then brought into the limits of the
+    narrow joints, as :func:`into_limits` does; m for a prismatic joint 3) and whether a root
+    was a near-double one or an angle free.
+    """
+    symbolic, values = solver.k.symbolic()
+    templates = {
+        name: _stage_template(getattr(solver, name), symbolic, count)
+        for name, count in solver.STAGES.items()
+    }
+    joints: dict = {}  # filled by the first run, written where they are made by the second
+    for _ in range(2):
+        writer = SourceWriter(_Printer(values), solver.revolute, narrow, joints)
+        stages = {name: writer.stage(template) for name, template in templates.items()}
+        for _, q in solver.branches(symbols("e0:12"), writer, stages):
+            writer.solution(q)
+    limits = [f"lower{j}, upper{j}, " for j in range(6) if narrow[j]]
+    header = [
+        "def solve(rows, bounds):",
+        "    (e0, e1, e2, e9), (e3, e4, e5, e10), (e6, e7, e8, e11) = rows",
+        *([f"    ({''.join(limits)}) = bounds"] if limits else []),
+        "    suspect = False",
+        "    solutions = []",
+        "    append = solutions.append",
+    ]
+    namespace = {name: getattr(math, name) for name in ("acos", "atan2", "cos", "hypot", "sin")}
+    namespace.update(sqrt=math.sqrt, into_limits=into_limits)
+    exec("\n".join([*header, *writer.lines, "    return solutions, suspect"]), namespace)
+    return namespace["solve"]
+
+
+# Single-target functions by solver kind and geometry, shared by robots of one geometry (a
+# fresh robots.ur5() writes nothing new); the oldest entry goes beyond COMPILED_GEOMETRIES.
 _COMPILED: dict = {}
 _COMPILED_LOCK = threading.Lock()
 COMPILED_GEOMETRIES = 64
@@ -265,37 +518,44 @@ def _plain(stage: Callable, k: Constants) -> Callable:
 
 
 class _Solver:
-    """A family's stages in their compiled (single target) and plain (NumPy arrays) forms;
-    ``STAGES`` maps stage names to argument counts. Each family adds its driver,
+    """A family's stages (``STAGES`` maps their names to argument counts) and its driver,
     ``branches(T, ops, stages)``, which yields ``(branch, q)`` for the 12 entries ``T`` of a
-    world tool pose (rotation rows, then position), chaining the stages through the roots, and
-    ``scalar_branches(T, ops, stages)``, the same on floats as a list (single targets)."""
+    world tool pose (rotation rows, then position), chaining the stages through the roots of
+    ``ops``: :class:`ArrayOps` with :meth:`array_stages`, or a :class:`SourceWriter` (which
+    :meth:`single_target` runs)."""
 
     STAGES: ClassVar[dict[str, int]] = {}
+    prismatic = False  # whether joint 3 is prismatic
 
     def __init__(self, constants: Constants) -> None:
         self.k = constants
-        self._compiled: dict | None = None
+        self._single: dict[tuple, Callable] = {}  # by narrow joints
 
-    def stages(self, fast: bool) -> dict[str, Callable]:
-        """The stage functions of plain numbers: compiled (made on first use) or plain."""
-        if not fast:
-            k = self.k
-            return {name: _plain(getattr(self, name), k) for name in self.STAGES}
-        if self._compiled is None:
-            key = (type(self).__name__, getattr(self, "prismatic", None), *vars(self.k).items())
-            stages = _COMPILED.get(key)
-            if stages is None:
-                stages = {
-                    name: compiled(getattr(self, name), self.k, count)
-                    for name, count in self.STAGES.items()
-                }
-                with _COMPILED_LOCK:  # threads may compile at once: evict and insert as one step
+    @property
+    def revolute(self) -> tuple[bool, ...]:
+        """Whether each joint is revolute."""
+        return (True, True, not self.prismatic, True, True, True)
+
+    def array_stages(self) -> dict[str, Callable]:
+        """The stage functions of NumPy arrays."""
+        k = self.k
+        return {name: _plain(getattr(self, name), k) for name in self.STAGES}
+
+    def single_target(self, narrow: tuple[bool, ...]) -> Callable:
+        """:func:`single_target_function` of this solver for the joints ``narrow`` to bring
+        into limits, written on first use and shared by the solvers of one geometry."""
+        function = self._single.get(narrow)
+        if function is None:
+            key = (type(self).__name__, self.prismatic, narrow, *vars(self.k).items())
+            function = _COMPILED.get(key)
+            if function is None:
+                function = single_target_function(self, narrow)
+                with _COMPILED_LOCK:  # threads may write at once: evict and insert as one step
                     if len(_COMPILED) >= COMPILED_GEOMETRIES:
                         _COMPILED.pop(next(iter(_COMPILED)))
-                    _COMPILED[key] = stages
-            self._compiled = stages
-        return self._compiled
+                    _COMPILED[key] = function
+            self._single[narrow] = function
+        return function
 
 
 class ThreeParallelSolver(_Solver):
@@ -383,10 +643,11 @@ class ThreeParallelSolver(_Solver):
         for i, q1 in roots(a1, b1, rhs1):
             c1, s1 = cos(q1), sin(q1)
             rhs5, n6x, n6y = B(*R_G, c1, s1)
+            azimuth = atan2(n6y, n6x)
             for j, q5 in roots(k.q5[0], k.q5[1], rhs5):
                 c5, s5 = cos(q5), sin(q5)
                 hx, hy = C(c5, s5)
-                q6 = atan2(hy, hx) - atan2(n6y, n6x)
+                q6 = atan2(hy, hx) - azimuth
                 tx, ty, *r_L, rhs3 = D(*G, c1, s1, c5, s5, cos(q6), sin(q6))
                 heading = atan2(ty, tx)
                 for m, q3 in roots(k.q3[0], k.q3[1], rhs3):
@@ -395,32 +656,6 @@ class ThreeParallelSolver(_Solver):
                     q2 = heading - atan2(ry, rx)
                     m0, m1 = F(*r_L, cos(q2), sin(q2), c3, s3)
                     yield 4 * i + 2 * j + m, (q1, q2, q3, atan2(m1, m0), q5, q6)
-
-    def scalar_branches(self, T, ops: ScalarOps, stages) -> list[tuple[int, tuple]]:
-        """:meth:`branches` on floats (``ops`` a :class:`ScalarOps`) as a list: the same values,
-        with the loop-invariant terms hoisted and the stages called on their arguments."""
-        cos, sin, atan2, roots, k = math.cos, math.sin, math.atan2, ops.roots, self.k
-        A, B, C, D, E, F = (stages[name] for name in "ABCDEF")
-        (a5, b5, _), (a3, b3) = k.q5, k.q3
-        G = A(*T)
-        R_G, G12, out = G[:9], G[:12], []
-        for i, q1 in roots(G[12], G[13], G[14]):
-            c1, s1 = cos(q1), sin(q1)
-            rhs5, n6x, n6y = B(*R_G, c1, s1)
-            azimuth = atan2(n6y, n6x)
-            for j, q5 in roots(a5, b5, rhs5):
-                c5, s5 = cos(q5), sin(q5)
-                hx, hy = C(c5, s5)
-                q6 = atan2(hy, hx) - azimuth
-                tx, ty, r0, r1, r2, rhs3 = D(*G12, c1, s1, c5, s5, cos(q6), sin(q6))
-                heading = atan2(ty, tx)
-                for m, q3 in roots(a3, b3, rhs3):
-                    c3, s3 = cos(q3), sin(q3)
-                    rx, ry = E(c3, s3)
-                    q2 = heading - atan2(ry, rx)
-                    m0, m1 = F(r0, r1, r2, cos(q2), sin(q2), c3, s3)
-                    out.append((4 * i + 2 * j + m, (q1, q2, q3, atan2(m1, m0), q5, q6)))
-        return out
 
 
 def _frame(B: np.ndarray, joint: int) -> np.ndarray:
@@ -499,20 +734,6 @@ class _SphericalWristSolver(_Solver):
             v0, v1 = stages["W6"](R_w[0], R_w[3], R_w[6], cos(q4), sin(q4), c5, s5)
             yield slot + k, (*arm, q4, q5, atan2(v1, v0))
 
-    def _scalar_wrist(self, out: list, slot: int, arm: tuple, cs: tuple, R_G, ops, stages) -> None:
-        """:meth:`_wrist` on floats, appending to ``out``."""
-        cos, sin, atan2 = math.cos, math.sin, math.atan2
-        *R_w, rhs5 = stages["D"](*R_G, *cs)
-        heading = atan2(R_w[5], R_w[2])
-        W4, W6, (a5, b5, _) = stages["W4"], stages["W6"], self.k.q5
-        r0, r3, r6 = R_w[0], R_w[3], R_w[6]
-        for k, q5 in ops.roots(a5, b5, rhs5):
-            c5, s5 = cos(q5), sin(q5)
-            yx, yy = W4(c5, s5)
-            q4 = heading - atan2(yy, yx)
-            v0, v1 = W6(r0, r3, r6, cos(q4), sin(q4), c5, s5)
-            out.append((slot + k, (*arm, q4, q5, atan2(v1, v0))))
-
 
 class IntersectingShoulderSolver(_SphericalWristSolver):
     """Axes 1 and 2 meeting at ``o``: ``|W - o|`` fixes joint 3, the height of the wrist
@@ -576,27 +797,6 @@ class IntersectingShoulderSolver(_SphericalWristSolver):
                 cs = (cos(q1), sin(q1), c2, s2, c3, s3)
                 yield from self._wrist(4 * i + 2 * j, (q1, q2, q3), cs, R_G, ops, stages)
 
-    def scalar_branches(self, T, ops: ScalarOps, stages) -> list[tuple[int, tuple]]:
-        """:meth:`branches` on floats (``ops`` a :class:`ScalarOps`) as a list."""
-        cos, sin, atan2, out = math.cos, math.sin, math.atan2, []
-        *G, rhs3 = stages["A"](*T)
-        R_G, (Wx, Wy, Wz) = G[:9], G[9:12]
-        if self.prismatic:
-            roots3 = ops.quadratic(self.k.q3[0], rhs3)
-        else:
-            roots3 = ops.roots(self.k.q3[0], self.k.q3[1], rhs3)
-        heading, B, C = atan2(Wy, Wx), stages["B"], stages["C"]
-        for i, q3 in roots3:
-            c3, s3, d = (1.0, 0.0, q3) if self.prismatic else (cos(q3), sin(q3), 0.0)
-            ux, uy, uz, a2, b2, rhs2 = B(c3, s3, d, Wz)
-            for j, q2 in ops.roots(a2, b2, rhs2):
-                c2, s2 = cos(q2), sin(q2)
-                vx, vy = C(ux, uy, uz, c2, s2)
-                q1 = heading - atan2(vy, vx)
-                cs = (cos(q1), sin(q1), c2, s2, c3, s3)
-                self._scalar_wrist(out, 4 * i + 2 * j, (q1, q2, q3), cs, R_G, ops, stages)
-        return out
-
 
 class ParallelElbowSolver(_SphericalWristSolver):
     """Axes 2 and 3 parallel: joint 1 puts the wrist centre at the arm's offset along axis 2,
@@ -652,24 +852,6 @@ class ParallelElbowSolver(_SphericalWristSolver):
                 q2 = heading - atan2(ry, rx)
                 cs = (c1, s1, cos(q2), sin(q2), c3, s3)
                 yield from self._wrist(4 * i + 2 * j, (q1, q2, q3), cs, R_G, ops, stages)
-
-    def scalar_branches(self, T, ops: ScalarOps, stages) -> list[tuple[int, tuple]]:
-        """:meth:`branches` on floats (``ops`` a :class:`ScalarOps`) as a list."""
-        cos, sin, atan2, out = math.cos, math.sin, math.atan2, []
-        G = stages["A"](*T)
-        R_G, (Wx, Wy, Wz) = G[:9], G[9:12]
-        B, E, (a3, b3) = stages["B"], stages["E"], self.k.q3
-        for i, q1 in ops.roots(G[12], G[13], G[14]):
-            c1, s1 = cos(q1), sin(q1)
-            W2x, W2y, rhs3 = B(Wx, Wy, Wz, c1, s1)
-            heading = atan2(W2y, W2x)
-            for j, q3 in ops.roots(a3, b3, rhs3):
-                c3, s3 = cos(q3), sin(q3)
-                rx, ry = E(c3, s3)
-                q2 = heading - atan2(ry, rx)
-                cs = (c1, s1, cos(q2), sin(q2), c3, s3)
-                self._scalar_wrist(out, 4 * i + 2 * j, (q1, q2, q3), cs, R_G, ops, stages)
-        return out
 
 
 def solver(family: Family, base_inverse: np.ndarray, tool_inverse: np.ndarray) -> _Solver:

@@ -733,6 +733,27 @@ def solution_list(solutions: Any, kind: type) -> list:
     return list(solutions)
 
 
+def _se3_deviation(rows: list) -> float:
+    """The largest deviation of the 4 rows (lists) of a transform from SE(3): columns of the
+    rotation of unit length and orthogonal, determinant 1, last row [0, 0, 0, 1]. Finite
+    entries give a finite value (NaN entries may not give NaN: check finiteness first)."""
+    (a, b, c, _), (d, e, f, _), (g, h, i, _), last = rows
+    determinant = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    return max(
+        abs(a * a + d * d + g * g - 1.0),  # columns of R: unit length ...
+        abs(b * b + e * e + h * h - 1.0),
+        abs(c * c + f * f + i * i - 1.0),
+        abs(a * b + d * e + g * h),  # ... and orthogonal
+        abs(a * c + d * f + g * i),
+        abs(b * c + e * f + h * i),
+        abs(determinant - 1.0),
+        abs(last[0]),
+        abs(last[1]),
+        abs(last[2]),
+        abs(last[3] - 1.0),
+    )
+
+
 def se3_array(value: Any, name: str) -> np.ndarray:
     """``value`` as a new float ``(4, 4)`` rigid transform in SE(3).
 
@@ -741,6 +762,13 @@ def se3_array(value: Any, name: str) -> np.ndarray:
     InvalidValueError
         With "shape", "numerical", "finite" or "homogeneous" in the message.
     """
+    if type(value) is np.ndarray and value.dtype is FLOAT64 and value.shape == (4, 4):
+        # the per-call fast path: one tolist, a float sum for finiteness (one that overflows
+        # goes on to the exact checks below, which also word the errors)
+        rows = value.tolist()
+        finite = _isfinite(sum(rows[0] + rows[1] + rows[2] + rows[3]))
+        if finite and _se3_deviation(rows) <= SE3_TOLERANCE:
+            return value.copy()
     expected = "a numerical 4x4 homogeneous transform"
     if type(value) is np.ndarray and value.dtype == np.float64:
         array = value.copy()
@@ -761,22 +789,7 @@ def se3_array(value: Any, name: str) -> np.ndarray:
     if not is_finite(array):
         message = f"{name} must be finite, got {array.tolist()}"
         raise InvalidValueError(name, array.tolist(), expected, message)
-    (a, b, c, _), (d, e, f, _), (g, h, i, _), last = array.tolist()
-    determinant = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    deviation = max(
-        abs(a * a + d * d + g * g - 1.0),  # columns of R: unit length ...
-        abs(b * b + e * e + h * h - 1.0),
-        abs(c * c + f * f + i * i - 1.0),
-        abs(a * b + d * e + g * h),  # ... and orthogonal
-        abs(a * c + d * f + g * i),
-        abs(b * c + e * f + h * i),
-        abs(determinant - 1.0),
-        abs(last[0]),
-        abs(last[1]),
-        abs(last[2]),
-        abs(last[3] - 1.0),
-    )
-    if not deviation <= SE3_TOLERANCE:
+    if not _se3_deviation(array.tolist()) <= SE3_TOLERANCE:
         message = (
             f"{name} must be a homogeneous transform in SE(3) (orthonormal rotation with det +1, "
             f"last row [0, 0, 0, 1], to {SE3_TOLERANCE:g}), got {array.tolist()}"
