@@ -99,12 +99,13 @@ def run_notebook(name: str, folder: Path) -> tuple[object, float, BaseException 
 
 @pytest.fixture(scope="module")
 def executed(tmp_path_factory) -> dict:
-    """Every notebook executed, two kernels at a time."""
+    """Every notebook executed, two kernels at a time, each in its folder ``root / name``."""
     root = tmp_path_factory.mktemp("notebooks")
     with ThreadPoolExecutor(max_workers=2) as pool:
         futures = {name: pool.submit(run_notebook, name, root / name) for name in NAMES}
         results = {name: future.result() for name, future in futures.items()}
     lines = [f"{name}: {seconds:.1f} s" for name, (_, seconds, _) in results.items()]
+    results["folders"] = {name: root / name for name in NAMES}
     REPORT.parent.mkdir(parents=True, exist_ok=True)
     REPORT.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\nnotebook run times (two kernels at a time):\n  " + "\n  ".join(lines))
@@ -155,6 +156,14 @@ def test_notebook_shows_numeric_and_result_tables(executed, name):
     ]
     for expected in SHOWN_TABLES.get(name, ["NumericRobot:"]):
         assert any(c == expected or c.startswith(expected) for c in captions), (expected, captions)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_notebook_writes_its_pictures(executed, name):
+    """What the script writes to ``--out`` (a ``moro-*`` folder under TMPDIR by default)."""
+    folders = list(executed["folders"][name].glob("moro-*"))
+    written = [path for folder in folders for path in folder.iterdir() if path.stat().st_size > 0]
+    assert written, f"{name}.ipynb wrote nothing to its output folder"
 
 
 @pytest.mark.parametrize("name", NAMES)
