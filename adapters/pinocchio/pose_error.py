@@ -39,7 +39,7 @@ class PoseErrorKernel:
     def __init__(self, model: pin.Model, data: pin.Data, frame_id: int) -> None:
         self._model, self._data, self._frame = model, data, frame_id
         self._joint_jacobians, self._placement = pin.computeJointJacobians, pin.updateFramePlacement
-        self._se3, self._log3, self._concatenate = pin.SE3, pin.log3, np.concatenate
+        self._se3, self._log3, self._empty = pin.SE3, pin.log3, np.empty
         self._target = pin.SE3.Identity()
         self.local_jacobian = functools.partial(
             pin.getFrameJacobian, model, data, frame_id, pin.ReferenceFrame.LOCAL
@@ -59,7 +59,10 @@ class PoseErrorKernel:
         try:
             self._joint_jacobians(self._model, self._data, q)
             error_pose = self._placement(self._model, self._data, self._frame).actInv(self._target)
-            return self._concatenate((error_pose.translation, self._log3(error_pose.rotation)))
+            residual = self._empty(6)
+            residual[:3] = error_pose.translation
+            residual[3:] = self._log3(error_pose.rotation)
+            return residual
         except ENGINE_ERRORS as error:
             raise EngineError(
                 "q", q, "a configuration Pinocchio accepts", f"Pinocchio's pose error: {error}"

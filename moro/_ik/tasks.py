@@ -128,7 +128,7 @@ class PinocchioPoseTask(PoseTask):
         self, model, weights: tuple[float, float], tolerances: tuple[float, float]
     ) -> None:
         super().__init__(model, weights, tolerances)
-        self._kernel = model.engine.tool_pose_error()
+        self._kernel = model.pose_error_kernel()
         self._residual_at = self._kernel.residual
         self._jacobian_at_last = self._kernel.local_jacobian
         if self.weights is None:  # the common case, in one call each (the solvers' hot path)

@@ -199,6 +199,14 @@ class PinocchioModel:
         self.joint_limits = numeric.joint_limits.tolist()
         self.default_box = None  # the checked robot.joint_limits, filled by the IK on first use
         self._shared = {} if shared is None else shared
+        self._pose_error = None
+
+    def pose_error_kernel(self):
+        """The engine's pose-error kernel of the tool on this model's thread, made once: one
+        solve at a time runs on a thread, and each solve aims it at its target."""
+        if self._pose_error is None:
+            self._pose_error = self.engine.tool_pose_error()
+        return self._pose_error
 
     def pose_codebook(self, box: JointBox) -> PoseCodebook | None:
         """The tool-pose codebook (:mod:`moro._ik.codebook`) of the robot's own limits, made on
