@@ -221,6 +221,10 @@ def _stage_template(stage: Callable, constants: Constants, count: int) -> tuple:
     return arguments, replacements, reduced
 
 
+def _negative(term) -> bool:
+    return term.could_extract_minus_sign()
+
+
 class _Printer(StrPrinter):
     """Python source of a stage expression: the geometry constants (symbols ``k0, k1, ...``)
     and floats as literals (``repr``: the same double), small powers as products."""
@@ -235,6 +239,14 @@ class _Printer(StrPrinter):
 
     def _print_Float(self, expr) -> str:
         return f"({float(expr)!r})"
+
+    def _print_Add(self, expr, order=None) -> str:
+        terms = sorted(self._as_ordered_terms(expr, order=order), key=_negative)
+        text = ""
+        for term in terms:
+            sign, term = (" - ", -term) if _negative(term) else (" + ", term)
+            text += sign + self.parenthesize(term, PRECEDENCE["Add"], strict=False)
+        return text[3:] if text.startswith(" + ") else f"-{text[3:]}"
 
     def _print_Pow(self, expr, rational=False) -> str:
         base, exponent = expr.as_base_exp()
@@ -320,8 +332,12 @@ class SourceWriter:
         if bounds is not None:
             self.ranges[name] = bounds
         for joint in self.joints.get(name, ()):
+            source = self._wrapped(name) if self.revolute[joint] else f"{name}"
+            if source == f"{name}" and not self.narrow[joint]:  # already in [-pi, pi)
+                self.limited[name, joint] = name
+                continue
             value = self.limited[name, joint] = Symbol(f"j{joint}_{name}")
-            self.emit(f"{value} = {self._wrapped(name) if self.revolute[joint] else name}")
+            self.emit(f"{value} = {source}")
             if self.narrow[joint]:
                 lower, upper = f"lower{joint}", f"upper{joint}"
                 revolute = self.revolute[joint]
@@ -360,6 +376,10 @@ class SourceWriter:
         arguments = tuple(map(self.bind, arguments))
         if all(x.is_Number for x in arguments):
             return Float(getattr(math, function)(*map(float, arguments)))
+        if function == "atan2" and arguments[0] == 0 and arguments[1] in self.ranges:
+            low, high = self.ranges[arguments[1]]  # atan2(0, x): 0 for x >= +0, pi for x <= -0
+            if math.copysign(1.0, low) > 0 or math.copysign(1.0, high) < 0:
+                return Float(math.atan2(0.0, low if math.copysign(1.0, low) > 0 else high))
         listed = ", ".join(map(self.code, arguments))
         bounds = (-PI, PI) if function == "atan2" else None
         return self._named(
@@ -398,17 +418,27 @@ class SourceWriter:
             self.emit("else:")
             self.emit(f"    {ratio} = {self.code(c)} / {r}")
         high, low = 1 + TRIG_SLACK, 1 - SUSPECT
-        self.emit(f"if {-high!r} <= {ratio} <= {high!r}:")
+        self.emit(f"if not {-low!r} <= {ratio} <= {low!r}:")  # a near-double root, or none
+        self.emit(f"    if {-high!r} <= {ratio} <= {high!r}:")
+        self.emit("        suspect = True")
+        self.emit(f"        {ratio} = min(1.0, max(-1.0, {ratio}))")
+        self.emit("    else:")
+        self.emit(f"        {ratio} = 2.0")
+        self.emit(f"if {ratio} <= 1.0:")
         self.depth += 1
-        self.emit(f"if not {-low!r} <= {ratio} <= {low!r}:")
-        self.emit("    suspect = True")
-        self.emit(f"    {ratio} = min(1.0, max(-1.0, {ratio}))")
         self.emit(f"{delta} = acos({ratio})")
         self.ranges[delta] = (0.0, PI)
+        trig = None
         if phi.is_Symbol:
             self.emit(f"{phi} = 0.0 if {r} < {FREE!r} else atan2({self.code(b)}, {self.code(a)})")
             self.ranges[phi] = (-PI, PI)
-        yield from self._pair(phi, delta)
+        elif float(phi) == 0.0:  # roots +-delta: cosine the ratio, sines +-sqrt(1 - ratio^2)
+            sine, negative = self.fresh("s"), self.fresh("n")
+            self.emit(f"{sine} = sqrt((1.0 - {ratio}) * (1.0 + {ratio}))")
+            self.emit(f"{negative} = -{sine}")
+            self.ranges[sine], self.ranges[negative] = (0.0, 1.0), (-1.0, -0.0)
+            trig = ((ratio, sine), (ratio, negative))
+        yield from self._pair(phi, delta, trig)
 
     def quadratic(self, p, q) -> Iterator[tuple[int, Symbol]]:
         """``(0, d+), (1, d-)`` solving ``d^2 + 2 p d + q = 0``."""
@@ -424,14 +454,17 @@ class SourceWriter:
         self.emit(f"{root} = sqrt({discriminant})")
         yield from self._pair(-p, root)
 
-    def _pair(self, centre, spread: Symbol) -> Iterator[tuple[int, Symbol]]:
+    def _pair(self, centre, spread: Symbol, trig=None) -> Iterator[tuple[int, Symbol]]:
         """The roots ``centre + spread`` and ``centre - spread``, each followed by its loop
-        body in a new block, and the end of the ``if`` block opened by the caller."""
+        body in a new block, and the end of the ``if`` block opened by the caller; ``trig``
+        holds the names of their cosines and sines when already written."""
         for index, root in enumerate((centre + spread, centre - spread)):
             name = self.fresh("q")
             self.scopes.append({})
             self.guards.append(0)
             self.emit(f"{name} = {self.code(root)}")
+            if trig is not None:
+                self.scopes[-1][("cos", name)], self.scopes[-1][("sin", name)] = trig[index]
             self._made(name, self._range(root))
             yield index, name
             self.depth -= self.guards.pop()
