@@ -78,9 +78,9 @@ class Workspace:
         limits = tuple((float(lower), float(upper)) for lower, upper in pairs)
         self.joint_limits = limits
         lower, upper = np.array(limits).T
-        outside = ~((self.configurations >= lower) & (self.configurations <= upper)).all(axis=1)
-        if outside.any():
-            k = int(np.argmax(outside))
+        inside = (self.configurations >= lower) & (self.configurations <= upper)  # NaN: False
+        if not inside.all():  # (the row of the first one only then: .all(axis=1) is slow)
+            k = int(np.argmin(inside.all(axis=1)))
             raise InvalidValueError(
                 "configurations",
                 self.configurations[k].tolist(),
@@ -202,6 +202,16 @@ def _counted(part: np.ndarray, bar: ProgressBar) -> np.ndarray:
     return part
 
 
+def _uniform(rng: np.random.Generator, lower, upper, count: int) -> np.ndarray:
+    """``rng.uniform(lower, upper, (count, dof))``, bit for bit and with the same draws: NumPy
+    computes ``low + (high - low) * u`` from the doubles ``u`` that ``rng.random`` gives, but
+    its broadcasting over the bounds costs some 40 ns a number; this costs a few."""
+    values = rng.random((count, len(lower)))
+    values *= np.subtract(upper, lower)
+    values += lower
+    return values
+
+
 def _sampled_tool_positions(numeric, rows: range, *, state: dict, lower, upper) -> np.ndarray:
     """Tool positions of the configurations ``rows`` of a sampling (a task on a worker): the
     generator of state ``state`` advanced past the earlier rows draws exactly the numbers
@@ -215,7 +225,7 @@ def _sampled_tool_positions(numeric, rows: range, *, state: dict, lower, upper) 
     points = np.empty((len(rows), 3))
     for start in range(0, len(rows), _CHUNK_SAMPLES):
         count = min(_CHUNK_SAMPLES, len(rows) - start)
-        configurations = rng.uniform(lower, upper, (count, len(lower)))
+        configurations = _uniform(rng, lower, upper, count)
         points[start : start + count] = _tool_positions(numeric, configurations)
     return points
 
@@ -227,14 +237,14 @@ def _sample(numeric, samples: int, limits: tuple, seed, executor, progress: bool
     lower, upper = limits
     rng = np.random.default_rng(seed)
     if executor is None:
-        configurations = rng.uniform(lower, upper, (samples, numeric.dof))
+        configurations = _uniform(rng, lower, upper, samples)
         parts = map_chunks(None, _tool_positions, numeric, [configurations], _CHUNK_SAMPLES)
     else:
         task = functools.partial(
             _sampled_tool_positions, state=rng.bit_generator.state, lower=lower, upper=upper
         )
         parts = map_chunks(executor, task, numeric, [range(samples)], _CHUNK_SAMPLES)
-        configurations = rng.uniform(lower, upper, (samples, numeric.dof))  # while they work
+        configurations = _uniform(rng, lower, upper, samples)  # while they work
     chunks = chunk_count(executor, samples, _CHUNK_SAMPLES)
     with ProgressBar(chunks, f"sampling {samples} configurations", progress) as bar:
         return configurations, np.concatenate([_counted(part, bar) for part in parts])
@@ -242,9 +252,9 @@ def _sample(numeric, samples: int, limits: tuple, seed, executor, progress: bool
 
 def _finite_points(points: np.ndarray, configurations: np.ndarray) -> np.ndarray:
     """``points`` when every row is finite; else an error naming the first sample that is not."""
-    bad = ~np.isfinite(points).all(axis=1)
-    if bad.any():
-        k = int(np.argmax(bad))
+    finite = np.isfinite(points)
+    if not finite.all():
+        k = int(np.argmin(finite.all(axis=1)))
         raise InvalidValueError(
             "robot",
             points[k].tolist(),

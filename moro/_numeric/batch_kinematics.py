@@ -11,6 +11,8 @@ Poses are in the world frame; the Jacobian has rows ``[v; w]`` in world axes (Pi
 
 from __future__ import annotations
 
+import itertools
+import math
 import threading
 from collections.abc import Sequence
 
@@ -96,13 +98,15 @@ class _Buffers:
         self.n, self.dof = n, dof
         shapes = [(2, dof, n), (2, dof, n)]
         shapes += [(3, 3, n), (3, n)] * (2 * dof + 1) + [(3, n), (6, dof, n), (n,)]
-        sizes = [-(-int(np.prod(shape)) // 8) * 8 for shape in shapes]  # 64-byte aligned
+        counts = [math.prod(shape) for shape in shapes]
+        sizes = [-(-count // 8) * 8 for count in counts]  # 64-byte aligned
         if _STORAGE.flat.size < sum(sizes):
             _STORAGE.flat = np.empty(sum(sizes))
-        offsets = np.cumsum([0, *sizes])
+        offsets = itertools.accumulate(sizes, initial=0)
+        flat = _STORAGE.flat
         views = iter(
-            _STORAGE.flat[offset : offset + int(np.prod(shape))].reshape(shape)
-            for offset, shape in zip(offsets, shapes)
+            flat[offset : offset + count].reshape(shape)
+            for offset, count, shape in zip(offsets, counts, shapes)
         )
         self.cos_sin, self.half_angles = next(views), next(views)
         self.axes = [(next(views), next(views)) for _ in range(dof)]
