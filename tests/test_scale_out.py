@@ -77,7 +77,9 @@ def _batch_ik(executor):
     numeric = robots.ur5().numeric()
     lower, upper = numeric.joint_limits.T
     q = np.random.default_rng(3).uniform(lower, upper, (40, 6))
-    result = solve_pose_ik_batch(numeric, numeric.fk(q), random_state=4, executor=executor)
+    targets = numeric.fk(q)
+    targets[::8, :3, 3] *= 3.0  # out of reach: the iterative path, the others closed form
+    result = solve_pose_ik_batch(numeric, targets, random_state=4, executor=executor)
     return tuple(getattr(result, name) for name in FIELDS)
 
 

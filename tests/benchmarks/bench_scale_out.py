@@ -1,8 +1,10 @@
 """Benchmark of executor=: serial against a 2-worker process pool, in one process.
 
 Run by hand: ``python tests/benchmarks/bench_scale_out.py [samples] [targets]`` (defaults
-2,000,000 workspace samples of the UR5 and 100,000 UR5 batch-IK targets). Not part of the test
-suite.
+2,000,000 workspace samples of the UR5 and 100,000 batch-IK targets of the UR5 and of the
+Panda). Not part of the test suite. The UR5's batch IK is its closed form (about 50 us a target,
+no iterations); the Panda's is the iterative lockstep solve, whose chunks end with their
+slowest targets.
 
 The pool is made and warmed first (one small call of each function: the workers import moro
 and cache the model), as a program that reuses its pool would; the timed calls then send the
@@ -74,12 +76,20 @@ def row(name: str, serial: tuple, spread: tuple) -> str:
     )
 
 
+def reachable_targets(numeric, count: int) -> np.ndarray:
+    lower, upper = numeric.joint_limits.T
+    return numeric.fk(np.random.default_rng(7).uniform(lower, upper, (count, numeric.dof)))
+
+
 def main(samples: int, targets_count: int) -> None:
     robot = robots.ur5()
-    numeric = robot.numeric()
-    lower, upper = numeric.joint_limits.T
-    q = np.random.default_rng(7).uniform(lower, upper, (targets_count, numeric.dof))
-    targets = numeric.fk(q)
+    ik_robots = {"UR5": robot.numeric(), "Panda": robots.panda().numeric()}
+    tasks = [(f"sample_workspace, {samples:,} UR5 samples", workspace, robot, samples)]
+    for name, numeric in ik_robots.items():
+        targets = reachable_targets(numeric, targets_count)
+        tasks.append(
+            (f"solve_pose_ik_batch, {targets_count:,} {name} targets", batch_ik, numeric, targets)
+        )
     print(f"load average before: {os.getloadavg()}, {os.cpu_count()} CPUs")
     with open("/proc/sys/kernel/sched_autogroup_enabled") as autogroup:
         print(f"sched_autogroup_enabled: {autogroup.read().strip()}")
@@ -89,13 +99,10 @@ def main(samples: int, targets_count: int) -> None:
         "|---|---|---|---|---|---|---|",
     ]
     with ProcessPoolExecutor(max_workers=WORKERS) as pool:
-        workspace(robot, 1000, pool)  # warm: the workers import moro and cache the model
-        batch_ik(numeric, targets[:200], pool)
-        for name, function, argument in (
-            (f"sample_workspace, {samples:,} UR5 samples", workspace, samples),
-            (f"solve_pose_ik_batch, {targets_count:,} UR5 targets", batch_ik, targets),
-        ):
-            model = robot if function is workspace else numeric
+        workspace(robot, 1000, pool)  # warm: the workers import moro and cache the models
+        for numeric in ik_robots.values():
+            batch_ik(numeric, reachable_targets(numeric, 200), pool)
+        for name, function, model, argument in tasks:
             wall, cpu, serial = fastest(function, model, argument, None)
             workers = list(pool._processes)  # the pool's worker process ids
             spread_wall, busiest, spread = fastest(function, model, argument, pool, workers=workers)
