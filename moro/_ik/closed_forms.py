@@ -459,10 +459,11 @@ class SourceWriter:
         body in a new block, and the end of the ``if`` block opened by the caller; ``trig``
         holds the names of their cosines and sines when already written."""
         for index, root in enumerate((centre + spread, centre - spread)):
-            name = self.fresh("q")
             self.scopes.append({})
             self.guards.append(0)
-            self.emit(f"{name} = {self.code(root)}")
+            name = root if root == spread else self.fresh("q")  # about 0: root 0 is spread
+            if name != root:
+                self.emit(f"{name} = {self.code(root)}")
             if trig is not None:
                 self.scopes[-1][("cos", name)], self.scopes[-1][("sin", name)] = trig[index]
             self._made(name, self._range(root))
