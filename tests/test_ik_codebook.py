@@ -190,11 +190,15 @@ def test_blocked_joints_are_left_out_of_the_lm_step(panda):
 def test_max_time_bounds_the_default_solve(panda):
     far = htmtra(x=5.0)  # out of reach: every restart runs
     start = time.monotonic()
-    solution = solve_pose_ik(panda, far, max_time=0.05)
-    elapsed = time.monotonic() - start
-    assert not solution.converged and elapsed < 2.0
-    assert solution.message in (ik.MSG_TIME_BUDGET, ik.MSG_UNREACHABLE)
     unbounded = solve_pose_ik(panda, far, max_time=None)
+    full = time.monotonic() - start
     assert not unbounded.converged and unbounded.position_error > 4.0  # the best it found
+    budget = full / 20
+    start = time.monotonic()
+    solution = solve_pose_ik(panda, far, max_time=budget)
+    elapsed = time.monotonic() - start
+    assert not solution.converged and solution.message == ik.MSG_TIME_BUDGET
+    assert elapsed < budget + 0.5 * full
+    assert solution.iterations < unbounded.iterations
     tiny = solve_pose_ik(panda, far, max_time=1e-9, max_iter=10**6)
     assert tiny.message == ik.MSG_TIME_BUDGET and tiny.iterations == 1

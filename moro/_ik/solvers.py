@@ -80,7 +80,7 @@ class JointBox:
         revolute = np.array([kind == "r" for kind in joint_types], dtype=bool)
         self.revolute = revolute
         self.identity = np.eye(lower.size)
-        self._stops = ~(revolute & (upper - lower >= TWO_PI))
+        self._stops = (~(revolute & (upper - lower >= TWO_PI))).tolist()
         self.wraps = bool(revolute.any())
         # plain floats and bools for the per-joint wrap of project and project_joint
         self._bounds = list(zip(lower.tolist(), upper.tolist(), revolute.tolist()))
@@ -93,34 +93,44 @@ class JointBox:
 
     def project(self, q: np.ndarray) -> np.ndarray:
         """``q`` wrapped (revolute joints) and clipped into the limits, as a new array."""
-        return self.project_flagged(q)[0]
+        return self.project_with_contacts(q)[0]
 
-    def project_flagged(self, q: np.ndarray) -> tuple[np.ndarray, bool]:
-        """:meth:`project` and whether it changed ``q`` (a joint was wrapped or clipped)."""
+    def project_with_contacts(self, q: np.ndarray) -> tuple[np.ndarray, bool, list[int]]:
+        """:meth:`project`, whether it changed ``q`` (a joint wrapped or clipped) and the joints
+        it clipped onto a limit."""
         clipped = np.minimum(np.maximum(q, self.lower), self.upper)
         if clipped.tobytes() == q.tobytes():
-            return clipped, False
-        if not self.wraps:
-            return clipped, True
+            return clipped, False, []
         bounds = self._bounds
         values = q.tolist()
+        contacts = []
         for i in (clipped != q).nonzero()[0].tolist():  # the few joints outside their limits
             lower, upper, revolute = bounds[i]
-            if revolute:
-                wrapped = _wrapped(values[i], lower, upper)
-                if wrapped is not None:
-                    clipped[i] = wrapped
-        return clipped, True
+            wrapped = _wrapped(values[i], lower, upper) if revolute else None
+            if wrapped is None:
+                contacts.append(i)
+            else:
+                clipped[i] = wrapped
+        return clipped, True, contacts
 
-    def at_limit(self, q: np.ndarray) -> bool:
-        """Whether a joint of ``q`` is at one of its limits (or beyond)."""
-        return bool(((q <= self.lower) | (q >= self.upper)).any())
+    def contacts(self, q: np.ndarray) -> list[int]:
+        """The joints of ``q`` at one of their limits (or beyond)."""
+        return [
+            i
+            for i, (value, (lower, upper, _)) in enumerate(zip(q.tolist(), self._bounds))
+            if not lower < value < upper
+        ]
 
-    def blocked(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray | None:
-        """The joints (bool ``(dof,)``) at a limit that the step ``dq`` pushes further out, or
-        ``None``; a revolute joint whose limits span a full turn or more wraps, never blocks."""
-        held = self._stops & (((q <= self.lower) & (dq < 0)) | ((q >= self.upper) & (dq > 0)))
-        return held if held.any() else None
+    def blocked(self, q: np.ndarray, dq: np.ndarray, contacts: list[int]) -> list[int]:
+        """The joints of ``contacts`` (at a limit) that the step ``dq`` pushes further out; a
+        revolute joint whose limits span a full turn or more wraps, and never blocks."""
+        held = []
+        for i in contacts:
+            lower, upper, _ = self._bounds[i]
+            step, value = dq.item(i), q.item(i)
+            if self._stops[i] and ((step < 0 and value <= lower) or (step > 0 and value >= upper)):
+                held.append(i)
+        return held
 
     def project_joint(self, q: np.ndarray, i: int, value: float) -> None:
         """Set ``q[i]`` to ``value`` wrapped and clipped like :meth:`project`."""
@@ -296,10 +306,10 @@ def levenberg_marquardt(
     if converged:
         return Attempt(q, True, 0, MSG_CONVERGED, error)
     rules = _StopRules(settings, True, give_up, error)
-    check, evaluate, project = rules.check, task.evaluate, box.project_flagged
+    check, evaluate, project = rules.check, task.evaluate, box.project_with_contacts
     identity, sqrt = box.identity, math.sqrt
     block = settings.block_limits
-    at_limit = block and box.at_limit(q)
+    contacts = box.contacts(q) if block else []
     JtJ, g = J.T.dot(J), J.T.dot(r)
     if not g.dot(g) < _INF:  # NaN or inf in J always reaches g
         message = _bad_gradient_message(J, JtJ, g)
@@ -311,16 +321,20 @@ def levenberg_marquardt(
         lam2 = lam * lam
         if not 0.0 <= lam2 < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_UPDATE, error)
-        dq = _damped_step(dposv, JtJ + lam2 * identity, g)
-        if at_limit:
-            held = box.blocked(q, dq)
-            if held is not None:
-                free = (~held).astype(float)
-                dq = _damped_step(dposv, JtJ * np.outer(free, free) + lam2 * identity, g * free)
+        A = JtJ + lam2 * identity
+        dq = _damped_step(dposv, A, g)
+        held = box.blocked(q, dq, contacts) if contacts else contacts
+        if held:  # the step without the held joints: their rows and columns of J^T J zeroed
+            A[held, :] = 0.0
+            A[:, held] = 0.0
+            A[held, held] = lam2
+            g_free = g.copy()
+            g_free[held] = 0.0
+            dq = _damped_step(dposv, A, g_free)
         dq2 = dq.dot(dq)
         if not dq2 < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_UPDATE, error)
-        q_trial, moved = project(q + dq)
+        q_trial, moved, clipped = project(q + dq)
         r_trial, error_trial, converged_trial = evaluate(q_trial)
         if not error_trial < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_FK, error)
@@ -334,7 +348,8 @@ def levenberg_marquardt(
                 step = sqrt(dq2)
             improvement = error - error_trial
             q, r, error = q_trial, r_trial, error_trial
-            at_limit = (moved or at_limit) and block and box.at_limit(q)
+            if block:  # the held joints did not move: still at their limits
+                contacts = clipped + held if held else clipped
             lam *= scale
             if converged_trial:
                 return Attempt(q, True, iterations, MSG_CONVERGED, error)
