@@ -33,7 +33,9 @@ runs.
 from __future__ import annotations
 
 import math
+import re
 import threading
+from collections import Counter
 from collections.abc import Callable, Iterator
 from functools import partial
 from typing import ClassVar
@@ -502,6 +504,24 @@ def into_limits(value: float, lower: float, upper: float, revolute: bool) -> flo
     return value
 
 
+def _without_unread(lines: list[str]) -> list[str]:
+    """``lines`` without the assignments to names no other line reads (a stage's output the
+    driver folds away), until none is left."""
+    while True:
+        words = Counter(re.findall(r"\w+", "\n".join(lines)))
+        kept = [
+            line
+            for line in lines
+            if not ((match := _ASSIGNED.match(line)) and words[match.group(1)] == 1)
+        ]
+        if len(kept) == len(lines):
+            return lines
+        lines = kept
+
+
+_ASSIGNED = re.compile(r"\s*(\w+) = ")
+
+
 def single_target_function(solver: _Solver, narrow: tuple[bool, ...]) -> Callable:
     """The driver of ``solver`` on one target as one straight-line Python function (written by
     a :class:`SourceWriter`).
@@ -535,7 +555,8 @@ def single_target_function(solver: _Solver, narrow: tuple[bool, ...]) -> Callabl
     ]
     namespace = {name: getattr(math, name) for name in ("acos", "atan2", "cos", "hypot", "sin")}
     namespace.update(sqrt=math.sqrt, into_limits=into_limits)
-    exec("\n".join([*header, *writer.lines, "    return solutions, suspect"]), namespace)
+    lines = _without_unread([*header, *writer.lines, "    return solutions, suspect"])
+    exec("\n".join(lines), namespace)
     return namespace["solve"]
 
 

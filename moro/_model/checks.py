@@ -737,21 +737,22 @@ def _se3_deviation(rows: list) -> float:
     """The largest deviation of the 4 rows (lists) of a transform from SE(3): columns of the
     rotation of unit length and orthogonal, determinant 1, last row [0, 0, 0, 1]. Finite
     entries give a finite value (NaN entries may not give NaN: check finiteness first)."""
-    (a, b, c, _), (d, e, f, _), (g, h, i, _), last = rows
+    (a, b, c, _), (d, e, f, _), (g, h, i, _), (w, x, y, z) = rows
     determinant = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    return max(
-        abs(a * a + d * d + g * g - 1.0),  # columns of R: unit length ...
-        abs(b * b + e * e + h * h - 1.0),
-        abs(c * c + f * f + i * i - 1.0),
-        abs(a * b + d * e + g * h),  # ... and orthogonal
-        abs(a * c + d * f + g * i),
-        abs(b * c + e * f + h * i),
-        abs(determinant - 1.0),
-        abs(last[0]),
-        abs(last[1]),
-        abs(last[2]),
-        abs(last[3] - 1.0),
+    deviations = (
+        a * a + d * d + g * g - 1.0,  # columns of R: unit length ...
+        b * b + e * e + h * h - 1.0,
+        c * c + f * f + i * i - 1.0,
+        a * b + d * e + g * h,  # ... and orthogonal
+        a * c + d * f + g * i,
+        b * c + e * f + h * i,
+        determinant - 1.0,
+        w,
+        x,
+        y,
+        z - 1.0,
     )
+    return max(max(deviations), -min(deviations))  # the largest |deviation|
 
 
 def se3_array(value: Any, name: str) -> np.ndarray:
