@@ -288,46 +288,52 @@ def _problem(numeric, tol: float, max_iter: int, restarts: int, random_state) ->
     )
 
 
-def _gram(vectors: list[np.ndarray], damping2: np.ndarray) -> list[list[np.ndarray]]:
-    """Lower triangle ``A[i][k] = sum(v_i * v_k) + damping2 [i == k]`` of ``(K, m)`` vectors
-    (each entry an ``(m,)`` array; sums over the first axis, in order, row by row)."""
+def _gram(vectors: np.ndarray, damping2: np.ndarray) -> list[list[np.ndarray]]:
+    """Lower triangle ``A[i][k] = sum(v_i * v_k) + damping2 [i == k]`` of the ``(K, m)`` rows
+    ``v_i`` of ``vectors`` ``(rows, K, m)`` (each entry an ``(m,)`` array; sums over the first
+    axis, in order; one product buffer for all)."""
+    product = np.empty(vectors.shape[1:])
     A = [[None] * len(vectors) for _ in vectors]
     for i, v_i in enumerate(vectors):
         for k in range(i + 1):
-            A[i][k] = np.add.reduce(v_i * vectors[k])
+            np.multiply(v_i, vectors[k], out=product)
+            A[i][k] = np.add.reduce(product)
         A[i][i] += damping2
     return A
 
 
 def _cholesky_solve(A: list[list[np.ndarray]], b: list[np.ndarray]) -> np.ndarray:
     """``x`` ``(size, m)`` with ``A x = b`` for ``m`` symmetric positive definite systems given
-    by their lower triangles (lists of ``(m,)`` arrays); NaN where a system is not positive
-    definite in floating point."""
+    by their lower triangles (lists of ``(m,)`` arrays, overwritten); NaN where a system is not
+    positive definite in floating point."""
     size = len(b)
-    L = [[None] * size for _ in range(size)]
+    L = A  # L[i][j] takes the place of A[i][j] once computed
     inverse = [None] * size  # 1 / L[i][i]
+    product = np.empty_like(b[0])
     with np.errstate(invalid="ignore", divide="ignore"):
         for i in range(size):
             for j in range(i + 1):
                 s = A[i][j]
                 for k in range(j):
-                    s = s - L[i][k] * L[j][k]
+                    s -= np.multiply(L[i][k], L[j][k], out=product)
                 if i == j:
                     inverse[i] = 1.0 / np.sqrt(s)
                 else:
-                    L[i][j] = s * inverse[j]
+                    s *= inverse[j]
         z = []
         for i in range(size):
-            s = b[i]
+            s = b[i].copy()
             for k in range(i):
-                s = s - L[i][k] * z[k]
-            z.append(s * inverse[i])
+                s -= np.multiply(L[i][k], z[k], out=product)
+            s *= inverse[i]
+            z.append(s)
         x = [None] * size
         for i in reversed(range(size)):
             s = z[i]
             for k in range(i + 1, size):
-                s = s - L[k][i] * x[k]
-            x[i] = s * inverse[i]
+                s -= np.multiply(L[k][i], x[k], out=product)
+            s *= inverse[i]
+            x[i] = s
     return np.array(x)
 
 
@@ -337,10 +343,10 @@ def _damped_step(J: np.ndarray, e: np.ndarray, damping2: np.ndarray) -> np.ndarr
     ``(J^T J + l^2 I)^-1 J^T e`` (the same step, on the smaller system)."""
     rows, dof = J.shape[:2]
     if dof >= rows:
-        y = _cholesky_solve(_gram(list(J), damping2), list(e))
+        y = _cholesky_solve(_gram(J, damping2), list(e))
         return np.add.reduce(J * y[:, None, :])
     gradient = [np.add.reduce(J[:, i] * e) for i in range(dof)]
-    return _cholesky_solve(_gram([J[:, i] for i in range(dof)], damping2), gradient)
+    return _cholesky_solve(_gram(J.transpose(1, 0, 2), damping2), gradient)
 
 
 # the arrays of a lockstep solve with one entry per attempt (row), and their row axis
