@@ -244,6 +244,7 @@ def pose_features(poses: np.ndarray, scale: float) -> np.ndarray:
 
 
 _CODEBOOKS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_KERNELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # numeric -> BatchKinematics
 
 
 def _codebook(numeric, size: int, random_state) -> tuple[np.ndarray, np.ndarray, float]:
@@ -592,7 +593,9 @@ def solve_chunk(numeric, targets: np.ndarray, q0: np.ndarray | None, *, problem:
     :func:`~moro._numeric.executors.map_chunks`)."""
     n, dof = len(targets), numeric.dof
     out = (np.empty((n, dof)), np.zeros(n, bool), np.zeros(n, np.int64), np.empty(n), np.empty(n))
-    kernel = BatchKinematics(numeric.chain)
+    kernel = _KERNELS.get(numeric)
+    if kernel is None:  # made once per robot: some 4 ms, a third of a 200-target UR5 solve
+        kernel = _KERNELS[numeric] = BatchKinematics(numeric.chain)
     closed = closed_form(numeric)
     closed = closed if closed.family.name is not None else None
     for start in range(0, n, LOCKSTEP_ROWS):
