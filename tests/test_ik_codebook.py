@@ -76,7 +76,8 @@ def test_the_codebook_is_reproducible_and_within_the_limits(panda):
     box = ik._joint_box(None, model)
     first, second = book.make_codebook(box, model.pose), book.make_codebook(box, model.pose)
     np.testing.assert_array_equal(first.configurations, second.configurations)
-    np.testing.assert_array_equal(first._scoring, second._scoring)
+    for (_, _, block), (_, _, again) in zip(first._scoring, second._scoring, strict=True):
+        np.testing.assert_array_equal(block, again)
     assert first.configurations.shape == (book.CODEBOOK_SIZE, 7)
     assert np.all((box.lower <= first.configurations) & (first.configurations <= box.upper))
     expected = np.random.default_rng(book.CODEBOOK_SEED).uniform(

@@ -22,14 +22,18 @@ from moro._ik.solvers import JointBox
 CODEBOOK_SIZE = 4096
 CODEBOOK_SEED = 2011
 ROTATION_WEIGHT = 0.5
+SCORE_COLUMNS = 2048  # codebook poses scored per matrix product (a 131 kB float32 block)
 
 
 class PoseCodebook:
     """Configurations ``(M, dof)`` and the features of their tool poses, ranked by target.
 
-    Scores are computed in float32 from ``[F^T; -|F|^2 / 2]`` ``(13, M)`` (``F`` the features):
-    ``[f_t, 1]`` times it is ``(|f_t|^2 - |f_c - f_t|^2) / 2``, largest for the nearest pose
-    ``c``. Read-only once made: threads may share one.
+    A target's scores are one float32 product of its flattened 4x4 pose (rows ``[R_i, p_i]``)
+    with a ``(16, M)`` matrix (by blocks of :data:`SCORE_COLUMNS` columns) whose rows 0-11 are
+    the codebook poses' flattened rows weighted by ``w`` (1 for the position, ``s^2`` for the
+    rotation entries), rows 12-14 zero and row 15 ``-|f_c|_w^2 / 2``; the score is
+    ``(|f_t|_w^2 - |f_t - f_c|_w^2) / 2``, largest for the nearest pose ``c``. Read-only once
+    made: threads may share one.
     """
 
     def __init__(self, configurations: np.ndarray, poses: np.ndarray) -> None:
@@ -37,21 +41,29 @@ class PoseCodebook:
         spread = math.sqrt(float(poses[:, :3, 3].var(axis=0).sum()))
         self.scale = ROTATION_WEIGHT * spread if spread > 0 else 1.0
         self.configurations = configurations
-        features = np.concatenate(
-            [poses[:, :3, 3], self.scale * poses[:, :3, :3].reshape(-1, 9)], axis=1
-        )
-        half_squared_norms = 0.5 * (features * features).sum(axis=1)
-        self._scoring = np.vstack([features.T, -half_squared_norms]).astype(np.float32)
+        flat = poses[:, :3, :].reshape(len(poses), 12)
+        weighted = flat * np.tile([self.scale**2] * 3 + [1.0], 3)
+        scoring = np.zeros((16, len(poses)), dtype=np.float32)
+        scoring[:12] = weighted.T
+        scoring[15] = -0.5 * (flat * weighted).sum(axis=1)
+        self._scoring = [  # (column range, block): one product over all is several times slower
+            (
+                start,
+                start + SCORE_COLUMNS,
+                np.ascontiguousarray(scoring[:, start:][:, :SCORE_COLUMNS]),
+            )
+            for start in range(0, scoring.shape[1], SCORE_COLUMNS)
+        ]
 
     def scores(self, target: np.ndarray) -> np.ndarray:
-        """``(|f_t|^2 - |f_c - f_t|^2) / 2`` for every codebook pose ``c`` and the 4x4 world pose
-        ``target``, ``(M,)`` float32: the larger, the nearer."""
-        query = np.empty(13, dtype=np.float32)
-        query[:3] = target[:3, 3]
-        query[3:12] = target[:3, :3].ravel()
-        query[3:12] *= self.scale
-        query[12] = 1.0
-        return query.dot(self._scoring)
+        """``(|f_t|^2 - |f_c - f_t|^2) / 2`` (weighted) for every codebook pose ``c`` and the 4x4
+        world pose ``target``, ``(M,)`` float32: the larger, the nearer."""
+        query = target.astype(np.float32).ravel()
+        query[15] = 1.0
+        scores = np.empty(len(self.configurations), dtype=np.float32)
+        for start, stop, block in self._scoring:
+            np.dot(query, block, out=scores[start:stop])
+        return scores
 
     def starts(self, target: np.ndarray, count: int) -> CodebookStarts:
         """The ``count`` configurations nearest to the 4x4 world pose ``target``, nearest first

@@ -81,6 +81,7 @@ class JointBox:
         self.revolute = revolute
         self.identity = np.eye(lower.size)
         self._stops = (~(revolute & (upper - lower >= TWO_PI))).tolist()
+        self._held_masks: dict[tuple[int, ...], tuple] = {}
         self.wraps = bool(revolute.any())
         # plain floats and bools for the per-joint wrap of project and project_joint
         self._bounds = list(zip(lower.tolist(), upper.tolist(), revolute.tolist()))
@@ -131,6 +132,19 @@ class JointBox:
             if self._stops[i] and ((step < 0 and value <= lower) or (step > 0 and value >= upper)):
                 held.append(i)
         return held
+
+    def held_masks(self, held: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For the joints ``held`` out of a step: the ``(dof, dof)`` mask of ``J^T J`` that
+        zeroes their rows and columns, the identity on them (a diagonal that keeps the system
+        positive definite; their gradient is zero, so their step too) and the ``(dof,)`` mask of
+        the gradient (made once per set of joints)."""
+        key = tuple(held)
+        masks = self._held_masks.get(key)
+        if masks is None:
+            free = np.ones(self.lower.size)
+            free[held] = 0.0
+            masks = self._held_masks[key] = (np.outer(free, free), np.diag(1.0 - free), free)
+        return masks
 
     def project_joint(self, q: np.ndarray, i: int, value: float) -> None:
         """Set ``q[i]`` to ``value`` wrapped and clipped like :meth:`project`."""
@@ -325,12 +339,8 @@ def levenberg_marquardt(
         dq = _damped_step(dposv, A, g)
         held = box.blocked(q, dq, contacts) if contacts else contacts
         if held:  # the step without the held joints: their rows and columns of J^T J zeroed
-            A[held, :] = 0.0
-            A[:, held] = 0.0
-            A[held, held] = lam2
-            g_free = g.copy()
-            g_free[held] = 0.0
-            dq = _damped_step(dposv, A, g_free)
+            mask, held_identity, free = box.held_masks(held)
+            dq = _damped_step(dposv, A * mask + held_identity, g * free)
         dq2 = dq.dot(dq)
         if not dq2 < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_UPDATE, error)
