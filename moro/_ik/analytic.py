@@ -122,18 +122,20 @@ class ClosedForm:
 
     def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
         """The first row of :meth:`solve_one` ``(target, limits, verify=False)``, ``(6,)``, or
-        None when it has none."""
-        rows, _ = self._single_target(target, limits)
+        None when it has none: the later branches are not solved."""
+        rows, _ = self._single_target(target, limits, first=True)
         return np.array(rows[0]) if rows else None
 
-    def _single_target(self, target: np.ndarray, limits: tuple | None) -> tuple[list, bool]:
+    def _single_target(
+        self, target: np.ndarray, limits: tuple | None, first: bool = False
+    ) -> tuple[list, bool]:
         """The solutions (6-tuples) in the limits and the ``suspect`` flag of
         :func:`~moro._ik.closed_forms.single_target_function` for one pose ``(4, 4)``."""
         if limits is None:
             narrow, bounds = self._narrow
         else:
             narrow, bounds = _narrow(limits[0].tolist(), limits[1].tolist(), self.revolute.tolist())
-        return self.solver.single_target(narrow)(target[:3].tolist(), bounds)
+        return self.solver.single_target(narrow, first)(target[:3].tolist(), bounds)
 
     def _into_limits(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         revolute = self.revolute

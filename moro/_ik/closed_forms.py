@@ -362,8 +362,8 @@ class SourceWriter:
             source = f"{name} - {TWO_PI!r} if {name} >= {PI!r} else ({source})"
         return source
 
-    def solution(self, q: tuple) -> None:
-        """Write one solution ``q`` (a driver's yield) into the function's list."""
+    def solution(self, q: tuple) -> str:
+        """The source of one solution ``q`` (a driver's yield) as a tuple."""
         values = []
         for joint, x in enumerate(q):
             name = self.bind(x)
@@ -372,7 +372,7 @@ class SourceWriter:
                 name = self._named(("constant", joint), "n", literal, self._range(name))
             self.joints.setdefault(name, set()).add(joint)  # for the first run
             values.append(self.code(self.limited.get((name, joint), name)))
-        self.emit(f"append(({', '.join(values)}))")
+        return f"({', '.join(values)})"
 
     def _function(self, function: str, *arguments):
         arguments = tuple(map(self.bind, arguments))
@@ -522,7 +522,9 @@ def _without_unread(lines: list[str]) -> list[str]:
 _ASSIGNED = re.compile(r"\s*(\w+) = ")
 
 
-def single_target_function(solver: _Solver, narrow: tuple[bool, ...]) -> Callable:
+def single_target_function(
+    solver: _Solver, narrow: tuple[bool, ...], first: bool = False
+) -> Callable:
     """The driver of ``solver`` on one target as one straight-line Python function (written by
     a :class:`SourceWriter`).
 
@@ -531,7 +533,8 @@ def single_target_function(solver: _Solver, narrow: tuple[bool, ...]) -> Callabl
     joint order); it returns ``(solutions, suspect)``: the solutions as 6-tuples in branch
     order (revolute angles in ``[-pi, pi)``, rad, and then brought into the limits of the
     narrow joints, as :func:`into_limits` does; m for a prismatic joint 3) and whether a root
-    was a near-double one or an angle free.
+    was a near-double one or an angle free. With ``first``, it returns at the first solution
+    (the later branches are not solved).
     """
     symbolic, values = solver.k.symbolic()
     templates = {
@@ -543,7 +546,8 @@ def single_target_function(solver: _Solver, narrow: tuple[bool, ...]) -> Callabl
         writer = SourceWriter(_Printer(values), solver.revolute, narrow, joints)
         stages = {name: writer.stage(template) for name, template in templates.items()}
         for _, q in solver.branches(symbols("e0:12"), writer, stages):
-            writer.solution(q)
+            row = writer.solution(q)
+            writer.emit(f"return [{row}], suspect" if first else f"append({row})")
     limits = [f"lower{j}, upper{j}, " for j in range(6) if narrow[j]]
     header = [
         "def solve(rows, bounds):",
@@ -584,7 +588,7 @@ class _Solver:
 
     def __init__(self, constants: Constants) -> None:
         self.k = constants
-        self._single: dict[tuple, Callable] = {}  # by narrow joints
+        self._single: dict[tuple, Callable] = {}  # by narrow joints and first
 
     @property
     def revolute(self) -> tuple[bool, ...]:
@@ -596,20 +600,21 @@ class _Solver:
         k = self.k
         return {name: _plain(getattr(self, name), k) for name in self.STAGES}
 
-    def single_target(self, narrow: tuple[bool, ...]) -> Callable:
+    def single_target(self, narrow: tuple[bool, ...], first: bool = False) -> Callable:
         """:func:`single_target_function` of this solver for the joints ``narrow`` to bring
-        into limits, written on first use and shared by the solvers of one geometry."""
-        function = self._single.get(narrow)
+        into limits (and ``first``), written on first use and shared by the solvers of one
+        geometry."""
+        function = self._single.get((narrow, first))
         if function is None:
-            key = (type(self).__name__, self.prismatic, narrow, *vars(self.k).items())
+            key = (type(self).__name__, self.prismatic, narrow, first, *vars(self.k).items())
             function = _COMPILED.get(key)
             if function is None:
-                function = single_target_function(self, narrow)
+                function = single_target_function(self, narrow, first)
                 with _COMPILED_LOCK:  # threads may write at once: evict and insert as one step
                     if len(_COMPILED) >= COMPILED_GEOMETRIES:
                         _COMPILED.pop(next(iter(_COMPILED)))
                     _COMPILED[key] = function
-            self._single[narrow] = function
+            self._single[narrow, first] = function
         return function
 
 
