@@ -428,7 +428,7 @@ def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> 
     rotation_log = _rotation_log()
     achieved = model.pose(attempt.q)
     position_residual = (target[:3, 3] - achieved[:3, 3]).tolist()
-    orientation_residual = rotation_log(target[:3, :3] @ achieved[:3, :3].T).tolist()
+    orientation_residual = rotation_log(target[:3, :3].dot(achieved[:3, :3].T)).tolist()
     position_error = math.hypot(*position_residual)
     orientation_error = math.hypot(*orientation_residual)
     fields = {

@@ -196,17 +196,19 @@ def solve_with_restarts(
     reported through the result's message, so NumPy's warnings are silenced. ``ValueError``
     only if the model is not finite at ``q``.
     """
-    if settings.max_time is not None:
-        settings = settings.adjusted(deadline=time.monotonic() + settings.max_time)
-    deadline = settings.deadline
-    first_settings = settings
+    deadline = None if settings.max_time is None else time.monotonic() + settings.max_time
+    first_damping = None
     if q is None:
-        q = starts.next()
-        first_settings = settings.adjusted(damping=settings.damping * RESTART_DAMPING)
+        q, first_damping = starts.next(), settings.damping * RESTART_DAMPING
+    first_settings = settings
+    if deadline is not None or first_damping is not None:
+        first_settings = settings.adjusted(damping=first_damping, deadline=deadline)
     with np.errstate(all="ignore"):
         first = kernel(task, q, box, first_settings, settings.restarts > 0)
         if settings.restarts == 0 or first.converged or first.message == MSG_TIME_BUDGET:
             return first
+        if deadline is not None:
+            settings = settings.adjusted(deadline=deadline)
         run = _Run(kernel, task, box, settings, starts)
         run.best, run.total, run.last = first, first.iterations, first
         message = None
