@@ -176,6 +176,26 @@ def test_single_target_function_matches_the_batch_path(variant, prismatic_3, con
                     assert solver.first_one(target, bounds) is None
 
 
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+@pytest.mark.parametrize("flipped", [(1,), (2,), (1, 2)])
+def test_ur_type_robots_with_parallel_axes_turned_over(flipped, convention):
+    """Axes 2-3 or 3-4 parallel with opposite directions (alpha = pi): joint 4 from the
+    direction in the plane of axes 2-4 with the signs of the turned-over frames."""
+    rng = np.random.default_rng([len(flipped), flipped[0], len(convention)])
+    link = (lambda k: k) if convention == "standard" else (lambda k: k + 1)
+    rows = [list(row) for row in _random_rows(rng, "three_parallel", convention, False)]
+    for k in flipped:
+        rows[link(k)][1] = pi
+    robot = Robot(*map(tuple, rows), convention=convention, base=_random_pose(rng))
+    assert robot.ik_family == "three_parallel"
+    q_true = rng.uniform(-math.pi, math.pi, (15, 6))
+    targets = robot.numeric().fk(q_true)
+    _check_solutions(robot, q_true, targets)
+    for target in targets:
+        single = analytic_pose_ik(robot, target)
+        assert np.abs(robot.numeric().fk(single) - target).max() <= 1e-9
+
+
 def _numeric_solution_set(robot, target, seeds: int) -> list[np.ndarray]:
     """The distinct converged results of the numeric solver from ``seeds`` random guesses."""
     found: list[np.ndarray] = []

@@ -350,11 +350,11 @@ class SourceWriter:
                 self.guards[-1] += 1
 
     def _wrapped(self, name: Symbol) -> str:
-        """Source of angle ``name`` in ``[-pi, pi)``: its bounds lie in ``[-3 pi, 3 pi)`` (at
-        most two ``atan2`` or ``acos`` terms), where one shift by 2 pi is exact (Sterbenz)."""
+        """Source of angle ``name`` in ``[-pi, pi)``: one shift by 2 pi, exact (Sterbenz),
+        where its bounds lie in ``[-3 pi, 3 pi)``, else the batch path's modulo."""
         low, high = self.ranges.get(name, (-math.inf, math.inf))
         if not (low >= -3 * PI and high < 3 * PI):
-            raise ValueError(f"angle {name} within [{low}, {high}], not [-3 pi, 3 pi)")
+            return f"({name} + {PI!r}) % {TWO_PI!r} - {PI!r}"
         source = f"{name}"
         if low < -PI:
             source = f"{name} + {TWO_PI!r} if {name} < {-PI!r} else {source}"
@@ -622,7 +622,7 @@ class ThreeParallelSolver(_Solver):
     """UR-type: joint 1 from the offset of axes 5-6 along axes 2-4, joint 5 from the angle of
     axis 6 to them, joint 6 from that direction in the tool, then joints 2-4 as a planar 3R."""
 
-    STAGES: ClassVar[dict[str, int]] = {"A": 12, "B": 11, "C": 2, "D": 18, "E": 2, "F": 7}
+    STAGES: ClassVar[dict[str, int]] = {"A": 12, "B": 11, "C": 2, "D": 18, "E": 2}
 
     def __init__(self, family: Family, base_inverse, tool_inverse) -> None:
         g = family.geometry
@@ -634,6 +634,12 @@ class ThreeParallelSolver(_Solver):
         kk, m = R[4].T @ n4, R[5] @ (0, 0, 1.0)
         a, b = np.array([t[2][0], t[2][1], 0.0]), np.array([t[3][0], t[3][1], 0.0])
         a3, b3, _ = _trig(R[2].T @ a, b)
+        # R2 and R3 turn about the common z of axes 2-4 by beta (sign +1) or turn it over
+        # (sign -1): R^T Rz(q)^T maps a direction at angle x in the plane to sign (x - q - beta)
+        (sign2, beta2), (sign3, beta3) = (
+            (1 if R[j][2, 2] > 0 else -1, math.atan2(R[j][1, 0], R[j][0, 0])) for j in (2, 3)
+        )
+        self.q4_terms = (sign2, sign3, sign3 * (sign2 * beta2 + beta3))
         super().__init__(
             Constants(
                 **_base_tool(base_inverse, tool_inverse),
@@ -682,22 +688,17 @@ class ThreeParallelSolver(_Solver):
         g = _rzt(c6, s6, _mtv(k.C5, _rzt(c5, s5, k.g4)))
         t_L = _mtv(k.R1, _sub(_rzt(c1, s1, _sub(p_G, _mv(R_G, u))), k.t1))
         r_L = _mtv(k.R1, _rzt(c1, s1, _mv(R_G, g)))
-        return (t_L[0], t_L[1], *r_L, 0.5 * (t_L[0] * t_L[0] + t_L[1] * t_L[1] - k.ab))
+        return (t_L[0], t_L[1], r_L[0], r_L[1], 0.5 * (t_L[0] * t_L[0] + t_L[1] * t_L[1] - k.ab))
 
     @staticmethod
     def E(k, x):
         reach = _add(k.a2, _mv(k.R2, _rz(x[0], x[1], k.b2)))
         return (reach[0], reach[1])
 
-    @staticmethod
-    def F(k, x):
-        r_L, (c2, s2, c3, s3) = x[0:3], x[3:7]
-        m = _mtv(k.R3, _rzt(c3, s3, _mtv(k.R2, _rzt(c2, s2, r_L))))
-        return (m[0], m[1])
-
     def branches(self, T, ops, stages) -> Iterator[tuple[int, tuple]]:
         cos, sin, atan2, roots, k = ops.cos, ops.sin, ops.atan2, ops.roots, self.k
-        A, B, C, D, E, F = (stages[name] for name in "ABCDEF")
+        A, B, C, D, E = (stages[name] for name in "ABCDE")
+        sign2, sign3, offset = self.q4_terms
         *G, a1, b1, rhs1 = A(*T)
         R_G = G[:9]
         for i, q1 in roots(a1, b1, rhs1):
@@ -708,14 +709,13 @@ class ThreeParallelSolver(_Solver):
                 c5, s5 = cos(q5), sin(q5)
                 hx, hy = C(c5, s5)
                 q6 = atan2(hy, hx) - azimuth
-                tx, ty, *r_L, rhs3 = D(*G, c1, s1, c5, s5, cos(q6), sin(q6))
-                heading = atan2(ty, tx)
+                tx, ty, r_x, r_y, rhs3 = D(*G, c1, s1, c5, s5, cos(q6), sin(q6))
+                heading, direction = atan2(ty, tx), atan2(r_y, r_x)
                 for m, q3 in roots(k.q3[0], k.q3[1], rhs3):
-                    c3, s3 = cos(q3), sin(q3)
-                    rx, ry = E(c3, s3)
+                    rx, ry = E(cos(q3), sin(q3))
                     q2 = heading - atan2(ry, rx)
-                    m0, m1 = F(*r_L, cos(q2), sin(q2), c3, s3)
-                    yield 4 * i + 2 * j + m, (q1, q2, q3, atan2(m1, m0), q5, q6)
+                    q4 = sign3 * (sign2 * (direction - q2) - q3) - offset  # r_L turned to x
+                    yield 4 * i + 2 * j + m, (q1, q2, q3, q4, q5, q6)
 
 
 def _frame(B: np.ndarray, joint: int) -> np.ndarray:
