@@ -19,7 +19,7 @@ import moro.inverse_kinematics as ik
 from moro import robots
 from moro._ik import codebook as book
 from moro._ik.settings import pose_settings
-from moro._ik.solvers import levenberg_marquardt
+from moro._ik.solvers import ERROR_DAMPING, levenberg_marquardt
 from moro._numeric.resolver import numeric_model
 from moro.inverse_kinematics import solve_pose_ik
 from moro.transformations import htmtra
@@ -113,7 +113,7 @@ def test_the_first_attempt_starts_at_the_nearest_codebook_pose(panda, monkeypatc
 
     def recording(task, q, box, settings, give_up=False):
         attempt = levenberg_marquardt(task, q, box, settings, give_up)
-        runs.append((q.copy(), settings.damping, settings.block_limits, give_up))
+        runs.append((q.copy(), settings.damping, settings.adaptive_lm, give_up))
         return attempt
 
     monkeypatch.setattr(ik, "levenberg_marquardt", recording)
@@ -155,20 +155,25 @@ def test_restarts_take_the_next_codebook_starts(panda, monkeypatch):
 
 
 def test_blocked_joints_are_left_out_of_the_lm_step(panda):
-    """One LM step from a q with joint 4 at its upper limit, pushed further out by the step."""
+    """One LM step from a q with joint 4 at its upper limit, pushed further out by the step: the
+    adaptive LM (the default's) holds the joint and caps lambda^2 by the error, the plain one
+    clips the contract's step."""
     numeric = panda.numeric()
     lower, upper = numeric.joint_limits.T
     q = np.array([0.3, -0.5, 0.2, upper[3], 0.4, 1.6, 0.5])
-    target = _pinocchio_pose(numeric, q + np.array([0.05, 0.05, 0.0, 0.3, 0.0, 0.05, 0.0]))
+    target = _pinocchio_pose(numeric, q + np.array([0.02, 0.02, 0.0, 0.1, 0.0, 0.02, 0.0]))
     model, frame = numeric.engine.model, numeric.engine.tool_id
     data = model.createData()
     J = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL)
     pin.forwardKinematics(model, data, q)  # computeFrameJacobian leaves oMi as it was
     E = pin.updateFramePlacement(model, data, frame).actInv(pin.SE3(target))
     r = np.concatenate([E.translation, pin.log3(E.rotation)])
-    lam2 = 0.1**2
-    free_step = np.linalg.solve(J.T @ J + lam2 * np.eye(7), J.T @ r)
+    free_step = np.linalg.solve(J.T @ J + 0.1**2 * np.eye(7), J.T @ r)
     assert free_step[3] > 0  # the plain step pushes joint 4 out
+    lam2 = min(0.1**2, ERROR_DAMPING * r.dot(r))  # the adaptive LM's damping
+    assert lam2 < 0.1**2
+    free_step_adaptive = np.linalg.solve(J.T @ J + lam2 * np.eye(7), J.T @ r)
+    assert free_step_adaptive[3] > 0
     Jb = J.copy()
     Jb[:, 3] = 0.0
     expected = q + np.linalg.solve(Jb.T @ Jb + lam2 * np.eye(7), Jb.T @ r)
@@ -177,7 +182,7 @@ def test_blocked_joints_are_left_out_of_the_lm_step(panda):
     box = ik._joint_box(None, model_)
     for restarts, blocks in ((None, True), (0, False)):
         settings = pose_settings("lm", (1.0, 1.0), (1e-6, 1e-6), loop, restarts)
-        assert settings.block_limits is blocks
+        assert settings.adaptive_lm is blocks
         task = model_.pose_task(target, settings.weights, settings.tolerances)
         attempt = levenberg_marquardt(task, q.copy(), box, settings, False)
         assert attempt.iterations == 1

@@ -36,8 +36,9 @@ class IKSettings:
     robot has one, else restart up to ``restarts`` = :data:`AUTO_RESTARTS` times).
     ``max_time`` is the time budget of one solve in s (``None``: no limit); ``deadline`` is the
     ``time.monotonic()`` at which the running solve stops (``None`` until a solve sets it).
-    ``block_limits`` (the automatic pose default): LM leaves out of a step the joints at a
-    limit that the step pushes further out (see :func:`~moro._ik.solvers.levenberg_marquardt`).
+    ``adaptive_lm`` (the automatic pose default): LM leaves out of a step the joints at a
+    limit that the step pushes further out and caps ``lambda^2`` by the error (see
+    :func:`~moro._ik.solvers.levenberg_marquardt`).
     """
 
     method: str
@@ -54,7 +55,7 @@ class IKSettings:
     max_time: float | None = DEFAULT_MAX_TIME
     deadline: float | None = None
     automatic: bool = False
-    block_limits: bool = False
+    adaptive_lm: bool = False
 
     def adjusted(
         self,
@@ -165,7 +166,7 @@ def _checked_pose_settings(method, weights, tolerances, loop, restarts, max_time
         restarts=AUTO_RESTARTS if restarts is None else _count(restarts, "restarts", 0),
         max_time=_time_budget(max_time),
         automatic=restarts is None,
-        block_limits=restarts is None,
+        adaptive_lm=restarts is None,
     )
 
 

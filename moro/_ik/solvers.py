@@ -179,6 +179,7 @@ class JointBox:
 GIVE_UP_WINDOW = 4
 GIVE_UP_FACTOR = 1.5
 GIVE_UP_ITERATIONS = 40
+ERROR_DAMPING = 0.1  # lambda^2 <= ERROR_DAMPING * error^2 in the adaptive LM (1 / m^2, 1 / rad^2)
 
 
 class _StopRules:
@@ -309,10 +310,12 @@ def levenberg_marquardt(
     """LM: ``dq = (J^T J + lambda^2 I)^-1 J^T r``; accept iff the error strictly drops.
 
     An accepted step multiplies ``lambda`` by ``damping_scale``, a rejected one (q unchanged,
-    still an iteration) divides it. With ``settings.block_limits`` the joints at a limit that
+    still an iteration) divides it. With ``settings.adaptive_lm`` the joints at a limit that
     ``dq`` pushes further out (:meth:`JointBox.blocked`) are left out of the step (their
-    columns of ``J`` zeroed, the step solved again), so that the others still move.
-    ``give_up``: see :class:`_StopRules`.
+    columns of ``J`` zeroed, the step solved again), so that the others still move, and the
+    damping of a step is at most :data:`ERROR_DAMPING` times the squared error,
+    ``min(lambda^2, ERROR_DAMPING e^2)`` (Gauss-Newton steps near a solution, where the error
+    then drops quadratically). ``give_up``: see :class:`_StopRules`.
     """
     dposv = _lapack()[0]
     jacobian = _jacobian_matrix(task, q.size)
@@ -322,8 +325,8 @@ def levenberg_marquardt(
     rules = _StopRules(settings, True, give_up, error)
     check, evaluate, project = rules.check, task.evaluate, box.project_with_contacts
     identity, sqrt = box.identity, math.sqrt
-    block = settings.block_limits
-    contacts = box.contacts(q) if block else []
+    adaptive = settings.adaptive_lm
+    contacts = box.contacts(q) if adaptive else []
     JtJ, g = J.T.dot(J), J.T.dot(r)
     if not g.dot(g) < _INF:  # NaN or inf in J always reaches g
         message = _bad_gradient_message(J, JtJ, g)
@@ -335,6 +338,8 @@ def levenberg_marquardt(
         lam2 = lam * lam
         if not 0.0 <= lam2 < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_UPDATE, error)
+        if adaptive:
+            lam2 = min(lam2, ERROR_DAMPING * error * error)
         A = JtJ + lam2 * identity
         dq = _damped_step(dposv, A, g)
         held = box.blocked(q, dq, contacts) if contacts else contacts
@@ -358,7 +363,7 @@ def levenberg_marquardt(
                 step = sqrt(dq2)
             improvement = error - error_trial
             q, r, error = q_trial, r_trial, error_trial
-            if block:  # the held joints did not move: still at their limits
+            if adaptive:  # the held joints did not move: still at their limits
                 contacts = clipped + held if held else clipped
             lam *= scale
             if converged_trial:
