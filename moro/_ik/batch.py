@@ -75,6 +75,9 @@ _SCORE_ROWS = 1024  # targets scored against the codebook at a time (a 4 MB matr
 # (it spreads m * n * k above 262,144 over its threads, which cost more CPU than they save)
 _PRODUCT_ROWS = 32
 LOCKSTEP_ROWS = 65_536  # targets iterated together (the kernel runs by CHUNK_ROWS of them)
+# targets given to the closed form at a time: its (n, 8, 3, 3) temporaries stay in cache
+# (42 against 50 us a UR5 target for 65,536 at once), and two worker processes share less of it
+CLOSED_FORM_ROWS = 4096
 _TWO_PI = 2.0 * np.pi
 
 
@@ -646,7 +649,12 @@ def _closed_form_starts(closed, targets: np.ndarray, q0: np.ndarray | None) -> t
     """``(q (n, 6), found (n,))``: for each target the closed-form solution in the joint limits
     nearest to its ``q0`` (Euclidean in joint space, the first branch among equals), or the
     first in branch order without ``q0``; ``found`` is False (and ``q`` NaN) where none is."""
-    branches = closed.solve(targets)  # (n, 8, 6), verified by FK, NaN rows where none
+    branches = np.concatenate(  # (n, 8, 6), verified by FK, NaN rows where none
+        [
+            closed.solve(targets[start : start + CLOSED_FORM_ROWS])
+            for start in range(0, len(targets), CLOSED_FORM_ROWS)
+        ]
+    )
     valid = ~np.isnan(branches[:, :, 0])
     if q0 is None:
         pick = np.argmax(valid, axis=1)
