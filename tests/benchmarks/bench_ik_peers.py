@@ -18,7 +18,8 @@ its joint limits. Every result of every column is verified by moro's FK: success
 1e-6 m and 1e-6 rad of the target. Columns: ``closed form`` (``analytic_pose_ik``, one target
 per call, success = at least one solution), ``default`` (``solve_pose_ik(robot, T)`` with every
 default, a fresh random guess per target), ``batch`` (``solve_pose_ik_batch`` on all targets,
-time per target after an untimed call on two targets, when moro has it) and ``rtb ik_LM``. A
+time per target of the fastest of 3 calls after an untimed call on two targets, when moro has
+it) and ``rtb ik_LM``. A
 time is the median over the targets of the fastest of 3 identical calls (the machine may be
 shared: compare columns of one run).
 """
@@ -108,9 +109,8 @@ def _moro_columns(robot, targets: np.ndarray) -> list[dict]:
 
     if hasattr(ik, "solve_pose_ik_batch"):
         ik.solve_pose_ik_batch(robot, targets[:2], random_state=0)  # per-robot set-up, untimed
-        start = time.perf_counter()
-        result = ik.solve_pose_ik_batch(robot, targets, random_state=0)
-        elapsed = (time.perf_counter() - start) / len(targets)
+        elapsed, result = _fastest(lambda: ik.solve_pose_ik_batch(robot, targets, random_state=0))
+        elapsed /= len(targets)
         q = result[0] if isinstance(result, tuple) else result.q
         ok = [reached(numeric, qk, target) for qk, target in zip(q, targets)]
         rows.append(_column("moro batch (per target)", [elapsed], ok))
