@@ -45,7 +45,7 @@ def _entries(targets: np.ndarray) -> tuple:
     )
 
 
-def _narrow(lower: list, upper: list, revolute: list) -> tuple[tuple, tuple]:
+def _narrow_joints(lower: list, upper: list, revolute: list) -> tuple[tuple, tuple]:
     """The joints whose limits do not hold every value the solver gives them (a revolute angle
     in ``[-pi, pi)``), as ``narrow`` of
     :func:`~moro._ik.closed_forms.single_target_function`, and their limits, ``bounds``."""
@@ -75,7 +75,9 @@ class ClosedForm:
         self.solver = solver(family, np.linalg.inv(B[0]), np.linalg.inv(B[6]))
         self.lower, self.upper = numeric.joint_limits[:, 0], numeric.joint_limits[:, 1]
         self.revolute = ~np.array(family.geometry.prismatic)
-        self._narrow = _narrow(self.lower.tolist(), self.upper.tolist(), self.revolute.tolist())
+        self._narrow = _narrow_joints(
+            self.lower.tolist(), self.upper.tolist(), self.revolute.tolist()
+        )
 
     def check_supported(self) -> None:
         """:class:`~moro.errors.UnsupportedRobotError` saying why the robot has no closed form."""
@@ -134,7 +136,9 @@ class ClosedForm:
         if limits is None:
             narrow, bounds = self._narrow
         else:
-            narrow, bounds = _narrow(limits[0].tolist(), limits[1].tolist(), self.revolute.tolist())
+            narrow, bounds = _narrow_joints(
+                limits[0].tolist(), limits[1].tolist(), self.revolute.tolist()
+            )
         return self.solver.single_target(narrow, first)(target[:3].tolist(), bounds)
 
     def _into_limits(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
