@@ -35,7 +35,13 @@ The default of pose IK, ``restarts=None``, is automatic: on a robot with a close
 within the limits nearest to ``q0`` (the first in branch order when ``q0`` is None) and only
 polishes it (it usually converges with 0 iterations); on another robot, or when the closed form
 has no solution within the limits, it starts from ``q0`` and up to 50 restarts follow
-(``restarts=50``), within ``max_time``.
+(``restarts=50``), within ``max_time``. With the robot's own limits (``joint_limits=None``) on a
+``moro.Robot``, these restarts start from a *codebook* (:mod:`moro._ik.codebook`: 4096
+configurations drawn once per numeric robot from a fixed seed, with their tool poses), nearest
+pose to the target first, and with ``q0=None`` the first attempt starts from its nearest entry
+instead of a random guess (so the result does not depend on ``random_state``); codebook
+attempts start at ``damping / 10``. LM in this mode leaves the joints at a limit that a step
+pushes further out of that step and caps ``lambda^2`` at ``0.1 e^2`` (``e`` the error).
 
 Budgets (an extension of the contract): a solve stops, not converged, with the best attempt so
 far and the message ``MSG_TIME_BUDGET`` once ``max_time`` seconds (default 30 s, ``None`` for no
@@ -331,7 +337,8 @@ def solve_pose_ik(
     target : array_like, shape (4, 4)
         Target pose of the tool in the world frame, a numeric transform in SE(3) (m).
     q0 : array_like, shape (dof,), optional
-        Initial guess (rad or m), brought into the limits; ``None`` draws one at random.
+        Initial guess (rad or m), brought into the limits; ``None`` draws one at random (with
+        ``restarts=None``: the closed form, or the nearest codebook pose; module docstring).
     position_weight, orientation_weight, position_tol, orientation_tol : float
         Weights ``wp``, ``wo`` of the residual rows; tolerances in m and rad.
     method, max_iter, damping, damping_scale, step_tol, error_change_tol, stagnation_iterations
