@@ -315,23 +315,33 @@ class InertiaTerms:
     def coriolis(self, on_row: Callable[[], None] | None = None) -> list[list[TrigPoly]]:
         """``C_ij = Σ_k c_ijk q̇_k`` with ``c_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i)``.
 
-        ``on_row``, if given, is called after each row (progress reporting).
+        ``M`` is symmetric and ``c_ijk = c_ikj`` (bit for bit: the same sums in another order), so
+        each derivative and each symbol is built once. The terms of ``c_ijk q̇_k`` for different
+        ``k`` are distinct (another rate), so ``C_ij`` is their union. ``on_row``, if given, is
+        called after each row (progress reporting).
         """
-        n = len(self.q)
-        dM = [
-            [[self.derivative(self.inertia[i][j], k) for j in range(n)] for i in range(n)]
-            for k in range(n)
-        ]
-        rates = [self.algebra.atom(qd) for qd in self.qd]
+        n, algebra = len(self.q), self.algebra
+        derivatives: dict[tuple[int, int, int], TrigPoly] = {}
+
+        def dM(k: int, i: int, j: int) -> TrigPoly:
+            key = (k, min(i, j), max(i, j))
+            if key not in derivatives:
+                derivatives[key] = self.derivative(self.inertia[i][j], k)
+            return derivatives[key]
+
+        christoffel: dict[tuple[int, int, int], TrigPoly] = {}
+        rates = [algebra.atom(qd) for qd in self.qd]
         C = []
         for i in range(n):
             row = []
             for j in range(n):
-                entry = self.algebra.constant(0)
+                terms: dict = {}
                 for k in range(n):
-                    c_ijk = (dM[k][i][j] + dM[j][i][k] - dM[i][j][k]) * HALF
-                    entry = entry + c_ijk * rates[k]
-                row.append(entry)
+                    key = (i, min(j, k), max(j, k))
+                    if key not in christoffel:
+                        christoffel[key] = (dM(k, i, j) + dM(j, i, k) - dM(i, j, k)) * HALF
+                    terms.update((christoffel[key] * rates[k]).terms)
+                row.append(TrigPoly(algebra, terms))
             C.append(row)
             if on_row is not None:
                 on_row()

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from fractions import Fraction
+from functools import cached_property
 
 from sympy import (
     Add,
@@ -37,13 +38,15 @@ from sympy import (
     Rational,
     Symbol,
     cos,
+    default_sort_key,
     sin,
 )
-from sympy.core.add import _unevaluated_Add  # a sorted Add of distinct terms, not collected
 from sympy.core.function import AppliedUndef
-from sympy.core.mul import _mulsort  # SymPy's canonical order of a product's factors
+
+from moro._symbolic import canonical_sympy
 
 HALF = Fraction(1, 2)
+_HALVES = {-2: -1, -1: -HALF, 1: HALF, 2: 1}  # k halves as an exact number
 COS, SIN = 0, 1
 RELATIVE_TOLERANCE = 1e-14  # float coefficients below this times their scale are rounding noise
 
@@ -71,44 +74,6 @@ def sympy_number(value: int | Fraction | float) -> Expr:
     return Integer(value)
 
 
-def _sorted_sum(terms: list[Expr]) -> Expr:
-    """``Add(*terms)`` for distinct terms, in SymPy's canonical order without its cost.
-
-    SymPy sorts an Add's terms with ``Basic.compare``; :class:`_Ordered` gives the same order but
-    compares two products ``c·...`` with different float coefficients ``c`` by the coefficients'
-    stored values directly (what ``compare`` reaches first), which is most comparisons here.
-    """
-    numbers = [x for x in terms if x.is_Number]
-    others = sorted((x for x in terms if not x.is_Number), key=_Ordered)
-    if numbers:
-        others.insert(0, Add(*numbers))
-    return others[0] if len(others) == 1 else Add._from_args(others)
-
-
-class _Ordered:
-    """A term under ``Basic.compare``'s order (a sort key)."""
-
-    __slots__ = ("head", "term")
-
-    def __init__(self, term: Expr) -> None:
-        self.term = term
-        first = term.args[0] if term.is_Mul else None
-        float_first = first is not None and first.is_Float
-        self.head = (len(term.args), first._mpf_, first._prec) if float_first else None
-
-    def __lt__(self, other: _Ordered) -> bool:
-        if self.head is not None and other.head is not None and self.head != other.head:
-            return self.head < other.head
-        return self.term.compare(other.term) < 0
-
-
-def _linear_form(pairs: list[tuple[int, Expr]]) -> Expr:
-    """``Σ f·a`` for distinct angles ``a`` and integers ``f``, built as SymPy's constructors would
-    (``Add(*(f * a))``) without their cost."""
-    terms = [a if f == 1 else Mul._from_args((Integer(f), a)) for f, a in pairs]
-    return terms[0] if len(terms) == 1 else _unevaluated_Add(*terms)
-
-
 class TrigAlgebra:
     """The angles and atoms that polynomials refer to, with product caches.
 
@@ -132,6 +97,10 @@ class TrigAlgebra:
         self._monomial_products: dict = {}
         self._conversions: dict = {}
         self._harmonic_exprs: dict = {}
+        self._harmonic_derivatives: dict = {}
+        self._term_factors: dict = {}
+        self._floats: dict = {}  # float -> keyed Float; apart from exact numbers, as 1 == 1.0
+        self._exact_numbers: dict = {}
         self._monomial_exprs: dict = {}
         self._monomial_factors: dict = {}
 
@@ -165,33 +134,48 @@ class TrigAlgebra:
         return self._atom_ids[atom]
 
     def _harmonic_product(self, h1: int, h2: int) -> tuple:
+        """Harmonic ``h1`` times ``h2`` as ``((h, exact factor, float factor), ...)``."""
         key = (h1, h2)
-        if key in self._harmonic_products:
-            return self._harmonic_products[key]
-        if h1 == 0 or h2 == 0:
-            result = ((h1 + h2, 1, 1.0),)
-        else:
-            (k1, f1), (k2, f2) = self._harmonics[h1], self._harmonics[h2]
-            plus = tuple(a + b for a, b in zip(f1, f2))
-            minus = tuple(a - b for a, b in zip(f1, f2))
-            if k1 == COS and k2 == COS:
-                parts = ((COS, minus, HALF), (COS, plus, HALF))
-            elif k1 == SIN and k2 == SIN:
-                parts = ((COS, minus, HALF), (COS, plus, -HALF))
-            elif k1 == SIN:
-                parts = ((SIN, plus, HALF), (SIN, minus, HALF))
-            else:
-                parts = ((SIN, plus, HALF), (SIN, minus, -HALF))
-            combined: dict[int, Fraction] = {}
-            for kind, freq, factor in parts:
-                found = self._harmonic(kind, freq)
-                if found is not None:
-                    combined[found[0]] = combined.get(found[0], 0) + factor * found[1]
-            result = tuple(
-                (h, int(f) if f.denominator == 1 else f, float(f)) for h, f in combined.items() if f
-            )
-        self._harmonic_products[key] = result
+        result = self._harmonic_products.get(key)
+        if result is None:
+            result = self._harmonic_products[key] = self._new_harmonic_product(h1, h2)
         return result
+
+    def _new_harmonic_product(self, h1: int, h2: int) -> tuple:
+        """Product-to-sum of two harmonics, counted in halves: ``cos a cos b = ½ cos(a − b) +
+        ½ cos(a + b)``, ``sin a sin b = ½ cos(a − b) − ½ cos(a + b)``, ``sin a cos b =
+        ½ sin(a + b) + ½ sin(a − b)``."""
+        if h1 == 0 or h2 == 0:
+            return ((h1 + h2, 1, 1.0),)
+        (k1, f1), (k2, f2) = self._harmonics[h1], self._harmonics[h2]
+        plus = tuple([a + b for a, b in zip(f1, f2)])
+        minus = tuple([a - b for a, b in zip(f1, f2)])
+        if k1 == COS and k2 == COS:
+            parts = ((COS, minus, 1), (COS, plus, 1))
+        elif k1 == SIN and k2 == SIN:
+            parts = ((COS, minus, 1), (COS, plus, -1))
+        elif k1 == SIN:
+            parts = ((SIN, plus, 1), (SIN, minus, 1))
+        else:
+            parts = ((SIN, plus, 1), (SIN, minus, -1))
+        halves: dict[int, int] = {}
+        for kind, freq, factor in parts:
+            found = self._harmonic(kind, freq)
+            if found is not None:
+                halves[found[0]] = halves.get(found[0], 0) + factor * found[1]
+        return tuple((h, _HALVES[k], 0.5 * k) for h, k in halves.items() if k)
+
+    def _harmonic_derivative(self, h: int, k: int) -> tuple[int, int] | None:
+        """``(h', f)`` with ``∂ harmonic h / ∂ angle k = f · harmonic h'``; ``None`` for 0."""
+        key = (h, k)
+        if key not in self._harmonic_derivatives:
+            kind, freq = self._harmonics[h]
+            found = None
+            if freq[k]:
+                target, sign = self._harmonic(SIN if kind == COS else COS, freq)
+                found = (target, (-freq[k] if kind == COS else freq[k]) * sign)
+            self._harmonic_derivatives[key] = found
+        return self._harmonic_derivatives[key]
 
     def _monomial_product(self, m1: int, m2: int) -> int:
         key = (m1, m2)
@@ -267,25 +251,58 @@ class TrigAlgebra:
         return sin_c * cos_h + cos_c * sin_h
 
     # ----------------------------------------------------------------- back to SymPy
-    def _harmonic_expr(self, h: int) -> tuple[Expr, int]:
-        """``(expression, sign)`` with harmonic ``h`` equal to ``sign * expression``.
+    @cached_property
+    def _angle_terms(self) -> list[dict[int, tuple]]:
+        """Per angle, the keyed terms ``f·angle`` of linear forms by integer ``f`` (filled on use),
+        the angle written as in ``output``."""
+        return [{} for _ in self.angles]
 
-        Built unevaluated, with the one rewrite SymPy's evaluation would make on an integer
-        combination of angles (``cos(-x) = cos(x)``, ``sin(-x) = -sin(x)``): the result is the
-        same object as the evaluated one, without the cost of evaluating it.
+    @cached_property
+    def _angle_order(self) -> dict[int, int]:
+        """Angle index -> rank of the angle (as written) in ``default_sort_key`` order, the order
+        in which ``Expr.as_ordered_terms`` lists the terms of a linear form."""
+        written = [self._output.get(a, a) for a in self.angles]
+        ranked = sorted(range(len(written)), key=lambda k: default_sort_key(written[k]))
+        return {k: rank for rank, k in enumerate(ranked)}
+
+    def _angle_term(self, k: int, f: int) -> tuple:
+        """Keyed ``f·angle_k`` as SymPy writes it (``Mul(f, angle)``, or the angle for 1)."""
+        terms = self._angle_terms[k]
+        if f not in terms:
+            angle = self._output.get(self.angles[k], self.angles[k])
+            terms[f] = (
+                canonical_sympy.keyed(angle)
+                if f == 1
+                else canonical_sympy.product(
+                    canonical_sympy.keyed_number(f),
+                    canonical_sympy.sorted_factors([self._angle_term(k, 1)]),
+                )
+            )
+        return terms[f]
+
+    def _harmonic_expr(self, h: int) -> tuple[tuple, int]:
+        """``(keyed expression, sign)`` with harmonic ``h`` equal to ``sign * expression``.
+
+        Built unevaluated, with the one rewrite SymPy's evaluation makes on an integer combination
+        of angles ``a`` (``cos(-a) = cos(a)``, ``sin(-a) = -sin(a)`` when ``a`` could extract a
+        minus sign: more negative than positive terms or, on a tie, a negative coefficient on the
+        angle first in ``default_sort_key`` order): the result is the same object as the
+        evaluated one, without the cost of evaluating it.
         """
         if h not in self._harmonic_exprs:
             kind, freq = self._harmonics[h]
-            pairs = [(f, self._output.get(a, a)) for f, a in zip(freq, self.angles) if f]
-            argument = _linear_form(pairs)
-            negative = sum(f < 0 for f, _ in pairs)
+            pairs = [(k, f) for k, f in enumerate(freq) if f]
+            negative = sum(f < 0 for _, f in pairs)
             sign = 1
-            if 2 * negative >= len(pairs) and len(pairs) > 1:  # SymPy's could_extract_minus_sign
-                negated = _linear_form([(-f, a) for f, a in pairs])
-                if 2 * negative > len(pairs) or argument.sort_key() < negated.sort_key():
-                    argument, sign = negated, (1 if kind == COS else -1)
+            if len(pairs) > 1 and 2 * negative >= len(pairs):
+                order = self._angle_order
+                first = min(pairs, key=lambda pair: order[pair[0]])
+                if 2 * negative > len(pairs) or first[1] < 0:
+                    pairs = [(k, -f) for k, f in pairs]
+                    sign = 1 if kind == COS else -1
+            argument = canonical_sympy.keyed_total([self._angle_term(k, f) for k, f in pairs])
             function = cos if kind == COS else sin
-            self._harmonic_exprs[h] = (function(argument, evaluate=False), sign)
+            self._harmonic_exprs[h] = (canonical_sympy.applied(function, argument), sign)
         return self._harmonic_exprs[h]
 
     def _monomial_expr(self, m: int) -> Expr:
@@ -295,14 +312,17 @@ class TrigAlgebra:
             )
         return self._monomial_exprs[m]
 
-    def _plain_factors(self, m: int) -> tuple | None:
-        """The factors of monomial ``m`` (``x``, ``x**2``..), or ``None`` when an atom is a number
-        (``sqrt(2)``), whose products SymPy would rewrite."""
+    def _plain_factors(self, m: int) -> list | None:
+        """The keyed factors of monomial ``m`` (``x``, ``x**2``..), or ``None`` when an atom is a
+        number (``sqrt(2)``), whose products SymPy would rewrite."""
         if m not in self._monomial_factors:
             atoms = [self._atoms[a].xreplace(self._output) for a, _ in self._monomials[m]]
             plain = all(isinstance(x, (Symbol, AppliedUndef, Derivative)) for x in atoms)
             self._monomial_factors[m] = (
-                tuple(x if p == 1 else Pow(x, p) for x, (_, p) in zip(atoms, self._monomials[m]))
+                [
+                    canonical_sympy.keyed(x if p == 1 else Pow(x, p))
+                    for x, (_, p) in zip(atoms, self._monomials[m])
+                ]
                 if plain
                 else None
             )
@@ -312,33 +332,54 @@ class TrigAlgebra:
         """The polynomial as an SymPy sum (a term per monomial and harmonic), ``output`` used.
 
         When the atoms are symbols (not numbers such as ``sqrt(2)``), each term ``c·x·cos(...)``
-        is assembled directly in the canonical form SymPy's constructors would give (its factors
-        sorted, the coefficient first; the terms are distinct, so nothing needs collecting): that
-        is what makes a 30,000-term inertia matrix take seconds.
+        and the sum are assembled directly in the canonical form SymPy's constructors would give
+        (:mod:`moro._symbolic.canonical_sympy`; the terms are distinct, so nothing needs
+        collecting): that is what makes a 30,000-term inertia matrix take seconds.
         """
         if any(self._plain_factors(m) is None for _, m in poly.terms):
             return Add(*(self._term(h, m, c) for (h, m), c in poly.terms.items()))
-        terms = []
-        for (h, m), c in poly.terms.items():
-            factors = list(self._plain_factors(m))
-            if h:
-                expression, sign = self._harmonic_expr(h)
-                factors.append(expression)
-                c = c * sign
-            if not factors:
-                terms.append(sympy_number(c))
-                continue
-            _mulsort(factors)
-            if c != 1 or c.__class__ is float:
-                factors.insert(0, sympy_number(c))
-            terms.append(Mul._from_args(factors) if len(factors) > 1 else factors[0])
-        return _sorted_sum(terms)
+        number_of, product = self._keyed_number, canonical_sympy.product
+        term_factors, factors_of = self._term_factors, self._factors_of_term
+        terms, number = [], None
+        with canonical_sympy.garbage_collection_paused():
+            for key, c in poly.terms.items():
+                found = term_factors.get(key)
+                if found is None:
+                    found = factors_of(key)
+                sign, factors = found
+                if not factors.keys:
+                    number = number_of(c)
+                elif sign == 1 and c == 1 and c.__class__ is not float:
+                    terms.append(product(None, factors))
+                else:
+                    terms.append(product(number_of(c * sign), factors))
+            return canonical_sympy.total(terms, number)
+
+    def _factors_of_term(self, key: tuple[int, int]) -> tuple[int, canonical_sympy.Factors]:
+        """``(sign, factors)`` of the term ``(harmonic, monomial)`` written as ``sign`` times the
+        product of ``factors`` (kept per term)."""
+        h, m = key
+        factors, sign = list(self._plain_factors(m)), 1
+        if h:
+            expression, sign = self._harmonic_expr(h)
+            factors.append(expression)
+        found = self._term_factors[key] = (sign, canonical_sympy.sorted_factors(factors))
+        return found
+
+    def _keyed_number(self, value: int | Fraction | float) -> tuple:
+        """:func:`canonical_sympy.keyed_number`, kept per value (coefficients repeat: the 364,000
+        terms of a 7-joint ``C`` have about 7,000 distinct ones)."""
+        numbers = self._floats if value.__class__ is float else self._exact_numbers
+        found = numbers.get(value)
+        if found is None:
+            found = numbers[value] = canonical_sympy.keyed_number(value)
+        return found
 
     def _term(self, h: int, m: int, c: int | Fraction | float) -> Expr:
         """``c · monomial m · harmonic h`` as a SymPy product."""
         if h == 0:
             return Mul(sympy_number(c), self._monomial_expr(m))
-        expression, sign = self._harmonic_expr(h)
+        (_, expression), sign = self._harmonic_expr(h)
         return Mul(sympy_number(c * sign), self._monomial_expr(m), expression)
 
 
@@ -431,15 +472,13 @@ class TrigPoly:
 
     def diff_angle(self, k: int) -> TrigPoly:
         """Partial derivative with respect to angle ``k`` of the algebra."""
-        harmonics, harmonic = self.algebra._harmonics, self.algebra._harmonic
+        derivative = self.algebra._harmonic_derivative
         terms: dict = {}
         for (h, m), c in self.terms.items():
-            kind, freq = harmonics[h]
-            if freq[k]:
-                target = harmonic(SIN if kind == COS else COS, freq)[0]
-                key = (target, m)
-                value = terms.get(key, 0) + (-c * freq[k] if kind == COS else c * freq[k])
-                terms[key] = value
+            found = derivative(h, k)
+            if found is not None:
+                key = (found[0], m)
+                terms[key] = terms.get(key, 0) + c * found[1]
         return TrigPoly(self.algebra, {k: c for k, c in terms.items() if c})
 
     def diff_atom(self, atom: int) -> TrigPoly:
