@@ -94,16 +94,20 @@ class JointBox:
 
     def project(self, q: np.ndarray) -> np.ndarray:
         """``q`` wrapped (revolute joints) and clipped into the limits, as a new array."""
-        return self.project_with_contacts(q)[0]
+        projected, moved, _ = self.project_with_contacts(q)
+        return projected if moved else q.copy()
 
     def project_with_contacts(self, q: np.ndarray) -> tuple[np.ndarray, bool, list[int]]:
-        """:meth:`project`, whether it changed ``q`` (a joint wrapped or clipped) and the joints
-        it clipped onto a limit."""
-        clipped = np.minimum(np.maximum(q, self.lower), self.upper)
-        if clipped.tobytes() == q.tobytes():
-            return clipped, False, []
+        """:meth:`project` (``q`` itself when it is within the limits), whether it changed ``q``
+        (a joint wrapped or clipped) and the joints it clipped onto a limit."""
         bounds = self._bounds
         values = q.tolist()
+        for value, (lower, upper, _) in zip(values, bounds):  # floats: cheaper than arrays
+            if not lower <= value <= upper:
+                break
+        else:
+            return q, False, []
+        clipped = np.minimum(np.maximum(q, self.lower), self.upper)
         contacts = []
         for i in (clipped != q).nonzero()[0].tolist():  # the few joints outside their limits
             lower, upper, revolute = bounds[i]
