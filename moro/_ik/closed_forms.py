@@ -378,7 +378,7 @@ class SourceWriter:
         arguments = tuple(map(self.bind, arguments))
         if all(x.is_Number for x in arguments):
             return Float(getattr(math, function)(*map(float, arguments)))
-        if function == "atan2" and arguments[0] == 0 and arguments[1] in self.ranges:
+        if function == "atan2" and arguments[0].is_zero and arguments[1] in self.ranges:
             low, high = self.ranges[arguments[1]]  # atan2(0, x): 0 for x >= +0, pi for x <= -0
             if math.copysign(1.0, low) > 0 or math.copysign(1.0, high) < 0:
                 return Float(math.atan2(0.0, low if math.copysign(1.0, low) > 0 else high))
