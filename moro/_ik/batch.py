@@ -1,8 +1,17 @@
-"""Pose inverse kinematics of many targets at once: damped least squares in lockstep.
+"""Pose inverse kinematics of many targets at once: closed form, else damped least squares in
+lockstep.
 
 Targets are ``(N, 4, 4)`` world poses of the tool; joint values are rad (revolute) or m
 (prismatic); the residual of a target is ``[p_t - p; log(R_t R^T)]`` in world axes (m, rad)
 and it is solved when ``||p_t - p|| <= tol`` and ``||log(R_t R^T)|| <= tol``.
+
+Solved without iterating (``iterations`` 0): a target whose ``q0`` already meets the
+tolerances keeps it; on a robot with a closed form (:func:`moro._ik.analytic.closed_form`, the
+UR arms, the Puma 560), a target takes the closed-form solution in the joint limits nearest its
+``q0`` (Euclidean in joint space; the first branch without ``q0``), which the closed form has
+checked by forward kinematics to 1e-9 m and rad, once its residual meets the tolerances too.
+A target left with a branch (a ``tol`` below the closed form's check) iterates from it; the
+others (no branch in the limits, or no closed form) iterate as follows.
 
 Every iteration evaluates the pose and the Jacobian of all unsolved targets in one call of the
 batch kernel (:meth:`~moro._numeric.batch_kinematics.BatchKinematics.pose_and_jacobian`) and
@@ -735,7 +744,8 @@ def solve_pose_ik_batch(
     random_state: int | np.random.Generator | None = None,
     executor: Executor | Client | None = None,
 ) -> PoseIKBatchSolution:
-    """Joint values placing the tool at each of ``N`` poses: damped least squares in lockstep.
+    """Joint values placing the tool at each of ``N`` poses: the closed form where the robot has
+    one, damped least squares in lockstep for the rest.
 
     Target ``k`` is solved when ``||p_k - p(q)|| <= tol`` (m) and ``||log(R_k R(q)^T)|| <= tol``
     (rad), world frame; q stays in the joint limits (revolute values wrapped by 2 pi when they
@@ -748,8 +758,10 @@ def solve_pose_ik_batch(
     targets : array_like, shape (N, 4, 4)
         Tool poses in the world frame, rigid transforms (m); ``N`` may be 0.
     q0 : array_like, shape (dof,) or (N, dof), optional
-        First guesses (rad or m), brought into the limits; ``None`` starts each target from
-        the nearest pose of a codebook of random configurations.
+        First guesses (rad or m), brought into the limits: one that meets the tolerances is
+        the solution, else the closed-form solution nearest it (robots with a closed form) or
+        the start of the iterations; ``None`` takes the first closed-form solution, or starts
+        from the nearest pose of a codebook of random configurations.
     parameters : mapping, optional
         Numbers for the robot's non-joint symbols (not for a ``NumericRobot``).
     tol : float
