@@ -208,3 +208,14 @@ def test_max_time_bounds_the_default_solve(panda):
     assert solution.iterations < unbounded.iterations
     tiny = solve_pose_ik(panda, far, max_time=1e-9, max_iter=10**6)
     assert tiny.message == ik.MSG_TIME_BUDGET and tiny.iterations == 1
+
+
+def test_a_solve_does_not_depend_on_the_solves_before_it(panda):
+    """The numeric model keeps its pose task and kernel for the next solve of its thread."""
+    numeric = panda.numeric()
+    targets = _targets(numeric, 6, seed=31)
+    forward = [solve_pose_ik(panda, target) for target in targets]
+    weighted = solve_pose_ik(panda, targets[0], position_weight=2.0)  # another task
+    backward = [solve_pose_ik(panda, target) for target in reversed(targets)]
+    assert forward == backward[::-1]
+    assert weighted.converged and weighted != forward[0]

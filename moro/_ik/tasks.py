@@ -5,8 +5,9 @@ A task is made by a numeric model (:mod:`moro._numeric.resolver`) and offers
 in the same frame and weighting as the residual), ``position_distances(qs)`` (m, for ranking
 restart guesses) and, for pose tasks, ``retarget(target)``. Positions are world coordinates in
 m, orientations rotation vectors in rad, q in rad or m. A task holds the state of one solve (its
-target, its last ``q``, a Pinocchio kernel on the solving thread's data): make one per solve and
-use it in one thread.
+target, its last ``q``, a Pinocchio kernel on the solving thread's data): a solve uses one from
+its start to its end, in one thread (a Pinocchio model aims its last pose task at the next
+target of its thread with ``retarget``).
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ class PoseTask:
         self, model, weights: tuple[float, float], tolerances: tuple[float, float]
     ) -> None:
         self.model, self.log3 = model, _rotation_log()
+        self.options = (weights, tolerances)
         self.wp, self.wo = weights
         self.weights = (
             None if (self.wp, self.wo) == (1.0, 1.0) else np.repeat([self.wp, self.wo], 3)

@@ -177,7 +177,7 @@ class PinocchioModel:
     Poses, positions and Jacobians are those of the tool frame in the world frame; they are the
     engine's hot-call closures over the Pinocchio data of the thread that made this model (no
     extra call on the solvers' hot path): a ``PinocchioModel`` belongs to one thread, and
-    :func:`numeric_model` gives every thread its own. Tasks are made afresh for every solve.
+    :func:`numeric_model` gives every thread its own, which keeps its last pose task.
     """
 
     def __init__(self, numeric: NumericRobot, shared: dict | None = None) -> None:
@@ -200,6 +200,7 @@ class PinocchioModel:
         self.default_box = None  # the checked robot.joint_limits, filled by the IK on first use
         self._shared = {} if shared is None else shared
         self._pose_error = None
+        self._pose_task: PinocchioPoseTask | None = None
 
     def pose_error_kernel(self):
         """The engine's pose-error kernel of the tool on this model's thread, made once: one
@@ -223,8 +224,13 @@ class PinocchioModel:
         return PositionTask(self, target, tol)
 
     def pose_task(self, target: np.ndarray, weights: tuple, tolerances: tuple) -> PinocchioPoseTask:
-        """A new pose task aimed at ``target`` (one per solve: tasks hold the solve's state)."""
-        return PinocchioPoseTask(self, weights, tolerances).retarget(target)
+        """The pose task aimed at ``target``: the previous solve's, when its weights and
+        tolerances are these (a solve on this model's thread ends before the next starts, and
+        retargeting resets a task's state), else a new one."""
+        task, options = self._pose_task, (weights, tolerances)
+        if task is None or task.options != options:
+            task = self._pose_task = PinocchioPoseTask(self, weights, tolerances)
+        return task.retarget(target)
 
 
 class SymbolicModel:
