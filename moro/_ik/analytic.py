@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 import weakref
-from itertools import chain
 
 import numpy as np
 
@@ -33,9 +32,11 @@ def _rz(angle: np.ndarray) -> np.ndarray:
     return R
 
 
-def _apart(row: list, other: list) -> bool:
-    """Whether two solutions differ by more than VERIFY_TOL in some joint."""
-    return any(abs(x - y) > VERIFY_TOL for x, y in zip(row, other))
+def _first_of_each(q: np.ndarray) -> np.ndarray:
+    """Which rows of ``q`` ``(k, 6)`` differ by more than VERIFY_TOL in some joint from every
+    row before them, ``(k,)`` bool."""
+    same = (np.abs(q[:, None] - q[None]) <= VERIFY_TOL).all(axis=-1)
+    return ~np.tril(same, -1).any(axis=1)
 
 
 def _entries(targets: np.ndarray) -> tuple:
@@ -113,25 +114,24 @@ class ClosedForm:
         solutions are exact to about 1e-12 (m, rad), which the tests check by Pinocchio's
         forward kinematics.
         """
-        rows, suspect = self._single_target(target, limits)
-        if suspect:  # only a double root or a free angle repeats a solution
-            rows = [row for k, row in enumerate(rows) if all(_apart(row, x) for x in rows[:k])]
-        count = len(rows)
-        q = np.fromiter(chain.from_iterable(rows), float, 6 * count).reshape(count, 6)
-        if verify and suspect and count:
-            q = q[self._reaches(q[None], target[None])[0]]
+        values, suspect = self._single_target(target, limits)
+        q = np.fromiter(values, float, len(values)).reshape(len(values) // 6, 6)
+        if suspect and len(q):  # only a double root or a free angle repeats a solution
+            q = q[_first_of_each(q)]
+            if verify:
+                q = q[self._reaches(q[None], target[None])[0]]
         return q
 
     def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
         """The first row of :meth:`solve_one` ``(target, limits, verify=False)``, ``(6,)``, or
         None when it has none: the later branches are not solved."""
-        rows, _ = self._single_target(target, limits, first=True)
-        return np.array(rows[0]) if rows else None
+        values, _ = self._single_target(target, limits, first=True)
+        return np.array(values) if values else None
 
     def _single_target(
         self, target: np.ndarray, limits: tuple | None, first: bool = False
     ) -> tuple[list, bool]:
-        """The solutions (6-tuples) in the limits and the ``suspect`` flag of
+        """The solutions in the limits (a flat list, 6 values each) and the ``suspect`` flag of
         :func:`~moro._ik.closed_forms.single_target_function` for one pose ``(4, 4)``."""
         if limits is None:
             narrow, bounds = self._narrow
@@ -139,7 +139,7 @@ class ClosedForm:
             narrow, bounds = _narrow_joints(
                 limits[0].tolist(), limits[1].tolist(), self.revolute.tolist()
             )
-        return self.solver.single_target(narrow, first)(target[:3].tolist(), bounds)
+        return self.solver.single_target(narrow, first)(target.tolist(), bounds)
 
     def _into_limits(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         revolute = self.revolute

@@ -363,7 +363,7 @@ class SourceWriter:
         return source
 
     def solution(self, q: tuple) -> str:
-        """The source of one solution ``q`` (a driver's yield) as a tuple."""
+        """The source of the values of one solution ``q`` (a driver's yield)."""
         values = []
         for joint, x in enumerate(q):
             name = self.bind(x)
@@ -372,7 +372,7 @@ class SourceWriter:
                 name = self._named(("constant", joint), "n", literal, self._range(name))
             self.joints.setdefault(name, set()).add(joint)  # for the first run
             values.append(self.code(self.limited.get((name, joint), name)))
-        return f"({', '.join(values)})"
+        return ", ".join(values)
 
     def _function(self, function: str, *arguments):
         arguments = tuple(map(self.bind, arguments))
@@ -437,8 +437,8 @@ class SourceWriter:
         elif float(phi) == 0.0:  # roots +-delta: cosine the ratio, sines +-sqrt(1 - ratio^2)
             sine, negative = self.fresh("s"), self.fresh("n")
             self.emit(f"{sine} = sqrt((1.0 - {ratio}) * (1.0 + {ratio}))")
-            self.emit(f"{negative} = -{sine}")
-            self.ranges[sine], self.ranges[negative] = (0.0, 1.0), (-1.0, -0.0)
+            self.emit(f"{negative} = 0.0 - {sine}")  # +0.0 at a double root, as sin(0.0 - 0.0)
+            self.ranges[sine], self.ranges[negative] = (0.0, 1.0), (-1.0, 0.0)
             trig = ((ratio, sine), (ratio, negative))
         yield from self._pair(phi, delta, trig)
 
@@ -464,8 +464,9 @@ class SourceWriter:
             self.scopes.append({})
             self.guards.append(0)
             name = root if root == spread else self.fresh("q")  # about 0: root 0 is spread
-            if name != root:
-                self.emit(f"{name} = {self.code(root)}")
+            if name != root:  # about 0, root 1 is 0.0 - spread (+0.0 at a double root)
+                about_zero = centre.is_Number and float(centre) == 0.0
+                self.emit(f"{name} = {f'0.0 - {spread}' if about_zero else self.code(root)}")
             if trig is not None:
                 self.scopes[-1][("cos", name)], self.scopes[-1][("sin", name)] = trig[index]
             self._made(name, self._range(root))
@@ -528,10 +529,10 @@ def single_target_function(
     """The driver of ``solver`` on one target as one straight-line Python function (written by
     a :class:`SourceWriter`).
 
-    ``function(rows, bounds)`` takes the first 3 rows of a world tool pose (lists of 4 floats)
-    and the ``(lower, upper)`` limits of each joint ``j`` with ``narrow[j]`` (a flat tuple, in
-    joint order); it returns ``(solutions, suspect)``: the solutions as 6-tuples in branch
-    order (revolute angles in ``[-pi, pi)``, rad, and then brought into the limits of the
+    ``function(rows, bounds)`` takes the 4 rows of a world tool pose (lists of 4 floats) and
+    the ``(lower, upper)`` limits of each joint ``j`` with ``narrow[j]`` (a flat tuple, in
+    joint order); it returns ``(solutions, suspect)``: the solutions as one flat list, 6 values
+    each, in branch order (revolute angles in ``[-pi, pi)``, rad, and then brought into the
     narrow joints, as :func:`into_limits` does; m for a prismatic joint 3) and whether a root
     was a near-double one or an angle free. With ``first``, it returns at the first solution
     (the later branches are not solved).
@@ -547,15 +548,15 @@ def single_target_function(
         stages = {name: writer.stage(template) for name, template in templates.items()}
         for _, q in solver.branches(symbols("e0:12"), writer, stages):
             row = writer.solution(q)
-            writer.emit(f"return [{row}], suspect" if first else f"append({row})")
+            writer.emit(f"return [{row}], suspect" if first else f"extend(({row}))")
     limits = [f"lower{j}, upper{j}, " for j in range(6) if narrow[j]]
     header = [
         "def solve(rows, bounds):",
-        "    (e0, e1, e2, e9), (e3, e4, e5, e10), (e6, e7, e8, e11) = rows",
+        "    (e0, e1, e2, e9), (e3, e4, e5, e10), (e6, e7, e8, e11), _ = rows",
         *([f"    ({''.join(limits)}) = bounds"] if limits else []),
         "    suspect = False",
         "    solutions = []",
-        "    append = solutions.append",
+        "    extend = solutions.extend",
     ]
     namespace = {name: getattr(math, name) for name in ("acos", "atan2", "cos", "hypot", "sin")}
     namespace.update(sqrt=math.sqrt, into_limits=into_limits)
