@@ -112,7 +112,11 @@ def _nearest_first(scores: np.ndarray, count: int) -> np.ndarray:
 
 
 def make_codebook(box: JointBox, pose: Callable[[np.ndarray], np.ndarray]) -> PoseCodebook:
-    """The codebook of the joint limits ``box``, with ``pose(q)`` the 4x4 world tool pose."""
+    """The codebook of the joint limits ``box``, with ``pose(q)`` the 4x4 world tool pose.
+
+    A robot whose poses overflow in the scores (links of 1e200 m) gets non-finite scores, and
+    its solves start from an arbitrary entry: nothing is reported here, the solve does."""
     configurations = box.sample_many(np.random.default_rng(CODEBOOK_SEED), CODEBOOK_SIZE)
     poses = np.array([pose(q) for q in configurations])
-    return PoseCodebook(configurations, poses)
+    with np.errstate(all="ignore"):
+        return PoseCodebook(configurations, poses)

@@ -197,13 +197,13 @@ def solve_with_restarts(
     only if the model is not finite at ``q``.
     """
     deadline = None if settings.max_time is None else time.monotonic() + settings.max_time
-    first_damping = None
-    if q is None:
-        q, first_damping = starts.next(), settings.damping * RESTART_DAMPING
     first_settings = settings
-    if deadline is not None or first_damping is not None:
+    if deadline is not None or q is None:  # a codebook start: the damping of restart attempts
+        first_damping = settings.damping * RESTART_DAMPING if q is None else None
         first_settings = settings.adjusted(damping=first_damping, deadline=deadline)
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"):  # the codebook's float32 scores may overflow too
+        if q is None:
+            q = starts.next()
         first = kernel(task, q, box, first_settings, settings.restarts > 0)
         if settings.restarts == 0 or first.converged or first.message == MSG_TIME_BUDGET:
             return first
