@@ -219,3 +219,21 @@ def test_a_solve_does_not_depend_on_the_solves_before_it(panda):
     backward = [solve_pose_ik(panda, target) for target in reversed(targets)]
     assert forward == backward[::-1]
     assert weighted.converged and weighted != forward[0]
+
+
+def test_a_robot_whose_poses_overflow_gets_a_moro_error_not_a_numpy_warning():
+    """Regression: the float32 codebook scores of 1e200 m links warned "overflow in cast"."""
+    import warnings
+
+    import sympy
+
+    from moro import Robot
+    from moro.abc import q1, q2, q3
+    from moro.errors import InvalidValueError
+
+    robot = Robot((1e200, 0, 0, q1), (1e200, sympy.pi / 2, 0, q2), (1.0, 0, 0, q3))
+    target = robot.numeric().fk(np.array([0.1, 0.2, 0.3]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidValueError, match="not finite"):
+            solve_pose_ik(robot, target)
