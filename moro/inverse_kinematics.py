@@ -41,7 +41,8 @@ configurations drawn once per numeric robot from a fixed seed, with their tool p
 pose to the target first, and with ``q0=None`` the first attempt starts from its nearest entry
 instead of a random guess (so the result does not depend on ``random_state``); codebook
 attempts start at ``damping / 10``. LM in this mode leaves the joints at a limit that a step
-pushes further out of that step and caps ``lambda^2`` at ``0.1 e^2`` (``e`` the error).
+pushes further out of that step and brings ``lambda`` down to ``0.1 e`` (``e`` the error) at
+the start and after each accepted step.
 
 Budgets (an extension of the contract): a solve stops, not converged, with the best attempt so
 far and the message ``MSG_TIME_BUDGET`` once ``max_time`` seconds (default 30 s, ``None`` for no

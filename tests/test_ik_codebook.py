@@ -170,7 +170,7 @@ def test_blocked_joints_are_left_out_of_the_lm_step(panda):
     r = np.concatenate([E.translation, pin.log3(E.rotation)])
     free_step = np.linalg.solve(J.T @ J + 0.1**2 * np.eye(7), J.T @ r)
     assert free_step[3] > 0  # the plain step pushes joint 4 out
-    lam2 = min(0.1**2, ERROR_DAMPING * r.dot(r))  # the adaptive LM's damping
+    lam2 = min(0.1, ERROR_DAMPING * math.sqrt(r.dot(r))) ** 2  # the adaptive LM's damping
     assert lam2 < 0.1**2
     free_step_adaptive = np.linalg.solve(J.T @ J + lam2 * np.eye(7), J.T @ r)
     assert free_step_adaptive[3] > 0

@@ -37,7 +37,7 @@ class IKSettings:
     ``max_time`` is the time budget of one solve in s (``None``: no limit); ``deadline`` is the
     ``time.monotonic()`` at which the running solve stops (``None`` until a solve sets it).
     ``adaptive_lm`` (the automatic pose default): LM leaves out of a step the joints at a
-    limit that the step pushes further out and caps ``lambda^2`` by the error (see
+    limit that the step pushes further out and caps ``lambda`` by the error (see
     :func:`~moro._ik.solvers.levenberg_marquardt`).
     """
 

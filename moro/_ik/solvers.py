@@ -183,7 +183,9 @@ class JointBox:
 GIVE_UP_WINDOW = 4
 GIVE_UP_FACTOR = 1.5
 GIVE_UP_ITERATIONS = 40
-ERROR_DAMPING = 0.1  # lambda^2 <= ERROR_DAMPING * error^2 in the adaptive LM (1 / m^2, 1 / rad^2)
+# The adaptive LM sets lambda to at most ERROR_DAMPING times the error at the start and after
+# each accepted step (1 / m, 1 / rad; a rejected step still divides lambda by damping_scale).
+ERROR_DAMPING = 0.1
 
 
 class _StopRules:
@@ -316,10 +318,10 @@ def levenberg_marquardt(
     An accepted step multiplies ``lambda`` by ``damping_scale``, a rejected one (q unchanged,
     still an iteration) divides it. With ``settings.adaptive_lm`` the joints at a limit that
     ``dq`` pushes further out (:meth:`JointBox.blocked`) are left out of the step (their
-    columns of ``J`` zeroed, the step solved again), so that the others still move, and the
-    damping of a step is at most :data:`ERROR_DAMPING` times the squared error,
-    ``min(lambda^2, ERROR_DAMPING e^2)`` (Gauss-Newton steps near a solution, where the error
-    then drops quadratically). ``give_up``: see :class:`_StopRules`.
+    columns of ``J`` zeroed, the step solved again), so that the others still move, and
+    ``lambda`` is brought down to ``ERROR_DAMPING * e`` (:data:`ERROR_DAMPING`, ``e`` the
+    error) at the start and after each accepted step (Gauss-Newton steps near a solution,
+    where the error then drops quadratically). ``give_up``: see :class:`_StopRules`.
     """
     dposv = _lapack()[0]
     jacobian = _jacobian_matrix(task, q.size)
@@ -337,13 +339,13 @@ def levenberg_marquardt(
         if message is not None:
             return Attempt(q, False, 0, message, error)
     lam, scale = settings.damping, settings.damping_scale
+    if adaptive:
+        lam = min(lam, ERROR_DAMPING * error)
     iterations = 0
     while True:
         lam2 = lam * lam
         if not 0.0 <= lam2 < _INF:
             return Attempt(q, False, iterations, MSG_NUMERICAL_UPDATE, error)
-        if adaptive:
-            lam2 = min(lam2, ERROR_DAMPING * error * error)
         A = JtJ + lam2 * identity
         dq = _damped_step(dposv, A, g)
         held = box.blocked(q, dq, contacts) if contacts else contacts
@@ -370,6 +372,8 @@ def levenberg_marquardt(
             if adaptive:  # the held joints did not move: still at their limits
                 contacts = clipped + held if held else clipped
             lam *= scale
+            if adaptive:
+                lam = min(lam, ERROR_DAMPING * error)
             if converged_trial:
                 return Attempt(q, True, iterations, MSG_CONVERGED, error)
             J = jacobian()
