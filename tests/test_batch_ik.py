@@ -192,6 +192,20 @@ def test_codebook_is_cached_per_robot_and_seed_and_results_repeat():
     assert set(batch._CODEBOOKS[numeric]) == {(3, batch.CODEBOOK_SIZE)}
 
 
+def test_first_starts_come_from_the_middle_of_the_limits_and_restarts_from_all_of_them():
+    numeric = robots.panda().numeric()
+    starts, codebook, scale = batch._codebooks(numeric, batch.CODEBOOK_SIZE, 4)
+    lower, upper = numeric.joint_limits.T
+    middle, half = (lower + upper) / 2, (upper - lower) / 2
+    assert (np.abs(starts.configurations - middle) <= batch.START_SPAN * half + 1e-12).all()
+    assert (np.abs(codebook.configurations - middle) <= half).all()
+    assert (np.abs(codebook.configurations - middle) > batch.START_SPAN * half).any()
+    for book in (starts, codebook):  # features: the tool poses of the configurations
+        poses = numeric.fk(book.configurations)
+        np.testing.assert_allclose(book.features[:, :3], poses[:, :3, 3], atol=1e-12)
+        np.testing.assert_allclose(book.features[:, 3:] / scale, poses[:, :3, :3].reshape(-1, 9))
+
+
 def test_fewer_than_six_joints_and_a_prismatic_joint():
     planar = robots.planar_2r().numeric()  # a 2-joint arm: the (J^T J + l^2 I) branch
     targets = reachable_targets(planar, 30, seed=1)

@@ -24,22 +24,25 @@ pushes further out is left out of that step (its Jacobian column zeroed, the ste
 so the other joints still move instead of the clipped step stalling. Solved targets leave the
 batch.
 
-Starts and restarts: a *codebook* of :data:`CODEBOOK_SIZE` configurations is drawn uniformly
-in the joint limits from ``numpy.random.default_rng(random_state)`` (an unbounded revolute
-joint in [-pi, pi]) and their tool poses computed once. Without ``q0`` a target's first attempt
-starts from the codebook configuration whose pose is nearest to it (position and rotation
-matrix, the rotation scaled by the spread of the codebook's positions); its restart ``k``
-starts from the ``k``-th nearest (``k - 1``-th with a ``q0``). Once a target has restarted, up
-to :data:`PARALLEL_ATTEMPTS` of its attempts run side by side (each ending one takes the next
-restart), so the few slow targets do not drag the loop on for long; the target is solved by its
-first attempt to meet the tolerances, and ``iterations`` counts the iterations of all its
-attempts. An attempt ends, unsolved, after
-``max_iter`` iterations or as soon as its error has not dropped by a factor 1.5 within 4
-iterations (the give-up rule of the single-target solvers' restarts, :mod:`moro._ik.solvers`,
-here for the last attempt too: a target out of reach costs a few iterations per attempt, and
-the lockstep loop runs as long as its slowest target). A target's numbers therefore
-depend only on the target, its ``q0`` and the codebook, never on the other targets: any split
-of the batch gives the same result bit for bit.
+Starts and restarts: two *codebooks* of configurations are drawn from
+``numpy.random.default_rng(random_state)`` and their tool poses computed once:
+:data:`CODEBOOK_SIZE` *starts* uniformly in the central :data:`START_SPAN` of each joint's range
+(an unbounded revolute joint's range is [-pi, pi]), then :data:`CODEBOOK_SIZE` restart
+configurations uniformly in the whole range. Without ``q0`` (and without a closed-form branch)
+a target's first attempt starts from the start whose pose is nearest to it (position and
+rotation matrix, the rotation scaled by the spread of the restart codebook's positions); its
+restart ``k`` starts from the ``k``-th nearest restart configuration. Once a target has
+restarted, up to :data:`PARALLEL_ATTEMPTS` of its attempts run side by side (each ending one
+takes the next restart), so the few slow targets do not drag the loop on for long; the target
+is solved by its first attempt to meet the tolerances, and ``iterations`` counts the iterations
+of all its attempts. An attempt ends, unsolved, after ``max_iter`` iterations or as soon as its
+error has not dropped by a factor 1.5 within 4 iterations (the give-up rule of the
+single-target solvers' restarts, :mod:`moro._ik.solvers`, here for the last attempt too: a
+target out of reach costs a few iterations per attempt, and the lockstep loop runs as long as
+its slowest target). A target's numbers therefore depend only on the target, its ``q0`` and
+the codebooks, never on the other targets (every step is element-wise over the targets, with no
+BLAS product whose rounding depends on the batch size): any split of the batch gives the same
+result bit for bit.
 """
 
 from __future__ import annotations
@@ -73,6 +76,10 @@ if TYPE_CHECKING:
 __all__ = ["PoseIKBatchSolution", "solve_pose_ik_batch"]
 
 CODEBOOK_SIZE = 512  # configurations whose poses seed the attempts
+# first starts are drawn in this central part of each joint's range: an attempt that reaches a
+# limit often stalls there (Panda: 32 % of first attempts from the whole range fail, mostly at
+# a limit; 14 % from the central 60 %), while restarts still cover the whole range
+START_SPAN = 0.6
 FIRST_DAMPING = 0.1  # lambda of an attempt's first step
 DAMPING_SCALE = 0.5
 DEFAULT_RESTARTS = 30
@@ -178,6 +185,27 @@ class PoseIKBatchSolution:
 
 
 @dataclass(frozen=True)
+class _Codebook:
+    """Configurations ``(M, dof)``, their tool poses as features ``(M, 12)`` ``[p, scale *
+    R.ravel()]`` and the features' squared norms ``(M,)``."""
+
+    configurations: np.ndarray
+    features: np.ndarray
+    norms: np.ndarray
+
+    def scores(self, features: np.ndarray) -> np.ndarray:
+        """``|f_c|^2 - 2 f_t . f_c`` for every target feature ``f_t`` (rows of ``(n, 12)``) and
+        codebook pose, ``(n, M)`` (the squared distance minus ``|f_t|^2``: the same ranking)."""
+        padded = np.zeros((-(-len(features) // _PRODUCT_ROWS) * _PRODUCT_ROWS, features.shape[1]))
+        padded[: len(features)] = features
+        products = np.empty((len(padded), len(self.features)))
+        for start in range(0, len(padded), _PRODUCT_ROWS):
+            rows = slice(start, start + _PRODUCT_ROWS)
+            np.matmul(padded[rows], self.features.T, out=products[rows])
+        return self.norms - 2.0 * products[: len(features)]
+
+
+@dataclass(frozen=True)
 class _Problem:
     """What every chunk of a batch solve shares (small, pickled with each chunk's task)."""
 
@@ -185,10 +213,9 @@ class _Problem:
     lower: np.ndarray
     upper: np.ndarray
     revolute: np.ndarray
-    codebook: np.ndarray  # (M, dof) configurations
-    features: np.ndarray  # (M, 12) their poses: [p, scale * R.ravel()]
-    feature_norms: np.ndarray  # (M,) |features|^2
-    scale: float
+    starts: _Codebook  # first attempts: drawn in the central part of the limits
+    codebook: _Codebook  # restarts: drawn in the whole limits
+    scale: float  # of the rotation in the features (m)
     tol: float
     max_iter: int
     restarts: int
@@ -216,31 +243,19 @@ class _Problem:
         stops = ~(self.revolute & (self.upper - self.lower >= _TWO_PI))
         return stops & (((q <= self.lower) & (step < 0)) | ((q >= self.upper) & (step > 0)))
 
-    def scores(self, targets: np.ndarray) -> np.ndarray:
-        """``|f_c|^2 - 2 f_t . f_c`` for every target and codebook pose, ``(n, M)`` (the
-        squared feature distance minus ``|f_t|^2``, which does not change the ranking)."""
-        features = pose_features(targets, self.scale)
-        padded = np.zeros((-(-len(features) // _PRODUCT_ROWS) * _PRODUCT_ROWS, features.shape[1]))
-        padded[: len(features)] = features
-        products = np.empty((len(padded), len(self.features)))
-        for start in range(0, len(padded), _PRODUCT_ROWS):
-            rows = slice(start, start + _PRODUCT_ROWS)
-            np.matmul(padded[rows], self.features.T, out=products[rows])
-        return self.feature_norms - 2.0 * products[: len(features)]
-
     def nearest(self, targets: np.ndarray) -> np.ndarray:
-        """The codebook configuration nearest to each target, ``(n, dof)``."""
+        """The start configuration whose pose is nearest to each target, ``(n, dof)``."""
         picks = [
-            np.argmin(self.scores(targets[start : start + _SCORE_ROWS]), axis=1)
+            np.argmin(self.starts.scores(self._features(targets[start : start + _SCORE_ROWS])), 1)
             for start in range(0, len(targets), _SCORE_ROWS)
         ]
-        return self.codebook[np.concatenate(picks)]
+        return self.starts.configurations[np.concatenate(picks)]
 
     def ranking(self, targets: np.ndarray) -> np.ndarray:
-        """Indices of the ``restarts + 1`` codebook poses nearest to each target, nearest first
-        (ties by index), ``(n, restarts + 1)``."""
-        scores = self.scores(targets)
-        count = self.restarts + 1
+        """Indices of the ``restarts`` (at least 1) restart-codebook poses nearest to each
+        target, nearest first (ties by index), ``(n, max(restarts, 1))``."""
+        scores = self.codebook.scores(self._features(targets))
+        count = max(self.restarts, 1)
         if count < scores.shape[1]:
             nearest = np.argpartition(scores, count - 1, axis=1)[:, :count]
         else:
@@ -248,6 +263,9 @@ class _Problem:
         chosen = np.take_along_axis(scores, nearest, axis=1)
         order = np.lexsort((nearest, chosen), axis=1)
         return np.take_along_axis(nearest, order, axis=1)
+
+    def _features(self, targets: np.ndarray) -> np.ndarray:
+        return pose_features(targets, self.scale)
 
 
 def pose_features(poses: np.ndarray, scale: float) -> np.ndarray:
@@ -259,21 +277,30 @@ _CODEBOOKS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _KERNELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # numeric -> BatchKinematics
 
 
-def _codebook(numeric, size: int, random_state) -> tuple[np.ndarray, np.ndarray, float]:
-    """``(configurations (size, dof), features (size, 12), scale)`` of a codebook drawn from
-    ``random_state``; kept on the numeric robot for an integer seed (the same numbers each time),
-    drawn afresh for ``None`` or a Generator (which the draw advances, as without a cache)."""
+def _codebooks(numeric, size: int, random_state) -> tuple[_Codebook, _Codebook, float]:
+    """``(starts, codebook, scale)``: :data:`CODEBOOK_SIZE` first-attempt starts drawn in the
+    central :data:`START_SPAN` of each joint's range, then ``size`` restart configurations drawn
+    in the whole range, from ``random_state``, and the features' rotation scale (m). Kept on the
+    numeric robot for an integer seed (the same numbers each time), drawn afresh for ``None``
+    or a Generator (which the draws advance, as without a cache)."""
     cache = _CODEBOOKS.setdefault(numeric, {}) if isinstance(random_state, int) else {}
     entry = cache.get((random_state, size))
     if entry is None:
         box = _joint_box(numeric)
-        configurations = box.sample_many(random_generator(random_state), size)
+        rng = random_generator(random_state)
+        middle = 0.5 * (box.sample_lower + box.sample_upper)
+        starts = middle + START_SPAN * (box.sample_many(rng, CODEBOOK_SIZE) - middle)
+        configurations = np.concatenate([starts, box.sample_many(rng, size)])
         poses = numeric.fk(configurations)
-        scale = float(np.sqrt(poses[:, :3, 3].var(axis=0).sum())) or 1.0
+        scale = float(np.sqrt(poses[CODEBOOK_SIZE:, :3, 3].var(axis=0).sum())) or 1.0
         features = pose_features(poses, scale)
-        for array in (configurations, features):
-            array.setflags(write=False)
-        entry = cache[random_state, size] = (configurations, features, scale)
+        books = []
+        for rows in (slice(0, CODEBOOK_SIZE), slice(CODEBOOK_SIZE, None)):
+            arrays = (configurations[rows], features[rows], (features[rows] ** 2).sum(axis=1))
+            for array in arrays:
+                array.setflags(write=False)
+            books.append(_Codebook(*arrays))
+        entry = cache[random_state, size] = (*books, scale)
     return entry
 
 
@@ -285,15 +312,14 @@ def _joint_box(numeric) -> JointBox:
 
 def _problem(numeric, tol: float, max_iter: int, restarts: int, random_state) -> _Problem:
     box = _joint_box(numeric)
-    codebook, features, scale = _codebook(numeric, max(CODEBOOK_SIZE, restarts + 1), random_state)
+    starts, codebook, scale = _codebooks(numeric, max(CODEBOOK_SIZE, restarts), random_state)
     return _Problem(
         numeric.chain.tool_frame,
         box.lower,
         box.upper,
         box.revolute,
+        starts,
         codebook,
-        features,
-        (features * features).sum(axis=1),
         scale,
         tol,
         max_iter,
@@ -400,9 +426,9 @@ class _Lockstep:
     are indexed by target.
     """
 
-    def __init__(self, kernel, problem: _Problem, targets: np.ndarray, q: np.ndarray, shift: int):
+    def __init__(self, kernel, problem: _Problem, targets: np.ndarray, q: np.ndarray):
         n, dof = q.shape
-        self.kernel, self.problem, self.shift = kernel, problem, shift
+        self.kernel, self.problem = kernel, problem
         self.index = np.arange(n)
         self.targets = targets
         self.target_columns = np.ascontiguousarray(targets[:, :3, :3].transpose(2, 1, 0))
@@ -416,7 +442,7 @@ class _Lockstep:
         self.steps, self.since, self.iterations = (np.zeros(n, dtype=np.int64) for _ in range(3))
         self.next_attempt, self.live = np.ones(n, dtype=np.int64), np.ones(n, dtype=np.int64)
         self.solved = np.zeros(n, dtype=bool)
-        self.ranks = np.full((n, problem.restarts + 1), -1, dtype=np.int64)  # made on demand
+        self.ranks = np.full((n, max(problem.restarts, 1)), -1, dtype=np.int64)  # on demand
 
     def run(self, out: tuple, out_rows: np.ndarray) -> None:
         """Iterate until every target is solved or out of attempts; write target ``k`` into
@@ -532,7 +558,7 @@ class _Lockstep:
         fresh = np.unique(owners[self.ranks[owners, 0] < 0])
         if fresh.size:
             self.ranks[fresh] = self.problem.ranking(self.targets[_first_rows(self.index, fresh)])
-        self.q[rows] = self.problem.codebook[self.ranks[owners, attempts - self.shift]]
+        self.q[rows] = self.problem.codebook.configurations[self.ranks[owners, attempts - 1]]
         self.pending[rows] = True
         for name in ("err2", "reference"):
             getattr(self, name)[rows] = np.inf
@@ -621,7 +647,7 @@ def _solve_block(kernel, problem: _Problem, closed, targets, q0, out: tuple, out
     """Solve one block of targets into the rows ``out_rows`` of ``out``: a ``q0`` that meets
     the tolerances is kept, then the closed-form solutions that meet them are taken (both with
     0 iterations); the lockstep iterations solve the rest."""
-    groups = []  # (targets of the block, their first guesses, codebook shift of their restarts)
+    groups = []  # (targets of the block, their first guesses)
     left = np.arange(len(targets))
     if q0 is not None:
         left = _keep_solved(kernel, problem, targets, q0, left, out, out_rows)
@@ -630,15 +656,13 @@ def _solve_block(kernel, problem: _Problem, closed, targets, q0, out: tuple, out
         rows = left[found]
         unsolved = _keep_solved(kernel, problem, targets, branch[found], rows, out, out_rows)
         # left with a tolerance below the closed form's 1e-9 check: iterate from the branch
-        groups.append((unsolved, branch[found][np.isin(rows, unsolved)], 1))
+        groups.append((unsolved, branch[found][np.isin(rows, unsolved)]))
         left = left[~found]
     if left.size:
-        first = problem.nearest(targets[left]) if q0 is None else q0[left]
-        groups.append((left, first, 0 if q0 is None else 1))
-    for rows, first, shift in groups:
+        groups.append((left, problem.nearest(targets[left]) if q0 is None else q0[left]))
+    for rows, first in groups:
         if rows.size:
-            lockstep = _Lockstep(kernel, problem, targets[rows], first, shift)
-            lockstep.run(out, out_rows[rows])
+            _Lockstep(kernel, problem, targets[rows], first).run(out, out_rows[rows])
 
 
 def _keep_solved(kernel, problem, targets, q, rows, out: tuple, out_rows) -> np.ndarray:
