@@ -467,19 +467,27 @@ class _Lockstep:
         return columns, p, J
 
     def _candidates(self) -> np.ndarray:
-        """The next point of every attempt: a damped step, or a new attempt's start."""
+        """The next point of every attempt: a damped step, or a new attempt's start (whose
+        point is its start: no step is solved for it)."""
+        if not self.pending.any():
+            return self._stepped(self.q, self.J, self.e, self.lam)
+        q_trial = self.q.copy()
+        rows = np.flatnonzero(~self.pending)
+        if rows.size:
+            J, e, lam = self.J[:, :, rows], self.e[:, rows], self.lam[rows]
+            q_trial[rows] = self._stepped(self.q[rows], J, e, lam)
+        return q_trial
+
+    def _stepped(self, q, J, e, lam) -> np.ndarray:
+        """``q`` ``(m, dof)`` after its damped steps, brought into the limits."""
         with np.errstate(invalid="ignore", over="ignore"):
-            step = _damped_step(self.J, self.e, self.lam * self.lam)
-            blocked = self.problem.blocked(self.q, step.T)
+            step = _damped_step(J, e, lam * lam)
+            blocked = self.problem.blocked(q, step.T)
             rows = np.flatnonzero(blocked.any(axis=1))
             if rows.size:  # step again without the joints that a limit stops
-                J = self.J[:, :, rows] * ~blocked[rows].T
-                step[:, rows] = _damped_step(J, self.e[:, rows], self.lam[rows] ** 2)
-            q_trial = self.problem.project(self.q + step.T)
-        pending = self.pending
-        if pending.any():
-            q_trial[pending] = self.q[pending]
-        return q_trial
+                J = J[:, :, rows] * ~blocked[rows].T
+                step[:, rows] = _damped_step(J, e[:, rows], lam[rows] ** 2)
+            return self.problem.project(q + step.T)
 
     def _update(self, q_trial, position_residual, log, J) -> None:
         """Accept the points that lower the error (and every new start), adapt the damping."""
