@@ -74,7 +74,11 @@ def test_default_solves_200_panda_targets_to_the_tolerances(panda):
 def test_the_codebook_is_reproducible_and_within_the_limits(panda):
     model = numeric_model(panda, None)
     box = ik._joint_box(None, model)
-    first, second = book.make_codebook(box, model.pose), book.make_codebook(box, model.pose)
+
+    def poses(qs):  # Pinocchio's FK row by row, not the batch FK the model uses
+        return np.array([_pinocchio_pose(panda.numeric(), q) for q in qs])
+
+    first, second = book.make_codebook(box, poses), book.make_codebook(box, poses)
     np.testing.assert_array_equal(first.configurations, second.configurations)
     for (_, _, block), (_, _, again) in zip(first._scoring, second._scoring, strict=True):
         np.testing.assert_array_equal(block, again)
@@ -85,6 +89,10 @@ def test_the_codebook_is_reproducible_and_within_the_limits(panda):
     )
     np.testing.assert_allclose(first.configurations, expected, rtol=0, atol=1e-15)
     assert model.pose_codebook(box) is model.pose_codebook(box)  # made once, kept
+    made = model.pose_codebook(box)
+    np.testing.assert_array_equal(made.configurations, first.configurations)
+    for (_, _, block), (_, _, again) in zip(made._scoring, first._scoring, strict=True):
+        np.testing.assert_allclose(block, again, rtol=1e-6, atol=1e-6)  # batch FK, float32
     other = ik._joint_box([(-1.0, 1.0)] * 7, model)
     assert model.pose_codebook(other) is None  # other limits: the random policy
 

@@ -111,12 +111,12 @@ def _nearest_first(scores: np.ndarray, count: int) -> np.ndarray:
     return chosen[np.lexsort((chosen, -scores[chosen]))]
 
 
-def make_codebook(box: JointBox, pose: Callable[[np.ndarray], np.ndarray]) -> PoseCodebook:
-    """The codebook of the joint limits ``box``, with ``pose(q)`` the 4x4 world tool pose.
+def make_codebook(box: JointBox, poses: Callable[[np.ndarray], np.ndarray]) -> PoseCodebook:
+    """The codebook of the joint limits ``box``, with ``poses(qs)`` the 4x4 world tool poses
+    ``(M, 4, 4)`` of configurations ``(M, dof)``.
 
     A robot whose poses overflow in the scores (links of 1e200 m) gets non-finite scores, and
     its solves start from an arbitrary entry: nothing is reported here, the solve does."""
     configurations = box.sample_many(np.random.default_rng(CODEBOOK_SEED), CODEBOOK_SIZE)
-    poses = np.array([pose(q) for q in configurations])
     with np.errstate(all="ignore"):
-        return PoseCodebook(configurations, poses)
+        return PoseCodebook(configurations, poses(configurations))

@@ -185,7 +185,8 @@ class PinocchioModel:
         pose codebook)."""
         from moro.chain import REVOLUTE
 
-        self.dof = numeric.dof  # no reference to numeric itself: it is the key of this cache
+        self.dof = numeric.dof  # no strong reference to numeric: it is the key of this cache
+        self._numeric = weakref.ref(numeric)
         self.engine = engine = numeric.engine
         calls = engine.calls  # this thread's closures (a threading.local)
         self.pose = calls.tool_pose
@@ -216,7 +217,8 @@ class PinocchioModel:
             return None
         codebook = self._shared.get("pose_codebook")
         if codebook is None:  # two threads may both make it: the same numbers either way
-            codebook = self._shared["pose_codebook"] = make_codebook(box, self.pose)
+            numeric = self._numeric()  # alive: the caller's robot holds it
+            codebook = self._shared["pose_codebook"] = make_codebook(box, numeric.fk)
         return codebook
 
     def position_task(self, target: np.ndarray, tol: float) -> PositionTask:
