@@ -36,11 +36,12 @@ within the limits nearest to ``q0`` (the first in branch order when ``q0`` is No
 polishes it (it usually converges with 0 iterations); on another robot, or when the closed form
 has no solution within the limits, it starts from ``q0`` and up to 50 restarts follow
 (``restarts=50``), within ``max_time``. With the robot's own limits (``joint_limits=None``) on a
-``moro.Robot``, these restarts start from a *codebook* (:mod:`moro._ik.codebook`: 4096
-configurations drawn once per numeric robot from a fixed seed, with their tool poses), nearest
-pose to the target first, and with ``q0=None`` the first attempt starts from its nearest entry
-instead of a random guess (so the result does not depend on ``random_state``); codebook
-attempts start at ``damping / 10``. LM in this mode leaves the joints at a limit that a step
+``moro.Robot``, the first of these restarts start from a *codebook* (:mod:`moro._ik.codebook`:
+4096 configurations drawn once per numeric robot from a fixed seed, with their tool poses),
+nearest pose to the target first, 8 codebook starts in all; with ``q0=None`` the first attempt
+is the first of them instead of a random guess (so a solve that converges within them does not
+depend on ``random_state``); codebook attempts start at ``damping / 10``; later restarts follow
+the random policy above. LM in this mode leaves the joints at a limit that a step
 pushes further out of that step and brings ``lambda`` down to ``0.1 e`` (``e`` the error) at
 the start and after each accepted step.
 

@@ -157,9 +157,29 @@ def test_restarts_take_the_next_codebook_starts(panda, monkeypatch):
         pytest.fail("no target needed a restart")
     assert solution.converged
     starts = codebook.starts(target, 51)
-    expected = [starts.next() for _ in range(len(runs))]
-    for q, start in zip(runs, expected):
+    expected = [starts.next() for _ in range(book.CODEBOOK_STARTS)]
+    for q, start in zip(runs, expected):  # the first CODEBOOK_STARTS runs
         np.testing.assert_array_equal(q, start)
+    assert starts.next() is None
+
+
+def test_restarts_after_the_codebook_starts_draw_random_guesses():
+    """Regression: a 30-joint snake near its stretched pose failed with 50 codebook restarts
+    (each one gave up in the same dead end); random probes after 8 codebook starts solve it."""
+    import sympy
+
+    from moro import Robot
+
+    rows = [
+        (0.1, (-1) ** (i + 1) * sympy.pi / 2, 0.05, sympy.Symbol(f"q{i + 1}")) for i in range(30)
+    ]
+    snake = Robot(*rows)
+    numeric = snake.numeric()
+    target = _pinocchio_pose(numeric, np.full(30, 0.1))
+    solution = solve_pose_ik(snake, target, random_state=0)
+    assert solution.converged
+    achieved = _pinocchio_pose(numeric, solution.q)
+    assert np.linalg.norm(achieved[:3, 3] - target[:3, 3]) <= 1e-6
 
 
 def test_blocked_joints_are_left_out_of_the_lm_step(panda):

@@ -7,7 +7,8 @@ compared by its *feature* ``[p, s * R.ravel()]`` (12 numbers, m): ``p`` the posi
 rotation matrix, ``s`` = :data:`ROTATION_WEIGHT` times the spread of the codebook's positions
 (the square root of the summed variances, m), so that position and orientation count alike.
 The codebook configuration whose feature is nearest (Euclidean) to the target's starts a solve;
-the next nearest start its restarts. The seed is fixed: the starts depend on the target alone.
+the next nearest start its first restarts (:data:`CODEBOOK_STARTS` in all). The seed is fixed:
+these starts depend on the target alone.
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ import numpy as np
 from moro._ik.solvers import JointBox
 
 CODEBOOK_SIZE = 4096
+# A solve takes at most this many codebook starts (its first attempt and restarts); later
+# restarts draw random guesses (restarts.py): in many joints (a 30-joint snake near its
+# stretched pose) the nearest poses can all lead into the same dead end.
+CODEBOOK_STARTS = 8
 CODEBOOK_SEED = 2011
 ROTATION_WEIGHT = 0.5
 SCORE_COLUMNS = 2048  # codebook poses scored per matrix product (a 131 kB float32 block)
@@ -66,9 +71,9 @@ class PoseCodebook:
         return scores
 
     def starts(self, target: np.ndarray, count: int) -> CodebookStarts:
-        """The ``count`` configurations nearest to the 4x4 world pose ``target``, nearest first
-        (ranked when first asked for)."""
-        return CodebookStarts(self, target, min(count, len(self.configurations)))
+        """The ``count`` configurations nearest to the 4x4 world pose ``target`` (at most
+        :data:`CODEBOOK_STARTS`), nearest first (ranked when first asked for)."""
+        return CodebookStarts(self, target, min(count, CODEBOOK_STARTS, len(self.configurations)))
 
 
 class CodebookStarts:
