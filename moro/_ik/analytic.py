@@ -19,17 +19,10 @@ import numpy as np
 
 from moro._ik.closed_forms import LIMIT_SLACK, ArrayOps, solver
 from moro._ik.families import chain_family
+from moro._numeric.batch_kinematics import batch_kinematics, chunks
 from moro.errors import UnsupportedRobotError
 
 VERIFY_TOL = 1e-9  # m and rad: a branch whose FK misses the target by more is dropped
-
-
-def _rz(angle: np.ndarray) -> np.ndarray:
-    """Rotation matrices about z, ``(..., 3, 3)``."""
-    c, s = np.cos(angle), np.sin(angle)
-    R = np.zeros((*angle.shape, 3, 3))
-    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
-    return R
 
 
 def _first_of_each(q: np.ndarray) -> np.ndarray:
@@ -72,8 +65,9 @@ class ClosedForm:
         self.family = family = chain_family(numeric.chain)
         if family.name is None:
             return
-        self.B = B = family.geometry.B
+        B = family.geometry.B
         self.solver = solver(family, np.linalg.inv(B[0]), np.linalg.inv(B[6]))
+        self.kinematics, self.tool = batch_kinematics(numeric), numeric.chain.tool_frame
         self.lower, self.upper = numeric.joint_limits[:, 0], numeric.joint_limits[:, 1]
         self.revolute = ~np.array(family.geometry.prismatic)
         self._narrow = _narrow_joints(
@@ -155,26 +149,20 @@ class ClosedForm:
         q[~inside.all(-1)] = np.nan
         return q
 
-    def forward(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World rotations ``(..., 3, 3)`` and positions ``(..., 3)`` of the tool at ``q``."""
-        B = self.B
-        R = np.broadcast_to(B[0, :3, :3], (*q.shape[:-1], 3, 3))
-        p = np.broadcast_to(B[0, :3, 3], (*q.shape[:-1], 3))
-        for i in range(6):
-            if self.revolute[i]:
-                R = R @ _rz(q[..., i])
-            else:
-                p = p + q[..., i, None] * R[..., :, 2]
-            p = p + R @ B[i + 1, :3, 3]
-            R = R @ B[i + 1, :3, :3]
-        return R, p
-
     def _reaches(self, q: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """Whether the tool at each row of ``q`` ``(N, 8, 6)`` is within VERIFY_TOL of target."""
-        R, p = self.forward(q)
-        position = np.linalg.norm(p - targets[:, None, :3, 3], axis=-1)
-        rotation = np.abs(R - targets[:, None, :3, :3]).max(axis=(-1, -2))
-        return (position <= VERIFY_TOL) & (rotation <= VERIFY_TOL)
+        """Whether the tool at each row of ``q`` ``(N, 8, 6)`` is within VERIFY_TOL of target
+        (forward kinematics by the batch kernel, element by element: a row's verdict never
+        depends on the rows around it)."""
+        n, k = q.shape[:2]
+        rows_q, goals = q.reshape(n * k, 6), np.repeat(targets, k, axis=0)
+        reached = np.empty(n * k, dtype=bool)
+        for rows in chunks(n * k):
+            columns, p = self.kinematics.pose(rows_q[rows], self.tool)
+            goal = goals[rows]
+            position = np.sqrt(((p.T - goal[:, :3, 3]) ** 2).sum(axis=1))
+            rotation = np.abs(columns.transpose(2, 1, 0) - goal[:, :3, :3]).max(axis=(1, 2))
+            reached[rows] = (position <= VERIFY_TOL) & (rotation <= VERIFY_TOL)
+        return reached.reshape(n, k)
 
 
 _SOLVERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()

@@ -60,7 +60,7 @@ from moro._ik.analytic import closed_form
 from moro._ik.solvers import GIVE_UP_FACTOR, GIVE_UP_WINDOW, JointBox
 from moro._model import checks
 from moro._model.checks import integer, positive_number, random_generator
-from moro._numeric.batch_kinematics import CHUNK_ROWS, BatchKinematics, rotation_log_columns
+from moro._numeric.batch_kinematics import CHUNK_ROWS, batch_kinematics, rotation_log_columns
 from moro._numeric.executors import checked_executor, map_chunks
 from moro._numeric.resolver import numeric_robot
 from moro.errors import InvalidValueError
@@ -274,7 +274,6 @@ def pose_features(poses: np.ndarray, scale: float) -> np.ndarray:
 
 
 _CODEBOOKS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-_KERNELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # numeric -> BatchKinematics
 
 
 def _codebooks(numeric, size: int, random_state) -> tuple[_Codebook, _Codebook, float]:
@@ -639,9 +638,7 @@ def solve_chunk(numeric, targets: np.ndarray, q0: np.ndarray | None, *, problem:
     :func:`~moro._numeric.executors.map_chunks`)."""
     n, dof = len(targets), numeric.dof
     out = (np.empty((n, dof)), np.zeros(n, bool), np.zeros(n, np.int64), np.empty(n), np.empty(n))
-    kernel = _KERNELS.get(numeric)
-    if kernel is None:  # made once per robot: some 4 ms, a third of a 200-target UR5 solve
-        kernel = _KERNELS[numeric] = BatchKinematics(numeric.chain)
+    kernel = batch_kinematics(numeric)
     closed = closed_form(numeric)
     closed = closed if closed.family.name is not None else None
     for start in range(0, n, LOCKSTEP_ROWS):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import itertools
 import math
 import threading
+import weakref
 from collections.abc import Sequence
 
 import numpy as np
@@ -307,6 +308,18 @@ class BatchKinematics:
 
 
 NEAR_PI = 1e-3  # below this 2 sin(theta), log(R) takes its axis from the symmetric part of R
+
+
+_KERNELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # numeric -> BatchKinematics
+
+
+def batch_kinematics(numeric) -> BatchKinematics:
+    """The :class:`BatchKinematics` of a numeric robot's chain, made once (some 4 ms) and kept
+    while the robot lives (it holds the chain, not the robot)."""
+    kernel = _KERNELS.get(numeric)
+    if kernel is None:
+        kernel = _KERNELS[numeric] = BatchKinematics(numeric.chain)
+    return kernel
 
 
 def rotation_log_columns(target_columns: np.ndarray, columns: np.ndarray) -> np.ndarray:
