@@ -17,7 +17,7 @@ import weakref
 
 import numpy as np
 
-from moro._ik.closed_forms import LIMIT_SLACK, ArrayOps, solver
+from moro._ik.closed_forms import LIMIT_SLACK, TWO_PI, ArrayOps, solver
 from moro._ik.families import chain_family
 from moro._numeric.batch_kinematics import batch_kinematics, chunks
 from moro.errors import UnsupportedRobotError
@@ -136,16 +136,24 @@ class ClosedForm:
         return self.solver.single_target(narrow, first)(target.tolist(), bounds)
 
     def _into_limits(self, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        """``q`` ``(N, 8, 6)`` with revolute angles in ``[-pi, pi)``, then the joints whose
+        limits do not hold that range shifted by 2 pi into them and clipped; NaN rows where a
+        joint stays outside its limits (by more than LIMIT_SLACK)."""
         revolute = self.revolute
-        q[..., revolute] = np.mod(q[..., revolute] + math.pi, 2 * math.pi) - math.pi
+        q[..., revolute] = np.mod(q[..., revolute] + math.pi, TWO_PI) - math.pi
+        narrow = np.flatnonzero(~(revolute & (lower <= -math.pi) & (upper >= math.pi)))
+        if narrow.size == 0:  # every wrapped angle is inside its limits
+            return q
+        lower, upper, revolute = lower[narrow], upper[narrow], revolute[narrow]
+        values = q[..., narrow]
         shifted = np.where(
             np.isfinite(lower),
-            lower + np.mod(q - lower, 2 * math.pi),
-            upper - np.mod(upper - q, 2 * math.pi),
+            lower + np.mod(values - lower, TWO_PI),
+            upper - np.mod(upper - values, TWO_PI),
         )
-        q = np.where(revolute & ((q < lower) | (q > upper)), shifted, q)
-        inside = (q >= lower - LIMIT_SLACK) & (q <= upper + LIMIT_SLACK)
-        q = np.clip(q, lower, upper)
+        values = np.where(revolute & ((values < lower) | (values > upper)), shifted, values)
+        inside = (values >= lower - LIMIT_SLACK) & (values <= upper + LIMIT_SLACK)
+        q[..., narrow] = np.clip(values, lower, upper)
         q[~inside.all(-1)] = np.nan
         return q
 
