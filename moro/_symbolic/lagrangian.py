@@ -221,54 +221,60 @@ class InertiaTerms:
                     [[to_poly(x) for x in inertias[i].row(r)] for r in range(3)],
                 )
             )
-        n = len(rows)
-        self.inertia = [[self.algebra.constant(0)] * n for _ in range(n)]
-        for j in range(n):
-            column = self._unit_acceleration_torques(j)
-            for k in range(j + 1):
-                self.inertia[k][j] = self.inertia[j][k] = column[k]
+        self.inertia = self._composite_rigid_body_inertia(on_link)
+
+    def _composite_rigid_body_inertia(
+        self, on_link: Callable[[], None] | None
+    ) -> list[list[TrigPoly]]:
+        """``M`` by the composite-rigid-body algorithm, in the link frames.
+
+        From the tip down, the composite of links ``i..n`` (mass, first moment ``m c`` and
+        rotational inertia about the origin of {i}, axes of {i}) gains link ``i``; the force
+        ``F = I_c S_i`` that a unit rate of joint ``i`` gives it yields ``M_ii = S_i · F``, and
+        ``F`` carried down the chain to frame {l} yields ``M_li = S_l · F``; then the composite
+        moves to frame {i-1}. Every step multiplies a large polynomial by one row's small rotation
+        or offset, never two large ones. ``on_link`` is called after each link.
+        """
+        links, zero = self._links, self.algebra.constant(0)
+        n = len(links)
+        M = [[zero] * n for _ in range(n)]
+        composite = (zero, [zero] * 3, [[zero] * 3 for _ in range(3)])
+        for i in reversed(range(n)):
+            composite = _plus(composite, _link_about_origin(links[i]))
+            force, moment = self._unit_motion_force(i, composite)
+            M[i][i] = self._joint_component(i, force, moment)
+            for l in reversed(range(i)):
+                child = links[l + 1]
+                force = matrix_vector(child.rotation, force)
+                moment = add(matrix_vector(child.rotation, moment), cross(child.position, force))
+                M[l][i] = M[i][l] = self._joint_component(l, force, moment)
+            if i > 0:
+                composite = _moved(composite, links[i].rotation, links[i].position)
             if on_link is not None:
                 on_link()
+        return M
 
-    def _unit_acceleration_torques(self, j: int) -> list[TrigPoly]:
-        """``τ(q, 0, e_j)`` without gravity: column ``j`` of ``M`` (0-based), rows ``0..j``."""
-        links, zero = self._links, self.algebra.constant(0)
-        joint = links[j]
-        if self.joint_types[j] == "r":
-            wd, acc = list(joint.axis), cross(joint.axis, [-x for x in joint.axis_point])
+    def _unit_motion_force(self, i: int, composite: tuple) -> tuple[list, list]:
+        """Force and moment about the origin of {i} (axes of {i}) of the composite body
+        ``(m, h, I)`` moving with a unit rate of joint ``i``: for the spatial velocity
+        ``(ω, v)`` of the origin, ``f = m v + ω × h`` and ``n = I ω + h × v``."""
+        mass, first_moment, rotational = composite
+        link = self._links[i]
+        if self.joint_types[i] == "r":
+            w, v = link.axis, cross(link.axis_point, link.axis)
+            force = add([mass * x for x in v], cross(w, first_moment))
+            moment = add(matrix_vector(rotational, w), cross(first_moment, v))
         else:
-            wd, acc = [zero] * 3, list(joint.axis)
-        loads = []  # (force, moment about the CoM) of links j..n-1, in their frames
-        for i in range(j, len(links)):
-            link = links[i]
-            if i > j:
-                wd = transpose_vector(link.rotation, wd)
-                acc = add(transpose_vector(link.rotation, acc), cross(wd, link.offset))
-            acc_cm = add(acc, cross(wd, link.cm))
-            loads.append(([link.mass * x for x in acc_cm], matrix_vector(link.inertia, wd)))
-        force, moment, child_position = [zero] * 3, [zero] * 3, [zero] * 3
-        torques = [zero] * (j + 1)
-        for i in reversed(range(len(links))):
-            link = links[i]
-            if i >= j:
-                own_force, own_moment = loads[i - j]
-                moment = add(
-                    own_moment, moment, cross(link.cm, own_force), cross(child_position, force)
-                )
-                force = add(own_force, force)
-            else:
-                moment = add(moment, cross(child_position, force))
-            if i <= j:
-                axial = (
-                    add(moment, cross(force, link.axis_point))
-                    if self.joint_types[i] == "r"
-                    else force
-                )
-                torques[i] = dot(link.axis, axial)
-            force = matrix_vector(link.rotation, force)
-            moment = matrix_vector(link.rotation, moment)
-            child_position = link.position
-        return torques
+            force, moment = [mass * x for x in link.axis], cross(first_moment, link.axis)
+        return force, moment
+
+    def _joint_component(self, l: int, force: list, moment: list) -> TrigPoly:
+        """``S_l · F``: the component along joint ``l`` of a force and a moment about the origin
+        of {l} (axes of {l})."""
+        link = self._links[l]
+        if self.joint_types[l] == "r":
+            return dot(link.axis, add(moment, cross(force, link.axis_point)))
+        return dot(link.axis, force)
 
     @cached_property
     def link_terms(self) -> list[list[list[TrigPoly]]]:
@@ -357,3 +363,43 @@ class InertiaTerms:
             for k in range(j + 1, n):
                 energy = energy + M[j][k] * rates[j] * rates[k]
         return energy
+
+
+def _link_about_origin(link: _PolyLink) -> tuple:
+    """``(m, h, I)`` of one link in its frame {i}: mass, first moment ``m c`` and rotational
+    inertia about the origin, ``I_c + m (|c|² 1 − c cᵀ)`` (all nine entries of ``I_c`` used)."""
+    mass, cm = link.mass, link.cm
+    squared = dot(cm, cm)
+    shift = [[(squared if r == s else 0) - cm[r] * cm[s] for s in range(3)] for r in range(3)]
+    rotational = [[link.inertia[r][s] + mass * shift[r][s] for s in range(3)] for r in range(3)]
+    return mass, [mass * x for x in cm], rotational
+
+
+def _plus(a: tuple, b: tuple) -> tuple:
+    """Two bodies ``(m, h, I)`` in the same frame as one."""
+    return (
+        a[0] + b[0],
+        add(a[1], b[1]),
+        [add(row_a, row_b) for row_a, row_b in zip(a[2], b[2])],
+    )
+
+
+def _moved(body: tuple, R: list, p: list) -> tuple:
+    """A body ``(m, h, I)`` given in frame {i} in frame {i-1}, for the pose ``(R, p)`` of {i}
+    in {i-1}: ``h' = R h + m p`` and, with ``h_R = R h``, ``I' = R I Rᵀ + (2 h_R·p + m |p|²) 1 −
+    h_R pᵀ − p h_Rᵀ − m p pᵀ`` (the parallel-axis shift by ``p``)."""
+    mass, first_moment, rotational = body
+    turned = matrix_vector(R, first_moment)
+    times_transpose = [[dot(rotational[a], R[s]) for s in range(3)] for a in range(3)]  # I Rᵀ
+    moved = [
+        [dot(R[r], [times_transpose[a][s] for a in range(3)]) for s in range(3)] for r in range(3)
+    ]
+    diagonal = dot(turned, p) * 2 + mass * dot(p, p)
+    for r in range(3):
+        for s in range(r, 3):
+            shift = -(turned[r] * p[s]) - p[r] * turned[s] - mass * p[r] * p[s]
+            if r == s:
+                moved[r][r] = moved[r][r] + diagonal + shift
+            else:
+                moved[r][s], moved[s][r] = moved[r][s] + shift, moved[s][r] + shift
+    return mass, add(turned, [mass * x for x in p]), moved

@@ -347,12 +347,14 @@ class TrigAlgebra:
                 if found is None:
                     found = factors_of(key)
                 sign, factors = found
+                if sign != 1:
+                    c = -c
                 if not factors.keys:
                     number = number_of(c)
-                elif sign == 1 and c == 1 and c.__class__ is not float:
+                elif c == 1 and c.__class__ is not float:
                     terms.append(product(None, factors))
                 else:
-                    terms.append(product(number_of(c * sign), factors))
+                    terms.append(product(number_of(c), factors))
             return canonical_sympy.total(terms, number)
 
     def _factors_of_term(self, key: tuple[int, int]) -> tuple[int, canonical_sympy.Factors]:
