@@ -1,13 +1,13 @@
 """Joint-space inertia and Coriolis matrices of a serial chain, in canonical trigonometric form.
 
-``M`` is built column by column from Newton-Euler passes at unit acceleration of one joint (in
-the link frames, each step a product of a large polynomial by one row's small rotation or offset);
-each link's contribution ``M_i = m_i Jvᵀ Jv + Jwᵀ I_i Jw`` (for its kinetic energy) from the CoM
-Jacobian of link ``i`` expressed in its own frame {i}, where the axis and a point of joint ``k``
-depend only on ``q_{k+1} .. q_i``. Every product is reduced at once by
-:mod:`moro._symbolic.trig_polynomial` (no ``simplify``). ``C`` comes from the Christoffel symbols
-of ``M``, differentiated term by term. Joint variables are plain ``Dummy`` symbols here; the
-caller maps them back to ``q_i(t)`` and ``q̇_i``.
+``M`` is built by the composite-rigid-body algorithm (in the link frames, each step a product of
+a large polynomial by one row's small rotation or offset); each link's contribution
+``M_i = m_i Jvᵀ Jv + Jwᵀ I_i Jw`` (for its kinetic energy) from the CoM Jacobian of link ``i``
+expressed in its own frame {i}, where the axis and a point of joint ``k`` depend only on
+``q_{k+1} .. q_i``. Every product is reduced at once by :mod:`moro._symbolic.trig_polynomial` (no
+``simplify``). ``C`` comes from the Christoffel symbols of ``M``, differentiated term by term.
+Joint variables are plain ``Dummy`` symbols here; the caller maps them back to ``q_i(t)`` and
+``q̇_i``.
 """
 
 from __future__ import annotations
@@ -185,10 +185,10 @@ def joint_symbols(
 class InertiaTerms:
     """``M(q)`` per link and in total, as :class:`TrigPoly` matrices in the dummies of ``symbols``.
 
-    ``inertia`` is built column by column with the Newton-Euler recursion at unit acceleration of
-    one joint, zero velocity and no gravity (``M e_j = τ(q, 0, e_j)``): every step multiplies a
-    large polynomial by one row's small rotation or offset, never two large ones, so a 7-joint arm
-    with dense inertias takes seconds. ``link_terms[i]`` (the contribution ``m Jvᵀ Jv + Jwᵀ I Jw``
+    ``inertia`` is built by the composite-rigid-body algorithm (``M_li = S_l · I_c,i S_i``, the
+    composite inertias of links ``i..n`` built once from the tip): every step multiplies a large
+    polynomial by one row's small rotation or offset, never two large ones, so a 7-joint arm with
+    dense inertias takes about a second. ``link_terms[i]`` (the contribution ``m Jvᵀ Jv + Jwᵀ I Jw``
     of link ``i + 1``, for its kinetic energy) is built on first use.
     """
 
