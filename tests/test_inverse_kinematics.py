@@ -1145,19 +1145,28 @@ def test_restarts_stop_when_the_time_budget_runs_out(monkeypatch):
     assert solution.q == first.q.tolist() and solution.iterations == first.iterations
 
 
-def test_unreachable_target_stops_restarting_early(arm):
-    """Hostile inputs: ``restarts=10**6`` on an unreachable target ran for about 30 minutes."""
-    import time
+def test_unreachable_target_stops_restarting_early(arm, monkeypatch):
+    """Hostile inputs: ``restarts=10**6`` on an unreachable target ran for about 30 minutes;
+    now the unreachable rule ends it within a few hundred kernel runs (counted, not timed)."""
+    runs = []
+    for name in ("levenberg_marquardt", "newton", "cyclic_coordinate_descent"):
+        kernel = getattr(ik, name)
 
+        def counted(*args, kernel=kernel, **options):
+            runs.append(None)
+            return kernel(*args, **options)
+
+        monkeypatch.setattr(ik, name, counted)
+    most = 2_000  # kernel runs (a restart runs up to 4 with its probes): not 10**6 restarts
     for method in ("lm", "newton", "ccd"):
-        start = time.perf_counter()
+        runs.clear()
         solution = solve_position_ik(arm, [5, 0, 0], restarts=10**6, method=method)
-        assert time.perf_counter() - start < 2.0
+        assert 1 < len(runs) <= most, (method, len(runs))
         assert not solution.converged and solution.message == ik.MSG_UNREACHABLE
         assert 3.0 <= solution.error < 3.2  # 3 m beyond the reach of the stretched arm
-    start = time.perf_counter()
+    runs.clear()
     pose = solve_pose_ik(arm, htmtra(x=5.0), restarts=10**6, random_state=1)
-    assert time.perf_counter() - start < 2.0
+    assert 1 < len(runs) <= most, len(runs)
     assert not pose.converged and pose.message == ik.MSG_UNREACHABLE
     assert pose.position_error == pytest.approx(3.0, abs=1e-3)
 
