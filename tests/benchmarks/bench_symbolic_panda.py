@@ -1,7 +1,9 @@
 """Benchmark of the symbolic model of a Franka Panda (issue 14): float angles and dense inertias.
 
 Run by hand: ``python tests/benchmarks/bench_symbolic_panda.py``. Every row runs in a fresh
-process (no cache shared between rows); the time includes building the robot.
+process (no cache shared between rows); the time (wall clock, and the process's CPU time, less
+sensitive to a loaded machine) starts after SymPy is imported and includes importing moro and
+building the robot; ``count_ops`` runs after it and is not timed.
 
 - ``T + J``: the manufacturer's modified-DH Panda (``moro.robots.panda``) written with exact
   ``pi/2`` and again with ``np.pi/2`` (floats snapped to ``pi/2`` by the angle rule).
@@ -16,6 +18,7 @@ Pass ``--quick`` to skip the expanded ``C`` (the largest expression).
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -60,30 +63,31 @@ def run_case(case: str) -> dict:
     from sympy import count_ops
 
     warnings.simplefilter("ignore")
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     kind, *rest = case.split(":")
     if kind == "kinematics":
         from moro.robots import panda
 
         robot = panda() if rest[0] == "exact" else _float_panda()
         T, J = robot.T, robot.J
-        seconds = time.perf_counter() - start
-        return {"seconds": seconds, "ops": f"T {count_ops(T)}, J {count_ops(J)}"}
+        seconds, cpu = time.perf_counter() - start, time.process_time() - cpu_start
+        return {"seconds": seconds, "cpu": cpu, "ops": f"T {count_ops(T)}, J {count_ops(J)}"}
     from moro import Robot
 
     method, form = rest
     robot = Robot.from_urdf("panda", tip_link="panda_link8", convention="modified")
     result = getattr(robot, method)(form=form)
-    seconds = time.perf_counter() - start
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     if form == "cse":
         replacements, matrix = result
         ops = sum(count_ops(e) for _, e in replacements) + count_ops(matrix)
-        return {"seconds": seconds, "ops": f"{ops} ({len(replacements)} lines)"}
-    return {"seconds": seconds, "ops": str(count_ops(result))}
+        return {"seconds": seconds, "cpu": cpu, "ops": f"{ops} ({len(replacements)} lines)"}
+    return {"seconds": seconds, "cpu": cpu, "ops": str(count_ops(result))}
 
 
 def main(quick: bool) -> None:
-    print(f"{'case':<18} {'seconds':>8}  count_ops")
+    print(f"load average {os.getloadavg()}")
+    print(f"{'case':<18} {'seconds':>8} {'cpu s':>7}  count_ops")
     for label, case in CASES.items():
         if quick and label == "C expanded":
             continue
@@ -91,7 +95,11 @@ def main(quick: bool) -> None:
             [sys.executable, __file__, "--case", case], capture_output=True, text=True, check=True
         ).stdout
         figures = json.loads(output.strip().splitlines()[-1])
-        print(f"{label:<18} {figures['seconds']:8.2f}  {figures['ops']}", flush=True)
+        print(
+            f"{label:<18} {figures['seconds']:8.2f} {figures['cpu']:7.2f}  {figures['ops']}",
+            flush=True,
+        )
+    print(f"load average {os.getloadavg()}")
 
 
 if __name__ == "__main__":
