@@ -15,12 +15,13 @@ import math
 
 import numpy as np
 import pytest
+from _dense_arms import mixed_arm
 from sympy import Add, Basic, Float, Function, Matrix, Mul, Rational, cos, sin, symbols
 
 from moro import Robot
 from moro._symbolic import canonical_sympy
 from moro._symbolic.trig_polynomial import TrigAlgebra
-from moro.abc import g, q1, q2, q3, q4, t
+from moro.abc import g, q1, q2, q3, t
 
 
 def rebuilt(expression: Basic) -> Basic:
@@ -44,27 +45,6 @@ def assert_canonical(expressions) -> None:
         assert same_tree(expression, rebuilt(expression)), expression
 
 
-def float_arm(convention: str) -> Robot:
-    """Four joints (one prismatic), float geometry and dense float inertias."""
-    robot = Robot(
-        (0.1, np.pi / 2, 0.3, q1),
-        (0.4, 0.2, 0.05, q2 + 0.3),
-        (0.05, -np.pi / 2, q3 + 0.1, 0.4, "p"),
-        (0.0, np.pi / 2, 0.2, q4),
-        convention=convention,
-    )
-    rng = np.random.default_rng(5)
-    robot.masses = [2.0, 1.5, 1.0, 0.5]
-    robot.cm_positions = [tuple(rng.uniform(-0.1, 0.1, 3)) for _ in range(4)]
-    tensors = []
-    for _ in range(4):
-        A = rng.uniform(-0.1, 0.1, (3, 3))
-        tensors.append(Matrix((A @ A.T + 0.05 * np.eye(3)).tolist()))
-    robot.inertia_tensors = tensors
-    robot.gravity = (0.5, 0, -9.81)
-    return robot
-
-
 def symbolic_arm() -> Robot:
     """Three revolute joints, a symbolic twist and symbolic dense inertias."""
     a, b, c = symbols("a b c", positive=True)
@@ -81,7 +61,7 @@ def symbolic_arm() -> Robot:
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])
 def test_float_dynamics_are_canonical(convention):
-    robot = float_arm(convention)
+    robot = mixed_arm(convention)
     assert_canonical([*robot.inertia_matrix(), *robot.coriolis_matrix(), *robot.kinetic_energy()])
 
 
