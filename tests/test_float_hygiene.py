@@ -129,3 +129,21 @@ def test_float_residues_of_cancelling_terms_vanish():
     assert 0.1 + 0.2 - 0.3 != 0 and not noisy.terms
     product = (convert(Float(0.1) + cos(x)) * convert(Float(0.1) - cos(x))) + convert(cos(x) ** 2)
     assert product.terms == {(0, 0): pytest.approx(0.01, rel=1e-15)}
+
+
+def test_kinematics_drop_float_terms_below_the_relative_tolerance():
+    """A 1e-20 m length beside 1 m lengths is rounding noise in T and J (1e-14 of the entry's
+    largest coefficient); an entry made only of small terms keeps them (the rule is relative),
+    exact coefficients always stay, and the numeric model agrees to 1e-12."""
+    robot = Robot((1e-20, 0, 0, q1), (1.0, 0, 0.5, q2), (0.3, 0, 1e-17, q3))
+    c12, c123 = cos(q1 + q2), cos(q1 + q2 + q3)
+    assert robot.T[0, 3] == Float(1.0) * c12 + Float(0.3) * c123
+    assert robot.T[2, 3] == Float(0.5)
+    assert not robot.J.has(Float(1e-20)) and not robot.T.has(Float(1e-17))
+    small = Robot((1e-20, 0, 0, q1), (2e-20, 0, 0, q2))
+    assert small.T[0, 3] == Float(1e-20) * cos(q1) + Float(2e-20) * cos(q1 + q2)
+    exact = Robot((pi / 10**20, 0, 0, q1), (1, 0, 0, q2))
+    assert exact.T[0, 3] == pi / 10**20 * cos(q1) + cos(q1 + q2)
+    q = np.array([0.3, -0.4, 0.9])
+    symbolic = np.array(robot.T.subs(dict(zip(robot.qs, q))).evalf(), dtype=float)
+    np.testing.assert_allclose(symbolic, robot.numeric().fk(q), atol=1e-12)

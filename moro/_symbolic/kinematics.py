@@ -6,6 +6,10 @@ before any matrix is multiplied (``Rz(q2) Rz(q3) = Rz(q2 + q3)``), so parallel j
 ``cos(q2 + q3)`` directly. A frame's position is the sum, over the translations before it, of
 (rotation so far) x (translation), expanded into a sum of products.
 
+Each product is expanded entry by entry, and a term whose float coefficient is below
+:data:`~moro._symbolic.trig_polynomial.RELATIVE_TOLERANCE` (1e-14) times the largest numeric
+coefficient of its entry is rounding noise and vanishes (exact coefficients always stay).
+
 Conventions: standard DH row ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``; modified (Craig) DH row
 ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``. Everything is expressed in the frame the chain starts in.
 """
@@ -15,11 +19,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from sympy import Add, Expr, ImmutableMatrix, Matrix, Mul, cos, expand_mul, eye, sin, zeros
+from sympy import Add, Expr, Float, ImmutableMatrix, Matrix, Mul, cos, expand_mul, eye, sin, zeros
 
 from moro._model import dh_geometry
 from moro._model.dh_geometry import Motion
 from moro._model.dh_rows import DHRow
+from moro._symbolic.trig_polynomial import RELATIVE_TOLERANCE
 
 _AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 FRAME = None  # marker in a motion sequence: a DH frame is reached here
@@ -36,9 +41,27 @@ def elementary_rotation(axis: str, angle: Expr, cos_sin: tuple | None = None) ->
     return Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
+def expanded_entry(expression: Expr) -> Expr:
+    """``expand_mul(expression)`` without the terms whose float coefficient is below
+    RELATIVE_TOLERANCE times the entry's largest numeric coefficient (in absolute value)."""
+    expression = expand_mul(expression)
+    if not expression.is_Add or not expression.has(Float):
+        return expression
+    coefficients = [term.as_coeff_Mul()[0] for term in expression.args]
+    scale = max(abs(c) for c in coefficients)
+    cutoff = RELATIVE_TOLERANCE * scale
+    kept = [
+        term
+        for term, c in zip(expression.args, coefficients)
+        if not (c.is_Float and abs(c) < cutoff)
+    ]
+    return expression if len(kept) == len(coefficients) else Add(*kept)
+
+
 def _expanded(matrix: Matrix) -> Matrix:
-    """Distribute products over sums entrywise (no trigonometric expansion)."""
-    return matrix.applyfunc(expand_mul)
+    """Distribute products over sums entrywise (no trigonometric expansion), rounding noise
+    dropped (:func:`expanded_entry`)."""
+    return matrix.applyfunc(expanded_entry)
 
 
 def row_motions(row: DHRow, convention: str) -> tuple[Motion, ...]:
@@ -125,7 +148,7 @@ def _walk(motions, base: Matrix):
             rotation.rotate(kind[1], value)
         elif not value.is_zero:
             column = rotation.matrix[:, _AXIS_INDEX[kind[1]]]
-            position = (position + column * value).applyfunc(expand_mul)
+            position = (position + column * value).applyfunc(expanded_entry)
     return frames, joint_axes, joint_points, rotation, position
 
 
@@ -143,7 +166,7 @@ def chain_kinematics(
     frames, joint_axes, joint_points, rotation, position = _walk(motions, base)
     if tool is not None:
         tool = Matrix(tool)
-        position = (position + rotation.matrix * tool[:3, 3]).applyfunc(expand_mul)
+        position = (position + rotation.matrix * tool[:3, 3]).applyfunc(expanded_entry)
         rotation.apply(tool[:3, :3])
     return ChainKinematics(
         tuple(frames), tuple(joint_axes), tuple(joint_points), (rotation.matrix, position)
