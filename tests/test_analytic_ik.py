@@ -145,35 +145,35 @@ def test_single_target_function_matches_the_batch_path(variant, prismatic_3, con
     from moro._ik.analytic import closed_form
 
     rng = np.random.default_rng([len(variant), prismatic_3, len(convention), 13])
-    for _ in range(2):
-        rows = _random_rows(rng, variant, convention, prismatic_3)
-        robot = Robot(*rows, convention=convention, base=_random_pose(rng), tool=_random_pose(rng))
-        lower = rng.uniform(-4.0, 1.0, 6)
-        limits = np.stack([lower, lower + rng.uniform(2.0, 7.0, 6)], axis=1)  # some narrow
-        if prismatic_3:
-            limits[2] = (-1.0, 1.0)
-        robot.joint_limits = limits.tolist()
-        numeric = robot.numeric()
-        q_true = rng.uniform(limits[:, 0], limits[:, 1], (15, 6))
-        targets = numeric.fk(q_true)
-        box = (limits[:, 0] + 0.3, limits[:, 1] - 0.3)  # explicit limits (solve_pose_ik's box)
-        solver = closed_form(numeric)
-        for bounds in (None, box):
-            batch = solver.solve(targets, bounds)
-            for target, branches in zip(targets, batch):
-                single = solver.solve_one(target, bounds)
-                kept = branches[~np.isnan(branches).any(axis=1)]
-                assert single.shape == kept.shape
-                # one formula, two evaluation orders: rounding, amplified near double roots
-                np.testing.assert_allclose(single, kept, rtol=0, atol=1e-10)
-                if len(single):
-                    assert np.abs(numeric.fk(single) - target).max() <= 1e-9
-                    low, high = limits.T if bounds is None else bounds
-                    assert ((single >= low) & (single <= high)).all()
-                    first = solver.first_one(target, bounds)
-                    np.testing.assert_array_equal(first, solver.solve_one(target, bounds, False)[0])
-                else:
-                    assert solver.first_one(target, bounds) is None
+    # one random robot per case (it writes four single-target functions, ~0.5 s each)
+    rows = _random_rows(rng, variant, convention, prismatic_3)
+    robot = Robot(*rows, convention=convention, base=_random_pose(rng), tool=_random_pose(rng))
+    lower = rng.uniform(-4.0, 1.0, 6)
+    limits = np.stack([lower, lower + rng.uniform(2.0, 7.0, 6)], axis=1)  # some narrow
+    if prismatic_3:
+        limits[2] = (-1.0, 1.0)
+    robot.joint_limits = limits.tolist()
+    numeric = robot.numeric()
+    q_true = rng.uniform(limits[:, 0], limits[:, 1], (15, 6))
+    targets = numeric.fk(q_true)
+    box = (limits[:, 0] + 0.3, limits[:, 1] - 0.3)  # explicit limits (solve_pose_ik's box)
+    solver = closed_form(numeric)
+    for bounds in (None, box):
+        batch = solver.solve(targets, bounds)
+        for target, branches in zip(targets, batch):
+            single = solver.solve_one(target, bounds)
+            kept = branches[~np.isnan(branches).any(axis=1)]
+            assert single.shape == kept.shape
+            # one formula, two evaluation orders: rounding, amplified near double roots
+            np.testing.assert_allclose(single, kept, rtol=0, atol=1e-10)
+            if len(single):
+                assert np.abs(numeric.fk(single) - target).max() <= 1e-9
+                low, high = limits.T if bounds is None else bounds
+                assert ((single >= low) & (single <= high)).all()
+                first = solver.first_one(target, bounds)
+                np.testing.assert_array_equal(first, solver.solve_one(target, bounds, False)[0])
+            else:
+                assert solver.first_one(target, bounds) is None
 
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])
