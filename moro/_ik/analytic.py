@@ -141,7 +141,9 @@ class ClosedForm:
         joint stays outside its limits (by more than LIMIT_SLACK)."""
         revolute = self.revolute
         q[..., revolute] = np.mod(q[..., revolute] + math.pi, TWO_PI) - math.pi
-        narrow = np.flatnonzero(~(revolute & (lower <= -math.pi) & (upper >= math.pi)))
+        narrow = np.flatnonzero(
+            _narrow_joints(lower.tolist(), upper.tolist(), revolute.tolist())[0]
+        )
         if narrow.size == 0:  # every wrapped angle is inside its limits
             return q
         lower, upper, revolute = lower[narrow], upper[narrow], revolute[narrow]
