@@ -1,6 +1,7 @@
 """The layering of DESIGN.md, read from the source with ``ast`` (no module is imported).
 
-- Engines (Pinocchio, coal, meshcat, yourdfpy, lxml) are imported under ``adapters/`` only.
+- Engines (Pinocchio, coal, meshcat, yourdfpy, lxml, and ``ctypes`` for compiled kernels) are
+  imported under ``adapters/`` only.
 - ``adapters/`` imports neither SymPy nor the facade (``moro.core`` and the public modules): it
   takes chains and NumPy arrays.
 - No module imports a private name (``_name``) from another module.
@@ -18,6 +19,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 ENGINES = {"pinocchio", "coal", "hppfcl", "meshcat", "yourdfpy", "lxml"}
+# ctypes loads compiled kernels: under adapters/ only, but NumPy imports it with moro
+BOUNDARY = ENGINES | {"ctypes"}
 FACADE = {
     "moro.core",
     "moro.differential_kinematics",
@@ -70,7 +73,7 @@ def test_engines_are_imported_in_adapters_only():
         for path in SOURCES
         if not _relative(path).startswith("adapters/")
         for line, module, _ in _imports(path)
-        if module.split(".")[0] in ENGINES
+        if module.split(".")[0] in BOUNDARY
     ]
     assert leaks == []
 
