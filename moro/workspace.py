@@ -2,12 +2,14 @@
 
 ``sample_workspace`` draws joint configurations uniformly inside the joint limits with
 ``numpy.random.default_rng(seed).uniform(lower, upper, (samples, dof))`` and evaluates the
-end-effector (tool frame) position of each one on the numeric robot, in one vectorised batch:
+end-effector (tool frame) position of each one on the numeric robot, in vectorised chunks:
 ``(N, 3)`` points in metres, world frame, next to the ``(N, dof)`` configurations (rad or m).
 Very large samplings can be spread over the workers of any ``concurrent.futures.Executor``
 (a process pool), a ``dask.distributed.Client`` or its ``get_executor()``: the numeric model
 travels once per worker, each worker draws the configurations of its rows itself (only row
-numbers travel out, points come back), and the result equals the serial one bit for bit.
+numbers travel out) and writes them with their points into the result's arrays (shared memory
+on a local process pool, see ``moro._numeric.executors.fill_chunks``), and the result equals
+the serial one bit for bit.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from moro._display.progress import ProgressBar
 from moro._model import checks
 from moro._model.checks import integer, joint_limit_pairs, real_array
 from moro._model.parameters import checked_parameters, missing_values_error
-from moro._numeric.executors import checked_executor, chunk_count, map_chunks
+from moro._numeric.executors import checked_executor, chunk_count, fill_chunks, row_chunks
 from moro._numeric.resolver import numeric_robot
 from moro.errors import InvalidValueError
 
@@ -88,6 +90,17 @@ class Workspace:
                 f"configuration {k} {self.configurations[k].tolist()} lies outside the joint "
                 f"limits {limits}",
             )
+
+    @classmethod
+    def _checked(cls, points, configurations, joint_limits: tuple, seed) -> Workspace:
+        """A Workspace of the arrays ``sample_workspace`` filled, taken as they are (the
+        constructor would copy and check them again): float64, ``points`` checked finite chunk by
+        chunk, ``configurations`` inside ``joint_limits`` (float pairs) by construction (see
+        ``_sampled_rows``)."""
+        workspace = object.__new__(cls)
+        workspace.points, workspace.configurations = points, configurations
+        workspace.joint_limits, workspace.seed = joint_limits, seed
+        return workspace
 
     @property
     def samples(self) -> int:
@@ -182,10 +195,10 @@ def _sampling_limits(joint_limits, numeric, parameters) -> tuple[np.ndarray, np.
 
 
 def _tool_positions(numeric, configurations: np.ndarray) -> np.ndarray:
-    """``(N, 3)`` tool positions of ``(N, dof)`` configurations (a picklable task); a row
-    whose pose overflows (``fk`` refuses the batch) is NaN, for the caller to name."""
+    """``(N, 3)`` tool positions of ``(N, dof)`` configurations; a row whose pose overflows
+    (``fk`` refuses the batch) is NaN, for the caller to name."""
     try:
-        return np.ascontiguousarray(numeric.fk(configurations)[:, :3, 3])
+        return numeric.fk(configurations)[:, :3, 3]
     except InvalidValueError:  # the configurations are finite: some pose overflowed
         return np.array([_tool_position_or_nan(numeric, q) for q in configurations])
 
@@ -197,72 +210,73 @@ def _tool_position_or_nan(numeric, q: np.ndarray) -> np.ndarray:
         return np.full(3, np.nan)
 
 
-def _counted(part: np.ndarray, bar: ProgressBar) -> np.ndarray:
-    bar.update()
-    return part
+def _sampled_rows(
+    numeric, rows: range, configurations, points, *, state: dict, lower, upper
+) -> int | None:
+    """Draw the configurations of the sampling's ``rows`` into ``configurations`` and their tool
+    positions into ``points`` (a chunk's task, serial or on a worker); return the first row of
+    the chunk (0-based, in the chunk) whose point is not finite, ``None`` when all are.
 
+    The generator of state ``state`` advanced past the earlier rows draws exactly the numbers
+    ``default_rng(seed).uniform(lower, upper, (samples, dof))`` gives these rows (PCG64 spends
+    one 64-bit output per float), so only row numbers travel, not configurations; ``low +
+    (high - low) * u`` is evaluated as NumPy does, on flat arrays (the bounds tiled to the
+    chunk: a broadcast over ``dof`` columns costs 3 times more). Drawn and evaluated by
+    ``_CHUNK_SAMPLES`` rows, which stay in cache.
 
-def _uniform(rng: np.random.Generator, lower, upper, count: int) -> np.ndarray:
-    """``rng.uniform(lower, upper, (count, dof))``, bit for bit and with the same draws: NumPy
-    computes ``low + (high - low) * u`` from the doubles ``u`` that ``rng.random`` gives, but
-    its broadcasting over the bounds costs some 40 ns a number; this costs a few."""
-    values = rng.random((count, len(lower)))
-    values *= np.subtract(upper, lower)
-    values += lower
-    return values
-
-
-def _sampled_tool_positions(numeric, rows: range, *, state: dict, lower, upper) -> np.ndarray:
-    """Tool positions of the configurations ``rows`` of a sampling (a task on a worker): the
-    generator of state ``state`` advanced past the earlier rows draws exactly the numbers
-    ``default_rng(seed).uniform(lower, upper, (samples, dof))`` gives these rows (PCG64
-    spends one 64-bit output per float), so only row numbers travel, not configurations.
-    Drawn and evaluated by ``_CHUNK_SAMPLES`` rows, as the serial sampling evaluates them."""
+    Every value lies in ``[low, high]`` by construction: ``u <= 1 - 2**-53`` makes
+    ``x = fl(d * u)`` smaller than ``d = fl(high - low)``, so ``x`` is at most the exact
+    ``high - low`` (``d`` is the nearest float to it), and ``low + x`` rounds to at most ``high``.
+    """
+    dof = len(lower)
     generator = np.random.PCG64()
     generator.state = state
-    generator.advance(rows.start * len(lower))
+    generator.advance(rows.start * dof)
     rng = np.random.Generator(generator)
-    points = np.empty((len(rows), 3))
+    rows_per_block = min(_CHUNK_SAMPLES, len(rows))
+    low = np.tile(lower, rows_per_block)
+    span = np.tile(np.subtract(upper, lower), rows_per_block)
     for start in range(0, len(rows), _CHUNK_SAMPLES):
-        count = min(_CHUNK_SAMPLES, len(rows) - start)
-        configurations = _uniform(rng, lower, upper, count)
-        points[start : start + count] = _tool_positions(numeric, configurations)
-    return points
+        block = slice(start, min(start + _CHUNK_SAMPLES, len(rows)))
+        q = configurations[block]
+        flat, size = q.reshape(-1), q.size  # a view: the rows are C-contiguous
+        rng.random(out=flat)
+        flat *= span[:size]
+        flat += low[:size]
+        points[block] = _tool_positions(numeric, q)
+        if not checks.is_finite(points[block]):
+            return start + int(np.argmin(np.isfinite(points[block]).all(axis=1)))
+    return None
 
 
 def _sample(numeric, samples: int, limits: tuple, seed, executor, progress: bool) -> tuple:
-    """``(configurations, points)``: the samples and their ``(N, 3)`` tool positions, by chunks
-    (of ``_CHUNK_SAMPLES`` serially); on an ``executor`` the workers draw their own rows while
-    this process draws the same configurations for the result."""
+    """``(configurations, points, first_nonfinite)``: the samples, their ``(N, 3)`` tool
+    positions and the first sample whose point is not finite (``None`` when all are); by
+    chunks, each drawing its own rows (``_CHUNK_SAMPLES`` serially, a few per worker on an
+    ``executor``)."""
     lower, upper = limits
-    rng = np.random.default_rng(seed)
-    if executor is None:
-        configurations = _uniform(rng, lower, upper, samples)
-        parts = map_chunks(None, _tool_positions, numeric, [configurations], _CHUNK_SAMPLES)
-    else:
-        task = functools.partial(
-            _sampled_tool_positions, state=rng.bit_generator.state, lower=lower, upper=upper
-        )
-        parts = map_chunks(executor, task, numeric, [range(samples)], _CHUNK_SAMPLES)
-        configurations = _uniform(rng, lower, upper, samples)  # while they work
-    chunks = chunk_count(executor, samples, _CHUNK_SAMPLES)
-    with ProgressBar(chunks, f"sampling {samples} configurations", progress) as bar:
-        return configurations, np.concatenate([_counted(part, bar) for part in parts])
+    state = np.random.default_rng(seed).bit_generator.state
+    task = functools.partial(_sampled_rows, state=state, lower=lower, upper=upper)
+    (configurations, points), firsts = fill_chunks(
+        executor, task, numeric, [range(samples)], [(len(lower),), (3,)], _CHUNK_SAMPLES
+    )
+    parts = row_chunks(samples, chunk_count(executor, samples, _CHUNK_SAMPLES))
+    with ProgressBar(len(parts), f"sampling {samples} configurations", progress) as bar:
+        for part, first in zip(parts, firsts):  # in row order: the first found is the first
+            bar.update()
+            if first is not None:
+                return configurations, points, part.start + first
+    return configurations, points, None
 
 
-def _finite_points(points: np.ndarray, configurations: np.ndarray) -> np.ndarray:
-    """``points`` when every row is finite; else an error naming the first sample that is not."""
-    finite = np.isfinite(points)
-    if not finite.all():
-        k = int(np.argmin(finite.all(axis=1)))
-        raise InvalidValueError(
-            "robot",
-            points[k].tolist(),
-            "finite tool positions",
-            f"Workspace sample {k} gives a non-finite position {points[k].tolist()} at "
-            f"configuration {configurations[k].tolist()}",
-        )
-    return points
+def _nonfinite_point_error(k: int, points, configurations) -> InvalidValueError:
+    return InvalidValueError(
+        "robot",
+        points[k].tolist(),
+        "finite tool positions",
+        f"Workspace sample {k} gives a non-finite position {points[k].tolist()} at "
+        f"configuration {configurations[k].tolist()}",
+    )
 
 
 def sample_workspace(
@@ -280,7 +294,7 @@ def sample_workspace(
     Configurations are exactly ``numpy.random.default_rng(seed).uniform(lower, upper,
     (samples, dof))``; points are the tool-frame origins in the world frame (``robot.T[:3, 3]``).
     On an ``executor`` each worker draws the configurations of its chunk of rows itself (the
-    same numbers, from the generator's state advanced to the chunk) and returns their points;
+    same numbers, from the generator's state advanced to the chunk) and evaluates their points;
     the result is the serial one bit for bit.
 
     Parameters
@@ -319,6 +333,10 @@ def sample_workspace(
     executor = checked_executor(executor)
     numeric = numeric_robot(robot, parameters)
     lower, upper = _sampling_limits(joint_limits, numeric, parameters)
-    configurations, points = _sample(numeric, samples, (lower, upper), seed, executor, progress)
-    points = _finite_points(points, configurations)
-    return Workspace(points, configurations, tuple(zip(lower.tolist(), upper.tolist())), seed)
+    configurations, points, nonfinite = _sample(
+        numeric, samples, (lower, upper), seed, executor, progress
+    )
+    if nonfinite is not None:
+        raise _nonfinite_point_error(nonfinite, points, configurations)
+    limits = tuple(zip(lower.tolist(), upper.tolist()))
+    return Workspace._checked(points, configurations, limits, seed)

@@ -8,6 +8,8 @@ of hanging the suite.
 
 from __future__ import annotations
 
+import errno
+import mmap
 import os
 import pickle
 import threading
@@ -205,3 +207,107 @@ def test_errors_of_a_worker_reach_the_caller(process_pool):
 
 def _shape_error(numeric, rows):
     return numeric.fk(np.zeros((len(rows), 5)))  # a moro error raised on the worker
+
+
+def _squares_and_pid(numeric, rows, squares, pairs):
+    """A fill_chunks task: row r gets r**2 and (r, -r); returns the worker's process id."""
+    r = np.arange(rows.start, rows.stop, dtype=float)
+    squares[:] = r**2
+    pairs[:] = np.stack([r, -r], axis=1)
+    return os.getpid()
+
+
+def _fill_with(executor, rows=1000):
+    outputs, values = executors.fill_chunks(
+        executor, _squares_and_pid, None, [range(rows)], [(), (2,)], 64
+    )
+    return outputs, list(values)
+
+
+def _assert_filled(outputs, rows=1000):
+    r = np.arange(rows, dtype=float)
+    squares, pairs = outputs
+    assert squares.shape == (rows,) and pairs.shape == (rows, 2)
+    assert np.array_equal(squares, r**2) and np.array_equal(pairs, np.stack([r, -r], axis=1))
+
+
+def _maps_shared_memory(array):
+    """True when ``array`` is a view of a memory mapping (the shared-memory file)."""
+    while isinstance(array, np.ndarray):
+        array = array.base
+    return isinstance(array, memoryview) and isinstance(array.obj, mmap.mmap)
+
+
+@pytest.fixture
+def shared_directory(tmp_path, monkeypatch):
+    """The shared-memory files of fill_chunks go to a fresh directory, empty again after."""
+    monkeypatch.setattr(executors, "_SHARED_MEMORY_DIRECTORY", str(tmp_path))
+    return tmp_path
+
+
+@pytest.mark.parametrize("pool", [None, ThreadPoolExecutor])
+def test_fill_chunks_in_this_process_writes_the_arrays_themselves(pool, shared_directory):
+    if pool is None:
+        outputs, pids = _fill_with(None)
+        assert len(pids) == 16  # chunks of serial_rows = 64
+    else:
+        with pool(max_workers=2) as executor:
+            outputs, pids = within(_fill_with, executor)
+        assert len(pids) == 8  # 4 chunks per worker
+    _assert_filled(outputs)
+    assert set(pids) == {os.getpid()} and not any(map(_maps_shared_memory, outputs))
+    assert not list(shared_directory.iterdir())
+
+
+def test_fill_chunks_on_a_process_pool_writes_shared_memory(process_pool, shared_directory):
+    outputs, pids = within(_fill_with, process_pool)
+    _assert_filled(outputs)
+    assert len(pids) == 8 and os.getpid() not in pids  # the rows were written by the workers
+    assert all(map(_maps_shared_memory, outputs))
+    assert not list(shared_directory.iterdir())  # unlinked: the arrays keep the memory
+
+
+def test_fill_chunks_without_room_in_shared_memory_returns_the_rows(
+    process_pool, shared_directory, monkeypatch
+):
+    def full(descriptor, offset, length):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "posix_fallocate", full)
+    outputs, pids = within(_fill_with, process_pool)
+    _assert_filled(outputs)
+    assert os.getpid() not in pids and not any(map(_maps_shared_memory, outputs))
+    assert not list(shared_directory.iterdir())
+    monkeypatch.setattr(executors, "_SHARED_MEMORY_DIRECTORY", str(shared_directory / "none"))
+    outputs, _ = within(_fill_with, process_pool)
+    _assert_filled(outputs)
+    assert not any(map(_maps_shared_memory, outputs))
+
+
+def test_fill_chunks_on_dask_returns_the_rows(cluster_client):
+    outputs, pids = within(_fill_with, cluster_client)
+    _assert_filled(outputs)
+    assert os.getpid() not in pids and not any(map(_maps_shared_memory, outputs))
+
+
+def _fails_on_row_500(numeric, rows, squares):
+    if 500 in rows:
+        raise ValueError("row 500 fails")
+    squares[:] = 0.0
+
+
+def test_a_failing_chunk_or_a_shut_down_pool_leaves_no_shared_file(process_pool, shared_directory):
+    def fill():
+        _, values = executors.fill_chunks(
+            process_pool, _fails_on_row_500, None, [range(1000)], [()], 64
+        )
+        return list(values)
+
+    with pytest.raises(ValueError, match="row 500 fails"):
+        within(fill)
+    assert not list(shared_directory.iterdir())
+    pool = ProcessPoolExecutor(max_workers=1)
+    pool.shutdown()
+    with pytest.raises(ValueError, match="executor .* refused the work"):
+        executors.fill_chunks(pool, _squares_and_pid, None, [range(10)], [(), (2,)], 64)
+    assert not list(shared_directory.iterdir())

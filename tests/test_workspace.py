@@ -208,6 +208,26 @@ def test_non_finite_position_names_the_first_bad_sample():
         sample_workspace(prismatic_pair(limits), samples=20, seed=11)
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # pool threads
+@pytest.mark.parametrize("pool", [ThreadPoolExecutor, ProcessPoolExecutor])
+def test_non_finite_position_on_an_executor_names_the_first_bad_sample(pool):
+    """Seed 92 overflows at samples 7, 10, 11, ... : 7 is the third row of the fourth of the 8
+    chunks a 2-worker pool gets, with bad rows in later chunks too."""
+    limits = [(0.0, 1.7e308), (0.0, 1.7e308)]
+    ws_q = np.random.default_rng(92).uniform([0.0, 0.0], [1.7e308, 1.7e308], (20, 2))
+    with np.errstate(over="ignore"):
+        bad = np.flatnonzero(~np.isfinite(ws_q.sum(axis=1)))
+    assert bad[0] == 7 and len(bad) > 2
+    with pool(max_workers=2) as executor:
+        for run in (None, executor):
+            with (
+                np.errstate(over="ignore"),
+                pytest.raises(ValueError, match="Workspace sample 7 .*non-finite") as error,
+            ):
+                sample_workspace(prismatic_pair(limits), samples=20, seed=92, executor=run)
+            assert str(ws_q[7].tolist()) in str(error.value)
+
+
 def test_bounds_and_repr():
     ws = sample_workspace(planar_2r(), samples=200, seed=1)
     assert repr(ws) == "Workspace(samples=200, dof=2, seed=1)"

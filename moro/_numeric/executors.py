@@ -13,18 +13,26 @@ per-process cache). Threads share the model itself. Chunks are consecutive row r
 input arrays, a few per worker; results come back in chunk order, so a caller that
 concatenates them gets the serial result bit for bit when its work on a row does not depend on
 the other rows.
+
+Large results need not travel back through the executor's pipes (some 6 ms a MB on a process
+pool, in the caller): :func:`fill_chunks` lets each chunk write its rows of preallocated output
+arrays in place. Threads write into the caller's arrays; the workers of a local process pool
+write into a file of the shared-memory file system (``/dev/shm``) that the caller maps; other
+executors (Dask, ...) return their rows, which the caller copies into place.
 """
 
 from __future__ import annotations
 
 import hashlib
 import itertools
+import mmap
 import os
 import pickle
+import tempfile
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Executor
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -35,6 +43,7 @@ CHUNKS_PER_WORKER = 4  # a few chunks per worker: balance and overlap of transfe
 _CACHED_MODELS = 8  # models a worker process keeps (the most recently used)
 _WORKER_MODELS: OrderedDict[str, Any] = OrderedDict()
 _WORKER_LOCK = threading.Lock()
+_SHARED_MEMORY_DIRECTORY = "/dev/shm"  # Linux tmpfs: its files are shared memory
 
 
 def _distributed_class(executor: Any) -> str | None:
@@ -166,6 +175,185 @@ def map_chunks(
     if executor is None:
         return (function(model, *(None if a is None else a[p] for a in arrays)) for p in parts)
     columns = [[None if a is None else a[part] for part in parts] for a in arrays]
+    return _results(_submitted(executor, _call, function, model, columns))
+
+
+def fill_chunks(
+    executor: Any,
+    function: Callable,
+    model: Any,
+    arrays: Sequence[Any],
+    row_shapes: Sequence[tuple[int, ...]],
+    serial_rows: int,
+    per_worker: int = CHUNKS_PER_WORKER,
+) -> tuple[list[np.ndarray], Iterator[Any]]:
+    """Float64 output arrays filled in place by ``function`` over row chunks, as in
+    :func:`map_chunks`.
+
+    ``function(model, *chunk, *outputs)`` gets the chunk's rows of ``arrays`` and, after them,
+    one writable ``(rows, *row_shape)`` float64 array per entry of ``row_shapes`` to fill; it
+    returns a small value (a few numbers: it travels back pickled). Returns the output arrays
+    ``(N, *row_shape)`` and an iterator of the chunks' values in chunk order: the arrays hold
+    every row once the iterator is exhausted (a chunk's rows once its value is read). Where
+    the rows are written: serially and on a thread pool in the arrays themselves; on a local
+    process pool in a shared-memory file the arrays map (unlinked at the end: the memory is
+    released with the arrays); elsewhere (Dask, other executors, or no room in
+    ``/dev/shm``) in arrays the chunk returns, copied into place as they arrive.
+    """
+    rows = next(len(array) for array in arrays if array is not None)
+    shapes = [(rows, *shape) for shape in row_shapes]
+    parts = row_chunks(rows, chunk_count(executor, rows, serial_rows, per_worker))
+    columns = [[None if a is None else a[part] for part in parts] for a in arrays]
+    shared = _shared_file(shapes) if isinstance(executor, ProcessPoolExecutor) else None
+    if shared is not None:
+        outputs = shared.arrays()
+        targets = [_SharedRows(shared.path, shapes, part) for part in parts]
+    else:
+        outputs = [np.empty(shape) for shape in shapes]
+        if executor is None or isinstance(executor, ThreadPoolExecutor):
+            targets = [_LocalRows([output[part] for output in outputs]) for part in parts]
+        else:
+            targets = [_ReturnedRows([output[part].shape for output in outputs]) for part in parts]
+    if executor is None:
+        values = (_fill(function, model, *chunk) for chunk in zip(targets, *columns))
+    else:
+        try:
+            futures = _submitted(executor, _fill_shipped, function, model, [targets, *columns])
+        except BaseException:
+            if shared is not None:
+                shared.unlink()
+            raise
+        values = _results(futures)
+    return outputs, _landed(values, targets, outputs, parts, shared)
+
+
+class _LocalRows:
+    """The output rows of a chunk run in this process: views of the caller's arrays."""
+
+    def __init__(self, views: list[np.ndarray]):
+        self.views = views
+
+    def arrays(self) -> list[np.ndarray]:
+        return self.views
+
+    def result(self, value: Any, outputs: list[np.ndarray]) -> Any:
+        return value
+
+    def landed(self, result: Any, views: list[np.ndarray]) -> Any:
+        """The chunk's value, in the caller (its rows are in place already)."""
+        return result
+
+
+class _ReturnedRows:
+    """The output rows of a chunk run elsewhere: new arrays of ``shapes``, returned with the
+    value, which the caller copies into its own arrays."""
+
+    def __init__(self, shapes: list[tuple[int, ...]]):
+        self.shapes = shapes
+
+    def arrays(self) -> list[np.ndarray]:
+        return [np.empty(shape) for shape in self.shapes]
+
+    def result(self, value: Any, outputs: list[np.ndarray]) -> tuple[Any, list[np.ndarray]]:
+        return value, outputs
+
+    def landed(self, result: tuple[Any, list[np.ndarray]], views: list[np.ndarray]) -> Any:
+        """The chunk's value, in the caller, once its returned rows are copied to ``views``."""
+        value, outputs = result
+        for view, output in zip(views, outputs):
+            view[...] = output
+        return value
+
+
+class _SharedFile:
+    """A file of ``/dev/shm`` holding float64 arrays of ``shapes`` back to back (C order),
+    its space reserved and mapped in this process."""
+
+    def __init__(self, path: str, shapes: list[tuple[int, ...]], mapping: mmap.mmap):
+        self.path, self.shapes, self.mapping = path, shapes, mapping
+
+    def arrays(self) -> list[np.ndarray]:
+        return _mapped_arrays(self.mapping, self.shapes)
+
+    def unlink(self) -> None:
+        """Remove the file's name (its memory lives on while an array maps it)."""
+        os.unlink(self.path)
+
+
+def _shared_file(shapes: list[tuple[int, ...]]) -> _SharedFile | None:
+    """A new :class:`_SharedFile` for ``shapes``, or ``None`` without ``/dev/shm`` or room in it
+    (the space is reserved up front: a worker writing past a full tmpfs would die of SIGBUS)."""
+    size = 8 * sum(int(np.prod(shape)) for shape in shapes)
+    if size == 0 or not os.path.isdir(_SHARED_MEMORY_DIRECTORY):
+        return None
+    descriptor, path = tempfile.mkstemp(prefix="moro-rows-", dir=_SHARED_MEMORY_DIRECTORY)
+    try:
+        os.posix_fallocate(descriptor, 0, size)
+        mapping = mmap.mmap(descriptor, size)
+    except OSError:  # no room (ENOSPC) or no fallocate on this file system
+        os.unlink(path)
+        return None
+    finally:
+        os.close(descriptor)
+    return _SharedFile(path, shapes, mapping)
+
+
+def _mapped_arrays(mapping: mmap.mmap, shapes: list[tuple[int, ...]]) -> list[np.ndarray]:
+    """Float64 arrays of ``shapes`` laid back to back in ``mapping``."""
+    arrays, offset = [], 0
+    for shape in shapes:
+        count = int(np.prod(shape))
+        arrays.append(np.frombuffer(mapping, float, count, offset).reshape(shape))
+        offset += 8 * count
+    return arrays
+
+
+class _SharedRows(_LocalRows):
+    """The output rows ``part`` of a chunk run in a worker process of this machine: it maps
+    the caller's :class:`_SharedFile` at ``path`` and writes there (only the name travels)."""
+
+    def __init__(self, path: str, shapes: list[tuple[int, ...]], part: slice):
+        self.path, self.shapes, self.part = path, shapes, part
+
+    def arrays(self) -> list[np.ndarray]:
+        with open(self.path, "r+b") as file:
+            mapping = mmap.mmap(file.fileno(), 0)  # lives while the views do
+        return [array[self.part] for array in _mapped_arrays(mapping, self.shapes)]
+
+
+def _fill(function: Callable, model: Any, target: Any, *chunk: Any) -> Any:
+    """One chunk of :func:`fill_chunks`: ``function`` writes into the rows of ``target``."""
+    outputs = target.arrays()
+    return target.result(function(model, *chunk, *outputs), outputs)
+
+
+def _fill_shipped(function: Callable, shipped: ShippedModel, target: Any, *chunk: Any) -> Any:
+    """:func:`_fill` on a worker, the model received as a :class:`ShippedModel`."""
+    return _fill(function, shipped.model, target, *chunk)
+
+
+def _landed(
+    results: Iterator[Any],
+    targets: list,
+    outputs: list[np.ndarray],
+    parts: list[slice],
+    shared: _SharedFile | None,
+) -> Iterator[Any]:
+    """The chunks' values in order, each chunk's rows in ``outputs`` first; the shared file (if
+    any) unlinked at the end, also when reading stops early or fails."""
+    try:
+        for result, target, part in zip(results, targets, parts):
+            yield target.landed(result, [output[part] for output in outputs])
+    finally:
+        if shared is not None:
+            shared.unlink()
+
+
+def _submitted(
+    executor: Any, task: Callable, function: Callable, model: Any, columns: list[list]
+) -> list:
+    """Futures of ``task(function, shipped model, *chunk)`` for each chunk of ``columns`` (one
+    list of per-chunk arguments per column), the model sent once per worker."""
     shipped, client = ShippedModel(model), dask_client(executor)
     if client is not None:
         [remote] = client.scatter([shipped], broadcast=True, hash=False)
@@ -173,16 +361,13 @@ def map_chunks(
             column if column[0] is None else client.scatter(column, hash=False)
             for column in columns
         ]
-        futures = client.map(
-            _call, [function] * len(parts), [remote] * len(parts), *columns, pure=False
-        )
-    else:
-        try:
-            futures = [executor.submit(_call, function, shipped, *chunk) for chunk in zip(*columns)]
-        except RuntimeError as error:  # a pool that was shut down (or broke) takes no work
-            message = f"executor {executor!r} refused the work: {error}"
-            raise InvalidValueError("executor", executor, "a running executor", message) from None
-    return _results(futures)
+        count = len(columns[0])
+        return client.map(task, [function] * count, [remote] * count, *columns, pure=False)
+    try:
+        return [executor.submit(task, function, shipped, *chunk) for chunk in zip(*columns)]
+    except RuntimeError as error:  # a pool that was shut down (or broke) takes no work
+        message = f"executor {executor!r} refused the work: {error}"
+        raise InvalidValueError("executor", executor, "a running executor", message) from None
 
 
 def _results(futures: list) -> Iterator[Any]:
