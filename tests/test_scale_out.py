@@ -270,10 +270,13 @@ def test_fill_chunks_on_a_process_pool_writes_shared_memory(process_pool, shared
 def test_fill_chunks_without_room_in_shared_memory_returns_the_rows(
     process_pool, shared_directory, monkeypatch
 ):
-    def full(descriptor, offset, length):
-        raise OSError(errno.ENOSPC, "No space left on device")
+    real_statvfs = os.statvfs
 
-    monkeypatch.setattr(os, "posix_fallocate", full)
+    def nearly_full(path):
+        room = real_statvfs(path)
+        return os.statvfs_result((*room[:4], 1, *room[5:]))  # f_bavail: 1 block
+
+    monkeypatch.setattr(os, "statvfs", nearly_full)
     outputs, pids = within(_fill_with, process_pool)
     _assert_filled(outputs)
     assert os.getpid() not in pids and not any(map(_maps_shared_memory, outputs))
@@ -282,6 +285,25 @@ def test_fill_chunks_without_room_in_shared_memory_returns_the_rows(
     outputs, _ = within(_fill_with, process_pool)
     _assert_filled(outputs)
     assert not any(map(_maps_shared_memory, outputs))
+
+
+def _full_shared_memory():
+    """A pool worker's initializer: every space reservation fails as on a full tmpfs."""
+
+    def full(descriptor, offset, length):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    os.posix_fallocate = full
+
+
+def test_a_worker_that_finds_shared_memory_full_raises_oserror(shared_directory):
+    """The workers reserve their rows before writing: a full /dev/shm is an OSError reaching
+    the caller, not a worker killed by SIGBUS (a broken pool)."""
+    with ProcessPoolExecutor(max_workers=1, initializer=_full_shared_memory) as pool:
+        with pytest.raises(OSError, match="No space left"):
+            within(_fill_with, pool)
+        assert pool.submit(os.getpid).result() != os.getpid()  # the worker lives on
+    assert not list(shared_directory.iterdir())
 
 
 def test_fill_chunks_on_dask_returns_the_rows(cluster_client):

@@ -44,6 +44,7 @@ _CACHED_MODELS = 8  # models a worker process keeps (the most recently used)
 _WORKER_MODELS: OrderedDict[str, Any] = OrderedDict()
 _WORKER_LOCK = threading.Lock()
 _SHARED_MEMORY_DIRECTORY = "/dev/shm"  # Linux tmpfs: its files are shared memory
+_BYTES = 8  # of a float64
 
 
 def _distributed_class(executor: Any) -> str | None:
@@ -267,7 +268,7 @@ class _ReturnedRows:
 
 class _SharedFile:
     """A file of ``/dev/shm`` holding float64 arrays of ``shapes`` back to back (C order),
-    its space reserved and mapped in this process."""
+    mapped in this process; the workers reserve the space of their rows (:class:`_SharedRows`)."""
 
     def __init__(self, path: str, shapes: list[tuple[int, ...]], mapping: mmap.mmap):
         self.path, self.shapes, self.mapping = path, shapes, mapping
@@ -281,16 +282,22 @@ class _SharedFile:
 
 
 def _shared_file(shapes: list[tuple[int, ...]]) -> _SharedFile | None:
-    """A new :class:`_SharedFile` for ``shapes``, or ``None`` without ``/dev/shm`` or room in it
-    (the space is reserved up front: a worker writing past a full tmpfs would die of SIGBUS)."""
-    size = 8 * sum(int(np.prod(shape)) for shape in shapes)
-    if size == 0 or not os.path.isdir(_SHARED_MEMORY_DIRECTORY):
+    """A new :class:`_SharedFile` for ``shapes``, or ``None`` without ``/dev/shm``, without
+    room in it or without ``posix_fallocate`` (the file is sparse until the workers reserve
+    their rows, in parallel: reserving all of it here would cost this process some 35 ms a
+    100 MB before any worker starts)."""
+    size = _BYTES * sum(int(np.prod(shape)) for shape in shapes)
+    directory = _SHARED_MEMORY_DIRECTORY
+    if size == 0 or not hasattr(os, "posix_fallocate") or not os.path.isdir(directory):
         return None
-    descriptor, path = tempfile.mkstemp(prefix="moro-rows-", dir=_SHARED_MEMORY_DIRECTORY)
+    room = os.statvfs(directory)
+    if room.f_bavail * room.f_frsize < size:
+        return None
+    descriptor, path = tempfile.mkstemp(prefix="moro-rows-", dir=directory)
     try:
-        os.posix_fallocate(descriptor, 0, size)
+        os.ftruncate(descriptor, size)
         mapping = mmap.mmap(descriptor, size)
-    except OSError:  # no room (ENOSPC) or no fallocate on this file system
+    except OSError:
         os.unlink(path)
         return None
     finally:
@@ -298,25 +305,36 @@ def _shared_file(shapes: list[tuple[int, ...]]) -> _SharedFile | None:
     return _SharedFile(path, shapes, mapping)
 
 
+def _offsets(shapes: list[tuple[int, ...]]) -> list[int]:
+    """Byte offsets of float64 arrays of ``shapes`` laid back to back."""
+    sizes = [_BYTES * int(np.prod(shape)) for shape in shapes]
+    return [0, *itertools.accumulate(sizes)][:-1]
+
+
 def _mapped_arrays(mapping: mmap.mmap, shapes: list[tuple[int, ...]]) -> list[np.ndarray]:
     """Float64 arrays of ``shapes`` laid back to back in ``mapping``."""
-    arrays, offset = [], 0
-    for shape in shapes:
-        count = int(np.prod(shape))
-        arrays.append(np.frombuffer(mapping, float, count, offset).reshape(shape))
-        offset += 8 * count
-    return arrays
+    return [
+        np.frombuffer(mapping, float, int(np.prod(shape)), offset).reshape(shape)
+        for shape, offset in zip(shapes, _offsets(shapes))
+    ]
 
 
 class _SharedRows(_LocalRows):
     """The output rows ``part`` of a chunk run in a worker process of this machine: it maps
-    the caller's :class:`_SharedFile` at ``path`` and writes there (only the name travels)."""
+    the caller's :class:`_SharedFile` at ``path``, reserves the file's space for its rows
+    (a full ``/dev/shm`` raises ``OSError`` here, where writing to an unreserved page would
+    kill the worker with SIGBUS) and writes there; only the name travels."""
 
     def __init__(self, path: str, shapes: list[tuple[int, ...]], part: slice):
         self.path, self.shapes, self.part = path, shapes, part
 
     def arrays(self) -> list[np.ndarray]:
         with open(self.path, "r+b") as file:
+            for shape, offset in zip(self.shapes, _offsets(self.shapes)):
+                row = _BYTES * int(np.prod(shape[1:]))
+                start, stop, _ = self.part.indices(shape[0])
+                if stop > start and row > 0:
+                    os.posix_fallocate(file.fileno(), offset + start * row, (stop - start) * row)
             mapping = mmap.mmap(file.fileno(), 0)  # lives while the views do
         return [array[self.part] for array in _mapped_arrays(mapping, self.shapes)]
 

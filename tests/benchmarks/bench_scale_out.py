@@ -1,15 +1,17 @@
 """Benchmark of executor=: serial against a 2-worker process pool, in one process.
 
-Run by hand: ``python tests/benchmarks/bench_scale_out.py [samples] [targets]`` (defaults
-2,000,000 workspace samples of the UR5 and 100,000 batch-IK targets of the UR5 and of the
-Panda). Not part of the test suite. The UR5's batch IK is its closed form (about 50 us a target,
-no iterations); the Panda's is the iterative lockstep solve, whose chunks end with their
-slowest targets.
+Run by hand: ``python tests/benchmarks/bench_scale_out.py [samples] [targets] [--only
+workspace|ik] [--repeats R]`` (defaults 2,000,000 workspace samples of the UR5 and 100,000
+batch-IK targets of the UR5 and of the Panda, 3 repeats). Not part of the test suite. The UR5's
+batch IK is its closed form (about 50 us a target, no iterations); the Panda's is the iterative
+lockstep solve, whose chunks end with their slowest targets.
 
 The pool is made and warmed first (one small call of each function: the workers import moro
 and cache the model), as a program that reuses its pool would; the timed calls then send the
 model's bytes (a few kB) and the array chunks. Every spread result is checked equal, bit for
-bit, to the serial one. Each time is the fastest of ``REPEATS`` runs.
+bit, to the serial one. Each repeat times the serial call and the pool call back to back (so
+both see the same load); the table gives the medians of the repeats, and every repeat is
+printed with the load average.
 
 Wall-clock speed-ups need free cores. On a shared machine with the kernel's autogroup
 scheduling (``/proc/sys/kernel/sched_autogroup_enabled``), all processes of one session share
@@ -22,8 +24,8 @@ load average is printed before and after.
 
 from __future__ import annotations
 
+import argparse
 import os
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 
@@ -34,7 +36,6 @@ from moro._ik.batch import solve_pose_ik_batch
 from moro.workspace import sample_workspace
 
 WORKERS = 2
-REPEATS = 2
 
 
 def process_cpu_seconds(pid: int) -> float:
@@ -44,19 +45,15 @@ def process_cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def fastest(function, *args, workers=()):
-    """``(wall s, busiest CPU s, result)`` of the fastest of ``REPEATS`` calls: the CPU time of
-    this process, or of the busiest of it and the ``workers`` processes."""
-    best, busiest, result = float("inf"), float("inf"), None
-    for _ in range(REPEATS):
-        before = [process_cpu_seconds(pid) for pid in workers]
-        cpu, start = time.process_time(), time.perf_counter()
-        result = function(*args)
-        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-        used = [process_cpu_seconds(pid) - b for pid, b in zip(workers, before)]
-        if wall < best:
-            best, busiest = wall, max([cpu, *used])
-    return best, busiest, result
+def timed(function, *args, workers=()):
+    """``(wall s, busiest CPU s, caller CPU s, result)`` of one call: the CPU time of this
+    process, and the busiest of it and the ``workers`` processes."""
+    before = [process_cpu_seconds(pid) for pid in workers]
+    cpu, start = time.process_time(), time.perf_counter()
+    result = function(*args)
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    used = [process_cpu_seconds(pid) - b for pid, b in zip(workers, before)]
+    return wall, max([cpu, *used]), cpu, result
 
 
 def workspace(robot, samples: int, executor):
@@ -69,10 +66,12 @@ def batch_ik(numeric, targets: np.ndarray, executor):
 
 
 def row(name: str, serial: tuple, spread: tuple) -> str:
-    (wall, cpu), (spread_wall, busiest) = serial, spread
+    """A table row of the medians ``serial`` ``(wall, CPU)`` and ``spread`` ``(wall, busiest
+    CPU, caller CPU)``."""
+    (wall, cpu), (spread_wall, busiest, caller) = serial, spread
     return (
         f"| {name} | {wall:.2f} | {spread_wall:.2f} | {wall / spread_wall:.2f}x | {cpu:.2f} | "
-        f"{busiest:.2f} | {cpu / busiest:.2f}x |"
+        f"{busiest:.2f} | {caller:.2f} | {cpu / busiest:.2f}x |"
     )
 
 
@@ -81,11 +80,13 @@ def reachable_targets(numeric, count: int) -> np.ndarray:
     return numeric.fk(np.random.default_rng(7).uniform(lower, upper, (count, numeric.dof)))
 
 
-def main(samples: int, targets_count: int) -> None:
+def main(samples: int, targets_count: int, only: str | None, repeats: int) -> None:
     robot = robots.ur5()
+    tasks = []
+    if only in (None, "workspace"):
+        tasks.append((f"sample_workspace, {samples:,} UR5 samples", workspace, robot, samples))
     ik_robots = {"UR5": robot.numeric(), "Panda": robots.panda().numeric()}
-    tasks = [(f"sample_workspace, {samples:,} UR5 samples", workspace, robot, samples)]
-    for name, numeric in ik_robots.items():
+    for name, numeric in ik_robots.items() if only in (None, "ik") else ():
         targets = reachable_targets(numeric, targets_count)
         tasks.append(
             (f"solve_pose_ik_batch, {targets_count:,} {name} targets", batch_ik, numeric, targets)
@@ -95,26 +96,40 @@ def main(samples: int, targets_count: int) -> None:
         print(f"sched_autogroup_enabled: {autogroup.read().strip()}")
     lines = [
         f"| task | serial wall (s) | {WORKERS}-process pool wall (s) | wall speed-up | "
-        "serial CPU (s) | busiest pool process CPU (s) | CPU-bound speed-up |",
-        "|---|---|---|---|---|---|---|",
+        "serial CPU (s) | busiest pool process CPU (s) | pool caller CPU (s) | "
+        "CPU-bound speed-up |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     with ProcessPoolExecutor(max_workers=WORKERS) as pool:
         workspace(robot, 1000, pool)  # warm: the workers import moro and cache the models
         for numeric in ik_robots.values():
             batch_ik(numeric, reachable_targets(numeric, 200), pool)
+        workers = list(pool._processes)  # the pool's worker process ids
         for name, function, model, argument in tasks:
-            wall, cpu, serial = fastest(function, model, argument, None)
-            workers = list(pool._processes)  # the pool's worker process ids
-            spread_wall, busiest, spread = fastest(function, model, argument, pool, workers=workers)
-            assert all(np.array_equal(a, b) for a, b in zip(serial, spread)), name
-            lines.append(row(name, (wall, cpu), (spread_wall, busiest)))
-            print(lines[-1], flush=True)
+            serial_runs, spread_runs = [], []
+            for _ in range(repeats):
+                wall, cpu, _, serial = timed(function, model, argument, None)
+                *spread_times, spread = timed(function, model, argument, pool, workers=workers)
+                assert all(np.array_equal(a, b) for a, b in zip(serial, spread)), name
+                serial_runs.append((wall, cpu))
+                spread_runs.append(spread_times)
+                print(
+                    f"  {name}: serial {wall:.2f} s (CPU {cpu:.2f}), pool {spread_times[0]:.2f} s "
+                    f"({wall / spread_times[0]:.2f}x; busiest CPU {spread_times[1]:.2f}, caller "
+                    f"CPU {spread_times[2]:.2f}), load {os.getloadavg()[0]:.2f}",
+                    flush=True,
+                )
+            medians = (np.median(serial_runs, axis=0), np.median(spread_runs, axis=0))
+            lines.append(row(name, *medians))
     print("\n".join(lines))
     print(f"load average after: {os.getloadavg()}")
 
 
 if __name__ == "__main__":
-    main(
-        int(sys.argv[1]) if len(sys.argv) > 1 else 2_000_000,
-        int(sys.argv[2]) if len(sys.argv) > 2 else 100_000,
-    )
+    parser = argparse.ArgumentParser(description="executor= against serial, 2-process pool")
+    parser.add_argument("samples", nargs="?", type=int, default=2_000_000)
+    parser.add_argument("targets", nargs="?", type=int, default=100_000)
+    parser.add_argument("--only", choices=("workspace", "ik"), help="run only these rows")
+    parser.add_argument("--repeats", type=int, default=3, help="serial and pool runs each")
+    arguments = parser.parse_args()
+    main(arguments.samples, arguments.targets, arguments.only, arguments.repeats)
