@@ -9,6 +9,7 @@ set as the closed form's for generic UR5 and Puma 560 targets).
 from __future__ import annotations
 
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -359,3 +360,16 @@ def test_robots_of_one_geometry_share_the_single_target_function():
 
     assert function(robots.ur5()) is function(robots.ur5())
     assert function(robots.ur10()) is not function(robots.ur5())
+
+
+@pytest.mark.skipif(
+    not (shutil.which("cc") or shutil.which("gcc")), reason="no C compiler on this machine"
+)
+def test_robots_of_one_geometry_share_the_compiled_kernel():
+    from moro._ik.analytic import closed_form
+
+    def kernel(robot):
+        return closed_form(robot.numeric()).solver.kernel()
+
+    assert kernel(robots.ur5()) is kernel(robots.ur5()) is not None
+    assert kernel(robots.ur10()) is not kernel(robots.ur5())

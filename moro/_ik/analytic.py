@@ -3,8 +3,10 @@
 :class:`ClosedForm` wraps the solver of :mod:`moro._ik.closed_forms` for one numeric robot:
 ``solve`` takes ``(N, 4, 4)`` world tool poses and returns ``(N, 8, 6)`` (NumPy over the
 targets, branch ``b`` in row ``b``, NaN rows where a branch has no solution); ``solve_one``
-takes one pose and returns the solutions in branch order (one written Python function of
-floats, :func:`~moro._ik.closed_forms.single_target_function`).
+takes one pose and returns the solutions in branch order (the compiled C function of
+:func:`~moro._ik.closed_forms.single_target_kernel_source` when a C compiler is there, else the
+written Python function of floats, :func:`~moro._ik.closed_forms.single_target_function`: the
+same program, the same results to rounding).
 Every solution is brought into the joint limits: a revolute angle first into ``[-pi, pi)``,
 then, if outside its limits, shifted by the multiple of 2 pi that lands it inside (dropped when
 none does); it is then checked by forward kinematics (tool pose within :data:`VERIFY_TOL`).
@@ -19,7 +21,9 @@ import numpy as np
 
 from moro._ik.closed_forms import LIMIT_SLACK, TWO_PI, ArrayOps, solver
 from moro._ik.families import chain_family
+from moro._model.checks import se3_array
 from moro._numeric.batch_kinematics import batch_kinematics, chunks
+from moro.adapters.kernel_calls import constant_array
 from moro.errors import UnsupportedRobotError
 
 VERIFY_TOL = 1e-9  # m and rad: a branch whose FK misses the target by more is dropped
@@ -51,6 +55,14 @@ def _narrow_joints(lower: list, upper: list, revolute: list) -> tuple[tuple, tup
     return narrow, bounds
 
 
+def _kernel_bounds(lower, upper):
+    """The ``bounds`` of the compiled single-target kernel: ``lower, upper`` of every joint."""
+    return constant_array([float(x) for pair in zip(lower, upper) for x in pair])
+
+
+_NOT_LOADED = object()
+
+
 class ClosedForm:
     """The closed-form solver of one numeric robot: family, branches, limits and verification.
 
@@ -73,6 +85,8 @@ class ClosedForm:
         self._narrow = _narrow_joints(
             self.lower.tolist(), self.upper.tolist(), self.revolute.tolist()
         )
+        self._bounds = _kernel_bounds(self.lower, self.upper)
+        self._kernel = _NOT_LOADED  # the compiled single-target kernel, loaded on first use
 
     def check_supported(self) -> None:
         """:class:`~moro.errors.UnsupportedRobotError` saying why the robot has no closed form."""
@@ -108,19 +122,54 @@ class ClosedForm:
         solutions are exact to about 1e-12 (m, rad), which the tests check by Pinocchio's
         forward kinematics.
         """
-        values, suspect = self._single_target(target, limits)
-        q = np.fromiter(values, float, len(values)).reshape(len(values) // 6, 6)
+        solved = self._compiled_single_target(target, limits, False)
+        if solved is None:
+            values, suspect = self._single_target(target, limits)
+            solved = np.fromiter(values, float, len(values)).reshape(len(values) // 6, 6), suspect
+        return self._distinct(*solved, target, verify)
+
+    def solve_target(self, target: np.ndarray, name: str) -> np.ndarray:
+        """:meth:`solve_one` of a ``(4, 4)`` array not checked yet: the compiled kernel checks
+        a float64 target itself (``se3_array``'s verdict); any other target, or one it refuses,
+        goes through :func:`~moro._model.checks.se3_array`, which raises its errors (naming
+        the argument ``name``)."""
+        if target.dtype == np.float64:
+            solved = self._compiled_single_target(target, None, False)
+            if solved is not None:
+                return self._distinct(*solved, target, True)
+        return self.solve_one(se3_array(target, name))
+
+    def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
+        """The first row of :meth:`solve_one` ``(target, limits, verify=False)``, ``(6,)``, or
+        None when it has none: the later branches are not solved."""
+        solved = self._compiled_single_target(target, limits, True)
+        if solved is not None:
+            return solved[0][0] if len(solved[0]) else None
+        values, _ = self._single_target(target, limits, first=True)
+        return np.array(values) if values else None
+
+    def _distinct(self, q: np.ndarray, suspect: bool, target: np.ndarray, verify: bool):
+        """The rows of ``q`` ``(k, 6)`` kept by :meth:`solve_one`: all of them, or, after a
+        ``suspect`` solve, each once and (with ``verify``) those reaching ``target``."""
         if suspect and len(q):  # only a double root or a free angle repeats a solution
             q = q[_first_of_each(q)]
             if verify:
                 q = q[self._reaches(q[None], target[None])[0]]
         return q
 
-    def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
-        """The first row of :meth:`solve_one` ``(target, limits, verify=False)``, ``(6,)``, or
-        None when it has none: the later branches are not solved."""
-        values, _ = self._single_target(target, limits, first=True)
-        return np.array(values) if values else None
+    def _compiled_single_target(
+        self, target: np.ndarray, limits: tuple | None, first: bool
+    ) -> tuple[np.ndarray, bool] | None:
+        """The solutions ``(k, 6)`` in the limits and the ``suspect`` flag from the compiled
+        kernel (:meth:`~moro._ik.closed_forms._Solver.kernel`) for a float64 pose ``(4, 4)``;
+        None without a kernel or when it refuses the pose (not finite, not in SE(3))."""
+        kernel = self._kernel
+        if kernel is _NOT_LOADED:
+            kernel = self._kernel = self.solver.kernel()
+        if kernel is None:
+            return None
+        bounds = self._bounds if limits is None else _kernel_bounds(*limits)
+        return kernel(target, bounds, first)
 
     def _single_target(
         self, target: np.ndarray, limits: tuple | None, first: bool = False

@@ -42,10 +42,11 @@ from typing import ClassVar
 
 import numpy as np
 from sympy import Dummy, Float, Symbol, cse, numbered_symbols, symbols, sympify
-from sympy.printing.precedence import PRECEDENCE
-from sympy.printing.str import StrPrinter
 
 from moro._ik.families import SPHERICAL_WRIST, Family, meeting_point, wrist_centre
+from moro._ik.source_syntax import PYTHON, CSyntax, PythonSyntax
+from moro.adapters.compiled import compiled_kernels_enabled
+from moro.adapters.kernel_calls import RowsKernel, load_rows_kernel
 
 FREE = 1e-12  # a cos x + b sin x = c with |a|, |b|, |c| below this: any x (a free angle)
 TRIG_SLACK = 1e-10  # |c| / r up to 1 + this is a double root of a cos x + b sin x = c
@@ -223,41 +224,6 @@ def _stage_template(stage: Callable, constants: Constants, count: int) -> tuple:
     return arguments, replacements, reduced
 
 
-def _negative(term) -> bool:
-    return term.could_extract_minus_sign()
-
-
-class _Printer(StrPrinter):
-    """Python source of a stage expression: the geometry constants (symbols ``k0, k1, ...``)
-    and floats as literals (``repr``: the same double), small powers as products."""
-
-    def __init__(self, values: dict[str, float]) -> None:
-        super().__init__()
-        self.values = values
-
-    def _print_Symbol(self, expr) -> str:
-        value = self.values.get(expr.name)
-        return expr.name if value is None else f"({value!r})"
-
-    def _print_Float(self, expr) -> str:
-        return f"({float(expr)!r})"
-
-    def _print_Add(self, expr, order=None) -> str:
-        terms = sorted(self._as_ordered_terms(expr, order=order), key=_negative)
-        text = ""
-        for term in terms:
-            sign, term = (" - ", -term) if _negative(term) else (" + ", term)
-            text += sign + self.parenthesize(term, PRECEDENCE["Add"], strict=False)
-        return text[3:] if text.startswith(" + ") else f"-{text[3:]}"
-
-    def _print_Pow(self, expr, rational=False) -> str:
-        base, exponent = expr.as_base_exp()
-        if exponent.is_Integer and 2 <= exponent <= 4:
-            factor = self.parenthesize(base, PRECEDENCE["Mul"], strict=False)
-            return f"({'*'.join([factor] * int(exponent))})"
-        return super()._print_Pow(expr, rational)
-
-
 class SourceWriter:
     """The ops of a driver (``cos``, ``sin``, ``atan2``, ``roots``, ``quadratic``) and its
     stages on SymPy symbols: each call writes the Python lines computing it on floats and
@@ -277,8 +243,11 @@ class SourceWriter:
     its block skipped when it has none there.
     """
 
-    def __init__(self, printer: _Printer, revolute: tuple, narrow: tuple, joints: dict) -> None:
-        self.printer, self.revolute, self.narrow, self.joints = printer, revolute, narrow, joints
+    def __init__(
+        self, syntax: PythonSyntax, values: dict, revolute: tuple, narrow: tuple, joints: dict
+    ) -> None:
+        self.syntax, self.printer = syntax, syntax.printer(values)
+        self.revolute, self.narrow, self.joints = revolute, narrow, joints
         self.lines: list[str] = []
         self.depth = 1  # indentation of the next line, in blocks
         self.scopes: list[dict] = [{}]  # per open block: computed value -> its name
@@ -287,8 +256,27 @@ class SourceWriter:
         self.limited: dict[tuple, Symbol] = {}  # (value, joint) -> its name in the limits
         self.count = 0
 
-    def emit(self, line: str) -> None:
-        self.lines.append("    " * self.depth + line)
+    def emit(self, *lines: str) -> None:
+        self.lines.extend("    " * self.depth + line for line in lines)
+
+    def open_if(self, condition: str) -> None:
+        """Open the block of an ``if``: the next lines run when ``condition`` holds."""
+        self.emit(self.syntax.open_if(condition))
+        self.depth += 1
+
+    def otherwise(self) -> None:
+        """End the block of an ``if`` and open its ``else`` block."""
+        self.depth -= 1
+        self.emit(self.syntax.otherwise())
+        self.depth += 1
+
+    def close(self, count: int = 1) -> None:
+        """End the ``count`` innermost blocks."""
+        for _ in range(count):
+            self.depth -= 1
+            end = self.syntax.end()
+            if end is not None:
+                self.emit(end)
 
     def code(self, value) -> str:
         return self.printer.doprint(value)
@@ -309,7 +297,7 @@ class SourceWriter:
             if key in scope:
                 return scope[key]
         name = self.scopes[-1][key] = self.fresh(prefix)
-        self.emit(f"{name} = {source()}")
+        self.emit(self.syntax.assign(name, source()))
         self._made(name, bounds)
         return name
 
@@ -339,27 +327,24 @@ class SourceWriter:
                 self.limited[name, joint] = name
                 continue
             value = self.limited[name, joint] = Symbol(f"j{joint}_{name}")
-            self.emit(f"{value} = {source}")
+            self.emit(self.syntax.assign(value, source))
             if self.narrow[joint]:
                 lower, upper = f"lower{joint}", f"upper{joint}"
-                revolute = self.revolute[joint]
-                self.emit(f"if not {lower} <= {value} <= {upper}:")
-                self.emit(f"    {value} = into_limits({value}, {lower}, {upper}, {revolute})")
-                self.emit(f"if {value} is not None:")
+                self.emit(*self.syntax.limit_step(value, lower, upper, self.revolute[joint]))
                 self.depth += 1
                 self.guards[-1] += 1
 
     def _wrapped(self, name: Symbol) -> str:
         """Source of angle ``name`` in ``[-pi, pi)``: one shift by 2 pi, exact (Sterbenz),
         where its bounds lie in ``[-3 pi, 3 pi)``, else the batch path's modulo."""
-        low, high = self.ranges.get(name, (-math.inf, math.inf))
+        low, high, syntax = *self.ranges.get(name, (-math.inf, math.inf)), self.syntax
         if not (low >= -3 * PI and high < 3 * PI):
-            return f"({name} + {PI!r}) % {TWO_PI!r} - {PI!r}"
+            return f"{syntax.floor_mod(f'({name} + {PI!r})', repr(TWO_PI))} - {PI!r}"
         source = f"{name}"
         if low < -PI:
-            source = f"{name} + {TWO_PI!r} if {name} < {-PI!r} else {source}"
+            source = syntax.conditional(f"{name} < {-PI!r}", f"{name} + {TWO_PI!r}", source)
         if high >= PI:
-            source = f"{name} - {TWO_PI!r} if {name} >= {PI!r} else ({source})"
+            source = syntax.conditional(f"{name} >= {PI!r}", f"{name} - {TWO_PI!r}", f"({source})")
         return source
 
     def solution(self, q: tuple) -> str:
@@ -401,59 +386,62 @@ class SourceWriter:
         """``(0, x+), (1, x-)`` solving ``a cos x + b sin x = c`` (``x+-`` as
         ``atan2(b, a) +- acos(c / r)``, ``r = hypot(a, b)``; 0 for a free angle)."""
         a, b, c = map(self.bind, (a, b, c))
-        ratio, delta = self.fresh("x"), self.fresh("d")
+        syntax, ratio, delta = self.syntax, self.fresh("x"), self.fresh("d")
+        free = syntax.conditional(f"{syntax.absolute(self.code(c))} < {FREE!r}", "1.0", "2.0")
         if a.is_Number and b.is_Number:  # constants of the geometry: hypot and atan2 folded
             r = math.hypot(float(a), float(b))
             phi = Float(0.0 if r < FREE else math.atan2(float(b), float(a)))
             if r < FREE:
-                self.emit("suspect = True")
-                self.emit(f"{ratio} = 1.0 if abs({self.code(c)}) < {FREE!r} else 2.0")
+                self.emit(syntax.flag_suspect(), syntax.assign(ratio, free))
             else:
                 divided = "" if r == 1.0 else f" / {r!r}"
-                self.emit(f"{ratio} = {self.code(c)}{divided}")
+                self.emit(syntax.assign(ratio, f"{self.code(c)}{divided}"))
         else:
             r, phi = self.fresh("r"), self.fresh("p")
-            self.emit(f"{r} = hypot({self.code(a)}, {self.code(b)})")
-            self.emit(f"if {r} < {FREE!r}:")
-            self.emit("    suspect = True")
-            self.emit(f"    {ratio} = 1.0 if abs({self.code(c)}) < {FREE!r} else 2.0")
-            self.emit("else:")
-            self.emit(f"    {ratio} = {self.code(c)} / {r}")
+            self.emit(syntax.assign(r, f"hypot({self.code(a)}, {self.code(b)})"))
+            self.open_if(f"{r} < {FREE!r}")
+            self.emit(syntax.flag_suspect(), syntax.assign(ratio, free))
+            self.otherwise()
+            self.emit(syntax.assign(ratio, f"{self.code(c)} / {r}"))
+            self.close()
         high, low = 1 + TRIG_SLACK, 1 - SUSPECT
-        self.emit(f"if not {-low!r} <= {ratio} <= {low!r}:")  # a near-double root, or none
-        self.emit(f"    if {-high!r} <= {ratio} <= {high!r}:")
-        self.emit("        suspect = True")
-        self.emit(f"        {ratio} = min(1.0, max(-1.0, {ratio}))")
-        self.emit("    else:")
-        self.emit(f"        {ratio} = 2.0")
-        self.emit(f"if {ratio} <= 1.0:")
-        self.depth += 1
-        self.emit(f"{delta} = acos({ratio})")
+        self.open_if(syntax.negation(syntax.between(repr(-low), ratio, repr(low))))
+        self.open_if(syntax.between(repr(-high), ratio, repr(high)))  # a near-double root
+        clipped = syntax.minimum("1.0", syntax.maximum("-1.0", f"{ratio}"))
+        self.emit(syntax.flag_suspect(), syntax.assign(ratio, clipped))
+        self.otherwise()  # none
+        self.emit(syntax.assign(ratio, "2.0"))
+        self.close(2)
+        self.open_if(f"{ratio} <= 1.0")
+        self.emit(syntax.assign(delta, f"acos({ratio})"))
         self.ranges[delta] = (0.0, PI)
         trig = None
         if phi.is_Symbol:
-            self.emit(f"{phi} = 0.0 if {r} < {FREE!r} else atan2({self.code(b)}, {self.code(a)})")
+            atan2 = f"atan2({self.code(b)}, {self.code(a)})"
+            self.emit(syntax.assign(phi, syntax.conditional(f"{r} < {FREE!r}", "0.0", atan2)))
             self.ranges[phi] = (-PI, PI)
         elif float(phi) == 0.0:  # roots +-delta: cosine the ratio, sines +-sqrt(1 - ratio^2)
             sine, negative = self.fresh("s"), self.fresh("n")
-            self.emit(f"{sine} = sqrt((1.0 - {ratio}) * (1.0 + {ratio}))")
-            self.emit(f"{negative} = 0.0 - {sine}")  # +0.0 at a double root, as sin(0.0 - 0.0)
+            self.emit(syntax.assign(sine, f"sqrt((1.0 - {ratio}) * (1.0 + {ratio}))"))
+            # +0.0 at a double root, as sin(0.0 - 0.0)
+            self.emit(syntax.assign(negative, f"0.0 - {sine}"))
             self.ranges[sine], self.ranges[negative] = (0.0, 1.0), (-1.0, 0.0)
             trig = ((ratio, sine), (ratio, negative))
         yield from self._pair(phi, delta, trig)
 
     def quadratic(self, p, q) -> Iterator[tuple[int, Symbol]]:
         """``(0, d+), (1, d-)`` solving ``d^2 + 2 p d + q = 0``."""
-        p = self.bind(p)
+        p, syntax = self.bind(p), self.syntax
         P, Q = self.code(p), self.code(self.bind(q))
         discriminant, root = self.fresh("x"), self.fresh("d")
-        self.emit(f"{discriminant} = {P} * {P} - {Q}")
-        self.emit(f"if {discriminant} >= {-FREE!r}:")
-        self.depth += 1
-        self.emit(f"if not {discriminant} >= {SUSPECT!r} * ({P} * {P} + abs({Q})):")
-        self.emit("    suspect = True")
-        self.emit(f"    {discriminant} = max({discriminant}, 0.0)")
-        self.emit(f"{root} = sqrt({discriminant})")
+        self.emit(syntax.assign(discriminant, f"{P} * {P} - {Q}"))
+        self.open_if(f"{discriminant} >= {-FREE!r}")
+        condition = f"{discriminant} >= {SUSPECT!r} * ({P} * {P} + {syntax.absolute(Q)})"
+        self.open_if(syntax.negation(condition))
+        self.emit(syntax.flag_suspect())
+        self.emit(syntax.assign(discriminant, syntax.maximum(f"{discriminant}", "0.0")))
+        self.close()
+        self.emit(syntax.assign(root, f"sqrt({discriminant})"))
         yield from self._pair(-p, root)
 
     def _pair(self, centre, spread: Symbol, trig=None) -> Iterator[tuple[int, Symbol]]:
@@ -466,14 +454,15 @@ class SourceWriter:
             name = root if root == spread else self.fresh("q")  # about 0: root 0 is spread
             if name != root:  # about 0, root 1 is 0.0 - spread (+0.0 at a double root)
                 about_zero = centre.is_Number and float(centre) == 0.0
-                self.emit(f"{name} = {f'0.0 - {spread}' if about_zero else self.code(root)}")
+                value = f"0.0 - {spread}" if about_zero else self.code(root)
+                self.emit(self.syntax.assign(name, value))
             if trig is not None:
                 self.scopes[-1][("cos", name)], self.scopes[-1][("sin", name)] = trig[index]
             self._made(name, self._range(root))
             yield index, name
-            self.depth -= self.guards.pop()
+            self.close(self.guards.pop())
             self.scopes.pop()
-        self.depth -= 1
+        self.close()
 
     def stage(self, template: tuple) -> Callable:
         """The stage of ``template`` (:func:`_stage_template`) as a call writing its lines on
@@ -523,6 +512,23 @@ def _without_unread(lines: list[str]) -> list[str]:
 _ASSIGNED = re.compile(r"\s*(\w+) = ")
 
 
+def _program(solver: _Solver, narrow: tuple[bool, ...], first: bool, syntax) -> list[str]:
+    """The lines of the driver of ``solver`` on one target in ``syntax``: the body of
+    :func:`single_target_function` (Python) or of :func:`single_target_kernel_source` (C)."""
+    symbolic, values = solver.k.symbolic()
+    templates = {
+        name: _stage_template(getattr(solver, name), symbolic, count)
+        for name, count in solver.STAGES.items()
+    }
+    joints: dict = {}  # filled by the first run, written where they are made by the second
+    for _ in range(2):
+        writer = SourceWriter(syntax, values, solver.revolute, narrow, joints)
+        stages = {name: writer.stage(template) for name, template in templates.items()}
+        for _, q in solver.branches(symbols("e0:12"), writer, stages):
+            writer.emit(*syntax.solution(writer.solution(q), first))
+    return writer.lines
+
+
 def single_target_function(
     solver: _Solver, narrow: tuple[bool, ...], first: bool = False
 ) -> Callable:
@@ -537,39 +543,43 @@ def single_target_function(
     was a near-double one or an angle free. With ``first``, it returns at the first solution
     (the later branches are not solved).
     """
-    symbolic, values = solver.k.symbolic()
-    templates = {
-        name: _stage_template(getattr(solver, name), symbolic, count)
-        for name, count in solver.STAGES.items()
-    }
-    joints: dict = {}  # filled by the first run, written where they are made by the second
-    for _ in range(2):
-        writer = SourceWriter(_Printer(values), solver.revolute, narrow, joints)
-        stages = {name: writer.stage(template) for name, template in templates.items()}
-        for _, q in solver.branches(symbols("e0:12"), writer, stages):
-            row = writer.solution(q)
-            writer.emit(f"return [{row}], suspect" if first else f"extend(({row}))")
-    limits = [f"lower{j}, upper{j}, " for j in range(6) if narrow[j]]
-    header = [
-        "def solve(rows, bounds):",
-        "    (e0, e1, e2, e9), (e3, e4, e5, e10), (e6, e7, e8, e11), _ = rows",
-        *([f"    ({''.join(limits)}) = bounds"] if limits else []),
-        "    suspect = False",
-        "    solutions = []",
-        "    extend = solutions.extend",
-    ]
+    limits = [name for j in range(6) if narrow[j] for name in (f"lower{j}", f"upper{j}")]
+    lines = PYTHON.function(_program(solver, narrow, first, PYTHON), limits)
     namespace = {name: getattr(math, name) for name in ("acos", "atan2", "cos", "hypot", "sin")}
     namespace.update(sqrt=math.sqrt, into_limits=into_limits)
-    lines = _without_unread([*header, *writer.lines, "    return solutions, suspect"])
-    exec("\n".join(lines), namespace)
+    exec("\n".join(_without_unread(lines)), namespace)
     return namespace["solve"]
 
 
-# Single-target functions by solver kind and geometry, shared by robots of one geometry (a
-# fresh robots.ur5() writes nothing new); the oldest entry goes beyond COMPILED_GEOMETRIES.
+C_SYNTAX = CSyntax(TWO_PI, LIMIT_SLACK)
+
+
+def single_target_kernel_source(solver: _Solver) -> str:
+    """The driver of ``solver`` on one target as the C function ``solve`` of
+    :mod:`moro._ik.source_syntax` (its convention is there): the program of
+    :func:`single_target_function` with every joint brought into the limits ``bounds`` (a
+    joint whose limits hold ``[-pi, pi)`` is left as it is, as there) and ``first`` given at
+    run time."""
+    body = _without_unread(_program(solver, (True,) * 6, False, C_SYNTAX))
+    assigned = dict.fromkeys(m.group(1) for line in body if (m := _ASSIGNED.match(line)))
+    return "\n".join(C_SYNTAX.function(body, list(assigned))) + "\n"
+
+
+# Single-target functions and kernels by solver kind and geometry, shared by robots of one
+# geometry (a fresh robots.ur5() writes nothing new); the oldest entry goes beyond
+# COMPILED_GEOMETRIES.
 _COMPILED: dict = {}
 _COMPILED_LOCK = threading.Lock()
 COMPILED_GEOMETRIES = 64
+
+
+def _remember(key: tuple, written) -> None:
+    """Keep ``written`` in ``_COMPILED`` (threads may write at once: evict and insert as one
+    step)."""
+    with _COMPILED_LOCK:
+        if len(_COMPILED) >= COMPILED_GEOMETRIES:
+            _COMPILED.pop(next(iter(_COMPILED)))
+        _COMPILED[key] = written
 
 
 def _plain(stage: Callable, k: Constants) -> Callable:
@@ -611,12 +621,23 @@ class _Solver:
             function = _COMPILED.get(key)
             if function is None:
                 function = single_target_function(self, narrow, first)
-                with _COMPILED_LOCK:  # threads may write at once: evict and insert as one step
-                    if len(_COMPILED) >= COMPILED_GEOMETRIES:
-                        _COMPILED.pop(next(iter(_COMPILED)))
-                    _COMPILED[key] = function
+                _remember(key, function)
             self._single[narrow, first] = function
         return function
+
+    def kernel(self) -> RowsKernel | None:
+        """The compiled :func:`single_target_kernel_source` of this solver as a
+        :class:`~moro.adapters.kernel_calls.RowsKernel` (8 rows of 6), written and compiled on
+        first use and shared by the solvers of one geometry; None when compiled kernels are
+        off or cannot be had (the Python function of :meth:`single_target` is then used)."""
+        if not compiled_kernels_enabled():
+            return None
+        key = ("C", type(self).__name__, self.prismatic, *vars(self.k).items())
+        kernel = _COMPILED.get(key, False)  # None: this geometry's kernel failed
+        if kernel is False:
+            kernel = load_rows_kernel(single_target_kernel_source(self), "solve", 8, 6)
+            _remember(key, kernel)
+        return kernel
 
 
 class ThreeParallelSolver(_Solver):

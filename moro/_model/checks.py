@@ -733,13 +733,14 @@ def solution_list(solutions: Any, kind: type) -> list:
     return list(solutions)
 
 
-def _se3_deviation(rows: list) -> float:
-    """The largest deviation of the 4 rows (lists) of a transform from SE(3): columns of the
-    rotation of unit length and orthogonal, determinant 1, last row [0, 0, 0, 1]. Finite
-    entries give a finite value (NaN entries may not give NaN: check finiteness first)."""
+def se3_deviations(rows: list) -> tuple:
+    """The deviations of the 4 rows (lists) of a transform from SE(3), each 0 for a rigid
+    transform: columns of the rotation of unit length and orthogonal, determinant 1, last row
+    [0, 0, 0, 1]. The compiled closed-form kernel checks its target on these same sums
+    (:mod:`moro._ik.source_syntax` records them as C)."""
     (a, b, c, _), (d, e, f, _), (g, h, i, _), (w, x, y, z) = rows
     determinant = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    deviations = (
+    return (
         a * a + d * d + g * g - 1.0,  # columns of R: unit length ...
         b * b + e * e + h * h - 1.0,
         c * c + f * f + i * i - 1.0,
@@ -752,7 +753,13 @@ def _se3_deviation(rows: list) -> float:
         y,
         z - 1.0,
     )
-    return max(max(deviations), -min(deviations))  # the largest |deviation|
+
+
+def _se3_deviation(rows: list) -> float:
+    """The largest ``|deviation|`` of :func:`se3_deviations`. Finite entries give a finite
+    value (NaN entries may not give NaN: check finiteness first)."""
+    deviations = se3_deviations(rows)
+    return max(max(deviations), -min(deviations))
 
 
 def se3_array(value: Any, name: str) -> np.ndarray:

@@ -1,0 +1,80 @@
+"""Calling a compiled kernel that writes rows (:mod:`moro.adapters.compiled`) at the least cost
+per call: NumPy arrays in by their bytes, rows out into a buffer of the calling thread.
+
+A *rows kernel* is a C function::
+
+    int f(const double *entries, const double *constants, int flag, double *out, int *marked)
+
+reading ``entries`` (the float64 values of one NumPy array, C order) and ``constants`` (a fixed
+array made once by :func:`constant_array`), writing up to ``capacity`` rows of ``width`` doubles
+into ``out`` and an int into ``*marked``, and returning the number of rows written (negative:
+``entries`` refused). Plain ``ctypes`` conversions cost more than the kernel (a NumPy array's
+``ctypes.data`` or ``from_buffer`` several microseconds): the array goes in as a ``bytes`` copy
+of its entries (``tobytes``, passed by pointer) and the outputs are one NumPy buffer and one int
+per thread, their addresses read once, so threads call one kernel at once.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import threading
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from moro.adapters.compiled import load_function
+
+__all__ = ["ConstantArray", "RowsKernel", "constant_array", "load_rows_kernel"]
+
+_ARGTYPES = (ctypes.c_char_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p)
+
+
+class ConstantArray(NamedTuple):
+    """Doubles kept for a kernel's ``constants``: the ctypes array and its address."""
+
+    array: object
+    address: int
+
+
+def constant_array(values: Sequence[float]) -> ConstantArray:
+    """``values`` (floats) as a :class:`ConstantArray`."""
+    array = (ctypes.c_double * len(values))(*values)
+    return ConstantArray(array, ctypes.addressof(array))
+
+
+class _Outputs(threading.local):
+    """One thread's ``out`` rows and ``marked`` int, with their addresses."""
+
+    def __init__(self, capacity: int, width: int) -> None:
+        self.rows = np.empty((capacity, width))
+        self.rows_address = self.rows.ctypes.data
+        self.marked = ctypes.c_int()
+        self.marked_address = ctypes.addressof(self.marked)
+
+
+class RowsKernel:
+    """A loaded rows kernel (see the module docstring) called on NumPy arrays."""
+
+    def __init__(self, function, capacity: int, width: int) -> None:
+        self._function, self._outputs = function, _Outputs(capacity, width)
+
+    def __call__(
+        self, entries: np.ndarray, constants: ConstantArray, flag: bool
+    ) -> tuple[np.ndarray, bool] | None:
+        """The rows written for the float64 array ``entries`` (a new ``(k, width)`` array) and
+        the ``marked`` int as a bool; None when the kernel refused ``entries``."""
+        outputs = self._outputs
+        count = self._function(
+            entries.tobytes(), constants.address, flag, outputs.rows_address, outputs.marked_address
+        )
+        if count < 0:
+            return None
+        return outputs.rows[:count].copy(), bool(outputs.marked.value)
+
+
+def load_rows_kernel(source: str, name: str, capacity: int, width: int) -> RowsKernel | None:
+    """The rows kernel ``name`` of the C99 ``source``, compiled and loaded by
+    :func:`~moro.adapters.compiled.load_function`; None when no kernel can be had."""
+    function = load_function(source, name, _ARGTYPES)
+    return None if function is None else RowsKernel(function, capacity, width)
