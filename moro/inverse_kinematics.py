@@ -521,8 +521,8 @@ def analytic_pose_ik(
     """
     solver = closed_form(numeric_robot(robot, parameters))
     solver.check_supported()
-    if type(target) is np.ndarray and target.shape == (4, 4):  # one pose: its check, directly
-        return solver.solve_one(se3_array(target, "target"))
+    if type(target) is np.ndarray and target.shape == (4, 4):  # one pose: checked by the solve
+        return solver.solve_target(target, "target")
     targets, single = checks.se3_stack(target, "target")
     return solver.solve_one(targets[0]) if single else solver.solve(targets)
 
