@@ -131,8 +131,10 @@ def test_the_first_attempt_starts_at_the_nearest_codebook_pose(panda, monkeypatc
     q, damping, block, give_up = runs[0]
     np.testing.assert_array_equal(q, nearest)
     assert damping == pytest.approx(0.1) and block and give_up
-    again = solve_pose_ik(panda, target, random_state=5)
-    assert again == solution and solve_pose_ik(panda, target, random_state=6) == solution
+    again = solve_pose_ik(panda, target, random_state=5)  # LM compiled, given a C compiler
+    assert solve_pose_ik(panda, target, random_state=6) == again  # random_state unused
+    assert (again.iterations, again.converged) == (solution.iterations, solution.converged)
+    np.testing.assert_allclose(again.q, solution.q, rtol=0, atol=1e-7)  # the same steps
     seeded = solve_pose_ik(panda, target, np.zeros(7) - 0.1)  # a q0 starts the first attempt
     assert seeded.converged
 

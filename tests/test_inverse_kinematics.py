@@ -949,7 +949,11 @@ def test_restarts_follow_the_documented_policy(monkeypatch):
     assert kinds.count(("levenberg_marquardt", policy.PROBE_ITERATIONS)) >= policy.PROBES
     assert solution.iterations == sum(run[4].iterations for run in runs)  # counts every run
     again = solve_pose_ik(puma, target, q0, restarts=10, random_state=15)
-    assert again == solution  # reproducible
+    assert again == solve_pose_ik(puma, target, q0, restarts=10, random_state=15)  # reproducible
+    # unrecorded, LM runs compiled (when the machine has a C compiler): the same steps, the
+    # same q to rounding
+    assert (again.iterations, again.converged) == (solution.iterations, solution.converged)
+    np.testing.assert_allclose(again.q, solution.q, rtol=0, atol=1e-9)
     np.testing.assert_array_equal(np.random.get_state()[1], state[1])
 
     # Replay the policy against the recorded runs, drawing the guesses from the same seed.

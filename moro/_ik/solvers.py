@@ -9,6 +9,7 @@ non-finite evaluation at the initial guess.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -91,6 +92,14 @@ class JointBox:
             finite_lower, lower, np.where(finite_upper, upper - span, -span / 2)
         )
         self.sample_upper = np.where(finite_upper, upper, self.sample_lower + span)
+
+    @functools.cached_property
+    def packed_limits(self) -> np.ndarray:
+        """``[lower, upper, stops, revolute]`` (``(4 dof,)``, 1.0 / 0.0 for the flags) as the
+        compiled kernels read the limits; ``stops`` is 0.0 for a revolute joint whose limits
+        span a full turn or more (it wraps, and is never held at a limit)."""
+        flags = [np.array(self._stops, dtype=float), self.revolute.astype(float)]
+        return np.concatenate([self.lower, self.upper, *flags])
 
     def project(self, q: np.ndarray) -> np.ndarray:
         """``q`` wrapped (revolute joints) and clipped into the limits, as a new array."""

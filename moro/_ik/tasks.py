@@ -69,12 +69,13 @@ class PoseTask:
         )
         self.position_tol, self.orientation_tol = tolerances
         # the weighted squared norm of a converged residual is at most this (1e-9 of slack)
-        self._bound = (
+        self.bound = (
             (self.wp * self.position_tol) ** 2 + (self.wo * self.orientation_tol) ** 2
         ) * (1 + 1e-9)
 
     def retarget(self, target: np.ndarray) -> PoseTask:
         """Aim at the 4x4 pose ``target`` (not copied: the caller's own array); returns self."""
+        self.target_pose = target
         self.p_target, self.R_target = target[:3, 3], target[:3, :3]
         return self
 
@@ -108,7 +109,7 @@ class PoseTask:
         weighted = r if self.weights is None else r * self.weights
         e2 = weighted.dot(weighted)
         # beyond the bound a half is out of tolerance: skip testing them
-        return weighted, math.sqrt(e2), e2 <= self._bound and self._converged(r)
+        return weighted, math.sqrt(e2), e2 <= self.bound and self._converged(r)
 
     def jacobian(self) -> np.ndarray:
         """Weighted Jacobian of the residual at the last evaluated ``q``, ``(6, dof)``."""
@@ -141,10 +142,17 @@ class PinocchioPoseTask(PoseTask):
         """:meth:`evaluate` with unit weights, inlined."""
         r = self._residual_at(q)
         e2 = r.dot(r)
-        return r, math.sqrt(e2), e2 <= self._bound and self._converged(r)
+        return r, math.sqrt(e2), e2 <= self.bound and self._converged(r)
 
     def retarget(self, target: np.ndarray) -> PinocchioPoseTask:
-        """Aim at the 4x4 pose ``target``; returns self."""
+        """Aim at the 4x4 pose ``target``; returns self. The engine kernel is aimed at it by
+        the first residual (a solve on the compiled kernel never asks for one)."""
         super().retarget(target)
-        self._kernel.retarget(target)
+        self._residual_at = self._aimed_residual
         return self
+
+    def _aimed_residual(self, q: np.ndarray) -> np.ndarray:
+        """The first residual after :meth:`retarget`: aim the engine kernel, then evaluate."""
+        self._kernel.retarget(self.target_pose)
+        self._residual_at = self._kernel.residual
+        return self._residual_at(q)

@@ -13,6 +13,11 @@ LOCAL). Printed: the median time (ms), the median of time / yardstick, the itera
 attempts (kernel runs) per solve, the success within 1e-6 m and 1e-6 rad checked by Pinocchio
 FK, and the same figures for ``restarts=50`` (the random-restart policy, the default before the
 codebook), plus the load average. Compare ratios, not times, across runs.
+
+Each figure is given for both paths of the LM attempts: ``compiled`` (the C kernel of
+``moro._ik.compiled_lm``, when the machine has a C compiler) and ``python`` (``MORO_COMPILE=0``,
+a fresh robot). Iterations and LM runs are counted on an untimed solve through the Python
+kernel (the same steps).
 """
 
 from __future__ import annotations
@@ -52,7 +57,13 @@ def _reached(model, data, frame, q, target) -> bool:
 
 
 def run(count: int) -> None:
-    robot = robots.panda()
+    for path in ("compiled", "python"):
+        if path == "python":
+            os.environ["MORO_COMPILE"] = "0"  # read when a fresh robot's kernel is made
+        _run_path(path, robots.panda(), count)
+
+
+def _run_path(path: str, robot, count: int) -> None:
     numeric = robot.numeric()
     model, frame = numeric.engine.model, numeric.engine.tool_id
     data = model.createData()
@@ -92,7 +103,7 @@ def run(count: int) -> None:
             attempts.append(kernel_runs[-1])
             ok.append(solution.converged and _reached(model, data, frame, solution.q, target))
         print(
-            f"Panda {label}: median {1e3 * np.median(times):.3f} ms = "
+            f"Panda {label} ({path}): median {1e3 * np.median(times):.3f} ms = "
             f"{np.median(ratios):.0f} yardsticks; iterations median {np.median(iterations):.0f} "
             f"mean {np.mean(iterations):.2f}; LM runs mean {np.mean(attempts):.2f}; "
             f"success {100 * np.mean(ok):.2f} % of {count}; load {os.getloadavg()[0]:.2f}"
