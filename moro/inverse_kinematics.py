@@ -78,8 +78,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from moro._ik import solvers
 from moro._ik.analytic import closed_form
 from moro._ik.batch import PoseIKBatchSolution, solve_pose_ik_batch
+from moro._ik.compiled_lm import CompiledPoseLM, compiled_pose_lm
 from moro._ik.restarts import Guesses, solve_with_restarts
 from moro._ik.results import (  # noqa: F401  (the message constants are public attributes)
     MSG_CONVERGED,
@@ -393,6 +395,8 @@ def _solve_pose(
                 q = _start(q0, box, guesses, model.dof)
     kernel = levenberg_marquardt if settings.method == "lm" else newton
     task = model.pose_task(target, settings.weights, settings.tolerances)
+    if kernel is solvers.levenberg_marquardt and CompiledPoseLM.handles(task, settings):
+        kernel = compiled_pose_lm(model, robot, parameters) or kernel  # the same LM, in C
     attempt = solve_with_restarts(kernel, newton, task, q, box, settings, guesses, starts)
     return _pose_solution(model, target, attempt, settings.method)
 
