@@ -21,6 +21,7 @@ from moro._ik.analytic import closed_form
 from moro._ik.batch import PoseIKBatchSolution, solve_pose_ik_batch
 from moro._numeric.batch_kinematics import rotation_log_columns
 from moro.abc import l1, l2, q1, q2
+from moro.adapters.compiled import compiled_kernels_enabled
 from moro.errors import InvalidTypeError, InvalidValueError
 
 TOL = 1e-6
@@ -312,3 +313,42 @@ def test_rotation_log_columns_matches_pinocchio_log3_near_zero_and_pi():
         np.testing.assert_allclose(pin.exp3(log[k]), error, atol=1e-12)
         if k % 4 != 2:
             np.testing.assert_allclose(log[k], pin.log3(error), atol=1e-9)
+
+
+needs_compiler = pytest.mark.skipif(
+    not compiled_kernels_enabled(), reason="no C compiler (or MORO_COMPILE=0)"
+)
+
+
+@needs_compiler
+@pytest.mark.parametrize("dof", [7, 6, 3])
+def test_compiled_damped_steps_equal_the_numpy_steps(dof):
+    from moro.adapters.damped_steps import damped_steps_kernel
+
+    steps = damped_steps_kernel()
+    rng = np.random.default_rng(dof)
+    J, e = rng.normal(size=(6, dof, 200)), rng.normal(size=(6, 200))
+    damping2 = rng.uniform(1e-6, 1.0, 200)
+    np.testing.assert_allclose(
+        steps(J, e, damping2), batch._damped_step(J, e, damping2), atol=1e-11
+    )
+    # a column by itself gives the numbers it gives within the batch
+    np.testing.assert_array_equal(
+        steps(J[:, :, 5:6], e[:, 5:6], damping2[5:6]), steps(J, e, damping2)[:, 5:6]
+    )
+    J[:, :, 0], damping2[0] = 0.0, 0.0  # not positive definite: a NaN step, rejected
+    assert np.isnan(steps(J, e, damping2)[:, 0]).all()
+
+
+@needs_compiler
+def test_batch_with_compiled_steps_agrees_with_the_numpy_path(monkeypatch):
+    numeric = robots.panda().numeric()
+    targets = reachable_targets(numeric, 40, seed=31)
+    compiled = solve_pose_ik_batch(numeric, targets, random_state=2)
+    monkeypatch.setenv("MORO_COMPILE", "0")
+    python = solve_pose_ik_batch(numeric, targets, random_state=2)
+    assert compiled.converged.all() and python.converged.all()
+    np.testing.assert_array_equal(compiled.iterations, python.iterations)  # the same steps
+    np.testing.assert_allclose(compiled.q, python.q, rtol=0, atol=1e-7)  # to rounding
+    for result in (compiled, python):
+        assert (pinocchio_errors(numeric, result.q, targets) <= TOL).all()

@@ -387,6 +387,15 @@ def _damped_step(J: np.ndarray, e: np.ndarray, damping2: np.ndarray) -> np.ndarr
     return _cholesky_solve(_gram(J.transpose(1, 0, 2), damping2), gradient)
 
 
+def _damped_step_function():
+    """The compiled :func:`_damped_step` (the same formula, column by column in C) when the
+    machine has a C compiler and ``MORO_COMPILE`` is not 0, else :func:`_damped_step`; both
+    give the same steps to rounding, and neither lets a column depend on the others."""
+    from moro.adapters.damped_steps import damped_steps_kernel
+
+    return damped_steps_kernel() or _damped_step
+
+
 # the arrays of a lockstep solve with one entry per attempt (row), and their row axis
 _ROW_AXES = {
     "index": 0,
@@ -442,6 +451,7 @@ class _Lockstep:
         self.next_attempt, self.live = np.ones(n, dtype=np.int64), np.ones(n, dtype=np.int64)
         self.solved = np.zeros(n, dtype=bool)
         self.ranks = np.full((n, max(problem.restarts, 1)), -1, dtype=np.int64)  # on demand
+        self.damped_step = _damped_step_function()
 
     def run(self, out: tuple, out_rows: np.ndarray) -> None:
         """Iterate until every target is solved or out of attempts; write target ``k`` into
@@ -480,12 +490,12 @@ class _Lockstep:
     def _stepped(self, q, J, e, lam) -> np.ndarray:
         """``q`` ``(m, dof)`` after its damped steps, brought into the limits."""
         with np.errstate(invalid="ignore", over="ignore"):
-            step = _damped_step(J, e, lam * lam)
+            step = self.damped_step(J, e, lam * lam)
             blocked = self.problem.blocked(q, step.T)
             rows = np.flatnonzero(blocked.any(axis=1))
             if rows.size:  # step again without the joints that a limit stops
                 J = J[:, :, rows] * ~blocked[rows].T
-                step[:, rows] = _damped_step(J, e[:, rows], lam[rows] ** 2)
+                step[:, rows] = self.damped_step(J, e[:, rows], lam[rows] ** 2)
             return self.problem.project(q + step.T)
 
     def _update(self, q_trial, position_residual, log, J) -> None:
