@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import errno
 import mmap
+import multiprocessing
 import os
 import pickle
 import threading
@@ -265,6 +266,18 @@ def test_fill_chunks_on_a_process_pool_writes_shared_memory(process_pool, shared
     assert len(pids) == 8 and os.getpid() not in pids  # the rows were written by the workers
     assert all(map(_maps_shared_memory, outputs))
     assert not list(shared_directory.iterdir())  # unlinked: the arrays keep the memory
+    child = multiprocessing.get_context("fork").Process(target=_overwrite, args=(outputs,))
+    child.start()
+    child.join(WATCHDOG_SECONDS)
+    assert child.exitcode == 0
+    _assert_filled(outputs)  # the mapping is private: a forked process's writes are its own
+    outputs[0][0] = -1.0
+    assert outputs[0][0] == -1.0
+
+
+def _overwrite(outputs):
+    for output in outputs:
+        output[...] = -1.0
 
 
 def test_fill_chunks_without_room_in_shared_memory_returns_the_rows(

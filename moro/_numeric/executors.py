@@ -268,7 +268,8 @@ class _ReturnedRows:
 
 class _SharedFile:
     """A file of ``/dev/shm`` holding float64 arrays of ``shapes`` back to back (C order),
-    mapped in this process; the workers reserve the space of their rows (:class:`_SharedRows`)."""
+    mapped (privately) in this process; the workers reserve the space of their rows and write
+    them (:class:`_SharedRows`)."""
 
     def __init__(self, path: str, shapes: list[tuple[int, ...]], mapping: mmap.mmap):
         self.path, self.shapes, self.mapping = path, shapes, mapping
@@ -296,7 +297,10 @@ def _shared_file(shapes: list[tuple[int, ...]]) -> _SharedFile | None:
     descriptor, path = tempfile.mkstemp(prefix="moro-rows-", dir=directory)
     try:
         os.ftruncate(descriptor, size)
-        mapping = mmap.mmap(descriptor, size)
+        # a private mapping: it shows the workers' writes (pages this process has not written
+        # are the file's), and the arrays then behave as private memory (copy on write, also
+        # in a process forked later), not as memory shared with whoever maps the file
+        mapping = mmap.mmap(descriptor, size, access=mmap.ACCESS_COPY)
     except OSError:
         os.unlink(path)
         return None
