@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import io
+from concurrent.futures import ProcessPoolExecutor
 
+import numpy as np
 import pytest
 
 from moro import robots
@@ -51,3 +53,15 @@ def test_symbolic_dynamics_progress_counts_links_rows_and_gravity(capsys):
     assert model == robots.puma560().dynamic_model()
     robot.inertia_matrix(progress=True)  # cached: the bar completes at once
     assert "inertia matrix of Robot RRRRRR" in capsys.readouterr().err
+
+
+def test_sample_workspace_progress_on_a_process_pool(capsys):
+    """One step per chunk: 4 chunks per worker of a 2-worker pool."""
+    serial = sample_workspace(robots.planar_2r(), samples=25_000, seed=3)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        shown = sample_workspace(
+            robots.planar_2r(), samples=25_000, seed=3, executor=pool, progress=True
+        )
+    err = capsys.readouterr().err
+    assert "sampling 25000 configurations" in err and "8/8" in err
+    assert np.array_equal(shown.points, serial.points)

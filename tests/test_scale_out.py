@@ -139,6 +139,18 @@ def test_hostile_input_b29_dask_executor_workspace(cluster_client):
     assert np.array_equal(spread.points, serial.points)
 
 
+def test_fresh_entropy_sampling_on_a_process_pool_pairs_each_point_with_its_row(process_pool):
+    """seed=None: no serial twin to compare with, but every point must be the tool position
+    of its own configuration (a worker writing another chunk's rows would break this)."""
+    numeric = robots.ur5().numeric()
+    result = within(sample_workspace, numeric, samples=30_000, executor=process_pool)
+    assert result.seed is None and result.configurations.shape == (30_000, 6)
+    lower, upper = numeric.joint_limits.T
+    assert ((result.configurations >= lower) & (result.configurations <= upper)).all()
+    assert len(np.unique(result.configurations[:, 0])) == 30_000  # drawn, not left zero
+    np.testing.assert_array_equal(result.points, numeric.fk(result.configurations)[:, :3, 3])
+
+
 def _model_of_worker(numeric, rows):
     return os.getpid(), id(numeric), len(rows)
 
