@@ -21,7 +21,7 @@ import numpy as np
 
 from moro._ik.closed_forms import LIMIT_SLACK, TWO_PI, ArrayOps, solver
 from moro._ik.families import chain_family
-from moro._model.checks import se3_array
+from moro._model.checks import FLOAT64, se3_array
 from moro._numeric.batch_kinematics import batch_kinematics, chunks
 from moro.adapters.kernel_calls import constant_array
 from moro.errors import UnsupportedRobotError
@@ -133,7 +133,7 @@ class ClosedForm:
         a float64 target itself (``se3_array``'s verdict); any other target, or one it refuses,
         goes through :func:`~moro._model.checks.se3_array`, which raises its errors (naming
         the argument ``name``)."""
-        if target.dtype == np.float64:
+        if target.dtype is FLOAT64:
             solved = self._compiled_single_target(target, None, False)
             if solved is not None:
                 return self._distinct(*solved, target, True)
@@ -213,11 +213,11 @@ class ClosedForm:
         (forward kinematics by the batch kernel, element by element: a row's verdict never
         depends on the rows around it)."""
         n, k = q.shape[:2]
-        rows_q, goals = q.reshape(n * k, 6), np.repeat(targets, k, axis=0)
+        rows_q = q.reshape(n * k, 6)
         reached = np.empty(n * k, dtype=bool)
         for rows in chunks(n * k):
             columns, p = self.kinematics.pose(rows_q[rows], self.tool)
-            goal = goals[rows]
+            goal = targets[np.arange(rows.start, rows.stop) // k]  # the target of each row
             position = np.sqrt(((p.T - goal[:, :3, 3]) ** 2).sum(axis=1))
             rotation = np.abs(columns.transpose(2, 1, 0) - goal[:, :3, :3]).max(axis=(1, 2))
             reached[rows] = (position <= VERIFY_TOL) & (rotation <= VERIFY_TOL)

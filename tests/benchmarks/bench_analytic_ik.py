@@ -6,8 +6,10 @@ targets per robot: UR5, Puma 560, Stanford). Not part of the test suite.
 Targets are the FK of uniform random joint values within the limits. Per target, each call is
 timed as the fastest of REPEATS identical calls, interleaved with a yardstick measured in the
 same loop: one raw Pinocchio ``forwardKinematics`` of the robot's own model. The machine may be
-shared: the medians move with its load (printed), their ratio much less. The last column is
-the batch path, ``analytic_pose_ik(robot, T[None])``, per target.
+shared: the medians move with its load (printed), their ratio much less. Two rows per robot: the
+compiled kernel (a C compiler found) and the Python function (``MORO_COMPILE=0`` when the
+robot's solver loads its kernel). The batch column is ``analytic_pose_ik(robot, T[None])`` per
+target (NumPy, no kernel), measured on the compiled row only.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from moro import robots
+from moro.adapters.compiled import compiled_kernels_enabled
 from moro.inverse_kinematics import analytic_pose_ik
 
 ROBOTS = {"UR5": robots.ur5, "Puma 560": robots.puma560, "Stanford": robots.stanford}
@@ -35,27 +38,49 @@ def _fastest(call, argument) -> float:
     return best
 
 
+def _robot(make, compiled: bool, target: np.ndarray):
+    """A fresh robot whose closed-form solver has loaded its kernel (or, not ``compiled``,
+    found none: ``MORO_COMPILE=0`` while it loads) and written its function, untimed."""
+    robot = make()
+    previous = os.environ.get("MORO_COMPILE")
+    os.environ["MORO_COMPILE"] = "1" if compiled else "0"
+    try:
+        analytic_pose_ik(robot, target)
+    finally:
+        if previous is None:
+            del os.environ["MORO_COMPILE"]
+        else:
+            os.environ["MORO_COMPILE"] = previous
+    return robot
+
+
 def table(count: int) -> None:
     print(f"{count} random reachable targets per robot, fastest of {REPEATS} calls, medians")
-    print("| robot | single target us | raw pin FK us | ratio | batch path us | solutions |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: |")
+    print(f"compiled kernels available: {compiled_kernels_enabled()}")
+    print("| robot | path | single target us | raw pin FK us | ratio | batch path us | solutions |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |")
     for name, make in ROBOTS.items():
-        robot = make()
-        numeric = robot.numeric()
+        numeric = make().numeric()
         lower, upper = numeric.joint_limits.T
         q = np.random.default_rng(13).uniform(lower, upper, (count, numeric.dof))
         targets = numeric.fk(q)
         model, data = numeric.model, numeric.data
-        analytic_pose_ik(robot, targets[0])  # writes the single-target function, untimed
-        single, yardstick, batch, found = [], [], [], []
-        for target, q_k in zip(targets, q):
-            single.append(_fastest(lambda T: analytic_pose_ik(robot, T), target))
-            yardstick.append(_fastest(lambda x: pin.forwardKinematics(model, data, x), q_k))
-            batch.append(_fastest(lambda T: analytic_pose_ik(robot, T[None]), target))
-            found.append(len(analytic_pose_ik(robot, target)))
-        s, y, b = (1e6 * float(np.median(times)) for times in (single, yardstick, batch))
-        print(f"| {name} | {s:.1f} | {y:.2f} | {s / y:.1f} | {b:.1f} | {np.mean(found):.2f} |")
-        sys.stdout.flush()
+        for path, compiled in (("compiled", True), ("Python", False)):
+            robot = _robot(make, compiled, targets[0])
+            single, yardstick, batch, found = [], [], [], []
+            for target, q_k in zip(targets, q):
+                single.append(_fastest(lambda T: analytic_pose_ik(robot, T), target))
+                yardstick.append(_fastest(lambda x: pin.forwardKinematics(model, data, x), q_k))
+                if compiled:
+                    batch.append(_fastest(lambda T: analytic_pose_ik(robot, T[None]), target))
+                found.append(len(analytic_pose_ik(robot, target)))
+            s, y = (1e6 * float(np.median(times)) for times in (single, yardstick))
+            b = f"{1e6 * float(np.median(batch)):.1f}" if batch else "-"
+            print(
+                f"| {name} | {path} | {s:.1f} | {y:.2f} | {s / y:.1f} | {b} | "
+                f"{np.mean(found):.2f} |"
+            )
+            sys.stdout.flush()
     print(f"load average {os.getloadavg()}")
 
 
