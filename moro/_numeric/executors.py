@@ -192,14 +192,15 @@ def fill_chunks(
     :func:`map_chunks`.
 
     ``function(model, *chunk, *outputs)`` gets the chunk's rows of ``arrays`` and, after them,
-    one writable ``(rows, *row_shape)`` float64 array per entry of ``row_shapes`` to fill; it
-    returns a small value (a few numbers: it travels back pickled). Returns the output arrays
-    ``(N, *row_shape)`` and an iterator of the chunks' values in chunk order: the arrays hold
-    every row once the iterator is exhausted (a chunk's rows once its value is read). Where
-    the rows are written: serially and on a thread pool in the arrays themselves; on a local
-    process pool in a shared-memory file the arrays map (unlinked at the end: the memory is
-    released with the arrays); elsewhere (Dask, other executors, or no room in
-    ``/dev/shm``) in arrays the chunk returns, copied into place as they arrive.
+    one writable C-contiguous ``(rows, *row_shape)`` float64 array per entry of
+    ``row_shapes`` to fill; it returns a small value (a few numbers: it travels back pickled).
+    Returns the output arrays ``(N, *row_shape)`` and an iterator of the chunks' values in
+    chunk order: the arrays hold every row once the iterator is exhausted (a chunk's rows once
+    its value is read). Where the rows are written: serially and on a thread pool in the
+    arrays themselves; on a local process pool in a shared-memory file the arrays map
+    (unlinked at the end: the memory is released with the arrays); elsewhere (Dask, other
+    executors, or no room in ``/dev/shm``) in arrays the chunk returns, copied into place as
+    they arrive.
     """
     rows = next(len(array) for array in arrays if array is not None)
     shapes = [(rows, *shape) for shape in row_shapes]
