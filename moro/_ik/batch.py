@@ -85,7 +85,6 @@ DAMPING_SCALE = 0.5
 DEFAULT_RESTARTS = 30
 DEFAULT_MAX_ITER = 40  # iterations of one attempt
 PARALLEL_ATTEMPTS = 4  # attempts of one target run side by side once it restarts
-_SCORE_ROWS = 1024  # targets scored against the codebook at a time (a 4 MB matrix)
 # rows of one matrix product of the scores: a fixed size (the last block padded), so a target's
 # scores never depend on the others, and small enough that OpenBLAS runs it on one thread
 # (it spreads m * n * k above 262,144 over its threads, which cost more CPU than they save)
@@ -193,16 +192,24 @@ class _Codebook:
     features: np.ndarray
     norms: np.ndarray
 
-    def scores(self, features: np.ndarray) -> np.ndarray:
-        """``|f_c|^2 - 2 f_t . f_c`` for every target feature ``f_t`` (rows of ``(n, 12)``) and
-        codebook pose, ``(n, M)`` (the squared distance minus ``|f_t|^2``: the same ranking)."""
-        padded = np.zeros((-(-len(features) // _PRODUCT_ROWS) * _PRODUCT_ROWS, features.shape[1]))
-        padded[: len(features)] = features
-        products = np.empty((len(padded), len(self.features)))
-        for start in range(0, len(padded), _PRODUCT_ROWS):
-            rows = slice(start, start + _PRODUCT_ROWS)
-            np.matmul(padded[rows], self.features.T, out=products[rows])
-        return self.norms - 2.0 * products[: len(features)]
+    def reduced_scores(self, features: np.ndarray, reduce) -> np.ndarray:
+        """``reduce(scores)`` of each block of at most :data:`_PRODUCT_ROWS` target features
+        (rows of ``(n, 12)``), concatenated; ``scores`` ``(k, M)`` is ``|f_c|^2 - 2 f_t . f_c``
+        for every target feature ``f_t`` of the block and codebook pose (the squared distance
+        minus ``|f_t|^2``: the same ranking). The scores of many targets are never held at
+        once: a block stays in cache, where a ``(n, M)`` matrix costs more in page faults than
+        the products."""
+        n, size = len(features), len(self.features)
+        padded = np.zeros((-(-n // _PRODUCT_ROWS) * _PRODUCT_ROWS, features.shape[1]))
+        padded[:n] = features
+        block, transposed = np.empty((_PRODUCT_ROWS, size)), self.features.T
+        reduced = []
+        for start in range(0, n, _PRODUCT_ROWS):
+            np.matmul(padded[start : start + _PRODUCT_ROWS], transposed, out=block)
+            block *= -2.0
+            block += self.norms  # bit for bit norms - 2 products
+            reduced.append(reduce(block[: min(_PRODUCT_ROWS, n - start)]))
+        return np.concatenate(reduced)
 
 
 @dataclass(frozen=True)
@@ -245,27 +252,29 @@ class _Problem:
 
     def nearest(self, targets: np.ndarray) -> np.ndarray:
         """The start configuration whose pose is nearest to each target, ``(n, dof)``."""
-        picks = [
-            np.argmin(self.starts.scores(self._features(targets[start : start + _SCORE_ROWS])), 1)
-            for start in range(0, len(targets), _SCORE_ROWS)
-        ]
-        return self.starts.configurations[np.concatenate(picks)]
+        picks = self.starts.reduced_scores(self._features(targets), lambda s: np.argmin(s, 1))
+        return self.starts.configurations[picks]
 
     def ranking(self, targets: np.ndarray) -> np.ndarray:
         """Indices of the ``restarts`` (at least 1) restart-codebook poses nearest to each
         target, nearest first (ties by index), ``(n, max(restarts, 1))``."""
-        scores = self.codebook.scores(self._features(targets))
-        count = max(self.restarts, 1)
-        if count < scores.shape[1]:
-            nearest = np.argpartition(scores, count - 1, axis=1)[:, :count]
-        else:
-            nearest = np.broadcast_to(np.arange(scores.shape[1]), scores.shape)
-        chosen = np.take_along_axis(scores, nearest, axis=1)
-        order = np.lexsort((nearest, chosen), axis=1)
-        return np.take_along_axis(nearest, order, axis=1)
+        return self.codebook.reduced_scores(
+            self._features(targets), functools.partial(_nearest_first, max(self.restarts, 1))
+        )
 
     def _features(self, targets: np.ndarray) -> np.ndarray:
         return pose_features(targets, self.scale)
+
+
+def _nearest_first(count: int, scores: np.ndarray) -> np.ndarray:
+    """Indices of the ``count`` lowest ``scores`` of each row, lowest first (ties by index)."""
+    if count < scores.shape[1]:
+        nearest = np.argpartition(scores, count - 1, axis=1)[:, :count]
+    else:
+        nearest = np.broadcast_to(np.arange(scores.shape[1]), scores.shape)
+    chosen = np.take_along_axis(scores, nearest, axis=1)
+    order = np.lexsort((nearest, chosen), axis=1)
+    return np.take_along_axis(nearest, order, axis=1)
 
 
 def pose_features(poses: np.ndarray, scale: float) -> np.ndarray:
@@ -387,13 +396,28 @@ def _damped_step(J: np.ndarray, e: np.ndarray, damping2: np.ndarray) -> np.ndarr
     return _cholesky_solve(_gram(J.transpose(1, 0, 2), damping2), gradient)
 
 
-def _damped_step_function():
-    """The compiled :func:`_damped_step` (the same formula, column by column in C) when the
-    machine has a C compiler and ``MORO_COMPILE`` is not 0, else :func:`_damped_step`; both
-    give the same steps to rounding, and neither lets a column depend on the others."""
-    from moro.adapters.damped_steps import damped_steps_kernel
+def _trial_points_function(problem: _Problem):
+    """``trial_points(J, e, lam, q, pending) -> q_trial``: :meth:`_Lockstep._stepped` of every
+    row that is not ``pending`` (``q`` itself for those), computed in C row by row; ``None``
+    without a compiled kernel (NumPy then computes them, equal to rounding)."""
+    from moro.adapters.ik_kernels import batch_trial_points_kernel
 
-    return damped_steps_kernel() or _damped_step
+    stops = ~(problem.revolute & (problem.upper - problem.lower >= _TWO_PI))
+    flags = [stops.astype(float), problem.revolute.astype(float)]
+    limits = np.concatenate([problem.lower, problem.upper, *flags])
+    return batch_trial_points_kernel(limits, len(problem.lower))
+
+
+def _pose_errors_function(kernel, frame: str):
+    """``errors(q, target_p, target_columns) -> (e, J)``: the residuals ``[p_t - p; log(R_t
+    R^T)]`` ``(6, m)`` and world Jacobians ``(6, dof, m)`` of ``frame`` at ``q`` ``(m, dof)``,
+    computed in C row by row; ``None`` without a compiled kernel (the NumPy batch kernel
+    ``kernel`` and :func:`rotation_log_columns` then give them)."""
+    from moro._ik.compiled_lm import chain_array
+    from moro.adapters.ik_kernels import batch_pose_errors_kernel
+
+    chain, parent = chain_array(kernel, frame)
+    return batch_pose_errors_kernel(chain, len(kernel.placements), parent)
 
 
 # the arrays of a lockstep solve with one entry per attempt (row), and their row axis
@@ -451,16 +475,21 @@ class _Lockstep:
         self.next_attempt, self.live = np.ones(n, dtype=np.int64), np.ones(n, dtype=np.int64)
         self.solved = np.zeros(n, dtype=bool)
         self.ranks = np.full((n, max(problem.restarts, 1)), -1, dtype=np.int64)  # on demand
-        self.damped_step = _damped_step_function()
+        self.trial_points = _trial_points_function(problem)
+        self.pose_errors = _pose_errors_function(kernel, problem.frame)
 
     def run(self, out: tuple, out_rows: np.ndarray) -> None:
         """Iterate until every target is solved or out of attempts; write target ``k`` into
         row ``out_rows[k]`` of ``out``."""
         while self.index.size:
             q_trial = self._candidates()
-            columns, p, J = self._evaluate(q_trial)
-            position_residual = self.target_p - p
-            log = rotation_log_columns(self.target_columns, columns)
+            if self.pose_errors is None:
+                columns, p, J = self._evaluate(q_trial)
+                position_residual = self.target_p - p
+                log = rotation_log_columns(self.target_columns, columns)
+            else:  # the same numbers in C, to rounding
+                e, J = self.pose_errors(q_trial, self.target_p, self.target_columns)
+                position_residual, log = e[:3], e[3:]
             self._update(q_trial, position_residual, log, J)
             self._stop_or_restart(out, out_rows)
 
@@ -478,6 +507,8 @@ class _Lockstep:
     def _candidates(self) -> np.ndarray:
         """The next point of every attempt: a damped step, or a new attempt's start (whose
         point is its start: no step is solved for it)."""
+        if self.trial_points is not None:  # the same points in C, to rounding
+            return self.trial_points(self.J, self.e, self.lam, self.q, self.pending)
         if not self.pending.any():
             return self._stepped(self.q, self.J, self.e, self.lam)
         q_trial = self.q.copy()
@@ -490,12 +521,12 @@ class _Lockstep:
     def _stepped(self, q, J, e, lam) -> np.ndarray:
         """``q`` ``(m, dof)`` after its damped steps, brought into the limits."""
         with np.errstate(invalid="ignore", over="ignore"):
-            step = self.damped_step(J, e, lam * lam)
+            step = _damped_step(J, e, lam * lam)
             blocked = self.problem.blocked(q, step.T)
             rows = np.flatnonzero(blocked.any(axis=1))
             if rows.size:  # step again without the joints that a limit stops
                 J = J[:, :, rows] * ~blocked[rows].T
-                step[:, rows] = self.damped_step(J, e[:, rows], lam[rows] ** 2)
+                step[:, rows] = _damped_step(J, e[:, rows], lam[rows] ** 2)
             return self.problem.project(q + step.T)
 
     def _update(self, q_trial, position_residual, log, J) -> None:

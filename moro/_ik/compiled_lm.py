@@ -41,7 +41,7 @@ from moro._ik.solvers import (
     levenberg_marquardt,
 )
 from moro._ik.tasks import PinocchioPoseTask
-from moro._numeric.batch_kinematics import batch_kinematics
+from moro._numeric.batch_kinematics import BatchKinematics, batch_kinematics
 
 # Attempts of more iterations run in Python, which checks the time budget after each one.
 COMPILED_MAX_ITER = 1000
@@ -58,18 +58,16 @@ _MESSAGES = {  # the C kernel's status codes (pose_lm.c STATUS_*); 3 is the stag
 _STAGNATED_ERROR = 3
 
 
-def chain_array(numeric) -> tuple[np.ndarray, int]:
-    """The chain of a numeric robot as ``pose_lm.c`` reads it and the tool frame's parent
-    joint (1-based; 0: the world): per joint its placement ``R`` (9), ``p`` (3) with the axis
-    turned into z (as :class:`~moro._numeric.batch_kinematics.BatchKinematics` holds them) and
-    1.0 for revolute, then the tool frame's ``R``, ``p``."""
-    kinematics = batch_kinematics(numeric)
+def chain_array(kinematics: BatchKinematics, frame: str) -> tuple[np.ndarray, int]:
+    """The chain of ``kinematics`` as ``chain_kinematics.c`` reads it and the parent joint of
+    the frame ``frame`` (1-based; 0: the world): per joint its placement ``R`` (9), ``p`` (3)
+    with the axis turned into z and 1.0 for revolute, then the frame's ``R``, ``p``."""
     rows = [
         [*placement.R.ravel(), *placement.p, 1.0 if revolute else 0.0]
         for placement, revolute in zip(kinematics.placements, kinematics.revolute)
     ]
-    parent, tool = kinematics.frames[numeric.chain.tool_frame]
-    rows.append([*tool.R.ravel(), *tool.p])
+    parent, placement = kinematics.frames[frame]
+    rows.append([*placement.R.ravel(), *placement.p])
     return np.array([value for row in rows for value in row], dtype=float), parent
 
 
@@ -80,7 +78,7 @@ class _Work(threading.local):
     dof = -1
 
     def make(self, dof: int, options: int) -> None:
-        from moro.adapters.pose_lm import address
+        from moro.adapters.ik_kernels import address
 
         self.dof, self.array = dof, np.zeros(options + 16 + 5 * dof + 2)
         self.address = address(self.array)
@@ -96,7 +94,7 @@ class CompiledPoseLM:
     threads may share one."""
 
     def __init__(self, function, chain: np.ndarray, dof: int, parent: int) -> None:
-        from moro.adapters.pose_lm import STATUS_NOT_FINITE_START, WORK_OPTIONS, address
+        from moro.adapters.ik_kernels import STATUS_NOT_FINITE_START, WORK_OPTIONS, address
 
         self._function, self._chain, self._dof, self._parent = function, chain, dof, parent
         self._chain_address = address(chain)
@@ -172,13 +170,13 @@ def compiled_pose_lm(model, robot, parameters) -> CompiledPoseLM | None:
         return _KERNELS[model]
     except KeyError:
         pass
-    from moro.adapters.pose_lm import pose_lm_kernel
+    from moro.adapters.ik_kernels import pose_lm_kernel
 
     function = pose_lm_kernel()
     kernel = None
     if function is not None:
         numeric = robot.numeric(parameters)
-        chain, parent = chain_array(numeric)
+        chain, parent = chain_array(batch_kinematics(numeric), numeric.chain.tool_frame)
         kernel = CompiledPoseLM(function, chain, numeric.dof, parent)
     _KERNELS[model] = kernel
     return kernel
