@@ -1,8 +1,8 @@
 """Benchmark of solve_pose_ik_batch: time per target and success on random reachable targets.
 
 Run by hand: ``python tests/benchmarks/bench_batch_ik.py [N]`` (default 10,000 targets per
-robot: UR5 and Puma 560, which start from their closed form, and Panda, which iterates). Not
-part of the test suite.
+robot: UR5 and Puma 560, which start from their closed form, and Panda, which iterates, with
+the compiled kernels and on the NumPy path). Not part of the test suite.
 
 Targets are the FK of uniform random q within the joint limits (seeded); one call solves all of
 them (default options: tolerance 1e-6 m and 1e-6 rad, codebook starts, 30 restarts). Success
@@ -70,7 +70,15 @@ def main(count: int) -> None:
         "| iterations (mean) | success (FK) |"
     )
     print("|---|---|---|---|---|---|---|---|")
-    for name in ("ur5", "puma560", "panda"):
+    # the Panda iterates: once with the compiled kernels (when the machine has a C compiler),
+    # once on the NumPy path (MORO_COMPILE=0, read each time a lockstep looks the kernels up)
+    for name, label, compile_kernels in (
+        ("ur5", "ur5", "1"),
+        ("puma560", "puma560", "1"),
+        ("panda", "panda (compiled kernels)", "1"),
+        ("panda", "panda (NumPy, MORO_COMPILE=0)", "0"),
+    ):
+        os.environ["MORO_COMPILE"] = compile_kernels
         numeric = getattr(robots, name)().numeric()
         lower, upper = numeric.joint_limits.T
         q = np.random.default_rng(7).uniform(lower, upper, (count, numeric.dof))
@@ -85,7 +93,7 @@ def main(count: int) -> None:
         wall, cpu = float(np.median(walls)), float(np.median(cpus))
         success = verified(numeric, result.q, targets) & result.converged
         print(
-            f"| {name} | {count:,} | {wall:.3f} | {cpu:.3f} | {cpu / unit:.1f} | "
+            f"| {label} | {count:,} | {wall:.3f} | {cpu:.3f} | {cpu / unit:.1f} | "
             f"{cpu / count * 1e6:.1f} | {result.iterations.mean():.1f} | "
             f"{100 * success.mean():.2f} % |",
             flush=True,
