@@ -267,3 +267,20 @@ def test_a_robot_whose_poses_overflow_gets_a_moro_error_not_a_numpy_warning():
         warnings.simplefilter("error")
         with pytest.raises(InvalidValueError, match="not finite"):
             solve_pose_ik(robot, target)
+
+
+def test_rotation_scale_and_features_shared_with_the_batch_codebooks(panda):
+    from moro._ik import batch
+    from moro._ik.codebook import pose_features, rotation_scale
+
+    positions = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]])  # variances 1, 0, 0
+    assert rotation_scale(positions, 0.5) == 0.5
+    assert rotation_scale(np.zeros((3, 3)), 0.5) == 1.0  # no spread
+    assert rotation_scale(np.array([[1e200, 0, 0], [-1e200, 0, 0]]), 0.5) == 1.0  # overflow
+    numeric = panda.numeric()
+    starts, codebook, scale = batch._codebooks(numeric, batch.CODEBOOK_SIZE, 4)
+    poses = numeric.fk(codebook.configurations)
+    assert scale == rotation_scale(poses[:, :3, 3], 1.0)
+    np.testing.assert_array_equal(codebook.features, pose_features(poses, scale))
+    expected = np.concatenate([poses[0, :3, 3], scale * poses[0, :3, :3].ravel()])
+    np.testing.assert_array_equal(pose_features(poses[:1], scale)[0], expected)

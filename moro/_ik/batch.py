@@ -57,6 +57,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from moro._ik.analytic import closed_form
+from moro._ik.codebook import pose_features, rotation_scale
 from moro._ik.solvers import GIVE_UP_FACTOR, GIVE_UP_WINDOW, JointBox
 from moro._model import checks
 from moro._model.checks import integer, positive_number, random_generator
@@ -277,11 +278,6 @@ def _nearest_first(count: int, scores: np.ndarray) -> np.ndarray:
     return np.take_along_axis(nearest, order, axis=1)
 
 
-def pose_features(poses: np.ndarray, scale: float) -> np.ndarray:
-    """``(n, 12)`` rows ``[p, scale * R.ravel()]`` of ``(n, 4, 4)`` poses."""
-    return np.concatenate([poses[:, :3, 3], scale * poses[:, :3, :3].reshape(-1, 9)], axis=1)
-
-
 _CODEBOOKS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
@@ -300,7 +296,7 @@ def _codebooks(numeric, size: int, random_state) -> tuple[_Codebook, _Codebook, 
         starts = middle + START_SPAN * (box.sample_many(rng, CODEBOOK_SIZE) - middle)
         configurations = np.concatenate([starts, box.sample_many(rng, size)])
         poses = numeric.fk(configurations)
-        scale = float(np.sqrt(poses[CODEBOOK_SIZE:, :3, 3].var(axis=0).sum())) or 1.0
+        scale = rotation_scale(poses[CODEBOOK_SIZE:, :3, 3], 1.0)
         features = pose_features(poses, scale)
         books = []
         for rows in (slice(0, CODEBOOK_SIZE), slice(CODEBOOK_SIZE, None)):

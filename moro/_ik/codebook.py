@@ -3,9 +3,10 @@
 A codebook is :data:`CODEBOOK_SIZE` joint configurations (rad or m) drawn uniformly within the
 joint limits from ``numpy.random.default_rng(CODEBOOK_SEED)`` (:meth:`JointBox.sample_many`:
 an unbounded revolute joint in [-pi, pi]), with the world poses of the tool at them. A pose is
-compared by its *feature* ``[p, s * R.ravel()]`` (12 numbers, m): ``p`` the position, ``R`` the
-rotation matrix, ``s`` = :data:`ROTATION_WEIGHT` times the spread of the codebook's positions
-(the square root of the summed variances, m), so that position and orientation count alike.
+compared by its *feature* ``[p, s * R.ravel()]`` (12 numbers, m; :func:`pose_features`): ``p``
+the position, ``R`` the rotation matrix, ``s`` = :data:`ROTATION_WEIGHT` times the spread of the
+codebook's positions (:func:`rotation_scale`), so that position and orientation count alike
+(the batch solver's codebooks, :mod:`moro._ik.batch`, use the same two functions).
 The codebook configuration whose feature is nearest (Euclidean) to the target's starts a solve;
 the next nearest start its first restarts (:data:`CODEBOOK_STARTS` in all). The seed is fixed:
 these starts depend on the target alone.
@@ -30,6 +31,20 @@ ROTATION_WEIGHT = 0.5
 SCORE_COLUMNS = 2048  # codebook poses scored per matrix product (a 131 kB float32 block)
 
 
+def rotation_scale(positions: np.ndarray, weight: float) -> float:
+    """The scale ``s`` of the rotation in pose features: ``weight`` times the spread of the
+    ``(M, 3)`` ``positions`` (the square root of their summed variances, m); 1.0 when the
+    spread is zero or not finite (a single pose, or poses that overflow)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        spread = math.sqrt(float(positions.var(axis=0).sum()))
+    return weight * spread if spread > 0 and math.isfinite(spread) else 1.0
+
+
+def pose_features(poses: np.ndarray, scale: float) -> np.ndarray:
+    """``(n, 12)`` features ``[p, scale * R.ravel()]`` (m) of ``(n, 4, 4)`` poses."""
+    return np.concatenate([poses[:, :3, 3], scale * poses[:, :3, :3].reshape(-1, 9)], axis=1)
+
+
 class PoseCodebook:
     """Configurations ``(M, dof)`` and the features of their tool poses, ranked by target.
 
@@ -43,8 +58,7 @@ class PoseCodebook:
 
     def __init__(self, configurations: np.ndarray, poses: np.ndarray) -> None:
         """``configurations`` ``(M, dof)`` and the tool poses at them ``(M, 4, 4)``."""
-        spread = math.sqrt(float(poses[:, :3, 3].var(axis=0).sum()))
-        self.scale = ROTATION_WEIGHT * spread if spread > 0 else 1.0
+        self.scale = rotation_scale(poses[:, :3, 3], ROTATION_WEIGHT)
         self.configurations = configurations
         flat = poses[:, :3, :].reshape(len(poses), 12)
         weighted = flat * np.tile([self.scale**2] * 3 + [1.0], 3)
