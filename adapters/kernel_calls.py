@@ -1,5 +1,6 @@
 """Calling a compiled kernel that writes rows (:mod:`moro.adapters.compiled`) at the least cost
-per call: NumPy arrays in by their bytes, rows out into a buffer of the calling thread.
+per call: NumPy arrays in by their bytes, rows out into a buffer of the calling thread; and its
+batch twin, which writes the rows of many inputs into one new array.
 
 A *rows kernel* is a C function::
 
@@ -12,6 +13,13 @@ into ``out`` and an int into ``*marked``, and returning the number of rows writt
 ``ctypes.data`` or ``from_buffer`` several microseconds): the array goes in as a ``bytes`` copy
 of its entries (``tobytes``, passed by pointer) and the outputs are one NumPy buffer and one int
 per thread, their addresses read once, so threads call one kernel at once.
+
+A *batch rows kernel* is a C function::
+
+    int f(const double *entries, const double *constants, long count, double *out)
+
+reading ``count`` inputs of ``size`` doubles each from ``entries`` and writing ``capacity`` rows
+of ``width`` doubles per input into ``out`` (:class:`BatchRowsKernel`).
 """
 
 from __future__ import annotations
@@ -25,9 +33,17 @@ import numpy as np
 
 from moro.adapters.compiled import load_function
 
-__all__ = ["ConstantArray", "RowsKernel", "constant_array", "load_rows_kernel"]
+__all__ = [
+    "BatchRowsKernel",
+    "ConstantArray",
+    "RowsKernel",
+    "constant_array",
+    "load_batch_rows_kernel",
+    "load_rows_kernel",
+]
 
 _ARGTYPES = (ctypes.c_char_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p)
+_BATCH_ARGTYPES = (ctypes.c_void_p, ctypes.c_void_p, ctypes.c_long, ctypes.c_void_p)
 
 
 class ConstantArray(NamedTuple):
@@ -78,3 +94,25 @@ def load_rows_kernel(source: str, name: str, capacity: int, width: int) -> RowsK
     :func:`~moro.adapters.compiled.load_function`; None when no kernel can be had."""
     function = load_function(source, name, _ARGTYPES)
     return None if function is None else RowsKernel(function, capacity, width)
+
+
+class BatchRowsKernel:
+    """A loaded batch rows kernel (see the module docstring) called on NumPy arrays."""
+
+    def __init__(self, function, capacity: int, width: int) -> None:
+        self._function, self._shape = function, (capacity, width)
+
+    def __call__(self, entries: np.ndarray, constants: ConstantArray) -> np.ndarray:
+        """The rows of each of the ``len(entries)`` float64 inputs, ``(N, capacity, width)``."""
+        entries = np.ascontiguousarray(entries, dtype=np.float64)
+        out = np.empty((len(entries), *self._shape))
+        self._function(entries.ctypes.data, constants.address, len(entries), out.ctypes.data)
+        return out
+
+
+def load_batch_rows_kernel(
+    source: str, name: str, capacity: int, width: int
+) -> BatchRowsKernel | None:
+    """The batch rows kernel ``name`` of the C99 ``source`` (see :func:`load_rows_kernel`)."""
+    function = load_function(source, name, _BATCH_ARGTYPES)
+    return None if function is None else BatchRowsKernel(function, capacity, width)

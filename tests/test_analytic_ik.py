@@ -139,11 +139,13 @@ def test_random_robots_of_each_family(family, variant, prismatic_3, convention):
     [("intersecting_12", False), ("intersecting_12", True), ("parallel_23", False),
      ("three_parallel", False)],
 )  # fmt: skip
-def test_single_target_function_matches_the_batch_path(variant, prismatic_3, convention):
-    """The written single-target function (wrap and limits where each joint is made) gives
-    the batch path's solutions (NumPy, limits applied at the end): the same rows in the same
-    order, within the limits, reaching the target by Pinocchio's FK."""
-    from moro._ik.analytic import closed_form
+def test_single_target_function_matches_the_batch_path(
+    variant, prismatic_3, convention, monkeypatch
+):
+    """The single-target program (wrap and limits where each joint is made; compiled when a
+    compiler is there) gives the NumPy batch path's solutions (limits applied at the end): the
+    same rows in the same order, within the limits, reaching the target by Pinocchio's FK."""
+    from moro._ik.analytic import ClosedForm, closed_form
 
     rng = np.random.default_rng([len(variant), prismatic_3, len(convention), 13])
     # one random robot per case (it writes four single-target functions, ~0.5 s each)
@@ -159,8 +161,12 @@ def test_single_target_function_matches_the_batch_path(variant, prismatic_3, con
     targets = numeric.fk(q_true)
     box = (limits[:, 0] + 0.3, limits[:, 1] - 0.3)  # explicit limits (solve_pose_ik's box)
     solver = closed_form(numeric)
+    monkeypatch.setenv("MORO_COMPILE", "0")
+    arrays = ClosedForm(numeric)  # the NumPy batch path: it finds no kernel on its first solve
+    arrays.solve(targets[:1])
+    monkeypatch.delenv("MORO_COMPILE")
     for bounds in (None, box):
-        batch = solver.solve(targets, bounds)
+        batch = arrays.solve(targets, bounds)
         for target, branches in zip(targets, batch):
             single = solver.solve_one(target, bounds)
             kept = branches[~np.isnan(branches).any(axis=1)]
@@ -261,6 +267,22 @@ def test_angles_are_shifted_into_the_limits():
     solutions = analytic_pose_ik(robot, target)
     assert len(solutions) and ((solutions >= 0) & (solutions <= 2 * math.pi)).all()
     assert np.abs(solutions - np.mod(q_star, 2 * math.pi)).max(axis=1).min() < 1e-9
+
+
+@pytest.mark.parametrize("compile_kernels", ["1", "0"])
+def test_a_wrist_angle_outside_the_limits_drops_its_own_branch_only(compile_kernels, monkeypatch):
+    """Regression: the Stanford arm's joint 4 of wrist root 0 is computed before the wrist
+    roots; with it outside narrow limits the single-target program skipped both wrist roots,
+    losing the root-1 solution (joint 4 shifted by pi, inside) that the batch path finds."""
+    monkeypatch.setenv("MORO_COMPILE", compile_kernels)
+    robot = robots.stanford()
+    robot.joint_limits = [(-2.8, 2.8)] * 2 + [(0.3048, 1.27)] + [(-2.8, 2.8)] * 3
+    q_star = np.array([-2.39223987, -0.64402592, 0.63184442, 0.2289779, -1.81502569, -0.6817261])
+    target = robot.numeric().fk(q_star)
+    solutions = analytic_pose_ik(robot, target)
+    assert np.abs(solutions - q_star).max(axis=1).min() < 1e-7
+    branches = analytic_pose_ik(robot, target[None])[0]
+    np.testing.assert_allclose(solutions, branches[~np.isnan(branches[:, 0])], atol=1e-10)
 
 
 @pytest.mark.parametrize(
@@ -369,7 +391,7 @@ def test_robots_of_one_geometry_share_the_compiled_kernel():
     from moro._ik.analytic import closed_form
 
     def kernel(robot):
-        return closed_form(robot.numeric()).solver.kernel()
+        return closed_form(robot.numeric()).solver.kernels()
 
     assert kernel(robots.ur5()) is kernel(robots.ur5()) is not None
     assert kernel(robots.ur10()) is not kernel(robots.ur5())

@@ -40,7 +40,7 @@ def _solvers(numeric, monkeypatch) -> tuple[ClosedForm, ClosedForm]:
     python = ClosedForm(numeric)
     python.first_one(np.eye(4))  # finds none
     monkeypatch.delenv("MORO_COMPILE")
-    assert compiled._kernel is not None and python._kernel is None
+    assert compiled._kernels() is not None and python._kernels() is None
     return compiled, python
 
 
@@ -139,6 +139,72 @@ def test_random_robots_compiled_equals_python(variant, prismatic_3, convention, 
     assert _compare(compiled, python, numeric, numeric.fk(q)) >= 15
 
 
+def _compare_batches(compiled: ClosedForm, python: ClosedForm, numeric, targets, limits=None):
+    """The compiled batch (each pose by the C program, each branch checked by the C forward
+    kinematics) against the NumPy one: the same rows (NaN rows too) to rounding, amplified
+    near double roots; each row reaching its target by Pinocchio's FK, within the limits; the
+    rows of each pose are those of the compiled single-target solve, bit for bit, where it
+    verified none by FK (no suspect root)."""
+    low, high = numeric.joint_limits.T if limits is None else limits
+    c, p = compiled.solve(targets, limits), python.solve(targets, limits)
+    assert c.shape == p.shape == (len(targets), 8, 6)
+    np.testing.assert_array_equal(np.isnan(c), np.isnan(p))
+    np.testing.assert_allclose(c, p, rtol=0, atol=1e-10)
+    found = ~np.isnan(c[..., 0])
+    reached = numeric.fk(c[found])
+    assert np.abs(reached - np.repeat(targets, 8, axis=0)[found.ravel()]).max() <= 1e-9
+    assert ((c[found] >= low) & (c[found] <= high)).all()
+    for target, rows in zip(targets, c):
+        kept, (single, suspect) = (
+            rows[~np.isnan(rows[:, 0])],
+            compiled._compiled_single_target(target, limits, False),
+        )
+        if not suspect:
+            np.testing.assert_array_equal(kept, single)
+    return int(found.sum())
+
+
+@needs_compiler
+@pytest.mark.parametrize("name", ["ur5", "puma560", "stanford"])
+def test_catalogue_batches_compiled_equal_numpy(name, monkeypatch):
+    numeric = getattr(robots, name)().numeric()
+    compiled, python = _solvers(numeric, monkeypatch)
+    rng = np.random.default_rng(41)
+    lower, upper = numeric.joint_limits.T
+    q = rng.uniform(lower, upper, (300, 6))
+    assert _compare_batches(compiled, python, numeric, numeric.fk(q)) > 300
+    box = (lower + 0.3, upper - 0.3)
+    _compare_batches(compiled, python, numeric, numeric.fk(q[:50]), box)
+
+
+@needs_compiler
+def test_random_robot_batch_compiled_equals_numpy(monkeypatch):
+    rng = np.random.default_rng(43)
+    robot = _random_robot(rng, "intersecting_12", "modified", True)
+    numeric = robot.numeric()
+    compiled, python = _solvers(numeric, monkeypatch)
+    limits = numeric.joint_limits
+    q = rng.uniform(limits[:, 0], limits[:, 1], (100, 6))
+    assert _compare_batches(compiled, python, numeric, numeric.fk(q)) >= 100
+
+
+@needs_compiler
+def test_singular_batches_are_verified_by_pinocchio(monkeypatch):
+    """At a free angle the two paths may take different values of it (each solves the pose):
+    every compiled row reaches its target by Pinocchio's FK, and each pose has about as many
+    rows as by NumPy."""
+    numeric = robots.ur5().numeric()
+    compiled, python = _solvers(numeric, monkeypatch)
+    q = np.random.default_rng(47).uniform(-3.0, 3.0, (200, 6))
+    q[:, 4] = 0.0  # axis 6 parallel to axes 2-4
+    targets = numeric.fk(q)
+    c, p = compiled.solve(targets), python.solve(targets)
+    found = ~np.isnan(c[..., 0])
+    reached = numeric.fk(c[found])
+    assert np.abs(reached - np.repeat(targets, 8, axis=0)[found.ravel()]).max() <= 1e-9
+    assert abs(int(found.sum()) - int((~np.isnan(p[..., 0])).sum())) <= 0.05 * found.sum()
+
+
 def _near_se3(rng, size: float) -> np.ndarray:
     """A pose whose SE(3) deviation is about ``size`` (rotation, bottom row or both)."""
     T = _random_pose(rng)
@@ -208,14 +274,14 @@ def test_any_float64_layout_gives_the_same_solutions(compile_kernels, monkeypatc
 
 
 def test_a_kernel_that_cannot_be_had_keeps_the_python_path(monkeypatch):
-    """A compiler error (load_rows_kernel gives None) leaves the written Python function."""
+    """A kernel that fails to load (here solve_many) leaves the Python function and NumPy."""
     numeric = robots.ur10().numeric()
-    monkeypatch.setattr(closed_forms, "load_rows_kernel", lambda *args: None)
+    monkeypatch.setattr(closed_forms, "load_batch_rows_kernel", lambda *args: None)
     monkeypatch.setattr(closed_forms, "_COMPILED", {})
     solver = ClosedForm(numeric)
     target = numeric.fk([0.4, -1.1, 1.3, -0.7, 1.2, 0.3])
     solutions = solver.solve_target(target, "target")
-    assert solver._kernel is None and len(solutions) == 8
+    assert solver._kernels() is None and len(solutions) == 8
     assert np.abs(numeric.fk(solutions) - target).max() <= 1e-9
 
 

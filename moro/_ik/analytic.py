@@ -55,9 +55,14 @@ def _narrow_joints(lower: list, upper: list, revolute: list) -> tuple[tuple, tup
     return narrow, bounds
 
 
+def _bounds(lower, upper) -> list[float]:
+    """``lower, upper`` of every joint, the ``bounds`` of the compiled kernels."""
+    return [float(x) for pair in zip(lower, upper) for x in pair]
+
+
 def _kernel_bounds(lower, upper):
-    """The ``bounds`` of the compiled single-target kernel: ``lower, upper`` of every joint."""
-    return constant_array([float(x) for pair in zip(lower, upper) for x in pair])
+    """The ``bounds`` of the compiled single-target kernel ``solve``."""
+    return constant_array(_bounds(lower, upper))
 
 
 _NOT_LOADED = object()
@@ -86,7 +91,14 @@ class ClosedForm:
             self.lower.tolist(), self.upper.tolist(), self.revolute.tolist()
         )
         self._bounds = _kernel_bounds(self.lower, self.upper)
-        self._kernel = _NOT_LOADED  # the compiled single-target kernel, loaded on first use
+        # solve_many's constants after the bounds: tolerance, placements, joint kinds
+        self._geometry = [
+            VERIFY_TOL,
+            *B[:, :3, :].ravel().tolist(),
+            *map(float, family.geometry.prismatic),
+        ]
+        self._batch_constants = constant_array(_bounds(self.lower, self.upper) + self._geometry)
+        self._kernels_loaded = _NOT_LOADED  # the compiled kernels, loaded on first use
 
     def check_supported(self) -> None:
         """:class:`~moro.errors.UnsupportedRobotError` saying why the robot has no closed form."""
@@ -97,17 +109,32 @@ class ClosedForm:
 
     def solve(self, targets: np.ndarray, limits: tuple | None = None) -> np.ndarray:
         """The ``(N, 8, 6)`` branches for the world tool poses ``targets`` ``(N, 4, 4)``, in the
-        robot's joint limits or in ``limits = (lower, upper)`` (arrays, infinite bounds allowed)."""
+        robot's joint limits or in ``limits = (lower, upper)`` (arrays, infinite bounds allowed).
+
+        With a compiler, the compiled single-target program solves each pose and checks each
+        branch by its own forward kinematics (``solve_many`` of
+        :mod:`moro._ik.source_syntax`); else the driver runs on NumPy arrays, verified by the
+        batch kinematics: the same rows to rounding."""
         lower, upper = (self.lower, self.upper) if limits is None else limits
-        q = np.full((len(targets), 8, 6), np.nan)
+        kernels = self._kernels()
+        if kernels is not None:  # the single-target program on each pose, verified, in C
+            constants = self._batch_constants
+            if limits is not None:
+                constants = constant_array(_bounds(lower, upper) + self._geometry)
+            return kernels[1](targets, constants)
         with np.errstate(all="ignore"):
-            branches = self.solver.branches(_entries(targets), ArrayOps, self.solver.array_stages())
-            for slot, values in branches:
-                q[:, slot] = np.stack(np.broadcast_arrays(*values), axis=-1)
-            q = self._into_limits(q, lower, upper)
+            q = self._array_branches(targets, lower, upper)
             reached = self._reaches(q, targets)
         q[~reached] = np.nan
         return q
+
+    def _array_branches(self, targets: np.ndarray, lower, upper) -> np.ndarray:
+        """The ``(N, 8, 6)`` branches in the limits by the solver's driver on NumPy arrays."""
+        q = np.full((len(targets), 8, 6), np.nan)
+        branches = self.solver.branches(_entries(targets), ArrayOps, self.solver.array_stages())
+        for slot, values in branches:
+            q[:, slot] = np.stack(np.broadcast_arrays(*values), axis=-1)
+        return self._into_limits(q, lower, upper)
 
     def solve_one(
         self, target: np.ndarray, limits: tuple | None = None, verify: bool = True
@@ -161,15 +188,21 @@ class ClosedForm:
         self, target: np.ndarray, limits: tuple | None, first: bool
     ) -> tuple[np.ndarray, bool] | None:
         """The solutions ``(k, 6)`` in the limits and the ``suspect`` flag from the compiled
-        kernel (:meth:`~moro._ik.closed_forms._Solver.kernel`) for a float64 pose ``(4, 4)``;
-        None without a kernel or when it refuses the pose (not finite, not in SE(3))."""
-        kernel = self._kernel
-        if kernel is _NOT_LOADED:
-            kernel = self._kernel = self.solver.kernel()
-        if kernel is None:
+        kernel for a float64 pose ``(4, 4)``; None without a kernel or when it refuses the pose
+        (not finite, not in SE(3))."""
+        kernels = self._kernels()
+        if kernels is None:
             return None
         bounds = self._bounds if limits is None else _kernel_bounds(*limits)
-        return kernel(target, bounds, first)
+        return kernels[0](target, bounds, first)
+
+    def _kernels(self) -> tuple | None:
+        """The solver's compiled kernels (:meth:`~moro._ik.closed_forms._Solver.kernels`),
+        loaded on first use."""
+        kernels = self._kernels_loaded
+        if kernels is _NOT_LOADED:
+            kernels = self._kernels_loaded = self.solver.kernels()
+        return kernels
 
     def _single_target(
         self, target: np.ndarray, limits: tuple | None, first: bool = False

@@ -46,7 +46,12 @@ from sympy import Dummy, Float, Symbol, cse, numbered_symbols, symbols, sympify
 from moro._ik.families import SPHERICAL_WRIST, Family, meeting_point, wrist_centre
 from moro._ik.source_syntax import PYTHON, CSyntax, PythonSyntax
 from moro.adapters.compiled import compiled_kernels_enabled
-from moro.adapters.kernel_calls import RowsKernel, load_rows_kernel
+from moro.adapters.kernel_calls import (
+    BatchRowsKernel,
+    RowsKernel,
+    load_batch_rows_kernel,
+    load_rows_kernel,
+)
 
 FREE = 1e-12  # a cos x + b sin x = c with |a|, |b|, |c| below this: any x (a free angle)
 TRIG_SLACK = 1e-10  # |c| / r up to 1 + this is a double root of a cos x + b sin x = c
@@ -237,10 +242,13 @@ class SourceWriter:
     (``|c| / r > 1 - SUSPECT``) or an angle is free, where rounding may cost accuracy.
 
     The solutions' joint values are known after a first run (``joints``: the name of each
-    value and its joints, from :meth:`solution`); a second run given them writes each one, as
+    value, its joints and whether it is that joint's value in every solution written after it
+    in its block; :meth:`solution`, :meth:`finish`); a second run given them writes each one, as
     soon as it is computed, into ``[-pi, pi)`` (revolute joints) and into the joint limits
     ``lower<j>, upper<j>`` (joints ``j`` with ``narrow[j]``, :func:`into_limits`), the rest of
-    its block skipped when it has none there.
+    its block skipped when it has none there; a value that is not the joint's value in every
+    later solution of its block (a wrist angle shared by one root only) is brought into the
+    limits at each solution that takes it instead, skipping that solution alone.
     """
 
     def __init__(
@@ -255,6 +263,12 @@ class SourceWriter:
         self.ranges: dict[Symbol, tuple[float, float]] = {}  # bounds of the angles made
         self.limited: dict[tuple, Symbol] = {}  # (value, joint) -> its name in the limits
         self.count = 0
+        # first run: solutions so far, per value the count when made, per block its values
+        self.learning, self.written = not joints, 0
+        self.made_at: dict[Symbol, int] = {}
+        self.block_values: list[list[Symbol]] = [[]]
+        self.later: dict[Symbol, int] = {}  # value -> solutions written after it in its block
+        self.uses: Counter = Counter()  # (value, joint) -> solutions taking it for the joint
 
     def emit(self, *lines: str) -> None:
         self.lines.extend("    " * self.depth + line for line in lines)
@@ -321,7 +335,11 @@ class SourceWriter:
         ``[-pi, pi)`` and into the limits, guarding the rest of the block."""
         if bounds is not None:
             self.ranges[name] = bounds
-        for joint in self.joints.get(name, ()):
+        self.made_at[name] = self.written
+        self.block_values[-1].append(name)
+        for joint, everywhere in self.joints.get(name, {}).items():
+            if self.narrow[joint] and not everywhere:  # into the limits at its solutions
+                continue
             source = self._wrapped(name) if self.revolute[joint] else f"{name}"
             if source == f"{name}" and not self.narrow[joint]:  # already in [-pi, pi)
                 self.limited[name, joint] = name
@@ -355,9 +373,32 @@ class SourceWriter:
             if name.is_Number:
                 literal = partial(self.code, name)
                 name = self._named(("constant", joint), "n", literal, self._range(name))
-            self.joints.setdefault(name, set()).add(joint)  # for the first run
-            values.append(self.code(self.limited.get((name, joint), name)))
+            self.uses[name, joint] += 1
+            value = self.limited.get((name, joint), name)
+            if not self.learning and (name, joint) not in self.limited:  # this solution's
+                value = Symbol(f"j{joint}_{name}_{self.written}")
+                source = self._wrapped(name) if self.revolute[joint] else f"{name}"
+                self.emit(self.syntax.assign(value, source))
+                lower, upper = f"lower{joint}", f"upper{joint}"
+                self.emit(*self.syntax.limit_step(value, lower, upper, self.revolute[joint]))
+                self.depth += 1
+                self.guards[-1] += 1
+            values.append(self.code(value))
+        self.written += 1
         return ", ".join(values)
+
+    def _block_closed(self) -> None:
+        """Count the solutions written after each value of the block just closed."""
+        for name in self.block_values.pop():
+            self.later[name] = self.written - self.made_at[name]
+
+    def finish(self) -> None:
+        """After the first run: ``joints`` filled (see the class docstring)."""
+        while self.block_values:
+            self._block_closed()
+        if self.learning:
+            for (name, joint), count in self.uses.items():
+                self.joints.setdefault(name, {})[joint] = count == self.later[name]
 
     def _function(self, function: str, *arguments):
         arguments = tuple(map(self.bind, arguments))
@@ -451,6 +492,7 @@ class SourceWriter:
         for index, root in enumerate((centre + spread, centre - spread)):
             self.scopes.append({})
             self.guards.append(0)
+            self.block_values.append([])
             name = root if root == spread else self.fresh("q")  # about 0: root 0 is spread
             if name != root:  # about 0, root 1 is 0.0 - spread (+0.0 at a double root)
                 about_zero = centre.is_Number and float(centre) == 0.0
@@ -462,6 +504,7 @@ class SourceWriter:
             yield index, name
             self.close(self.guards.pop())
             self.scopes.pop()
+            self._block_closed()
         self.close()
 
     def stage(self, template: tuple) -> Callable:
@@ -524,8 +567,9 @@ def _program(solver: _Solver, narrow: tuple[bool, ...], first: bool, syntax) -> 
     for _ in range(2):
         writer = SourceWriter(syntax, values, solver.revolute, narrow, joints)
         stages = {name: writer.stage(template) for name, template in templates.items()}
-        for _, q in solver.branches(symbols("e0:12"), writer, stages):
-            writer.emit(*syntax.solution(writer.solution(q), first))
+        for branch, q in solver.branches(symbols("e0:12"), writer, stages):
+            writer.emit(*syntax.solution(writer.solution(q), first, branch))
+        writer.finish()
     return writer.lines
 
 
@@ -625,19 +669,24 @@ class _Solver:
             self._single[narrow, first] = function
         return function
 
-    def kernel(self) -> RowsKernel | None:
-        """The compiled :func:`single_target_kernel_source` of this solver as a
-        :class:`~moro.adapters.kernel_calls.RowsKernel` (8 rows of 6), written and compiled on
-        first use and shared by the solvers of one geometry; None when compiled kernels are
-        off or cannot be had (the Python function of :meth:`single_target` is then used)."""
+    def kernels(self) -> tuple[RowsKernel, BatchRowsKernel] | None:
+        """The compiled :func:`single_target_kernel_source` of this solver: ``solve`` as a
+        :class:`~moro.adapters.kernel_calls.RowsKernel` (8 rows of 6) and ``solve_many`` as a
+        :class:`~moro.adapters.kernel_calls.BatchRowsKernel`, written and compiled on first use
+        and shared by the solvers of one geometry; None when compiled kernels are off or cannot
+        be had (the Python function of :meth:`single_target` and the NumPy :class:`ArrayOps`
+        are then used)."""
         if not compiled_kernels_enabled():
             return None
         key = ("C", type(self).__name__, self.prismatic, *vars(self.k).items())
-        kernel = _COMPILED.get(key, False)  # None: this geometry's kernel failed
-        if kernel is False:
-            kernel = load_rows_kernel(single_target_kernel_source(self), "solve", 8, 6)
-            _remember(key, kernel)
-        return kernel
+        kernels = _COMPILED.get(key, False)  # None: this geometry's kernel failed
+        if kernels is False:
+            source = single_target_kernel_source(self)
+            one = load_rows_kernel(source, "solve", 8, 6)
+            many = load_batch_rows_kernel(source, "solve_many", 8, 6)
+            kernels = None if one is None or many is None else (one, many)
+            _remember(key, kernels)
+        return kernels
 
 
 class ThreeParallelSolver(_Solver):

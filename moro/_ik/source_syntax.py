@@ -10,9 +10,10 @@ contracts nothing into FMA), and the C program calls the libm functions ``math``
 ``atan2``, ``cos``, ``sin``, ``sqrt``; ``math.hypot`` is CPython's own and may differ from libm's
 ``hypot`` in the last bit), so the two programs give the same floats to rounding.
 
-The C program (:meth:`CSyntax.function`) is::
+The C program (:meth:`CSyntax.function`) has two entry points::
 
     int solve(const double *pose, const double *bounds, int first, double *out, int *suspect)
+    int solve_many(const double *poses, const double *bounds, long count, double *out)
 
 ``pose``: the 16 entries of the world tool pose, row-major (m); ``bounds``: ``lower, upper`` of
 each joint in joint order (12 values, rad or m, infinite allowed); ``first``: nonzero to return
@@ -20,6 +21,13 @@ at the first solution; ``out``: room for 8 rows of 6 joint values, written in br
 ``*suspect``: set to 1 when a root was a near-double one or an angle free. It returns the number
 of rows written, or -1 when ``pose`` is not finite or not in SE(3) within
 :data:`~moro._model.checks.SE3_TOLERANCE` (the verdict of ``se3_array``, on the same sums).
+``solve_many`` solves ``count`` poses (``16 count`` entries) into ``out`` ``(count, 8, 6)``:
+branch ``b`` of pose ``i`` in row ``b`` of block ``i``, NaN rows where a branch has no solution
+(all 8 for a pose ``solve`` refuses) or where its forward kinematics misses the pose; its
+``constants`` are 103 doubles: the 12 ``bounds``, the tolerance (m, and on
+each rotation entry), the 7 placements ``B_0 .. B_6`` of :mod:`moro._ik.families` (3 rows of 4
+each, row-major: ``T(q) = B_0 Z_1(q_1) B_1 ... Z_6(q_6) B_6``) and 6 flags (1.0: the joint is
+prismatic, ``Z = Tz(q)``; 0.0: ``Z = Rz(q)``).
 """
 
 from __future__ import annotations
@@ -138,8 +146,9 @@ class PythonSyntax:
             f"if {value} is not None:",
         ]
 
-    def solution(self, row: str, first: bool) -> list[str]:
-        """Lines adding the solution ``row`` (6 values), returning at once with ``first``."""
+    def solution(self, row: str, first: bool, branch: int) -> list[str]:
+        """Lines adding the solution ``row`` (6 values) of ``branch``, returning at once with
+        ``first``."""
         return [f"return [{row}], suspect" if first else f"extend(({row}))"]
 
     def function(self, body: list[str], limits: list[str]) -> list[str]:
@@ -260,10 +269,11 @@ class CSyntax(PythonSyntax):
         inside = self.between(lower, value, upper)
         return [f"if ({inside} || into_limits(&{value}, {lower}, {upper}, {int(revolute)})) {{"]
 
-    def solution(self, row: str, first: bool) -> list[str]:
-        """Lines writing the solution ``row`` into ``out``, returning at once when ``first``
-        (read at run time: the argument is for the Python syntax)."""
-        return [f"put(out + 6 * count++, {row});", "if (first) return count;"]
+    def solution(self, row: str, first: bool, branch: int) -> list[str]:
+        """Lines writing the solution ``row`` into the next row of ``out`` (into row ``branch``
+        with ``slots``), returning at once when ``first`` (read at run time: the argument is for
+        the Python syntax)."""
+        return [f"put(out + 6 * (slots ? {branch} : count++), {row});", "if (first) return 1;"]
 
     def function(self, body: list[str], names: list[str]) -> list[str]:
         """The C source of ``solve`` around ``body`` (its local variables ``names``), with the
@@ -279,8 +289,8 @@ class CSyntax(PythonSyntax):
         declared = [f"    double {', '.join(names[k : k + 12])};" for k in range(0, len(names), 12)]
         return [
             *self.prelude(),
-            "int solve(const double *pose, const double *bounds, int first, double *out,",
-            "          int *suspect) {",
+            "static int solve_target(const double *pose, const double *bounds, int first,",
+            "                        int slots, double *out, int *suspect) {",
             *_pose_check(),
             *[f"    const double {', '.join(names)};" for names in (entries, bounds) if names],
             *declared,
@@ -288,6 +298,28 @@ class CSyntax(PythonSyntax):
             "    *suspect = 0;",
             *body,
             "    return count;",
+            "}",
+            "",
+            "int solve(const double *pose, const double *bounds, int first, double *out,",
+            "          int *suspect) {",
+            "    return solve_target(pose, bounds, first, 0, out, suspect);",
+            "}",
+            "",
+            "/* count poses (16 entries each) into out, 8 rows of 6 per pose: branch b in row b,",
+            "   NaN rows where a branch has no solution or its tool pose misses the target */",
+            "int solve_many(const double *poses, const double *constants, long count,",
+            "               double *out) {",
+            "    int suspect;",
+            "    for (long i = 0; i < count; i++) {",
+            "        double *rows = out + 48 * i;",
+            "        for (int k = 0; k < 48; k++) rows[k] = NAN;",
+            "        solve_target(poses + 16 * i, constants, 0, 1, rows, &suspect);",
+            "        for (int b = 0; b < 8; b++)",
+            "            if (!isnan(rows[6 * b])",
+            "                && !reaches(constants, rows + 6 * b, poses + 16 * i))",
+            "                for (int k = 0; k < 6; k++) rows[6 * b + k] = NAN;",
+            "    }",
+            "    return 0;",
             "}",
         ]
 
@@ -325,6 +357,44 @@ class CSyntax(PythonSyntax):
             "    }",
             "    *value = v;",
             "    return 1;",
+            "}",
+            "",
+            "/* whether the tool pose T(q) of the placements and joint kinds in constants (see",
+            "   solve_many) is within the tolerance of goal (16 entries, row-major): the distance",
+            "   of the positions and every difference of rotation entries */",
+            "static int reaches(const double *constants, const double *q, const double *goal) {",
+            "    const double tolerance = constants[12], *B = constants + 13, *kinds = B + 84;",
+            "    double T[12], next[12];",
+            "    for (int k = 0; k < 12; k++) T[k] = B[k];",
+            "    for (int j = 0; j < 6; j++) {",
+            "        if (kinds[j] != 0.0) {  /* T Tz(q): along the third column */",
+            "            for (int r = 0; r < 3; r++) T[4 * r + 3] += T[4 * r + 2] * q[j];",
+            "        } else {  /* T Rz(q): the first two columns turned */",
+            "            const double c = cos(q[j]), s = sin(q[j]);",
+            "            for (int r = 0; r < 3; r++) {",
+            "                const double x = T[4 * r], y = T[4 * r + 1];",
+            "                T[4 * r] = c * x + s * y;",
+            "                T[4 * r + 1] = c * y - s * x;",
+            "            }",
+            "        }",
+            "        const double *P = B + 12 * (j + 1);  /* T B_{j+1} */",
+            "        for (int r = 0; r < 3; r++)",
+            "            for (int k = 0; k < 4; k++)",
+            "                next[4 * r + k] = T[4 * r] * P[k] + T[4 * r + 1] * P[4 + k]",
+            "                                  + T[4 * r + 2] * P[8 + k]",
+            "                                  + (k == 3 ? T[4 * r + 3] : 0.0);",
+            "        for (int k = 0; k < 12; k++) T[k] = next[k];",
+            "    }",
+            "    double distance = 0.0, rotation = 0.0;",
+            "    for (int r = 0; r < 3; r++) {",
+            "        const double d = T[4 * r + 3] - goal[4 * r + 3];",
+            "        distance += d * d;",
+            "        for (int k = 0; k < 3; k++) {  /* NaN stays: never within the tolerance */",
+            "            const double e = fabs(T[4 * r + k] - goal[4 * r + k]);",
+            "            if (!(e <= rotation)) rotation = e;",
+            "        }",
+            "    }",
+            "    return sqrt(distance) <= tolerance && rotation <= tolerance;",
             "}",
             "",
             "/* one solution (joints 1-6, rad or m) into its row of out */",

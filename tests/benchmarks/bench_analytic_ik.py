@@ -8,8 +8,10 @@ timed as the fastest of REPEATS identical calls, interleaved with a yardstick me
 same loop: one raw Pinocchio ``forwardKinematics`` of the robot's own model. The machine may be
 shared: the medians move with its load (printed), their ratio much less. Two rows per robot: the
 compiled kernel (a C compiler found) and the Python function (``MORO_COMPILE=0`` when the
-robot's solver loads its kernel). The batch column is ``analytic_pose_ik(robot, T[None])`` per
-target (NumPy, no kernel), measured on the compiled row only.
+robot's solver loads its kernel). The column "one-pose batch" is ``analytic_pose_ik(robot,
+T[None])`` per target, "N-pose batch" the call on all N targets at once (fastest of REPEATS),
+per target: the compiled ``solve_many`` kernel (each branch verified by its own FK) or the
+NumPy driver verified by the batch kinematics.
 """
 
 from __future__ import annotations
@@ -57,8 +59,11 @@ def _robot(make, compiled: bool, target: np.ndarray):
 def table(count: int) -> None:
     print(f"{count} random reachable targets per robot, fastest of {REPEATS} calls, medians")
     print(f"compiled kernels available: {compiled_kernels_enabled()}")
-    print("| robot | path | single target us | raw pin FK us | ratio | batch path us | solutions |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |")
+    print(
+        "| robot | path | single target us | raw pin FK us | ratio | one-pose batch us "
+        "| N-pose batch us per target | solutions |"
+    )
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     for name, make in ROBOTS.items():
         numeric = make().numeric()
         lower, upper = numeric.joint_limits.T
@@ -71,13 +76,12 @@ def table(count: int) -> None:
             for target, q_k in zip(targets, q):
                 single.append(_fastest(lambda T: analytic_pose_ik(robot, T), target))
                 yardstick.append(_fastest(lambda x: pin.forwardKinematics(model, data, x), q_k))
-                if compiled:
-                    batch.append(_fastest(lambda T: analytic_pose_ik(robot, T[None]), target))
+                batch.append(_fastest(lambda T: analytic_pose_ik(robot, T[None]), target))
                 found.append(len(analytic_pose_ik(robot, target)))
-            s, y = (1e6 * float(np.median(times)) for times in (single, yardstick))
-            b = f"{1e6 * float(np.median(batch)):.1f}" if batch else "-"
+            s, y, b = (1e6 * float(np.median(times)) for times in (single, yardstick, batch))
+            many = 1e6 * _fastest(lambda T: analytic_pose_ik(robot, T), targets) / count
             print(
-                f"| {name} | {path} | {s:.1f} | {y:.2f} | {s / y:.1f} | {b} | "
+                f"| {name} | {path} | {s:.1f} | {y:.2f} | {s / y:.1f} | {b:.1f} | {many:.2f} | "
                 f"{np.mean(found):.2f} |"
             )
             sys.stdout.flush()
