@@ -16,7 +16,7 @@ import pinocchio as pin
 import pytest
 
 from moro import Robot, robots
-from moro._ik import batch
+from moro._ik import batch, lockstep
 from moro._ik.analytic import closed_form
 from moro._ik.batch import PoseIKBatchSolution, solve_pose_ik_batch
 from moro._numeric.batch_kinematics import batch_kinematics, rotation_log_columns
@@ -333,19 +333,19 @@ def test_compiled_trial_points_equal_the_numpy_steps(name):
     at_limit = rng.random((m, dof)) < 0.2  # joints at a limit: some held, some not
     q[at_limit] = np.where(rng.random((m, dof)) < 0.5, problem.lower, problem.upper)[at_limit]
     pending = rng.random(m) < 0.1
-    lockstep = batch._Lockstep(batch_kinematics(numeric), problem, np.tile(np.eye(4), (m, 1, 1)), q)
-    compiled = lockstep.trial_points(J, e, lam, q, pending)
+    solver = lockstep.Lockstep(batch_kinematics(numeric), problem, np.tile(np.eye(4), (m, 1, 1)), q)
+    compiled = solver.trial_points(J, e, lam, q, pending)
     python = q.copy()
-    python[~pending] = lockstep._stepped(
+    python[~pending] = solver._stepped(
         q[~pending], J[:, :, ~pending], e[:, ~pending], lam[~pending]
     )
     np.testing.assert_allclose(compiled, python, rtol=0, atol=1e-11)
     assert ((compiled >= problem.lower) & (compiled <= problem.upper)).all()
     # a row by itself gives the numbers it gives within the batch
-    alone = lockstep.trial_points(J[:, :, 7:8], e[:, 7:8], lam[7:8], q[7:8], pending[7:8])
+    alone = solver.trial_points(J[:, :, 7:8], e[:, 7:8], lam[7:8], q[7:8], pending[7:8])
     np.testing.assert_array_equal(alone, compiled[7:8])
     J[:, :, 0], lam[0], pending[0] = 0.0, 0.0, False  # not positive definite: NaN, rejected
-    assert np.isnan(lockstep.trial_points(J, e, lam, q, pending)[0]).all()
+    assert np.isnan(solver.trial_points(J, e, lam, q, pending)[0]).all()
 
 
 @needs_compiler
@@ -356,11 +356,11 @@ def test_compiled_batch_pose_errors_equal_the_numpy_kernel():
     q = np.random.default_rng(6).uniform(problem.lower, problem.upper, (50, 7))
     q[0] = np.array(numeric.joint_limits).mean(axis=1)  # a target a half turn away
     targets[0, :3, :3] = numeric.fk(q[0])[:3, :3] @ pin.exp3(np.pi * np.array([0.6, 0.0, 0.8]))
-    lockstep = batch._Lockstep(batch_kinematics(numeric), problem, targets, q)
-    e, J = lockstep.pose_errors(q, lockstep.target_p, lockstep.target_columns)
+    solver = lockstep.Lockstep(batch_kinematics(numeric), problem, targets, q)
+    e, J = solver.pose_errors(q, solver.target_p, solver.target_columns)
     columns, p, J_numpy = batch_kinematics(numeric).pose_and_jacobian(q, problem.frame)
     np.testing.assert_allclose(J, J_numpy, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(e[:3], lockstep.target_p - p, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(e[:3], solver.target_p - p, rtol=0, atol=1e-12)
     for k in range(50):  # the rotation log against Pinocchio's (at pi: either sign)
         log = pin.log3(targets[k, :3, :3] @ numeric.fk(q[k])[:3, :3].T)
         assert np.allclose(e[3:, k], log, atol=1e-9) or np.allclose(e[3:, k], -log, atol=1e-9)
