@@ -16,6 +16,7 @@ import pytest
 
 import moro.inverse_kinematics as ik
 from moro import robots
+from moro._ik import compiled_lm
 from moro._ik.compiled_lm import COMPILED_MAX_ITER, CompiledPoseLM, compiled_pose_lm
 from moro._ik.restarts import RESTART_DAMPING
 from moro._ik.solvers import JointBox, levenberg_marquardt
@@ -173,7 +174,7 @@ def test_python_path_without_kernels_solves_the_default(monkeypatch):
 
 
 @needs_compiler
-def test_only_the_plain_pose_task_runs_compiled():
+def test_only_the_plain_pose_task_runs_compiled(monkeypatch):
     panda = robots.panda()
     target = _targets(panda, 1, seed=2)[0]
     model, box, settings, task = _setup(panda, target)
@@ -184,6 +185,8 @@ def test_only_the_plain_pose_task_runs_compiled():
     assert not CompiledPoseLM.handles(task, long)
     newton = ik.pose_settings("newton", (1.0, 1.0), (1e-6, 1e-6), (None, 1, 0.5, 0, 0, 5), 0)
     assert not CompiledPoseLM.handles(task, newton)
+    monkeypatch.setattr(compiled_lm, "COMPILED_MAX_DOF", 6)  # longer chains stay in Python
+    assert not CompiledPoseLM.handles(task, settings)
 
 
 @needs_compiler

@@ -45,6 +45,9 @@ from moro._numeric.batch_kinematics import BatchKinematics, batch_kinematics
 
 # Attempts of more iterations run in Python, which checks the time budget after each one.
 COMPILED_MAX_ITER = 1000
+# Chains of more joints run in Python: the kernel's work arrays live on the C stack
+# (about 0.2 MB for 64 joints).
+COMPILED_MAX_DOF = 64
 PINV_RCOND = 1e-15  # numpy.linalg.pinv's default cut-off, used where Cholesky fails
 
 _MESSAGES = {  # the C kernel's status codes (pose_lm.c STATUS_*); 3 is the stagnation message
@@ -104,9 +107,11 @@ class CompiledPoseLM:
     @staticmethod
     def handles(task, settings: IKSettings) -> bool:
         """Whether the compiled attempt solves this task with these settings: LM on the
-        Pinocchio pose task with unit weights, at most :data:`COMPILED_MAX_ITER` iterations."""
+        Pinocchio pose task with unit weights, at most :data:`COMPILED_MAX_ITER` iterations and
+        :data:`COMPILED_MAX_DOF` joints."""
         return (
             settings.method == "lm"
+            and task.model.dof <= COMPILED_MAX_DOF
             and type(task) is PinocchioPoseTask
             and task.weights is None
             and settings.max_iter <= COMPILED_MAX_ITER
