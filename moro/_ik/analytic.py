@@ -160,10 +160,9 @@ class ClosedForm:
         a float64 target itself (``se3_array``'s verdict); any other target, or one it refuses,
         goes through :func:`~moro._model.checks.se3_array`, which raises its errors (naming
         the argument ``name``)."""
-        if target.dtype is FLOAT64:
-            solved = self._compiled_single_target(target, None, False)
-            if solved is not None:
-                return self._distinct(*solved, target, True)
+        solved = self._compiled_single_target(target, None, False)
+        if solved is not None:
+            return self._distinct(*solved, target, True)
         return self.solve_one(se3_array(target, name))
 
     def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
@@ -188,10 +187,10 @@ class ClosedForm:
         self, target: np.ndarray, limits: tuple | None, first: bool
     ) -> tuple[np.ndarray, bool] | None:
         """The solutions ``(k, 6)`` in the limits and the ``suspect`` flag from the compiled
-        kernel for a float64 pose ``(4, 4)``; None without a kernel or when it refuses the pose
-        (not finite, not in SE(3))."""
+        kernel for a pose ``(4, 4)``; None without a kernel, for a pose not of (native)
+        float64, or when the kernel refuses it (not finite, not in SE(3))."""
         kernels = self._kernels()
-        if kernels is None:
+        if kernels is None or target.dtype is not FLOAT64:
             return None
         bounds = self._bounds if limits is None else _kernel_bounds(*limits)
         return kernels[0](target, bounds, first)

@@ -289,6 +289,10 @@ class CSyntax(PythonSyntax):
         declared = [f"    double {', '.join(names[k : k + 12])};" for k in range(0, len(names), 12)]
         return [
             *self.prelude(),
+            "/* The closed form of one pose: pose, 16 entries row-major (m); bounds, lower and",
+            "   upper of joints 1-6 (rad, m); out, solutions of 6 joint values (rad, m), in",
+            "   branch order, or in row b for branch b with slots; *suspect, 1 after a near-double",
+            "   root or a free angle. Returns the rows written, -1 for a pose not in SE(3). */",
             "static int solve_target(const double *pose, const double *bounds, int first,",
             "                        int slots, double *out, int *suspect) {",
             *_pose_check(),
