@@ -60,13 +60,12 @@ def constant_array(values: Sequence[float]) -> ConstantArray:
 
 
 class _Outputs(threading.local):
-    """One thread's ``out`` rows and ``marked`` int, with their addresses."""
+    """One thread's ``out`` rows and ``marked`` int, with their addresses, as one tuple
+    ``buffers`` (one attribute read per call)."""
 
     def __init__(self, capacity: int, width: int) -> None:
-        self.rows = np.empty((capacity, width))
-        self.rows_address = self.rows.ctypes.data
-        self.marked = ctypes.c_int()
-        self.marked_address = ctypes.addressof(self.marked)
+        rows, marked = np.empty((capacity, width)), ctypes.c_int()
+        self.buffers = (rows, rows.ctypes.data, marked, ctypes.addressof(marked))
 
 
 class RowsKernel:
@@ -80,13 +79,13 @@ class RowsKernel:
     ) -> tuple[np.ndarray, bool] | None:
         """The rows written for the float64 array ``entries`` (a new ``(k, width)`` array) and
         the ``marked`` int as a bool; None when the kernel refused ``entries``."""
-        outputs = self._outputs
+        rows, rows_address, marked, marked_address = self._outputs.buffers
         count = self._function(
-            entries.tobytes(), constants.address, flag, outputs.rows_address, outputs.marked_address
+            entries.tobytes(), constants.address, flag, rows_address, marked_address
         )
         if count < 0:
             return None
-        return outputs.rows[:count].copy(), bool(outputs.marked.value)
+        return rows[:count].copy(), marked.value != 0
 
 
 def load_rows_kernel(source: str, name: str, capacity: int, width: int) -> RowsKernel | None:
