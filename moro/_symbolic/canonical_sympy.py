@@ -13,8 +13,9 @@ argument order, same printing) from arguments the caller guarantees to be canoni
   any other class are spliced in depth first. Every object of a class is encoded the same way and
   the lengths make the encoding prefix-free, so comparing keys lexicographically is comparing
   expressions, and a sort by key is SymPy's sort with C-level tuple comparisons;
-- a *keyed* expression is a ``(key, expression)`` pair; :func:`product`, :func:`keyed_total`
-  and :func:`total` combine keyed factors and terms into products and sums.
+- a *keyed* expression is a ``(key, expression)`` pair; :func:`product` and :func:`keyed_total`
+  combine keyed factors and terms into products and sums; :func:`sums_of_products` builds many
+  sums of products at once (the entries of a matrix).
 
 Building 10^6 objects in a row also triggers Python's cyclic garbage collector over and over on a
 heap that only grows; :func:`garbage_collection_paused` suspends it for such a build.
@@ -23,7 +24,7 @@ heap that only grows; :func:`garbage_collection_paused` suspends it for such a b
 from __future__ import annotations
 
 import gc
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from fractions import Fraction
 from itertools import chain
@@ -126,27 +127,76 @@ def product(coefficient: tuple | None, factors: Factors) -> tuple[tuple, Expr]:
     )
 
 
-def _sum_arguments(terms: list[tuple], number: tuple | None) -> list[tuple]:
-    terms = sorted(terms, key=_first)
-    if number is not None:
-        terms.insert(0, number)
-    return terms
+def sums_of_products(
+    sums: list[list[tuple[int, int]]], numbers: Sequence[tuple], factor_sets: Sequence[Factors]
+) -> list[Expr]:
+    """Canonical sums of products, as ``Add`` of the ``Mul`` of each term would give them.
+
+    Each sum is a list of distinct terms ``(n, f)``: the keyed number ``numbers[n]`` (``n = -1``
+    for 1) times the factors ``factor_sets[f]`` (an empty set: the term is the number itself, at
+    most one per sum). Sorting ``10^5`` product keys compares long nested tuples; here the numbers
+    and the factor sets in use (both repeat across terms) are sorted once by key, over all the
+    sums, and each product is sorted by one integer made of their ranks, in the order of its key
+    ``(class, length, coefficient, *factors)`` (a number sorts before any factor).
+    """
+    used_numbers = {n for terms in sums for n, _ in terms if n >= 0}
+    used_factors = {f for terms in sums for _, f in terms}
+    number_order = sorted(used_numbers, key=lambda n: numbers[n][0])
+    factor_order = sorted(used_factors, key=lambda f: factor_sets[f].keys)
+    width, height = len(factor_order), len(number_order) or 1
+    number_part = {n: rank * width for rank, n in enumerate(number_order)}
+    # (2 length + 2) for a product with a coefficient, (2 length + 1) for one without
+    with_number, without_number = {}, {}
+    for rank, f in enumerate(factor_order):
+        length = len(factor_sets[f].keys)
+        if length:  # the empty set: a number term
+            with_number[f] = (2 * length + 2) * height * width + rank
+            without_number[f] = (2 * length + 1) * height * width + rank
+    expressions = (
+        {n: numbers[n][1] for n in used_numbers},
+        {f: factor_sets[f].expressions for f in used_factors},
+    )
+    parts = (number_part, with_number, without_number)
+    return [_sum_of_products(terms, expressions, parts, factor_sets) for terms in sums]
 
 
-def total(terms: list[tuple], number: tuple | None = None) -> Expr:
-    """The canonical sum of a keyed number ``number`` (``None`` for 0) and ``terms``, distinct
-    keyed non-number expressions, none of them a sum."""
-    terms = _sum_arguments(terms, number)
-    if len(terms) <= 1:
-        return terms[0][1] if terms else Integer(0)
-    return Add._from_args(tuple([x for _, x in terms]), True)
+def _sum_of_products(terms, expressions, parts, factor_sets) -> Expr:
+    """One sum of :func:`sums_of_products` from the parts of the sort keys."""
+    numbers, factors = expressions
+    number_part, with_number, without_number = parts
+    products, singles, constant = [], [], []
+    new = Basic.__new__  # a Mul of canonical arguments, without the checks of Mul._from_args
+    for n, f in terms:
+        if n >= 0:
+            part = with_number.get(f)
+            if part is None:  # the number alone
+                constant.append(numbers[n])
+                continue
+            product = new(Mul, numbers[n], *factors[f])
+            part += number_part[n]
+        elif len(factors[f]) == 1:  # the factor itself, not a product
+            singles.append((factor_sets[f].keys[0], factors[f][0]))
+            continue
+        else:
+            product, part = new(Mul, *factors[f]), without_number[f]
+        product.is_commutative = True
+        products.append((part, product))
+    products.sort(key=_first)
+    singles.sort(key=_first)
+    before = [x for key, x in singles if key[:2] < _MUL_CLASS]
+    after = [x for key, x in singles if key[:2] > _MUL_CLASS]
+    arguments = (*constant, *before, *(x for _, x in products), *after)
+    if len(arguments) <= 1:
+        return arguments[0] if arguments else Integer(0)
+    return Add._from_args(arguments, True)
 
 
 def keyed_total(terms: list[tuple]) -> tuple[tuple, Expr]:
-    """:func:`total` of ``terms`` (at least one) with its key."""
+    """The keyed canonical sum of ``terms`` (at least one), distinct keyed non-number
+    expressions, none of them a sum."""
     if len(terms) == 1:
         return terms[0]
-    terms = _sum_arguments(terms, None)
+    terms = sorted(terms, key=_first)
     key = (*_ADD_CLASS, len(terms), *chain.from_iterable([key for key, _ in terms]))
     return key, Add._from_args(tuple([x for _, x in terms]), True)
 

@@ -39,6 +39,7 @@ from sympy import (
 
 from moro._display.progress import ProgressBar
 from moro._model.dynamic_parameters import JOINT_COEFFICIENTS, DynamicParameters
+from moro._symbolic.canonical_sympy import garbage_collection_paused
 from moro._symbolic.kinematics import sum_of_products_derivative
 from moro._symbolic.lagrangian import InertiaTerms, JointSymbols, joint_symbols
 from moro._symbolic.regressor import (
@@ -129,6 +130,16 @@ class SymbolicDynamics:
 
     def _poly_to_sympy(self, poly) -> Expr:
         return self._symbols.algebra.to_sympy(poly)
+
+    def _poly_matrix(self, build: Callable[[], list[list]]) -> ImmutableMatrix:
+        """The matrix of polynomials ``build()`` in SymPy, each distinct polynomial object
+        converted once (both halves of a symmetric ``M`` are the same objects); the cyclic garbage
+        collector is paused throughout (10^6 objects are made, none of them garbage)."""
+        with garbage_collection_paused():
+            rows = build()
+            distinct = list({id(x): x for row in rows for x in row}.values())
+            converted = dict(zip(map(id, distinct), self._symbols.algebra.to_sympy_many(distinct)))
+            return ImmutableMatrix([[converted[id(x)] for x in row] for row in rows])
 
     def _reduced(self, expression: Expr) -> Expr:
         """``expression`` (polynomial in cos/sin of the joint angles) in canonical reduced form."""
@@ -281,12 +292,8 @@ class SymbolicDynamics:
         """nxn symmetric joint-space inertia matrix ``M(q)``, optionally under a progress bar."""
         if progress:
             return self._with_progress(True, "inertia matrix", self.inertia_matrix)
-        terms = self._inertia_terms
         return self._cached(
-            "M",
-            lambda: self._with_armature(
-                ImmutableMatrix([[self._poly_to_sympy(x) for x in row] for row in terms.inertia])
-            ),
+            "M", lambda: self._with_armature(self._poly_matrix(lambda: self._inertia_terms.inertia))
         )
 
     def christoffel_symbols(self, i: int, j: int, k: int, M: Any = None) -> Expr:
@@ -311,15 +318,9 @@ class SymbolicDynamics:
         return Matrix(self._with_progress(progress, "Coriolis matrix", self._coriolis_matrix))
 
     def _coriolis_matrix(self) -> ImmutableMatrix:
-        terms = self._inertia_terms
         return self._cached(
             "C",
-            lambda: ImmutableMatrix(
-                [
-                    [self._poly_to_sympy(x) for x in row]
-                    for row in terms.coriolis(self._progress_step)
-                ]
-            ),
+            lambda: self._poly_matrix(lambda: self._inertia_terms.coriolis(self._progress_step)),
         )
 
     def gravity_vector(self) -> Matrix:

@@ -98,9 +98,11 @@ class TrigAlgebra:
         self._conversions: dict = {}
         self._harmonic_exprs: dict = {}
         self._harmonic_derivatives: dict = {}
-        self._term_factors: dict = {}
-        self._floats: dict = {}  # float -> keyed Float; apart from exact numbers, as 1 == 1.0
-        self._exact_numbers: dict = {}
+        self._term_factors: dict = {}  # (harmonic, monomial) -> (sign, index in _factor_sets)
+        self._factor_sets: list[canonical_sympy.Factors] = []
+        self._numbers: list[tuple] = []  # keyed SymPy numbers
+        self._float_numbers: dict = {}  # float -> index in _numbers; apart from exact numbers,
+        self._exact_numbers: dict = {}  # as 1 == 1.0
         self._monomial_exprs: dict = {}
         self._monomial_factors: dict = {}
 
@@ -329,52 +331,78 @@ class TrigAlgebra:
         return self._monomial_factors[m]
 
     def to_sympy(self, poly: TrigPoly) -> Expr:
-        """The polynomial as an SymPy sum (a term per monomial and harmonic), ``output`` used.
+        """The polynomial as a SymPy sum (a term per monomial and harmonic), ``output`` used."""
+        return self.to_sympy_many([poly])[0]
+
+    def to_sympy_many(self, polys: Sequence[TrigPoly]) -> list[Expr]:
+        """:meth:`to_sympy` of each polynomial (the entries of a matrix), converted together.
 
         When the atoms are symbols (not numbers such as ``sqrt(2)``), each term ``c·x·cos(...)``
         and the sum are assembled directly in the canonical form SymPy's constructors would give
-        (:mod:`moro._symbolic.canonical_sympy`; the terms are distinct, so nothing needs
-        collecting): that is what makes a 30,000-term inertia matrix take seconds.
+        (:func:`canonical_sympy.sums_of_products`; the terms are distinct, so nothing needs
+        collecting), the numbers and factor sets ranked once for all the sums: that is what makes
+        the 364,000 terms of a 7-joint ``C`` take seconds.
         """
-        if any(self._plain_factors(m) is None for _, m in poly.terms):
-            return Add(*(self._term(h, m, c) for (h, m), c in poly.terms.items()))
-        number_of, product = self._keyed_number, canonical_sympy.product
-        term_factors, factors_of = self._term_factors, self._factors_of_term
-        terms, number = [], None
+        plain = [all(self._plain_factors(m) is not None for _, m in p.terms) for p in polys]
         with canonical_sympy.garbage_collection_paused():
-            for key, c in poly.terms.items():
-                found = term_factors.get(key)
-                if found is None:
-                    found = factors_of(key)
-                sign, factors = found
-                if sign != 1:
-                    c = -c
-                if not factors.keys:
-                    number = number_of(c)
-                elif c == 1 and c.__class__ is not float:
-                    terms.append(product(None, factors))
-                else:
-                    terms.append(product(number_of(c), factors))
-            return canonical_sympy.total(terms, number)
+            sums = [self._canonical_terms(p) for p, ok in zip(polys, plain) if ok]
+            converted = iter(
+                canonical_sympy.sums_of_products(sums, self._numbers, self._factor_sets)
+            )
+            return [
+                next(converted)
+                if ok
+                else Add(*(self._term(h, m, c) for (h, m), c in p.terms.items()))
+                for p, ok in zip(polys, plain)
+            ]
 
-    def _factors_of_term(self, key: tuple[int, int]) -> tuple[int, canonical_sympy.Factors]:
-        """``(sign, factors)`` of the term ``(harmonic, monomial)`` written as ``sign`` times the
-        product of ``factors`` (kept per term)."""
+    def _canonical_terms(self, poly: TrigPoly) -> list[tuple[int, int]]:
+        """The terms of ``poly`` (plain atoms) as ``(number, factor set)`` indices into
+        ``_numbers`` and ``_factor_sets`` (``-1`` for the number 1 times factors)."""
+        term_factors, factors_of, number_of = (
+            self._term_factors,
+            self._factors_of_term,
+            self._number,
+        )
+        floats, exact = self._float_numbers, self._exact_numbers
+        terms = []
+        for key, c in poly.terms.items():
+            found = term_factors.get(key)
+            if found is None:
+                found = factors_of(key)
+            sign, factors = found
+            if sign != 1:
+                c = -c
+            if c.__class__ is float:
+                number = floats.get(c)
+            elif c == 1 and key != (0, 0):
+                number = -1
+            else:
+                number = exact.get(c)
+            terms.append((number_of(c) if number is None else number, factors))
+        return terms
+
+    def _factors_of_term(self, key: tuple[int, int]) -> tuple[int, int]:
+        """``(sign, factor set)`` of the term ``(harmonic, monomial)``, written as ``sign`` times
+        the product of the factors ``_factor_sets[factor set]`` (kept per term)."""
         h, m = key
         factors, sign = list(self._plain_factors(m)), 1
         if h:
             expression, sign = self._harmonic_expr(h)
             factors.append(expression)
-        found = self._term_factors[key] = (sign, canonical_sympy.sorted_factors(factors))
+        self._factor_sets.append(canonical_sympy.sorted_factors(factors))
+        found = self._term_factors[key] = (sign, len(self._factor_sets) - 1)
         return found
 
-    def _keyed_number(self, value: int | Fraction | float) -> tuple:
-        """:func:`canonical_sympy.keyed_number`, kept per value (coefficients repeat: the 364,000
-        terms of a 7-joint ``C`` have about 7,000 distinct ones)."""
-        numbers = self._floats if value.__class__ is float else self._exact_numbers
-        found = numbers.get(value)
+    def _number(self, value: int | Fraction | float) -> int:
+        """Index in ``_numbers`` of :func:`canonical_sympy.keyed_number` of ``value``, kept per
+        value (coefficients repeat: the 364,000 terms of a 7-joint ``C`` have about 7,000
+        distinct ones)."""
+        indices = self._float_numbers if value.__class__ is float else self._exact_numbers
+        found = indices.get(value)
         if found is None:
-            found = numbers[value] = canonical_sympy.keyed_number(value)
+            self._numbers.append(canonical_sympy.keyed_number(value))
+            found = indices[value] = len(self._numbers) - 1
         return found
 
     def _term(self, h: int, m: int, c: int | Fraction | float) -> Expr:
@@ -420,17 +448,37 @@ class TrigPoly:
         return TrigPoly(self.algebra, {key: -c for key, c in self.terms.items()})
 
     def __sub__(self, other) -> TrigPoly:
-        return self + (-self._lift(other))
+        """``self + (−other)`` (the same values and cut-offs) without negating a copy."""
+        other = self._lift(other)
+        terms = dict(self.terms)
+        for key, c in other.terms.items():
+            old = terms.get(key, 0)
+            value = old - c
+            if value and (
+                value.__class__ is not float
+                or abs(value) >= RELATIVE_TOLERANCE * max(abs(old), abs(c))
+            ):
+                terms[key] = value
+            else:
+                terms.pop(key, None)
+        return TrigPoly(self.algebra, terms)
 
     def __rsub__(self, other) -> TrigPoly:
         return self._lift(other) + (-self)
 
     def __mul__(self, other) -> TrigPoly:
-        if not isinstance(other, TrigPoly):
-            return (
-                TrigPoly(self.algebra, {k: c * other for k, c in self.terms.items()})
-                if other
-                else self._lift(0)
+        if not isinstance(other, TrigPoly):  # a Python number
+            if not other:
+                return self._lift(0)
+            # float coefficients times float(other): what ``c * other`` gives, without the slow
+            # mixed float-Fraction arithmetic
+            as_float = float(other)
+            return TrigPoly(
+                self.algebra,
+                {
+                    k: c * as_float if c.__class__ is float else c * other
+                    for k, c in self.terms.items()
+                },
             )
         if len(other.terms) == 1 and (0, 0) in other.terms:  # a constant: scale
             return self * other.terms[(0, 0)]
