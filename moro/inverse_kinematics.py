@@ -438,26 +438,40 @@ def _rotation_log():
 
 def _pose_solution(model, target: np.ndarray, attempt: Attempt, method: str) -> PoseIKSolution:
     """The result at ``attempt.q``: residuals and achieved pose recomputed there."""
-    rotation_log = _rotation_log()
+    rotation_log = _ROTATION_LOG[0] if _ROTATION_LOG else _rotation_log()
     achieved = model.pose(attempt.q)
-    position_residual = (target[:3, 3] - achieved[:3, 3]).tolist()
+    item, reached = target.item, achieved.item  # Python floats: cheaper than (3,) arrays
+    position_residual = [item(3) - reached(3), item(7) - reached(7), item(11) - reached(11)]
     orientation_residual = rotation_log(target[:3, :3].dot(achieved[:3, :3].T)).tolist()
     position_error = math.hypot(*position_residual)
     orientation_error = math.hypot(*orientation_residual)
-    fields = {
-        "q": attempt.q.tolist(),
-        "converged": attempt.converged,
-        "iterations": attempt.iterations,
-        "position_error": position_error,
-        "orientation_error": orientation_error,
-        "method": method,
-        "position_residual": position_residual,
-        "orientation_residual": orientation_residual,
-        "message": attempt.message,
-    }
     if not position_error + orientation_error < math.inf:  # NaN too: let the checks report it
-        return PoseIKSolution(**fields, target_pose=target, achieved_pose=achieved)
-    return PoseIKSolution.from_solver(**fields, _target_pose=target, _achieved_pose=achieved)
+        return PoseIKSolution(
+            attempt.q.tolist(),
+            attempt.converged,
+            attempt.iterations,
+            position_error,
+            orientation_error,
+            method,
+            position_residual,
+            orientation_residual,
+            target,
+            achieved,
+            attempt.message,
+        )
+    return PoseIKSolution.from_solver(
+        q=attempt.q.tolist(),
+        converged=attempt.converged,
+        iterations=attempt.iterations,
+        position_error=position_error,
+        orientation_error=orientation_error,
+        method=method,
+        position_residual=position_residual,
+        orientation_residual=orientation_residual,
+        message=attempt.message,
+        _target_pose=target,
+        _achieved_pose=achieved,
+    )
 
 
 # ---------------------------------------------------------------------- closed form

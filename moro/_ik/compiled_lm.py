@@ -74,9 +74,17 @@ def chain_array(kinematics: BatchKinematics, frame: str) -> tuple[np.ndarray, in
     return np.array([value for row in rows for value in row], dtype=float), parent
 
 
+# The options of pose_lm.c's work array (OPT_*) by where they come from: 0-7 the attempt's
+# settings (written per call), these three the task's, the rest constants.
+_TASK_OPTIONS = slice(8, 11)  # OPT_POSITION_TOL, OPT_ORIENTATION_TOL, OPT_BOUND
+_CONSTANT_OPTIONS = (ERROR_DAMPING, GIVE_UP_WINDOW, GIVE_UP_FACTOR, GIVE_UP_ITERATIONS, PINV_RCOND)
+
+
 class _Work(threading.local):
     """One thread's work array of the kernel (``pose_lm.c``: options, target, limits, q, out)
-    and views of its parts; made for the dof of the first call on the thread."""
+    and views of its parts; made for the dof of the first call on the thread, with the
+    constant options. ``task`` and ``box`` are the task and joint limits whose numbers the
+    array holds (both are read-only once made: written again only for another one)."""
 
     dof = -1
 
@@ -84,11 +92,13 @@ class _Work(threading.local):
         from moro.adapters.ik_kernels import address
 
         self.dof, self.array = dof, np.zeros(options + 16 + 5 * dof + 2)
+        self.array[_TASK_OPTIONS.stop : options] = _CONSTANT_OPTIONS
         self.address = address(self.array)
         self.target = self.array[options : options + 16].reshape(4, 4)
         self.limits = self.array[options + 16 : options + 16 + 4 * dof]
         self.q = self.array[options + 16 + 4 * dof : options + 16 + 5 * dof]
         self.out = self.array[options + 16 + 5 * dof :]
+        self.task = self.box = None
 
 
 class CompiledPoseLM:
@@ -130,26 +140,22 @@ class CompiledPoseLM:
         work = self._work
         if work.dof != self._dof:
             work.make(self._dof, self._options)
-        work.array[: self._options] = (
-            settings.damping,
-            settings.damping_scale,
-            settings.step_tol,
-            settings.error_change_tol,
-            settings.stagnation_iterations,
-            settings.max_iter,
-            1.0 if give_up else 0.0,
-            1.0 if settings.adaptive_lm else 0.0,
-            task.position_tol,
-            task.orientation_tol,
-            task.bound,
-            ERROR_DAMPING,
-            GIVE_UP_WINDOW,
-            GIVE_UP_FACTOR,
-            GIVE_UP_ITERATIONS,
-            PINV_RCOND,
-        )
+        array = work.array  # one item at a time: cheaper than converting a sequence
+        array[0] = settings.damping
+        array[1] = settings.damping_scale
+        array[2] = settings.step_tol
+        array[3] = settings.error_change_tol
+        array[4] = settings.stagnation_iterations
+        array[5] = settings.max_iter
+        array[6] = 1.0 if give_up else 0.0
+        array[7] = 1.0 if settings.adaptive_lm else 0.0
+        if work.task is not task:
+            array[_TASK_OPTIONS] = (task.position_tol, task.orientation_tol, task.bound)
+            work.task = task
+        if work.box is not box:
+            work.limits[...] = box.packed_limits
+            work.box = box
         work.target[...] = task.target_pose
-        work.limits[...] = box.packed_limits
         work.q[...] = q
         status = self._function(self._chain_address, work.address, self._dof, self._parent)
         if status == self._not_finite_start:  # the Python kernel raises the contract's error

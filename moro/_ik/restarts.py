@@ -44,7 +44,8 @@ class Guesses:
     """Random initial guesses from ``numpy.random.default_rng(random_state)``, made on first use."""
 
     def __init__(self, seed: Any) -> None:
-        self._state, self._rng = random_state(seed), None
+        plain = seed is None or (type(seed) is int and seed >= 0)  # the common cases, checked
+        self._state, self._rng = seed if plain else random_state(seed), None
 
     def _generator(self) -> np.random.Generator:
         if self._rng is None:
