@@ -160,9 +160,14 @@ class ClosedForm:
         a float64 target itself (``se3_array``'s verdict); any other target, or one it refuses,
         goes through :func:`~moro._model.checks.se3_array`, which raises its errors (naming
         the argument ``name``)."""
-        solved = self._compiled_single_target(target, None, False)
-        if solved is not None:
-            return self._distinct(*solved, target, True)
+        kernels = self._kernels_loaded  # the per-call path: the kernel called here directly
+        if kernels is _NOT_LOADED:
+            kernels = self._kernels()
+        if kernels is not None and target.dtype is FLOAT64:
+            solved = kernels[0](target, self._bounds, False)
+            if solved is not None:
+                q, suspect = solved
+                return self._distinct(q, suspect, target, True) if suspect else q
         return self.solve_one(se3_array(target, name))
 
     def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
