@@ -27,6 +27,7 @@ from sympy import (
     Matrix,
     Mul,
     Rational,
+    S,
     Symbol,
     sympify,
     zeros,
@@ -114,14 +115,24 @@ def gravity_form(model: RigidBodyModel, names: Iterator[Symbol]) -> Subexpressio
     return _pruned(program.lines, ImmutableMatrix(tau))
 
 
+def _dependent(lines: list, variables: Sequence[Symbol]) -> set:
+    """``variables`` and the symbols of the lines that depend on them, directly or not."""
+    dependent = set(variables)
+    for symbol, expression in lines:
+        if not dependent.isdisjoint(expression.free_symbols):
+            dependent.add(symbol)
+    return dependent
+
+
 def _partials(expressions: list, known: set) -> list[tuple]:
     """Per expression, ``(s, ∂expression/∂s)`` for its symbols in ``known``."""
     return [tuple((s, _partial(e, s)) for s in e.free_symbols & known) for e in expressions]
 
 
 def _partial(expression: Expr, symbol: Symbol) -> Expr:
-    """``∂ expression / ∂ symbol`` for a sum of products in which ``symbol`` is a plain factor
-    (the lines of a Newton-Euler program), by dropping the factor; ``diff`` otherwise."""
+    """``∂ expression / ∂ symbol`` for a polynomial in ``symbol`` made of sums, products and
+    integer powers (the lines of a Newton-Euler program) by the sum and product rules; a factor
+    ``symbol`` is dropped. ``diff`` for anything else."""
     if expression == symbol:
         return Integer(1)
     if expression.is_Add:
@@ -132,17 +143,42 @@ def _partial(expression: Expr, symbol: Symbol) -> Expr:
         if len(uses) == 1 and factors[uses[0]] == symbol:
             del factors[uses[0]]
             return factors[0] if len(factors) == 1 else Mul._from_args(factors)
+        return Add(
+            *(Mul(*factors[:k], _partial(factors[k], symbol), *factors[k + 1 :]) for k in uses)
+        )
+    if expression.is_Pow and expression.exp.is_Integer and expression.exp > 0:
+        base, exponent = expression.args
+        return Mul(exponent, base ** (exponent - 1), _partial(base, symbol))
     return expression.diff(symbol)
+
+
+def _times(factor: Expr, value: Expr) -> Expr:
+    """``factor * value`` for a partial derivative ``factor`` and a line derivative ``value`` (a
+    symbol, a number or minus a symbol, as :meth:`StraightLineProgram.assign` leaves them): a
+    number times a symbol is built directly, the product SymPy's evaluation would give."""
+    if value == 1:
+        return factor
+    if factor.is_Number and factor != 0 and factor != 1:
+        if value.is_Symbol:
+            return Mul._from_args((factor, value))
+        if value.is_Mul and value.args[0] == -1 and value.args[1].is_Symbol:
+            coefficient = -factor
+            return (
+                value.args[1]
+                if coefficient is S.One
+                else Mul._from_args((coefficient, value.args[1]))
+            )
+    return factor * value
 
 
 def _derivative(program: StraightLineProgram, lines: list, partials: list, variable: Symbol):
     """``d/d variable`` of ``lines`` then of the outputs whose ``partials`` follow theirs (chain
     rule, forward mode): the outputs' derivatives; the non-zero line derivatives become new lines
     of ``program``."""
-    derivatives: dict = {variable: 1}
+    derivatives: dict = {variable: Integer(1)}
 
     def derivative(pairs: tuple) -> Expr:
-        return Add(*(d * derivatives[s] for s, d in pairs if s in derivatives))
+        return Add(*(_times(d, derivatives[s]) for s, d in pairs if s in derivatives))
 
     for (symbol, _), pairs in zip(lines, partials):
         value = program.assign(derivative(pairs))
@@ -156,8 +192,8 @@ def coriolis_form(model: RigidBodyModel, names: Iterator[Symbol]) -> Subexpressi
     n = len(model.rows)
     program = StraightLineProgram(names, shared=True)
     tau = _torques(program, model, list(model.qd), [0] * n, zeros(3, 1))
-    C, lines = zeros(n, n), list(program.lines)
-    known = {*model.qd, *(symbol for symbol, _ in lines)}
+    known = _dependent(program.lines, model.qd)  # the others have no q̇ derivative
+    C, lines = zeros(n, n), [line for line in program.lines if line[0] in known]
     partials = _partials([e for _, e in lines] + [sympify(x) for x in tau], known)
     for j, rate in enumerate(model.qd):
         for i, value in enumerate(_derivative(program, lines, partials, rate)):
