@@ -20,6 +20,7 @@ from moro._ik import compiled_lm
 from moro._ik.compiled_lm import COMPILED_MAX_ITER, CompiledPoseLM, compiled_pose_lm
 from moro._ik.restarts import RESTART_DAMPING
 from moro._ik.solvers import JointBox, levenberg_marquardt
+from moro._ik.tasks import PinocchioPoseTask
 from moro._numeric.resolver import numeric_model
 from moro.adapters.compiled import compiled_kernels_enabled
 
@@ -216,3 +217,36 @@ def test_joint_box_packs_its_limits_for_the_kernels():
     box = JointBox(np.array([-1.0, -4.0, 0.0]), np.array([1.0, 4.0, 0.5]), ["r", "r", "p"])
     expected = [-1, -4, 0, 1, 4, 0.5, 1, 0, 1, 1, 1, 0]  # lower, upper, stops, revolute
     np.testing.assert_array_equal(box.packed_limits, expected)
+
+
+@needs_compiler
+def test_a_thread_work_array_follows_the_task_and_the_limits_of_each_call():
+    """The kernel rewrites the task's tolerances and the limits it keeps in a thread's work
+    array only for another task or box: attempts that alternate tasks (tolerances) and boxes
+    (limits) equal attempts each made on a fresh kernel."""
+    robot = robots.panda()
+    q_target = np.array([0.3, 0.5, -0.2, -1.5, 0.4, 1.2, 0.3])
+    target = robot.numeric().fk(q_target)
+    model = numeric_model(robot, None)
+    own = ik._joint_box(None, model)
+    narrow = ik._joint_box([(lo / 2, hi / 2) for lo, hi in model.joint_limits], model)
+    loop = (None, 1.0, 0.5, 1e-12, 1e-12, 5)
+    tolerances = [(TOLERANCE, TOLERANCE), (1e-3, 1e-2)]
+    settings = [ik.pose_settings("lm", (1.0, 1.0), tol, loop, None) for tol in tolerances]
+    q = q_target + 0.1
+    shared = compiled_pose_lm(model, robot, None)
+    outcomes = set()
+    for tol, setting in list(zip(tolerances, settings)) * 2:
+        for box in (own, narrow, own):
+            task = PinocchioPoseTask(model, (1.0, 1.0), tol).retarget(target)
+            fresh = CompiledPoseLM(shared._function, shared._chain, 7, shared._parent)
+            expected = fresh(task, box.project(q), box, setting, False)
+            got = shared(task, box.project(q), box, setting, False)
+            assert (got.iterations, got.message, got.converged) == (
+                expected.iterations,
+                expected.message,
+                expected.converged,
+            )
+            np.testing.assert_array_equal(got.q, expected.q)
+            outcomes.add((got.iterations, got.converged, tuple(got.q.round(6))))
+    assert len(outcomes) > 2  # the tolerances and the limits change the attempts

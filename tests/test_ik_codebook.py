@@ -284,3 +284,18 @@ def test_rotation_scale_and_features_shared_with_the_batch_codebooks(panda):
     np.testing.assert_array_equal(codebook.features, pose_features(poses, scale))
     expected = np.concatenate([poses[0, :3, 3], scale * poses[0, :3, :3].ravel()])
     np.testing.assert_array_equal(pose_features(poses[:1], scale)[0], expected)
+
+
+def test_guesses_take_plain_seeds_as_they_are_and_check_the_others():
+    """``Guesses`` passes None and ints >= 0 without the generic check: the same numbers as a
+    NumPy integer seed; a bool, a negative int or another object is still refused."""
+    from moro._ik.restarts import Guesses
+    from moro._ik.solvers import JointBox
+    from moro.errors import InvalidTypeError, InvalidValueError
+
+    box = JointBox(np.full(3, -1.0), np.full(3, 2.0), ["r", "r", "p"])
+    np.testing.assert_array_equal(Guesses(5).draw(box), Guesses(np.int64(5)).draw(box))
+    assert np.all((Guesses(None).draw(box) >= -1.0) & (Guesses(None).draw(box) <= 2.0))
+    for bad, error in ((True, InvalidValueError), (-1, InvalidValueError), (1.5, InvalidTypeError)):
+        with pytest.raises(error, match="random_state"):
+            Guesses(bad)
