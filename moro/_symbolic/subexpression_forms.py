@@ -34,6 +34,7 @@ from sympy import (
 )
 
 from moro._model.dh_rows import DHRow
+from moro._symbolic.canonical_sympy import compare_key
 from moro._symbolic.rnea import StraightLineProgram, newton_euler_torques
 
 
@@ -171,6 +172,21 @@ def _times(factor: Expr, value: Expr) -> Expr:
     return factor * value
 
 
+def _sum(terms: list) -> Expr:
+    """``Add(*terms)``; built directly (sorted as ``Add`` sorts its arguments) when the terms are
+    distinct symbols, each alone or times a number, as most line derivatives are."""
+    bases = set()
+    for term in terms:
+        if term.is_Mul and len(term.args) == 2 and term.args[0].is_Number:
+            term = term.args[1]
+        if not term.is_Symbol or term in bases:
+            return Add(*terms)
+        bases.add(term)
+    if len(terms) <= 1:
+        return terms[0] if terms else Integer(0)
+    return Add._from_args(tuple(sorted(terms, key=compare_key)), True)
+
+
 def _derivative(program: StraightLineProgram, lines: list, partials: list, variable: Symbol):
     """``d/d variable`` of ``lines`` then of the outputs whose ``partials`` follow theirs (chain
     rule, forward mode): the outputs' derivatives; the non-zero line derivatives become new lines
@@ -178,7 +194,7 @@ def _derivative(program: StraightLineProgram, lines: list, partials: list, varia
     derivatives: dict = {variable: Integer(1)}
 
     def derivative(pairs: tuple) -> Expr:
-        return Add(*(_times(d, derivatives[s]) for s, d in pairs if s in derivatives))
+        return _sum([_times(d, derivatives[s]) for s, d in pairs if s in derivatives])
 
     for (symbol, _), pairs in zip(lines, partials):
         value = program.assign(derivative(pairs))
