@@ -1577,3 +1577,26 @@ def test_trajectory_progress(arm, capsys):
     assert "IK over 2 targets" in capsys.readouterr().err
     with pytest.raises(TypeError, match="progress must be True or False"):
         solve_position_trajectory(arm, targets, [0.1, 0.1], progress="yes")
+
+
+def test_pose_settings_of_the_same_option_objects_are_looked_up_and_others_checked():
+    """``pose_settings`` returns the last call's settings for the very same option objects (the
+    defaults of ``solve_pose_ik``); other objects are checked, even when equal to them
+    (``True`` is refused where ``1`` is taken), and only builtin numbers, strings and None are
+    taken on identity."""
+    from moro._ik import settings as settings_module
+    from moro._ik.settings import pose_settings
+
+    loop = (None, 1.0, 0.5, 1e-12, 1e-12, 5)
+    first = pose_settings("lm", (1.0, 1.0), (1e-6, 1e-6), loop, None)
+    assert pose_settings("lm", (1.0, 1.0), (1e-6, 1e-6), loop, None) is first
+    one = pose_settings("lm", (1.0, 1.0), (1e-6, 1e-6), (*loop[:5], 1), None)
+    assert one.stagnation_iterations == 1
+    with pytest.raises(InvalidValueError, match="stagnation_iterations"):
+        pose_settings("lm", (1.0, 1.0), (1e-6, 1e-6), (*loop[:5], True), None)
+    damping = np.float64(2.0)  # not a builtin number: checked (looked up by value) each call
+    assert pose_settings("lm", (1.0, 1.0), (1e-6, 1e-6), (None, damping, *loop[2:]), 0).damping == 2
+    assert all(value is not damping for value in settings_module._LAST_POSE[0])
+    solution = ik.solve_pose_ik(robots.panda(), htmtra(x=0.4, z=0.5) @ htmrot(pi, "x"))
+    assert pose_settings("lm", (1.0, 1.0), (1e-6, 1e-6), loop, None) == first
+    assert solution.converged

@@ -7,6 +7,7 @@ residual rows; iteration counts are ints. Every option error is a ``ValueError``
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 from typing import Any
 
@@ -139,13 +140,26 @@ def pose_settings(
     InvalidValueError
         Naming the first option that is of the wrong type or out of range.
     """
-    key = _typed_key((method, *weights, *tolerances, *loop, restarts, max_time))
+    global _LAST_POSE
+    values = (method, *weights, *tolerances, *loop, restarts, max_time)
+    last_values, last_settings = _LAST_POSE
+    if len(values) == len(last_values) and all(map(operator.is_, values, last_values)):
+        return last_settings  # the very objects of the last call
+    key = _typed_key(values)
     settings = None if key is None else _CHECKED_POSE.get(key)
     if settings is None:
         settings = _checked_pose_settings(method, weights, tolerances, loop, restarts, max_time)
         if key is not None and len(_CHECKED_POSE) < CACHED_SETTINGS:
             _CHECKED_POSE[key] = settings
+    if all(type(value) in _IMMUTABLE for value in values):  # kept alive: ids are not reused
+        _LAST_POSE = (values, settings)  # one assignment: threads read a consistent pair
     return settings
+
+
+# The options of the last pose_settings call of immutable types and their settings: a call
+# with the same objects (the defaults of solve_pose_ik, above all) needs no key.
+_IMMUTABLE = frozenset((float, int, bool, str, type(None)))
+_LAST_POSE: tuple = ((), None)
 
 
 def _checked_pose_settings(method, weights, tolerances, loop, restarts, max_time) -> IKSettings:
