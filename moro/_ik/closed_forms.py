@@ -398,7 +398,7 @@ class SourceWriter:
             self._block_closed()
         if self.learning:
             for (name, joint), count in self.uses.items():
-                self.joints.setdefault(name, {})[joint] = count == self.later[name]
+                self.joints.setdefault(name, {})[joint] = count == self.later.get(name)
 
     def _function(self, function: str, *arguments):
         arguments = tuple(map(self.bind, arguments))
