@@ -145,11 +145,16 @@ class PinocchioPoseTask(PoseTask):
         return r, math.sqrt(e2), e2 <= self.bound and self._converged(r)
 
     def retarget(self, target: np.ndarray) -> PinocchioPoseTask:
-        """Aim at the 4x4 pose ``target``; returns self. The engine kernel is aimed at it by
-        the first residual (a solve on the compiled kernel never asks for one)."""
-        super().retarget(target)
+        """Aim at the 4x4 pose ``target`` (not copied); returns self. The engine kernel is
+        aimed at it by the first residual (a solve on the compiled kernel never asks for one);
+        the residuals never read ``p_target`` and ``R_target``, so they are not kept."""
+        self.target_pose = target
         self._residual_at = self._aimed_residual
         return self
+
+    def position_distances(self, qs: np.ndarray) -> np.ndarray:
+        """``||p_target - p(q)||`` for every row of ``qs`` (m)."""
+        return self.model.position_distances(qs, self.target_pose[:3, 3])
 
     def _aimed_residual(self, q: np.ndarray) -> np.ndarray:
         """The first residual after :meth:`retarget`: aim the engine kernel, then evaluate."""
