@@ -299,3 +299,20 @@ def test_guesses_take_plain_seeds_as_they_are_and_check_the_others():
     for bad, error in ((True, InvalidValueError), (-1, InvalidValueError), (1.5, InvalidTypeError)):
         with pytest.raises(error, match="random_state"):
             Guesses(bad)
+
+
+@pytest.mark.parametrize("x", [0.5, 1e20, 1e36, 1e39])
+def test_default_solves_of_near_and_overflowing_targets_emit_no_warnings(panda, x):
+    """The first attempt of a compiled kernel runs outside NumPy's ``errstate``: the codebook's
+    float32 scores silence their own overflow (targets beyond ~1e36 m), so no solve warns."""
+    import warnings
+
+    target = htmtra(x=x, z=0.3)
+    model = numeric_model(panda, None)
+    codebook = model.pose_codebook(ik._joint_box(None, model))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        solution = solve_pose_ik(panda, target, max_time=30.0 if x == 0.5 else 0.5)
+        scores = codebook.scores(np.asarray(target, dtype=float))
+    assert solution.converged == (x == 0.5)
+    assert np.isfinite(scores).all() == (x < 1e39)  # 1e39 m overflows float32

@@ -29,6 +29,10 @@ CODEBOOK_STARTS = 8
 CODEBOOK_SEED = 2011
 ROTATION_WEIGHT = 0.5
 SCORE_COLUMNS = 2048  # codebook poses scored per matrix product (a 131 kB float32 block)
+# Scores bounded by this cannot overflow float32 (3.4e38) in any order of summation; the
+# rotation entries of a pose (checked SE(3)) are at most 1 in size, counted as at most 2.
+QUIET_SCORE_BOUND = 1e37
+ROTATION_ENTRY_BOUND = 2.0
 
 
 def rotation_scale(positions: np.ndarray, weight: float) -> float:
@@ -65,6 +69,9 @@ class PoseCodebook:
         scoring = np.zeros((16, len(poses)), dtype=np.float32)
         scoring[:12] = weighted.T
         scoring[15] = -0.5 * (flat * weighted).sum(axis=1)
+        # |score| <= 16 * (largest |scoring| entry) * (largest |query| entry): target entries
+        # below QUIET_SCORE_BOUND / _score_factor keep the float32 cast and every sum finite
+        self._score_factor = 16.0 * (1.0 + float(np.abs(scoring).max()))  # NaN: never quiet
         self._scoring = [  # (column range, block): one product over all is several times slower
             (
                 start,
@@ -77,6 +84,15 @@ class PoseCodebook:
     def scores(self, target: np.ndarray) -> np.ndarray:
         """``(|f_t|^2 - |f_c - f_t|^2) / 2`` (weighted) for every codebook pose ``c`` and the 4x4
         world pose ``target``, ``(M,)`` float32: the larger, the nearer."""
+        item = target.item
+        largest = max(abs(item(3)), abs(item(7)), abs(item(11)), ROTATION_ENTRY_BOUND)
+        if largest * self._score_factor < QUIET_SCORE_BOUND:  # no float32 overflow possible
+            return self._scores(target)
+        with np.errstate(all="ignore"):  # overflows make non-finite scores: the solve reports
+            return self._scores(target)
+
+    def _scores(self, target: np.ndarray) -> np.ndarray:
+        """:meth:`scores`, with NumPy's floating-point warnings as the caller set them."""
         query = target.astype(np.float32).ravel()
         query[15] = 1.0
         scores = np.empty(len(self.configurations), dtype=np.float32)

@@ -114,6 +114,8 @@ class CompiledPoseLM:
         self._not_finite_start, self._options = STATUS_NOT_FINITE_START, WORK_OPTIONS
         self._work = _Work()
 
+    quiet = True  # computed in C: no NumPy floating-point warnings (restarts.py)
+
     @staticmethod
     def handles(task, settings: IKSettings) -> bool:
         """Whether the compiled attempt solves this task with these settings: LM on the
@@ -159,7 +161,8 @@ class CompiledPoseLM:
         work.q[...] = q
         status = self._function(self._chain_address, work.address, self._dof, self._parent)
         if status == self._not_finite_start:  # the Python kernel raises the contract's error
-            return levenberg_marquardt(task, q, box, settings, give_up)
+            with np.errstate(all="ignore"):
+                return levenberg_marquardt(task, q, box, settings, give_up)
         message = settings.stagnation_message if status == _STAGNATED_ERROR else _MESSAGES[status]
         converged = status == 0
         deadline = settings.deadline

@@ -5,6 +5,7 @@ docstring of :mod:`moro.inverse_kinematics`; the numbers are the constants below
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import math
@@ -38,6 +39,7 @@ UNREACHABLE_LONG_WINDOW = 64
 UNREACHABLE_RTOL = 1e-3
 UNREACHABLE_NEAR = 1e-2
 UNREACHABLE_REPEATS = 4
+_NO_CONTEXT = contextlib.nullcontext()  # stateless: threads may share it
 
 
 class Guesses:
@@ -194,20 +196,24 @@ def solve_with_restarts(
     when ``settings.max_time`` has passed (``MSG_TIME_BUDGET``) and, after
     ``UNREACHABLE_WINDOW`` restarts, when the target looks unreachable (:meth:`_Run.stalled`,
     ``MSG_UNREACHABLE``), returning the best attempt. Overflow and invalid operations are
-    reported through the result's message, so NumPy's warnings are silenced. ``ValueError``
-    only if the model is not finite at ``q``.
+    reported through the result's message, so NumPy's warnings are silenced (except around
+    the first attempt of a kernel whose ``quiet`` attribute is True: it makes none).
+    ``ValueError`` only if the model is not finite at ``q``.
     """
     deadline = None if settings.max_time is None else time.monotonic() + settings.max_time
     first_settings = settings
     if deadline is not None or q is None:  # a codebook start: the damping of restart attempts
         first_damping = settings.damping * RESTART_DAMPING if q is None else None
         first_settings = settings.adjusted(damping=first_damping, deadline=deadline)
-    with np.errstate(all="ignore"):  # the codebook's float32 scores may overflow too
+    # a kernel marked quiet (compiled) makes no NumPy floating-point warnings to silence; the
+    # codebook's scores silence their own
+    with _NO_CONTEXT if getattr(kernel, "quiet", False) else np.errstate(all="ignore"):
         if q is None:
             q = starts.next()
         first = kernel(task, q, box, first_settings, settings.restarts > 0)
-        if settings.restarts == 0 or first.converged or first.message == MSG_TIME_BUDGET:
-            return first
+    if settings.restarts == 0 or first.converged or first.message == MSG_TIME_BUDGET:
+        return first
+    with np.errstate(all="ignore"):
         if deadline is not None:
             settings = settings.adjusted(deadline=deadline)
         run = _Run(kernel, task, box, settings, starts)
