@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -116,6 +117,31 @@ def test_compare_key_orders_as_basic_compare():
 
     expected = sorted(pool, key=functools.cmp_to_key(by_compare))
     assert sorted(pool, key=canonical_sympy.compare_key) == expected
+
+
+def test_sums_of_products_equal_evaluated_sums():
+    # ranks of numbers and factor sets shared by two sums; a constant, lone factors of classes
+    # before and after Mul (Symbol, Pow, cos), products with and without a coefficient, of one
+    # length and of two
+    x, y = symbols("x y", real=True)
+    q = Function("q_1")(t)
+    numbers = [canonical_sympy.keyed_number(v) for v in (2.5, -1.0, Fraction(3, 2), 7)]
+    lone = [[canonical_sympy.keyed(e)] for e in (x, y**2, cos(q), q.diff(t))]
+    pairs = [[canonical_sympy.keyed(a), canonical_sympy.keyed(b)] for a, b in ((x, cos(q)), (y, q))]
+    triple = [[canonical_sympy.keyed(e) for e in (x, y, cos(q))]]
+    factor_sets = [canonical_sympy.sorted_factors(f) for f in [[], *lone, *pairs, *triple]]
+    sums = [
+        [(3, 0), (-1, 1), (-1, 2), (-1, 3), (0, 5), (-1, 6), (2, 4)],
+        [(1, 5), (0, 1), (2, 6), (-1, 4), (-1, 3), (3, 2), (-1, 7), (1, 0)],
+        [],
+    ]
+    for terms, result in zip(
+        sums, canonical_sympy.sums_of_products(sums, numbers, factor_sets), strict=True
+    ):
+        expected = Add(
+            *((numbers[n][1] if n >= 0 else 1) * Mul(*factor_sets[f].expressions) for n, f in terms)
+        )
+        assert same_tree(result, expected), (result, expected)
 
 
 def numeric_value(expression: Basic, values: dict, memo: dict) -> float:
