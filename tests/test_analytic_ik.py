@@ -13,7 +13,7 @@ import shutil
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
+from _closed_form_robots import random_family_rows, random_pose
 from sympy import pi, symbols
 
 from moro import Robot, robots
@@ -76,40 +76,6 @@ def test_catalogue_robots(name):
         assert np.abs(robot.numeric().fk(single) - target).max() <= 1e-9
 
 
-def _random_rows(rng, family: str, convention: str, prismatic_3: bool) -> list:
-    """Random DH rows of a robot in ``family`` (the conditions written per convention)."""
-    a = rng.uniform(-0.6, 0.6, 6)
-    d = rng.uniform(-0.4, 0.4, 6)
-    alpha = rng.choice([-1, 1], 6) * rng.uniform(0.3, 2.8, 6)
-    offsets = rng.uniform(-math.pi, math.pi, 6)
-    # row k (0-based) carries the a, alpha of link k (standard) or of link k - 1 (modified)
-    link = (lambda k: k) if convention == "standard" else (lambda k: k + 1)
-    if family == "intersecting_12":
-        a[link(0)] = 0.0
-    if family == "parallel_23":
-        alpha[link(1)] = 0.0
-    if family == "three_parallel":
-        alpha[link(1)] = alpha[link(2)] = 0.0
-        a[link(4)] = 0.0
-    else:  # spherical wrist: axes 4, 5, 6 meet
-        a[link(3)] = a[link(4)] = 0.0
-        d[4] = 0.0
-    rows, joints = [], (q1, q2, q3, q4, q5, q6)
-    for k in range(6):
-        if k == 2 and prismatic_3:
-            rows.append((a[k], alpha[k], joints[k], offsets[k], "p"))
-        else:
-            rows.append((a[k], alpha[k], d[k], joints[k] + offsets[k]))
-    return rows
-
-
-def _random_pose(rng) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = Rotation.random(random_state=rng).as_matrix()
-    T[:3, 3] = rng.uniform(-1, 1, 3)
-    return T
-
-
 @pytest.mark.parametrize("convention", ["standard", "modified"])
 @pytest.mark.parametrize(
     ("family", "variant", "prismatic_3"),
@@ -123,8 +89,8 @@ def _random_pose(rng) -> np.ndarray:
 def test_random_robots_of_each_family(family, variant, prismatic_3, convention):
     rng = np.random.default_rng([len(variant), prismatic_3, len(convention)])
     for _ in range(3):
-        rows = _random_rows(rng, variant, convention, prismatic_3)
-        robot = Robot(*rows, convention=convention, base=_random_pose(rng), tool=_random_pose(rng))
+        rows = random_family_rows(rng, variant, convention, prismatic_3)
+        robot = Robot(*rows, convention=convention, base=random_pose(rng), tool=random_pose(rng))
         if prismatic_3:
             robot.joint_limits = [(-pi, pi)] * 2 + [(-1, 1)] + [(-pi, pi)] * 3
         assert robot.ik_family == family
@@ -149,8 +115,8 @@ def test_single_target_function_matches_the_batch_path(
 
     rng = np.random.default_rng([len(variant), prismatic_3, len(convention), 13])
     # one random robot per case (it writes four single-target functions, ~0.5 s each)
-    rows = _random_rows(rng, variant, convention, prismatic_3)
-    robot = Robot(*rows, convention=convention, base=_random_pose(rng), tool=_random_pose(rng))
+    rows = random_family_rows(rng, variant, convention, prismatic_3)
+    robot = Robot(*rows, convention=convention, base=random_pose(rng), tool=random_pose(rng))
     lower = rng.uniform(-4.0, 1.0, 6)
     limits = np.stack([lower, lower + rng.uniform(2.0, 7.0, 6)], axis=1)  # some narrow
     if prismatic_3:
@@ -190,10 +156,10 @@ def test_ur_type_robots_with_parallel_axes_turned_over(flipped, convention):
     direction in the plane of axes 2-4 with the signs of the turned-over frames."""
     rng = np.random.default_rng([len(flipped), flipped[0], len(convention)])
     link = (lambda k: k) if convention == "standard" else (lambda k: k + 1)
-    rows = [list(row) for row in _random_rows(rng, "three_parallel", convention, False)]
+    rows = [list(row) for row in random_family_rows(rng, "three_parallel", convention, False)]
     for k in flipped:
         rows[link(k)][1] = pi
-    robot = Robot(*map(tuple, rows), convention=convention, base=_random_pose(rng))
+    robot = Robot(*map(tuple, rows), convention=convention, base=random_pose(rng))
     assert robot.ik_family == "three_parallel"
     q_true = rng.uniform(-math.pi, math.pi, (15, 6))
     targets = robot.numeric().fk(q_true)

@@ -9,20 +9,18 @@ compiler skip without one; the Python path is tested everywhere.
 
 from __future__ import annotations
 
-import math
 import shutil
 import threading
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
+from _closed_form_robots import random_family_rows, random_pose
 from sympy import pi
 
 from moro import Robot, robots
 from moro._ik import closed_forms
 from moro._ik.analytic import ClosedForm
 from moro._model.checks import se3_array
-from moro.abc import q1, q2, q3, q4, q5, q6
 from moro.errors import InvalidValueError
 from moro.inverse_kinematics import analytic_pose_ik
 
@@ -44,36 +42,10 @@ def _solvers(numeric, monkeypatch) -> tuple[ClosedForm, ClosedForm]:
     return compiled, python
 
 
-def _random_pose(rng) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = Rotation.random(random_state=rng).as_matrix()
-    T[:3, 3] = rng.uniform(-1, 1, 3)
-    return T
-
-
 def _random_robot(rng, variant: str, convention: str, prismatic_3: bool) -> Robot:
     """A random robot of ``variant`` with base, tool and random (some narrow) limits."""
-    a, d = rng.uniform(-0.6, 0.6, 6), rng.uniform(-0.4, 0.4, 6)
-    alpha = rng.choice([-1, 1], 6) * rng.uniform(0.3, 2.8, 6)
-    offsets = rng.uniform(-math.pi, math.pi, 6)
-    link = (lambda k: k) if convention == "standard" else (lambda k: k + 1)
-    if variant == "intersecting_12":
-        a[link(0)] = 0.0
-    if variant == "parallel_23":
-        alpha[link(1)] = 0.0
-    if variant == "three_parallel":
-        alpha[link(1)] = alpha[link(2)] = 0.0
-        a[link(4)] = 0.0
-    else:
-        a[link(3)] = a[link(4)] = 0.0
-        d[4] = 0.0
-    rows = []
-    for k, joint in enumerate((q1, q2, q3, q4, q5, q6)):
-        if k == 2 and prismatic_3:
-            rows.append((a[k], alpha[k], joint, offsets[k], "p"))
-        else:
-            rows.append((a[k], alpha[k], d[k], joint + offsets[k]))
-    robot = Robot(*rows, convention=convention, base=_random_pose(rng), tool=_random_pose(rng))
+    rows = random_family_rows(rng, variant, convention, prismatic_3)
+    robot = Robot(*rows, convention=convention, base=random_pose(rng), tool=random_pose(rng))
     lower = rng.uniform(-4.0, 1.0, 6)
     limits = np.stack([lower, lower + rng.uniform(2.0, 7.0, 6)], axis=1)
     if prismatic_3:
@@ -207,7 +179,7 @@ def test_singular_batches_are_verified_by_pinocchio(monkeypatch):
 
 def _near_se3(rng, size: float) -> np.ndarray:
     """A pose whose SE(3) deviation is about ``size`` (rotation, bottom row or both)."""
-    T = _random_pose(rng)
+    T = random_pose(rng)
     T[:3, :3] += rng.normal(0.0, size, (3, 3)) * rng.integers(0, 2)
     T[3] += rng.normal(0.0, size, 4) * rng.integers(0, 2)
     return T
