@@ -225,6 +225,7 @@ def test_blocked_joints_are_left_out_of_the_lm_step(panda):
 
 def test_max_time_bounds_the_default_solve(panda):
     far = htmtra(x=5.0)  # out of reach: every restart runs
+    solve_pose_ik(panda, far, restarts=0)  # untimed: the first solve builds (compiles) kernels
     start = time.monotonic()
     unbounded = solve_pose_ik(panda, far, max_time=None)
     full = time.monotonic() - start
