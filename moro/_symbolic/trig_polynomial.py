@@ -426,21 +426,7 @@ class TrigPoly:
         return other if isinstance(other, TrigPoly) else self.algebra.constant(other)
 
     def __add__(self, other) -> TrigPoly:
-        other = self._lift(other)
-        if not other.terms:
-            return self
-        terms = dict(self.terms)
-        for key, c in other.terms.items():
-            old = terms.get(key, 0)
-            value = old + c
-            if value and (
-                value.__class__ is not float
-                or abs(value) >= RELATIVE_TOLERANCE * max(abs(old), abs(c))
-            ):
-                terms[key] = value
-            else:
-                terms.pop(key, None)
-        return TrigPoly(self.algebra, terms)
+        return self._plus(self._lift(other), 1)
 
     __radd__ = __add__
 
@@ -448,12 +434,19 @@ class TrigPoly:
         return TrigPoly(self.algebra, {key: -c for key, c in self.terms.items()})
 
     def __sub__(self, other) -> TrigPoly:
-        """``self + (−other)`` (the same values and cut-offs) without negating a copy."""
-        other = self._lift(other)
+        return self._plus(self._lift(other), -1)
+
+    def _plus(self, other: TrigPoly, sign: int) -> TrigPoly:
+        """``self + sign · other`` (``sign`` ±1, so no rounding), float residues below the
+        tolerance times the larger of the two coefficients dropped."""
+        if not other.terms:
+            return self
         terms = dict(self.terms)
         for key, c in other.terms.items():
+            if sign < 0:
+                c = -c
             old = terms.get(key, 0)
-            value = old - c
+            value = old + c
             if value and (
                 value.__class__ is not float
                 or abs(value) >= RELATIVE_TOLERANCE * max(abs(old), abs(c))
