@@ -7,7 +7,8 @@ Geometric and dynamic symbols (``l1``, ``m1``, ``alpha1``, ... up to index 9) ar
 """
 
 from sympy import Symbol
-from sympy.physics.vector import dynamicsymbols
+
+from moro._model.joint_variables import TIME, joint_variable
 
 _INDICES = range(1, 10)  # q1..q9: a 7-joint arm needs no dynamicsymbols of its own
 _GREEK = [
@@ -35,10 +36,10 @@ _GREEK = [
     "omega",
 ]
 
-t = Symbol("t")
+t = TIME
 g = Symbol("g")
 
-q1, q2, q3, q4, q5, q6, q7, q8, q9 = _JOINTS = tuple(dynamicsymbols(f"q_{i}") for i in _INDICES)
+q1, q2, q3, q4, q5, q6, q7, q8, q9 = _JOINTS = tuple(joint_variable(f"q_{i}") for i in _INDICES)
 qd1, qd2, qd3, qd4, qd5, qd6, qd7, qd8, qd9 = (q.diff(t) for q in _JOINTS)
 qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7, qdd8, qdd9 = (q.diff(t, 2) for q in _JOINTS)
 

@@ -9,6 +9,9 @@ tool, and the rigid-body fact that joint torques depend only on gravity as seen 
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from sympy import Matrix, Symbol, diag, eye, pi, symbols
@@ -30,6 +33,22 @@ def test_abc_joint_symbols_to_nine(i):
     assert q == dynamicsymbols(f"q_{i}") and q.args == (t,)
     assert getattr(moro.abc, f"qd{i}") == q.diff(t)
     assert getattr(moro.abc, f"qdd{i}") == q.diff(t, 2)
+
+
+def test_joint_variables_need_no_sympy_physics():
+    """q_i(t) equal dynamicsymbols' without importing sympy.physics (0.4 s: its unit system)."""
+    code = (
+        "import sys\n"
+        "from moro import robots\n"
+        "robot = robots.puma560()\n"
+        "loaded = bool(robot.T.free_symbols) and 'sympy.physics' in sys.modules\n"
+        "from sympy.physics.vector import dynamicsymbols\n"
+        "assert [robot.q(i) for i in (1, 6)] == dynamicsymbols('q_1 q_6')\n"
+        "print(loaded)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "False"
 
 
 @pytest.mark.parametrize(

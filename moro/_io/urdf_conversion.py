@@ -16,13 +16,13 @@ from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 from sympy import Float, Integer, Matrix, pi
-from sympy.physics.vector import dynamicsymbols
 
 from moro._io.dh_from_axes import DEFAULT_TOLERANCE, JointAxis, fit_dh
 from moro._io.urdf_bodies import link_meshes, rigid_bodies, warn_dropped_masses
 from moro._model import checks
 from moro._model.angles import snapped_angle
 from moro._model.checks import choice, positive_number
+from moro._model.joint_variables import joint_variable
 from moro.chain import Inertial
 from moro.errors import (
     InvalidFileError,
@@ -468,7 +468,7 @@ def robot_from_urdf(
     base, tip = _chain_ends(tree, base_link, tip_link, (read.base_link, read.tip_link))
     joints, axes, poses, tip_pose = _walk(tree, base, tip)
     fit = fit_dh(axes, tip_pose, convention, tolerance)
-    qs = [dynamicsymbols(f"q_{k}") for k in range(1, len(joints) + 1)]
+    qs = [joint_variable(f"q_{k}") for k in range(1, len(joints) + 1)]
     robot = robot_class(
         *(_dh_entries(row, q) for row, q in zip(fit.rows, qs)),
         convention=convention,

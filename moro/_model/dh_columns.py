@@ -12,10 +12,10 @@ from __future__ import annotations
 from typing import Any
 
 from sympy import Expr
-from sympy.physics.vector import dynamicsymbols
 
 from moro._model import checks
 from moro._model.dh_rows import DH_ENTRY_NAMES, normalise_joint_type, variable_candidates
+from moro._model.joint_variables import joint_variable
 from moro.errors import InvalidValueError
 
 
@@ -56,7 +56,7 @@ def _with_joint_variable(entry: Expr, joint: int, name: str, written: set) -> Ex
     ``written`` holds the candidates of every entry, so a generated variable never collides."""
     if variable_candidates(entry):
         return entry
-    variable = dynamicsymbols(f"q_{joint}")
+    variable = joint_variable(f"q_{joint}")
     if variable in written:
         where = f"{name} of joint {joint}"
         raise InvalidValueError(
