@@ -1274,6 +1274,22 @@ def xml_name(name: str, argument: str, what: str) -> str:
     return name
 
 
+_DEVIATION_CHUNK = 65_536  # poses a pass: the (11, chunk) temporaries stay in cache
+
+
+def _stack_se3_deviation(array: np.ndarray) -> np.ndarray:
+    """The largest ``|deviation|`` of :func:`se3_deviations` of each finite pose of ``array``
+    ``(N, 4, 4)``, ``(N,)``: the sums of the single-pose check, on entry arrays ``(chunk,)``
+    (NumPy's batched 3x3 products and determinants cost some 2 us a pose)."""
+    deviation = np.empty(len(array))
+    for start in range(0, len(array), _DEVIATION_CHUNK):
+        part = array[start : start + _DEVIATION_CHUNK]
+        entries = np.ascontiguousarray(part.transpose(1, 2, 0))  # (4, 4, chunk)
+        stacked = np.abs(np.stack(np.broadcast_arrays(*se3_deviations(entries))))
+        deviation[start : start + len(part)] = stacked.max(axis=0)
+    return deviation
+
+
 def se3_stack(value: Any, name: str) -> tuple[np.ndarray, bool]:
     """``value`` as new float ``(N, 4, 4)`` rigid transforms, and whether it was one ``(4, 4)``.
 
@@ -1302,13 +1318,7 @@ def se3_stack(value: Any, name: str) -> tuple[np.ndarray, bool]:
         k = int(np.flatnonzero(~np.isfinite(array).all(axis=(1, 2)))[0])
         message = f"{name}[{k}] must be finite, got {array[k].tolist()}"
         raise InvalidValueError(f"{name}[{k}]", array[k].tolist(), expected, message)
-    R = array[:, :3, :3]
-    deviation = np.maximum(
-        np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)).max(axis=(1, 2)),
-        np.abs(np.linalg.det(R) - 1.0),
-    )
-    deviation = np.maximum(deviation, np.abs(array[:, 3] - (0.0, 0.0, 0.0, 1.0)).max(axis=1))
-    bad = np.flatnonzero(~(deviation <= SE3_TOLERANCE))
+    bad = np.flatnonzero(~(_stack_se3_deviation(array) <= SE3_TOLERANCE))
     if bad.size:
         k = int(bad[0])
         message = (
