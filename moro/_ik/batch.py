@@ -64,7 +64,7 @@ from moro._ik.solvers import JointBox
 from moro._model import checks
 from moro._model.checks import integer, positive_number, random_generator
 from moro._numeric.batch_kinematics import CHUNK_ROWS, batch_kinematics, rotation_log_columns
-from moro._numeric.executors import checked_executor, map_chunks
+from moro._numeric.executors import CHUNKS_PER_WORKER, checked_executor, map_chunks
 from moro._numeric.resolver import numeric_robot
 from moro.errors import InvalidValueError
 
@@ -527,7 +527,10 @@ def solve_pose_ik_batch(
     if starts is not None:
         starts = problem.project(starts)
     task = functools.partial(solve_chunk, problem=problem)
-    # one chunk per worker: a chunk's last iterations (its few slowest targets) cost the same
-    # whatever its size, so fewer, larger chunks waste less
-    parts = list(map_chunks(executor, task, numeric, [targets, starts], len(targets), 1))
+    # iterative solves: one chunk per worker (a chunk's last iterations, its few slowest
+    # targets, cost the same whatever its size, so fewer, larger chunks waste less); closed
+    # forms cost the same per target, and a few chunks per worker let the transfer of one
+    # overlap the work on another (100,000 UR5 targets on 2 processes: 1.62x -> 1.82x)
+    per_worker = CHUNKS_PER_WORKER if closed_form(numeric).family.name is not None else 1
+    parts = list(map_chunks(executor, task, numeric, [targets, starts], len(targets), per_worker))
     return PoseIKBatchSolution(*(np.concatenate(column) for column in zip(*parts)))
