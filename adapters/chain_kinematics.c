@@ -1,6 +1,6 @@
-/* Forward kinematics, Jacobian and rotation log of a serial chain (C99, math.h), shared by
-   the compiled inverse-kinematics kernels (pose_lm.c, batch_pose.c), which are compiled after
-   this file into one library.
+/* Forward kinematics, Jacobian and rotation log of a serial chain, and a Cholesky solve (C99,
+   math.h), shared by the compiled inverse-kinematics kernels (pose_lm.c, damped_steps.c,
+   batch_pose.c), which are compiled after this file into one library.
 
    chain   dof joints of CHAIN_JOINT values each: R (9, row-major), p (3) of the joint's
            placement in the frame of the previous joint after its motion (the world for the
@@ -11,6 +11,33 @@
 
 #define CHAIN_JOINT 13
 #define PI_VALUE 3.141592653589793
+
+/* x = A^-1 b for the symmetric positive definite n x n A by Cholesky; 0 if A is not. The
+   lower triangle of A is overwritten by the factor. */
+static int cholesky_solve(int n, double *A, const double *b, double *x) {
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j <= i; j++) {
+      double s = A[i * n + j];
+      for (int k = 0; k < j; k++) s -= A[i * n + k] * A[j * n + k];
+      if (i == j) {
+        if (!(s > 0.0)) return 0;
+        A[i * n + i] = sqrt(s);
+      } else {
+        A[i * n + j] = s / A[j * n + j];
+      }
+    }
+  for (int i = 0; i < n; i++) {
+    double s = b[i];
+    for (int k = 0; k < i; k++) s -= A[i * n + k] * x[k];
+    x[i] = s / A[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double s = x[i];
+    for (int k = i + 1; k < n; k++) s -= A[k * n + i] * x[k];
+    x[i] = s / A[i * n + i];
+  }
+  return 1;
+}
 
 /* The tool pose (R, p: world) at q and, when J is given, its geometric Jacobian (6 x dof,
    row-major, rows [v; w] of the tool frame's origin): in tool-frame axes (Pinocchio's LOCAL)

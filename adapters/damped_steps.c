@@ -18,32 +18,6 @@
 
 #define BATCH_TWO_PI 6.283185307179586
 
-/* x = A^-1 b for the symmetric positive definite n x n A by Cholesky; 0 if A is not. */
-static int cholesky_solve(int n, double *A, const double *b, double *x) {
-  for (int i = 0; i < n; i++)
-    for (int j = 0; j <= i; j++) {
-      double s = A[i * n + j];
-      for (int k = 0; k < j; k++) s -= A[i * n + k] * A[j * n + k];
-      if (i == j) {
-        if (!(s > 0.0)) return 0;
-        A[i * n + i] = sqrt(s);
-      } else {
-        A[i * n + j] = s / A[j * n + j];
-      }
-    }
-  for (int i = 0; i < n; i++) {
-    double s = b[i];
-    for (int k = 0; k < i; k++) s -= A[i * n + k] * x[k];
-    x[i] = s / A[i * n + i];
-  }
-  for (int i = n - 1; i >= 0; i--) {
-    double s = x[i];
-    for (int k = i + 1; k < n; k++) s -= A[k * n + i] * x[k];
-    x[i] = s / A[i * n + i];
-  }
-  return 1;
-}
-
 /* The damped step of one system: Jc (6 x dof, row-major), e (6), damping2. */
 static void column_step(int dof, const double *Jc, const double *e, double damping2,
                         double *step) {

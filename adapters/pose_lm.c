@@ -126,34 +126,8 @@ static void symmetric_eigen(int n, double *A, double *V, double *values) {
    values below rcond times the largest dropped, as numpy.linalg.pinv). A is not changed. */
 static void damped_solve(int n, const double *A, const double *b, double *x, double rcond) {
   double L[n * n];
-  int positive = 1;
-  for (int i = 0; i < n && positive; i++)
-    for (int j = 0; j <= i; j++) {
-      double s = A[i * n + j];
-      for (int k = 0; k < j; k++) s -= L[i * n + k] * L[j * n + k];
-      if (i == j) {
-        if (!(s > 0.0)) {
-          positive = 0;
-          break;
-        }
-        L[i * n + i] = sqrt(s);
-      } else {
-        L[i * n + j] = s / L[j * n + j];
-      }
-    }
-  if (positive) {
-    for (int i = 0; i < n; i++) {
-      double s = b[i];
-      for (int k = 0; k < i; k++) s -= L[i * n + k] * x[k];
-      x[i] = s / L[i * n + i];
-    }
-    for (int i = n - 1; i >= 0; i--) {
-      double s = x[i];
-      for (int k = i + 1; k < n; k++) s -= L[k * n + i] * x[k];
-      x[i] = s / L[i * n + i];
-    }
-    return;
-  }
+  for (int i = 0; i < n * n; i++) L[i] = A[i];
+  if (cholesky_solve(n, L, b, x)) return;
   double work[n * n], V[n * n], values[n], largest = 0.0;
   for (int i = 0; i < n * n; i++) work[i] = A[i];
   symmetric_eigen(n, work, V, values);
