@@ -26,7 +26,7 @@ import threading
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["compiled_kernels_enabled", "load_function"]
+__all__ = ["address", "compiled_kernels_enabled", "load_function"]
 
 FLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")  # ISO C: no contraction into FMA
 COMPILE_TIMEOUT = 120.0  # s
@@ -51,9 +51,10 @@ def load_function(
     The ``ctypes`` call releases the GIL, so threads may call one function at once: a kernel
     must keep no state between calls.
     """
-    if not compiled_kernels_enabled():
+    compiler = _compiler()
+    if os.environ.get("MORO_COMPILE", "1") == "0" or compiler is None:
         return None
-    command = (_compiler(), *FLAGS)
+    command = (compiler, *FLAGS)
     key = hashlib.sha256(repr(command).encode() + b"\0" + source.encode()).hexdigest()[:32]
     with _LOCK:
         if key not in _LIBRARIES:
@@ -64,6 +65,12 @@ def load_function(
     function = getattr(library, name)
     function.argtypes, function.restype = list(argtypes), restype
     return function
+
+
+def address(array) -> int:
+    """The address of a C-contiguous NumPy array's data, for a kernel argument (cheaper than
+    ``ndarray.ctypes``): the array must live until the call returns."""
+    return array.__array_interface__["data"][0]
 
 
 def _compiler() -> str | None:

@@ -24,12 +24,11 @@ from importlib import resources
 
 import numpy as np
 
-from .compiled import load_function
+from .compiled import address, load_function
 
 __all__ = [
     "STATUS_NOT_FINITE_START",
     "WORK_OPTIONS",
-    "address",
     "batch_pose_errors_kernel",
     "batch_trial_points_kernel",
     "pose_lm_kernel",
@@ -114,11 +113,6 @@ def batch_pose_errors_kernel(
         return e, J
 
     return errors
-
-
-def address(array: np.ndarray) -> int:
-    """The address of a C-contiguous NumPy array's data."""
-    return array.__array_interface__["data"][0]
 
 
 def _contiguous(array: np.ndarray) -> np.ndarray:

@@ -12,7 +12,8 @@ into ``out`` and an int into ``*marked``, and returning the number of rows writt
 ``entries`` refused). Plain ``ctypes`` conversions cost more than the kernel (a NumPy array's
 ``ctypes.data`` or ``from_buffer`` several microseconds): the array goes in as a ``bytes`` copy
 of its entries (``tobytes``, passed by pointer) and the outputs are one NumPy buffer and one int
-per thread, their addresses read once, so threads call one kernel at once.
+per thread, their addresses read once (:func:`~moro.adapters.compiled.address`), so threads call
+one kernel at once.
 
 A *batch rows kernel* is a C function::
 
@@ -31,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from moro.adapters.compiled import load_function
+from moro.adapters.compiled import address, load_function
 
 __all__ = [
     "BatchRowsKernel",
@@ -65,7 +66,7 @@ class _Outputs(threading.local):
 
     def __init__(self, capacity: int, width: int) -> None:
         rows, marked = np.empty((capacity, width)), ctypes.c_int()
-        self.buffers = (rows, rows.ctypes.data, marked, ctypes.addressof(marked))
+        self.buffers = (rows, address(rows), marked, ctypes.addressof(marked))
 
 
 class RowsKernel:
@@ -105,7 +106,7 @@ class BatchRowsKernel:
         """The rows of each of the ``len(entries)`` float64 inputs, ``(N, capacity, width)``."""
         entries = np.ascontiguousarray(entries, dtype=np.float64)
         out = np.empty((len(entries), *self._shape))
-        self._function(entries.ctypes.data, constants.address, len(entries), out.ctypes.data)
+        self._function(address(entries), constants.address, len(entries), address(out))
         return out
 
 

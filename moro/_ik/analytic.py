@@ -60,11 +60,6 @@ def _bounds(lower, upper) -> list[float]:
     return [float(x) for pair in zip(lower, upper) for x in pair]
 
 
-def _kernel_bounds(lower, upper):
-    """The ``bounds`` of the compiled single-target kernel ``solve``."""
-    return constant_array(_bounds(lower, upper))
-
-
 _NOT_LOADED = object()
 
 
@@ -90,8 +85,8 @@ class ClosedForm:
         self._narrow = _narrow_joints(
             self.lower.tolist(), self.upper.tolist(), self.revolute.tolist()
         )
-        self._bounds = _kernel_bounds(self.lower, self.upper)
-        # solve_many's constants after the bounds: tolerance, placements, joint kinds
+        # the constants of solve_many after the bounds: tolerance, placements, joint kinds (the
+        # single-target solve reads the bounds at their head)
         self._geometry = [
             VERIFY_TOL,
             *B[:, :3, :].ravel().tolist(),
@@ -160,14 +155,9 @@ class ClosedForm:
         a float64 target itself (``se3_array``'s verdict); any other target, or one it refuses,
         goes through :func:`~moro._model.checks.se3_array`, which raises its errors (naming
         the argument ``name``)."""
-        kernels = self._kernels_loaded  # the per-call path: the kernel called here directly
-        if kernels is _NOT_LOADED:
-            kernels = self._kernels()
-        if kernels is not None and target.dtype is FLOAT64:
-            solved = kernels[0](target, self._bounds, False)
-            if solved is not None:
-                q, suspect = solved
-                return self._distinct(q, suspect, target, True) if suspect else q
+        solved = self._compiled_single_target(target, None, False)
+        if solved is not None:
+            return self._distinct(*solved, target, True)
         return self.solve_one(se3_array(target, name))
 
     def first_one(self, target: np.ndarray, limits: tuple | None = None) -> np.ndarray | None:
@@ -197,7 +187,7 @@ class ClosedForm:
         kernels = self._kernels()
         if kernels is None or target.dtype is not FLOAT64:
             return None
-        bounds = self._bounds if limits is None else _kernel_bounds(*limits)
+        bounds = self._batch_constants if limits is None else constant_array(_bounds(*limits))
         return kernels[0](target, bounds, first)
 
     def _kernels(self) -> tuple | None:

@@ -89,7 +89,7 @@ class _Work(threading.local):
     dof = -1
 
     def make(self, dof: int, options: int) -> None:
-        from moro.adapters.ik_kernels import address
+        from moro.adapters.compiled import address
 
         self.dof, self.array = dof, np.zeros(options + 16 + 5 * dof + 2)
         self.array[_TASK_OPTIONS.stop : options] = _CONSTANT_OPTIONS
@@ -107,7 +107,8 @@ class CompiledPoseLM:
     threads may share one."""
 
     def __init__(self, function, chain: np.ndarray, dof: int, parent: int) -> None:
-        from moro.adapters.ik_kernels import STATUS_NOT_FINITE_START, WORK_OPTIONS, address
+        from moro.adapters.compiled import address
+        from moro.adapters.ik_kernels import STATUS_NOT_FINITE_START, WORK_OPTIONS
 
         self._function, self._chain, self._dof, self._parent = function, chain, dof, parent
         self._chain_address = address(chain)
