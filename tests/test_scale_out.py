@@ -9,6 +9,7 @@ of hanging the suite.
 from __future__ import annotations
 
 import errno
+import gc
 import mmap
 import multiprocessing
 import os
@@ -341,6 +342,18 @@ def _fails_on_row_500(numeric, rows, squares):
     if 500 in rows:
         raise ValueError("row 500 fails")
     squares[:] = 0.0
+
+
+def test_an_unread_result_iterator_leaves_no_shared_file(process_pool, shared_directory):
+    """Regression: the file was removed only by the iterator's finally, which an iterator
+    dropped before its first value never runs."""
+    outputs, values = executors.fill_chunks(
+        process_pool, _squares_and_pid, None, [range(1000)], [(), (2,)], 64
+    )
+    assert list(shared_directory.iterdir())
+    del outputs, values
+    gc.collect()
+    assert not list(shared_directory.iterdir())
 
 
 def test_a_failing_chunk_or_a_shut_down_pool_leaves_no_shared_file(process_pool, shared_directory):

@@ -30,6 +30,7 @@ import os
 import pickle
 import tempfile
 import threading
+import weakref
 from collections import OrderedDict
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
@@ -274,13 +275,13 @@ class _SharedFile:
 
     def __init__(self, path: str, shapes: list[tuple[int, ...]], mapping: mmap.mmap):
         self.path, self.shapes, self.mapping = path, shapes, mapping
+        # unlink() removes the file's name (its memory lives on while an array maps it), once;
+        # also when this object is collected unread (a result iterator dropped before its
+        # first value never runs its finally) and at exit
+        self.unlink = weakref.finalize(self, os.unlink, path)
 
     def arrays(self) -> list[np.ndarray]:
         return _mapped_arrays(self.mapping, self.shapes)
-
-    def unlink(self) -> None:
-        """Remove the file's name (its memory lives on while an array maps it)."""
-        os.unlink(self.path)
 
 
 def _shared_file(shapes: list[tuple[int, ...]]) -> _SharedFile | None:
