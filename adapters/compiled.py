@@ -32,7 +32,8 @@ FLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")  # ISO C: no contraction into FM
 COMPILE_TIMEOUT = 120.0  # s
 
 _LOCK = threading.Lock()
-_LIBRARIES: dict[str, ctypes.CDLL | None] = {}  # content hash -> loaded library (None: failed)
+_LIBRARIES: dict[tuple, ctypes.CDLL | None] = {}  # (command, source) -> library (None: failed)
+_MISSING = object()
 _FALLBACK_DIRECTORY: list[Path] = []
 
 
@@ -55,11 +56,10 @@ def load_function(
     if os.environ.get("MORO_COMPILE", "1") == "0" or compiler is None:
         return None
     command = (compiler, *FLAGS)
-    key = hashlib.sha256(repr(command).encode() + b"\0" + source.encode()).hexdigest()[:32]
-    with _LOCK:
-        if key not in _LIBRARIES:
-            _LIBRARIES[key] = _compiled_library(source, command, key)
-        library = _LIBRARIES[key]
+    with _LOCK:  # a str caches its hash: a loaded library costs no SHA-256 of its source
+        library = _LIBRARIES.get((command, source), _MISSING)
+        if library is _MISSING:
+            library = _LIBRARIES[command, source] = _compiled_library(source, command)
     if library is None:
         return None
     function = getattr(library, name)
@@ -77,8 +77,9 @@ def _compiler() -> str | None:
     return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
 
 
-def _compiled_library(source: str, command: tuple, key: str) -> ctypes.CDLL | None:
+def _compiled_library(source: str, command: tuple) -> ctypes.CDLL | None:
     """The library of ``source``, from the cache or compiled into it; None when that fails."""
+    key = hashlib.sha256(repr(command).encode() + b"\0" + source.encode()).hexdigest()[:32]
     try:
         directory = _cache_directory()
         library = directory / f"moro_{key}.so"
