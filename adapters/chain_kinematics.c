@@ -1,6 +1,7 @@
-/* Forward kinematics, Jacobian and rotation log of a serial chain, and a Cholesky solve (C99,
-   math.h), shared by the compiled inverse-kinematics kernels (pose_lm.c, damped_steps.c,
-   batch_pose.c), which are compiled after this file into one library.
+/* Forward kinematics, Jacobian and rotation log of a serial chain, a Cholesky solve and
+   Python's float modulo (C99, math.h), shared by the compiled inverse-kinematics kernels
+   (pose_lm.c, damped_steps.c, batch_pose.c), which are compiled after this file into one
+   library.
 
    chain   dof joints of CHAIN_JOINT values each: R (9, row-major), p (3) of the joint's
            placement in the frame of the previous joint after its motion (the world for the
@@ -11,6 +12,13 @@
 
 #define CHAIN_JOINT 13
 #define PI_VALUE 3.141592653589793
+#define TWO_PI 6.283185307179586
+
+/* Python's float modulo: the result has the sign of the (positive) divisor. */
+static double floor_mod(double x, double m) {
+  double r = fmod(x, m);
+  return (r != 0.0 && r < 0.0) ? r + m : r;
+}
 
 /* x = A^-1 b for the symmetric positive definite n x n A by Cholesky; 0 if A is not. The
    lower triangle of A is overwritten by the factor. */

@@ -16,8 +16,6 @@
    NaN, which the caller rejects. Nothing is kept between calls. */
 #include <math.h>
 
-#define BATCH_TWO_PI 6.283185307179586
-
 /* The damped step of one system: Jc (6 x dof, row-major), e (6), damping2. */
 static void column_step(int dof, const double *Jc, const double *e, double damping2,
                         double *step) {
@@ -60,12 +58,6 @@ static void column_step(int dof, const double *Jc, const double *e, double dampi
   }
 }
 
-/* Python's float modulo for a positive m: the result has the sign of m. */
-static double positive_mod(double x, double m) {
-  double r = fmod(x, m);
-  return (r != 0.0 && r < 0.0) ? r + m : r;
-}
-
 void moro_batch_trial_points(const double *J, const double *e, const double *lam,
                              const double *q, const unsigned char *pending, const double *limits,
                              double *q_trial, int dof, int m) {
@@ -101,8 +93,8 @@ void moro_batch_trial_points(const double *J, const double *e, const double *lam
       }
       double clipped = v < lower[j] ? lower[j] : upper[j];
       if (revolute[j] != 0.0) {
-        double w = v < lower[j] ? lower[j] + positive_mod(v - lower[j], BATCH_TWO_PI)
-                                : upper[j] - positive_mod(upper[j] - v, BATCH_TWO_PI);
+        double w = v < lower[j] ? lower[j] + floor_mod(v - lower[j], TWO_PI)
+                                : upper[j] - floor_mod(upper[j] - v, TWO_PI);
         if (lower[j] <= w && w <= upper[j]) clipped = w;
       }
       out[j] = clipped;

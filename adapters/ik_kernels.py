@@ -1,8 +1,8 @@
 """The compiled kernels of inverse kinematics: C99 sources next to this module, compiled into
 one library through :mod:`moro.adapters.compiled`.
 
-- ``chain_kinematics.c``: forward kinematics, Jacobian and rotation log of a chain, and the
-  Cholesky solve (shared);
+- ``chain_kinematics.c``: forward kinematics, Jacobian and rotation log of a chain, the
+  Cholesky solve and Python's float modulo (shared);
 - ``pose_lm.c``: one Levenberg-Marquardt attempt of the single-target pose solve
   (:func:`pose_lm_kernel`);
 - ``damped_steps.c``: the trial points (damped steps into the limits) of the lockstep batch

@@ -49,7 +49,6 @@
 #define STATUS_NOT_FINITE_START -1 /* the caller's Python path reports it */
 
 #define RING 8
-#define TWO_PI 6.283185307179586
 
 typedef struct {
   const double *chain, *limits, *target, *options;
@@ -141,12 +140,6 @@ static void damped_solve(int n, const double *A, const double *b, double *x, dou
     projection /= values[k];
     for (int i = 0; i < n; i++) x[i] += V[i * n + k] * projection;
   }
-}
-
-/* Python's float modulo: the result has the sign of the (positive) divisor. */
-static double floor_mod(double x, double m) {
-  double r = fmod(x, m);
-  return (r != 0.0 && r < 0.0) ? r + m : r;
 }
 
 /* q_trial = q + dq wrapped (revolute, by 2 pi when that lands inside) and clipped into the
