@@ -112,14 +112,10 @@ def sorted_factors(factors: list[tuple]) -> Factors:
     return Factors(tuple([key for key, _ in factors]), tuple([x for _, x in factors]))
 
 
-def product(coefficient: tuple | None, factors: Factors) -> tuple[tuple, Expr]:
-    """The keyed canonical product of a keyed number ``coefficient`` (``None`` for 1) and
-    ``factors`` (at least one)."""
+def product(coefficient: tuple, factors: Factors) -> tuple[tuple, Expr]:
+    """The keyed canonical product of a keyed number ``coefficient`` and ``factors`` (at least
+    one)."""
     keys, expressions = factors
-    if coefficient is None:
-        if len(keys) == 1:
-            return keys[0], expressions[0]
-        return (*_MUL_CLASS, len(keys), *keys), Mul._from_args(expressions, True)
     key, number = coefficient
     return (
         (*_MUL_CLASS, len(keys) + 1, key, *keys),

@@ -125,13 +125,12 @@ def _elementary_rotation(motion: Motion, trig: tuple | None) -> Matrix:
 
 
 class _PolyLink(NamedTuple):
-    """One row as polynomials: pose of {i} in {i-1} (``rotation``, ``position``), ``offset``
-    (``rotationᵀ position``), joint ``axis`` and ``axis_point`` in {i}, and the link's mass,
-    centre of mass and inertia about it (axes of {i})."""
+    """One row as polynomials: pose of {i} in {i-1} (``rotation``, ``position``), joint
+    ``axis`` and ``axis_point`` in {i}, and the link's mass, centre of mass and inertia about
+    it (axes of {i})."""
 
     rotation: list
     position: list
-    offset: list
     axis: list
     axis_point: list
     mass: TrigPoly
@@ -213,7 +212,6 @@ class InertiaTerms:
                 _PolyLink(
                     [[to_poly(x) for x in geometry.rotation.row(r)] for r in range(3)],
                     [to_poly(x) for x in geometry.position],
-                    [to_poly(x) for x in geometry.offset],
                     [to_poly(x) for x in geometry.axis],
                     [to_poly(x) for x in geometry.axis_point],
                     to_poly(masses[i]),

@@ -457,7 +457,7 @@ class TrigPoly:
         return TrigPoly(self.algebra, terms)
 
     def __rsub__(self, other) -> TrigPoly:
-        return self._lift(other) + (-self)
+        return self._lift(other)._plus(self, -1)
 
     def __mul__(self, other) -> TrigPoly:
         if not isinstance(other, TrigPoly):  # a Python number
