@@ -100,7 +100,7 @@ class PoseTask:
 
     def position_distances(self, qs: np.ndarray) -> np.ndarray:
         """``||p_target - p(q)||`` for every row of ``qs`` (m)."""
-        return self.model.position_distances(qs, self.p_target)
+        return self.model.position_distances(qs, self.target_pose[:3, 3])
 
     def evaluate(self, q: np.ndarray) -> tuple[np.ndarray, float, bool]:
         """Weighted residual ``(6,)``, its norm and whether both tolerances are met."""
@@ -151,10 +151,6 @@ class PinocchioPoseTask(PoseTask):
         self.target_pose = target
         self._residual_at = self._aimed_residual
         return self
-
-    def position_distances(self, qs: np.ndarray) -> np.ndarray:
-        """``||p_target - p(q)||`` for every row of ``qs`` (m)."""
-        return self.model.position_distances(qs, self.target_pose[:3, 3])
 
     def _aimed_residual(self, q: np.ndarray) -> np.ndarray:
         """The first residual after :meth:`retarget`: aim the engine kernel, then evaluate."""

@@ -1285,7 +1285,7 @@ def _stack_se3_deviation(array: np.ndarray) -> np.ndarray:
     for start in range(0, len(array), _DEVIATION_CHUNK):
         part = array[start : start + _DEVIATION_CHUNK]
         entries = np.ascontiguousarray(part.transpose(1, 2, 0))  # (4, 4, chunk)
-        stacked = np.abs(np.stack(np.broadcast_arrays(*se3_deviations(entries))))
+        stacked = np.abs(np.stack(se3_deviations(entries)))
         deviation[start : start + len(part)] = stacked.max(axis=0)
     return deviation
 
