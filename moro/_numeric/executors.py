@@ -23,6 +23,7 @@ executors (Dask, ...) return their rows, which the caller copies into place.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import mmap
@@ -177,7 +178,7 @@ def map_chunks(
     if executor is None:
         return (function(model, *(None if a is None else a[p] for a in arrays)) for p in parts)
     columns = [[None if a is None else a[part] for part in parts] for a in arrays]
-    return _results(_submitted(executor, _call, function, model, columns))
+    return _results(_submitted(executor, function, model, columns))
 
 
 def fill_chunks(
@@ -217,11 +218,12 @@ def fill_chunks(
             targets = [_LocalRows([output[part] for output in outputs]) for part in parts]
         else:
             targets = [_ReturnedRows([output[part].shape for output in outputs]) for part in parts]
+    fill = functools.partial(_fill, function)
     if executor is None:
-        values = (_fill(function, model, *chunk) for chunk in zip(targets, *columns))
+        values = (fill(model, *chunk) for chunk in zip(targets, *columns))
     else:
         try:
-            futures = _submitted(executor, _fill_shipped, function, model, [targets, *columns])
+            futures = _submitted(executor, fill, model, [targets, *columns])
         except BaseException:
             if shared is not None:
                 shared.unlink()
@@ -351,11 +353,6 @@ def _fill(function: Callable, model: Any, target: Any, *chunk: Any) -> Any:
     return target.result(function(model, *chunk, *outputs), outputs)
 
 
-def _fill_shipped(function: Callable, shipped: ShippedModel, target: Any, *chunk: Any) -> Any:
-    """:func:`_fill` on a worker, the model received as a :class:`ShippedModel`."""
-    return _fill(function, shipped.model, target, *chunk)
-
-
 def _landed(
     results: Iterator[Any],
     targets: list,
@@ -373,11 +370,10 @@ def _landed(
             shared.unlink()
 
 
-def _submitted(
-    executor: Any, task: Callable, function: Callable, model: Any, columns: list[list]
-) -> list:
-    """Futures of ``task(function, shipped model, *chunk)`` for each chunk of ``columns`` (one
-    list of per-chunk arguments per column), the model sent once per worker."""
+def _submitted(executor: Any, function: Callable, model: Any, columns: list[list]) -> list:
+    """Futures of ``function(model, *chunk)`` (:func:`_call` on the shipped model) for each
+    chunk of ``columns`` (one list of per-chunk arguments per column), the model sent once per
+    worker."""
     shipped, client = ShippedModel(model), dask_client(executor)
     if client is not None:
         [remote] = client.scatter([shipped], broadcast=True, hash=False)
@@ -386,9 +382,9 @@ def _submitted(
             for column in columns
         ]
         count = len(columns[0])
-        return client.map(task, [function] * count, [remote] * count, *columns, pure=False)
+        return client.map(_call, [function] * count, [remote] * count, *columns, pure=False)
     try:
-        return [executor.submit(task, function, shipped, *chunk) for chunk in zip(*columns)]
+        return [executor.submit(_call, function, shipped, *chunk) for chunk in zip(*columns)]
     except RuntimeError as error:  # a pool that was shut down (or broke) takes no work
         message = f"executor {executor!r} refused the work: {error}"
         raise InvalidValueError("executor", executor, "a running executor", message) from None
