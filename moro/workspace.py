@@ -26,7 +26,7 @@ from moro._display.progress import ProgressBar
 from moro._model import checks
 from moro._model.checks import integer, joint_limit_pairs, real_array
 from moro._model.parameters import checked_parameters, missing_values_error
-from moro._numeric.executors import checked_executor, chunk_count, fill_chunks, row_chunks
+from moro._numeric.executors import checked_executor, chunk_count, fill_chunks
 from moro._numeric.resolver import numeric_robot
 from moro.errors import InvalidValueError
 
@@ -214,8 +214,8 @@ def _sampled_rows(
     numeric, rows: range, configurations, points, *, state: dict, lower, upper
 ) -> int | None:
     """Draw the configurations of the sampling's ``rows`` into ``configurations`` and their tool
-    positions into ``points`` (a chunk's task, serial or on a worker); return the first row of
-    the chunk (0-based, in the chunk) whose point is not finite, ``None`` when all are.
+    positions into ``points`` (a chunk's task, serial or on a worker); return the first of these
+    samples (its row in the whole sampling) whose point is not finite, ``None`` when all are.
 
     The generator of state ``state`` advanced past the earlier rows draws exactly the numbers
     ``default_rng(seed).uniform(lower, upper, (samples, dof))`` gives these rows (PCG64 spends
@@ -245,7 +245,7 @@ def _sampled_rows(
         flat += low[:size]
         points[block] = _tool_positions(numeric, q)
         if not checks.is_finite(points[block]):
-            return start + int(np.argmin(np.isfinite(points[block]).all(axis=1)))
+            return rows.start + start + int(np.argmin(np.isfinite(points[block]).all(axis=1)))
     return None
 
 
@@ -260,12 +260,12 @@ def _sample(numeric, samples: int, limits: tuple, seed, executor, progress: bool
     (configurations, points), firsts = fill_chunks(
         executor, task, numeric, [range(samples)], [(len(lower),), (3,)], _CHUNK_SAMPLES
     )
-    parts = row_chunks(samples, chunk_count(executor, samples, _CHUNK_SAMPLES))
-    with ProgressBar(len(parts), f"sampling {samples} configurations", progress) as bar:
-        for part, first in zip(parts, firsts):  # in row order: the first found is the first
+    chunks = chunk_count(executor, samples, _CHUNK_SAMPLES)
+    with ProgressBar(chunks, f"sampling {samples} configurations", progress) as bar:
+        for first in firsts:  # in row order: the first found is the first
             bar.update()
             if first is not None:
-                return configurations, points, part.start + first
+                return configurations, points, first
     return configurations, points, None
 
 
