@@ -220,6 +220,7 @@ class BatchProblem:
     lower: np.ndarray
     upper: np.ndarray
     revolute: np.ndarray
+    limits: np.ndarray  # [lower, upper, stops, revolute], as the compiled kernels read them
     starts: _Codebook  # first attempts: drawn in the central part of the limits
     codebook: _Codebook  # restarts: drawn in the whole limits
     scale: float  # of the rotation in the features (m)
@@ -321,6 +322,7 @@ def _problem(numeric, tol: float, max_iter: int, restarts: int, random_state) ->
         box.lower,
         box.upper,
         box.revolute,
+        box.packed_limits,
         starts,
         codebook,
         scale,

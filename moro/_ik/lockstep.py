@@ -25,7 +25,6 @@ if TYPE_CHECKING:
 FIRST_DAMPING = 0.1  # lambda of an attempt's first step
 DAMPING_SCALE = 0.5
 PARALLEL_ATTEMPTS = 4  # attempts of one target run side by side once it restarts
-_TWO_PI = 2.0 * np.pi
 
 
 def _gram(vectors: np.ndarray, damping2: np.ndarray) -> list[list[np.ndarray]]:
@@ -95,10 +94,7 @@ def _trial_points_function(problem: BatchProblem):
     without a compiled kernel (NumPy then computes them, equal to rounding)."""
     from moro.adapters.ik_kernels import batch_trial_points_kernel
 
-    stops = ~(problem.revolute & (problem.upper - problem.lower >= _TWO_PI))
-    flags = [stops.astype(float), problem.revolute.astype(float)]
-    limits = np.concatenate([problem.lower, problem.upper, *flags])
-    return batch_trial_points_kernel(limits, len(problem.lower))
+    return batch_trial_points_kernel(problem.limits, len(problem.lower))
 
 
 def _pose_errors_function(kernel, frame: str):
