@@ -340,17 +340,26 @@ class SourceWriter:
         for joint, everywhere in self.joints.get(name, {}).items():
             if self.narrow[joint] and not everywhere:  # into the limits at its solutions
                 continue
-            source = self._wrapped(name) if self.revolute[joint] else f"{name}"
+            source = self._joint_source(name, joint)
             if source == f"{name}" and not self.narrow[joint]:  # already in [-pi, pi)
                 self.limited[name, joint] = name
                 continue
             value = self.limited[name, joint] = Symbol(f"j{joint}_{name}")
             self.emit(self.syntax.assign(value, source))
             if self.narrow[joint]:
-                lower, upper = f"lower{joint}", f"upper{joint}"
-                self.emit(*self.syntax.limit_step(value, lower, upper, self.revolute[joint]))
-                self.depth += 1
-                self.guards[-1] += 1
+                self._guard_limits(value, joint)
+
+    def _joint_source(self, name: Symbol, joint: int) -> str:
+        """Source of the value ``name`` of ``joint``: in ``[-pi, pi)`` for a revolute joint."""
+        return self._wrapped(name) if self.revolute[joint] else f"{name}"
+
+    def _guard_limits(self, value: Symbol, joint: int) -> None:
+        """Bring ``value`` of a narrow ``joint`` into its limits, guarding the rest of the
+        block (the block is left when it stays outside)."""
+        limit_step = self.syntax.limit_step
+        self.emit(*limit_step(value, f"lower{joint}", f"upper{joint}", self.revolute[joint]))
+        self.depth += 1
+        self.guards[-1] += 1
 
     def _wrapped(self, name: Symbol) -> str:
         """Source of angle ``name`` in ``[-pi, pi)``: one shift by 2 pi, exact (Sterbenz),
@@ -377,12 +386,8 @@ class SourceWriter:
             value = self.limited.get((name, joint), name)
             if not self.learning and (name, joint) not in self.limited:  # this solution's
                 value = Symbol(f"j{joint}_{name}_{self.written}")
-                source = self._wrapped(name) if self.revolute[joint] else f"{name}"
-                self.emit(self.syntax.assign(value, source))
-                lower, upper = f"lower{joint}", f"upper{joint}"
-                self.emit(*self.syntax.limit_step(value, lower, upper, self.revolute[joint]))
-                self.depth += 1
-                self.guards[-1] += 1
+                self.emit(self.syntax.assign(value, self._joint_source(name, joint)))
+                self._guard_limits(value, joint)
             values.append(self.code(value))
         self.written += 1
         return ", ".join(values)
