@@ -1,6 +1,6 @@
 """How the single-target writer of :mod:`moro._ik.closed_forms` spells its program: as Python
-(:data:`PYTHON`, a function made by ``exec``) or as C99 (:data:`C`, compiled by
-:mod:`moro.adapters.compiled`).
+(:data:`PYTHON`, a function made by ``exec``) or as C99 (:class:`CSyntax`, as
+``closed_forms.C_SYNTAX``, compiled by :mod:`moro.adapters.compiled`).
 
 The writer (``SourceWriter``) decides what is computed and in which order; a syntax only spells
 each construct (an assignment, ``if`` blocks, a conditional expression, the limit step of a joint,
@@ -13,20 +13,20 @@ contracts nothing into FMA), and the C program calls the libm functions ``math``
 The C program (:meth:`CSyntax.function`) has two entry points::
 
     int solve(const double *pose, const double *bounds, int first, double *out, int *suspect)
-    int solve_many(const double *poses, const double *bounds, long count, double *out)
+    int solve_many(const double *poses, const double *constants, long count, double *out)
 
 ``pose``: the 16 entries of the world tool pose, row-major (m); ``bounds``: ``lower, upper`` of
-each joint in joint order (12 values, rad or m, infinite allowed); ``first``: nonzero to return
-at the first solution; ``out``: room for 8 rows of 6 joint values, written in branch order;
-``*suspect``: set to 1 when a root was a near-double one or an angle free. It returns the number
-of rows written, or -1 when ``pose`` is not finite or not in SE(3) within
-:data:`~moro._model.checks.SE3_TOLERANCE` (the verdict of ``se3_array``, on the same sums).
-``solve_many`` solves ``count`` poses (``16 count`` entries) into ``out`` ``(count, 8, 6)``:
-branch ``b`` of pose ``i`` in row ``b`` of block ``i``, NaN rows where a branch has no solution
-(all 8 for a pose ``solve`` refuses) or where its forward kinematics misses the pose; its
-``constants`` are 103 doubles: the 12 ``bounds``, the tolerance (m, and on
-each rotation entry), the 7 placements ``B_0 .. B_6`` of :mod:`moro._ik.families` (3 rows of 4
-each, row-major: ``T(q) = B_0 Z_1(q_1) B_1 ... Z_6(q_6) B_6``) and 6 flags (1.0: the joint is
+each joint in joint order (12 values, rad or m, infinite allowed; more may follow, unread);
+``first``: nonzero to return at the first solution; ``out``: room for 8 rows of 6 joint values,
+written in branch order; ``*suspect``: set to 1 when a root was a near-double one or an angle
+free. It returns the number of rows written, or -1 when ``pose`` is not finite or not in SE(3)
+within :data:`~moro._model.checks.SE3_TOLERANCE` (the verdict of ``se3_array``, on the same
+sums). ``solve_many`` solves ``count`` poses (``16 count`` entries) into ``out`` ``(count, 8,
+6)``: branch ``b`` of pose ``i`` in row ``b`` of block ``i``, NaN rows where a branch has no
+solution (all 8 for a pose ``solve`` refuses) or where its forward kinematics misses the pose;
+its ``constants`` are 103 doubles: the 12 ``bounds``, the tolerance (m, and on each rotation
+entry), the 7 placements ``B_0 .. B_6`` of :mod:`moro._ik.families` (3 rows of 4 each,
+row-major: ``T(q) = B_0 Z_1(q_1) B_1 ... Z_6(q_6) B_6``) and 6 flags (1.0: the joint is
 prismatic, ``Z = Tz(q)``; 0.0: ``Z = Rz(q)``).
 """
 
